@@ -1,0 +1,74 @@
+cmake_minimum_required(VERSION 3.18)
+project(needlebench VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_package(mujoco REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(ompl REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+set(NB_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion)
+
+# One library: every module folder under src/ except the CLI.
+file(GLOB_RECURSE NB_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
+list(FILTER NB_LIB_SOURCES EXCLUDE REGEX "/src/cli/")
+add_library(needlebench_lib STATIC ${NB_LIB_SOURCES})
+target_include_directories(needlebench_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
+# Third-party headers are system includes so their warnings are not ours.
+target_include_directories(needlebench_lib SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
+target_compile_options(needlebench_lib PRIVATE ${NB_WARNINGS})
+target_compile_definitions(needlebench_lib PUBLIC
+  NB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  NB_COMPILER="${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}")
+target_link_libraries(needlebench_lib PUBLIC
+  mujoco::mujoco Eigen3::Eigen ${OMPL_LIBRARIES} yaml-cpp ${OpenCV_LIBS}
+  nlohmann_json::nlohmann_json Threads::Threads OSMesa)
+
+add_executable(needlebench ${CMAKE_SOURCE_DIR}/src/cli/main.cpp)
+file(GLOB NB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
+target_sources(needlebench PRIVATE ${NB_CLI_SOURCES})
+target_compile_options(needlebench PRIVATE ${NB_WARNINGS})
+target_link_libraries(needlebench PRIVATE needlebench_lib CLI11::CLI11)
+
+# Benchmarks (Google Benchmark), one executable.
+file(GLOB NB_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
+if(NB_BENCH_SOURCES)
+  add_executable(needlebench_bench ${NB_BENCH_SOURCES})
+  target_compile_options(needlebench_bench PRIVATE ${NB_WARNINGS})
+  target_link_libraries(needlebench_bench PRIVATE needlebench_lib benchmark::benchmark)
+endif()
+
+# Tests: one GoogleTest executable per folder under tests/, mirroring src/.
+enable_testing()
+include(GoogleTest)
+file(GLOB NB_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/tests/*)
+foreach(dir ${NB_TEST_DIRS})
+  if(IS_DIRECTORY ${dir})
+    get_filename_component(module ${dir} NAME)
+    file(GLOB module_tests CONFIGURE_DEPENDS ${dir}/*_test.cpp)
+    if(module_tests)
+      add_executable(test_${module} ${module_tests})
+      target_compile_options(test_${module} PRIVATE ${NB_WARNINGS})
+      target_link_libraries(test_${module} PRIVATE needlebench_lib GTest::gtest GTest::gtest_main)
+      gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60
+        PROPERTIES LABELS ${module} ENVIRONMENT "NB_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+    endif()
+  endif()
+endforeach()
+# Integration tests of the CLI live in tests/cli/CMakeLists.txt-free scripts, added here.
+if(EXISTS ${CMAKE_SOURCE_DIR}/tests/integration/tests.cmake)
+  include(${CMAKE_SOURCE_DIR}/tests/integration/tests.cmake)
+endif()
