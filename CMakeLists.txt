@@ -9,9 +9,15 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-find_package(mujoco REQUIRED)
+# Debian's mujocoConfig.cmake names a non-existent include dir (/usr/include/libqhull_r), so the
+# imported target cannot be used; find the library and header directly.
+find_library(MUJOCO_LIBRARY NAMES mujoco REQUIRED)
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
-find_package(ompl REQUIRED)
+# omplConfig.cmake also links boost libraries and ODE that OMPL's shared library already
+# carries; link libompl itself.
+find_library(OMPL_LIBRARY NAMES ompl REQUIRED)
+find_path(OMPL_INCLUDE_DIRS ompl/config.h PATH_SUFFIXES ompl-1.5 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(CLI11 REQUIRED)
@@ -25,16 +31,29 @@ set(NB_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wconversio
 # One library: every module folder under src/ except the CLI.
 file(GLOB_RECURSE NB_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 list(FILTER NB_LIB_SOURCES EXCLUDE REGEX "/src/cli/")
+# Developer aid: -DNB_MODULES="geometry;robot;sim" builds only those modules (and their tests).
+set(NB_MODULES "" CACHE STRING "Build only these src/ modules (empty: all)")
+if(NB_MODULES)
+  set(kept "")
+  foreach(src ${NB_LIB_SOURCES})
+    foreach(mod ${NB_MODULES})
+      if(src MATCHES "/src/${mod}/")
+        list(APPEND kept ${src})
+      endif()
+    endforeach()
+  endforeach()
+  set(NB_LIB_SOURCES ${kept})
+endif()
 add_library(needlebench_lib STATIC ${NB_LIB_SOURCES})
 target_include_directories(needlebench_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 # Third-party headers are system includes so their warnings are not ours.
-target_include_directories(needlebench_lib SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
+target_include_directories(needlebench_lib SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS} ${MUJOCO_INCLUDE_DIR})
 target_compile_options(needlebench_lib PRIVATE ${NB_WARNINGS})
 target_compile_definitions(needlebench_lib PUBLIC
   NB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   NB_COMPILER="${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}")
 target_link_libraries(needlebench_lib PUBLIC
-  mujoco::mujoco Eigen3::Eigen ${OMPL_LIBRARIES} yaml-cpp ${OpenCV_LIBS}
+  ${MUJOCO_LIBRARY} Eigen3::Eigen ${OMPL_LIBRARY} yaml-cpp ${OpenCV_LIBS}
   nlohmann_json::nlohmann_json Threads::Threads OSMesa)
 
 add_executable(needlebench ${CMAKE_SOURCE_DIR}/src/cli/main.cpp)
@@ -56,8 +75,11 @@ enable_testing()
 include(GoogleTest)
 file(GLOB NB_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/tests/*)
 foreach(dir ${NB_TEST_DIRS})
+  get_filename_component(module ${dir} NAME)
+  if(NB_MODULES AND NOT module IN_LIST NB_MODULES)
+    continue()
+  endif()
   if(IS_DIRECTORY ${dir})
-    get_filename_component(module ${dir} NAME)
     file(GLOB module_tests CONFIGURE_DEPENDS ${dir}/*_test.cpp)
     if(module_tests)
       add_executable(test_${module} ${module_tests})

@@ -1,0 +1,12 @@
+// Each subcommand of the needlebench CLI registers itself on the app. The CLI only parses
+// arguments and calls the library.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace needlebench::cli {
+
+void addModelCommand(CLI::App& app);
+void addRenderCommand(CLI::App& app);
+
+}  // namespace needlebench::cli

@@ -1,0 +1,308 @@
+#include "sim/scene.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "robot/psm_kinematics.hpp"
+
+namespace needlebench::sim {
+namespace {
+
+using geometry::Mat3;
+using geometry::Pose;
+using geometry::Quat;
+using geometry::Vec3;
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Collision bits: an arm collides with the table, the needle and the other arm, never itself.
+constexpr int kBitTable = 1;
+constexpr int kBitPsm1 = 2;
+constexpr int kBitNeedle = 4;
+constexpr int kBitPsm2 = 8;
+
+int armBit(int arm) { return arm == 0 ? kBitPsm1 : kBitPsm2; }
+int otherArmBit(int arm) { return arm == 0 ? kBitPsm2 : kBitPsm1; }
+
+std::string vec(const Vec3& v) {
+  std::ostringstream s;
+  s.precision(12);
+  s << v.x() << ' ' << v.y() << ' ' << v.z();
+  return s.str();
+}
+
+std::string quat(const Mat3& r) {
+  const Quat q(r);
+  std::ostringstream s;
+  s.precision(12);
+  s << q.w() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z();
+  return s.str();
+}
+
+std::string num(double x) {
+  std::ostringstream s;
+  s.precision(12);
+  s << x;
+  return s.str();
+}
+
+Mat3 rotX(double a) { return Eigen::AngleAxisd(a, Vec3::UnitX()).toRotationMatrix(); }
+Mat3 rotZ(double a) { return Eigen::AngleAxisd(a, Vec3::UnitZ()).toRotationMatrix(); }
+
+// Per-joint physical parameters of the simulated arm: armature stands in for the motors'
+// reflected inertia and keeps the stiff position servo stable at dt = 0.5 ms.
+struct JointPhysics {
+  double armature;
+  double damping;
+  double kp;
+};
+constexpr JointPhysics kJointPhysics[robot::kArmJoints] = {
+    {0.02, 3.0, 100.0},   // outer_yaw
+    {0.02, 3.0, 100.0},   // outer_pitch
+    {0.3, 60.0, 3000.0},  // outer_insertion (kg, N*s/m, N/m)
+    {2e-4, 0.02, 0.5},    // outer_roll
+    {2e-4, 0.02, 0.5},    // outer_wrist_pitch
+    {2e-4, 0.02, 0.5},    // outer_wrist_yaw
+};
+constexpr double kLinkMass[robot::kArmJoints] = {0.3, 0.3, 0.1, 0.02, 0.005, 0.003};
+constexpr double kLinkInertia[robot::kArmJoints] = {3e-3, 3e-3, 1e-3, 1e-6, 1e-7, 1e-7};
+// Jaw servo: the torque limit bounds the squeeze to about 0.4 N at the middle of the jaw.
+constexpr double kJawKp = 0.05;
+constexpr double kJawTorqueLimit = 0.002;
+constexpr double kJawArmature = 1e-6;
+constexpr double kJawDamping = 5e-4;
+
+// Two blades pivoting on the yaw axis (z6 = -x7). Each joint value is half the opening angle, so
+// the dVRK jaw angle is psmN_jaw1 + psmN_jaw2. In the yaw-link frame the jaws extend along +y6
+// (= z7) and open along x6 (= -y7).
+void writeJaws(std::ostringstream& x, const SceneSpec& spec, const std::string& p,
+               const std::string& indent, const std::string& coll) {
+  const auto& jaw_limit = robot::largeNeedleDriver().jaw_limit;
+  const JawGeometry& j = spec.jaw;
+  x << indent << "<geom name=\"" << p << "clevis\" type=\"sphere\" size=\"0.002\" "
+    << "rgba=\"0.6 0.6 0.62 1\"" << coll << "/>\n";
+  for (int blade = 0; blade < 2; ++blade) {
+    const std::string name = p + "jaw" + std::to_string(blade + 1);
+    const double side = blade == 0 ? -1.0 : 1.0;  // blade 1 on -x6, blade 2 on +x6
+    x << indent << "<body name=\"" << name << "_link\">\n";
+    x << indent << "  <joint name=\"" << name << "\" type=\"hinge\" axis=\"0 0 " << num(-side)
+      << "\" range=\"" << num(0.5 * jaw_limit.lower) << ' ' << num(0.5 * jaw_limit.upper)
+      << "\" limited=\"true\" armature=\"" << num(kJawArmature) << "\" damping=\""
+      << num(kJawDamping) << "\"/>\n";
+    x << indent << "  <inertial pos=\"0 " << num(0.5 * j.length)
+      << " 0\" mass=\"0.001\" diaginertia=\"1e-8 1e-8 1e-8\"/>\n";
+    x << indent << "  <geom name=\"" << name << "_pad\" class=\"grip\" type=\"box\" pos=\""
+      << vec(Vec3(side * 0.5 * j.thickness, 0.5 * j.length, 0.0)) << "\" size=\""
+      << vec(Vec3(0.5 * j.thickness, 0.5 * j.length, 0.5 * j.width))
+      << "\" rgba=\"0.75 0.75 0.78 1\"" << coll << "/>\n";
+    x << indent << "</body>\n";
+  }
+}
+
+void writeArm(std::ostringstream& x, const SceneSpec& spec, int arm) {
+  const auto& g = robot::largeNeedleDriver();
+  const std::string p = "psm" + std::to_string(arm + 1) + "_";
+  const Pose& base = spec.rcm[static_cast<std::size_t>(arm)];
+  const int self = armBit(arm);
+  const int affinity = kBitTable | kBitNeedle | otherArmBit(arm);
+  const std::string coll = " contype=\"" + std::to_string(self) + "\" conaffinity=\"" +
+                           std::to_string(affinity) + "\"";
+  x << "    <body name=\"" << p << "rcm\" pos=\"" << vec(base.translation()) << "\" quat=\""
+    << quat(base.linear()) << "\">\n";
+  x << "      <geom type=\"sphere\" size=\"0.003\" rgba=\"1 0.4 0.1 0.6\" contype=\"0\" "
+       "conaffinity=\"0\" group=\"2\"/>\n";
+  // One body per DH row: pos = (a, -d sin(alpha), d cos(alpha)), quat = Rx(alpha) Rz(offset).
+  static const char* kBodyNames[robot::kArmJoints] = {"yaw_link",  "pitch_link", "insertion_link",
+                                                      "roll_link", "wrist_pitch_link",
+                                                      "tool_yaw_link"};
+  std::string indent = "      ";
+  for (int i = 0; i < robot::kArmJoints; ++i) {
+    const auto& row = g.dh[static_cast<std::size_t>(i)];
+    const bool prismatic = row.type == robot::JointType::kPrismatic;
+    const double d = row.d;
+    const double offset = prismatic ? 0.0 : row.theta_offset;
+    const Vec3 pos(row.a, -d * std::sin(row.alpha), d * std::cos(row.alpha));
+    x << indent << "<body name=\"" << p << kBodyNames[i] << "\" pos=\"" << vec(pos)
+      << "\" quat=\"" << quat(rotX(row.alpha) * rotZ(offset)) << "\">\n";
+    const auto& lim = g.limits[static_cast<std::size_t>(i)];
+    const auto& jp = kJointPhysics[i];
+    x << indent << "  <joint name=\"" << p << g.joint_names[static_cast<std::size_t>(i)]
+      << "\" type=\"" << (prismatic ? "slide" : "hinge") << "\" axis=\"0 0 1\" range=\""
+      << num(lim.lower) << ' ' << num(lim.upper) << "\" limited=\"true\" armature=\""
+      << num(jp.armature) << "\" damping=\"" << num(jp.damping) << "\"/>\n";
+    x << indent << "  <inertial pos=\"0 0 0\" mass=\"" << num(kLinkMass[i])
+      << "\" diaginertia=\"" << num(kLinkInertia[i]) << ' ' << num(kLinkInertia[i]) << ' '
+      << num(kLinkInertia[i]) << "\"/>\n";
+    if (i == 2) {
+      // Instrument shaft (8 mm): its body frame origin is 0.4162 m behind the wrist.
+      x << indent << "  <geom name=\"" << p << "shaft\" type=\"capsule\" size=\"0.004\" "
+        << "fromto=\"0 0 0.2162 0 0 0.4102\" rgba=\"0.25 0.25 0.28 1\"" << coll << "/>\n";
+    } else if (i == 4) {
+      x << indent << "  <geom name=\"" << p << "wrist\" type=\"capsule\" size=\"0.0025\" "
+        << "fromto=\"0 0 0 " << num(g.pitch_to_yaw()) << " 0 0\" rgba=\"0.6 0.6 0.62 1\"" << coll
+        << "/>\n";
+    } else if (i == 5) {
+      writeJaws(x, spec, p, indent + "  ", coll);
+      // The tool-tip site: DH row 7, a fixed frame on the yaw link.
+      const auto& tip = g.dh[6];
+      x << indent << "  <site name=\"" << p << "tool_tip\" pos=\"0 0 0\" quat=\""
+        << quat(rotX(tip.alpha) * rotZ(tip.theta_offset)) << "\" size=\"0.0008\" "
+        << "rgba=\"0 1 0 0.5\" group=\"2\"/>\n";
+    }
+    indent += "  ";
+  }
+  for (int i = robot::kArmJoints - 1; i >= 0; --i) {
+    indent.resize(indent.size() - 2);
+    x << indent << "</body>\n";
+  }
+  x << "    </body>\n";
+}
+
+void writeNeedle(std::ostringstream& x, const SceneSpec& spec) {
+  const NeedleModel& n = spec.needle;
+  const auto& shape = n.shape;
+  const double chord =
+      2.0 * shape.radius * std::sin(0.5 * shape.arc / static_cast<double>(shape.segments));
+  // The needle frame starts at the workspace centre; trials place it where they need it.
+  x << "    <body name=\"needle\" pos=\"" << vec(spec.workspace_centre) << "\">\n";
+  x << "      <freejoint name=\"needle_free\"/>\n";
+  x << "      <site name=\"needle_centre\" size=\"0.0005\" rgba=\"1 1 0 0.5\" group=\"2\"/>\n";
+  // The frame body carries no mass of its own; the segments hang from it. A tiny inertial keeps
+  // MuJoCo's compiler content without changing the needle's dynamics measurably.
+  x << "      <inertial pos=\"0 0 0\" mass=\"1e-7\" diaginertia=\"1e-13 1e-13 1e-13\"/>\n";
+  std::string indent = "      ";
+  Pose parent = Pose::Identity();
+  for (int i = 0; i < shape.segments; ++i) {
+    const Pose rest = needleSegmentRestPose(shape, i);
+    const Pose local = parent.inverse() * rest;
+    x << indent << "<body name=\"needle_seg" << i << "\" pos=\"" << vec(local.translation())
+      << "\" quat=\"" << quat(local.linear()) << "\">\n";
+    if (i == 0) {
+      // The first segment is welded to the needle frame body: no joint.
+    } else {
+      x << indent << "  <joint name=\"needle_bend" << i << "\" type=\"ball\" stiffness=\""
+        << num(n.bend_stiffness) << "\" damping=\"" << num(n.bend_damping) << "\" armature=\""
+        << num(n.joint_armature) << "\"/>\n";
+    }
+    x << indent << "  <geom name=\"needle_geom" << i << "\" class=\"needle\" fromto=\"0 0 0 "
+      << num(chord) << " 0 0\"/>\n";
+    parent = rest;
+    indent += "  ";
+  }
+  for (int i = shape.segments - 1; i >= 0; --i) {
+    indent.resize(indent.size() - 2);
+    x << indent << "</body>\n";
+  }
+  x << "    </body>\n";
+}
+
+}  // namespace
+
+SceneSpec::SceneSpec() {
+  // RCMs 8 cm to either side of and 12 cm above the workspace, shafts pointing at its centre.
+  const double tilt = std::atan2(0.08, 0.12);
+  const Mat3 tilt_toward_plus_x = Eigen::AngleAxisd(-tilt, Vec3::UnitY()).toRotationMatrix();
+  rcm[0] = geometry::makePose(workspace_centre + Vec3(-0.08, 0.0, 0.12), tilt_toward_plus_x);
+  rcm[1] = geometry::makePose(workspace_centre + Vec3(0.08, 0.0, 0.12),
+                              Mat3(rotZ(kPi) * tilt_toward_plus_x));
+}
+
+geometry::Pose endoscopeCameraPose(const SceneSpec& spec, int side) {
+  const Vec3 right = Vec3::UnitX();
+  const Vec3 position =
+      spec.endoscope_position + (side == 0 ? -0.5 : 0.5) * spec.endoscope_baseline * right;
+  const Vec3 forward = (spec.workspace_centre - spec.endoscope_position).normalized();
+  const Vec3 z = -forward;
+  const Vec3 x = (right - right.dot(z) * z).normalized();
+  Mat3 r;
+  r.col(0) = x;
+  r.col(1) = z.cross(x);
+  r.col(2) = z;
+  return geometry::makePose(position, r);
+}
+
+geometry::Pose needleSegmentRestPose(const geometry::NeedleShape& shape, int segment) {
+  const double step = shape.arc / static_cast<double>(shape.segments);
+  const double phi = step * static_cast<double>(segment);
+  const Pose start = geometry::arcFrame(shape, phi);
+  const Pose middle = geometry::arcFrame(shape, phi + 0.5 * step);  // chord direction
+  return geometry::makePose(start.translation(), Mat3(middle.linear()));
+}
+
+std::string buildSceneXml(const SceneSpec& spec) {
+  std::ostringstream x;
+  const auto& c = spec.contact;
+  const auto& n = spec.needle;
+  x << "<!-- needlebench dual-PSM scene. Generated by needlebench (sim::buildSceneXml); do not "
+       "edit by hand. -->\n";
+  x << "<mujoco model=\"needlebench_dual_psm\">\n";
+  x << "  <compiler angle=\"radian\"/>\n";
+  x << "  <option timestep=\"" << num(spec.timestep)
+    << "\" integrator=\"Euler\" cone=\"elliptic\" impratio=\"5\" gravity=\"0 0 -9.81\"/>\n";
+  x << "  <size njmax=\"3000\" nconmax=\"600\"/>\n";
+  x << "  <visual>\n    <global offwidth=\"1280\" offheight=\"1024\"/>\n"
+       "    <quality shadowsize=\"2048\"/>\n    <map znear=\"0.01\" zfar=\"5\"/>\n"
+       "    <headlight ambient=\"0.35 0.35 0.35\" diffuse=\"0.5 0.5 0.5\"/>\n  </visual>\n";
+  x << "  <default>\n";
+  x << "    <default class=\"grip\">\n      <geom condim=\"4\" friction=\"" << num(c.friction)
+    << " 0.005 0.0001\" solref=\"" << num(c.solref_timeconst)
+    << " 1\" solimp=\"0.95 0.99 0.0001\"/>\n    </default>\n";
+  x << "    <default class=\"needle\">\n      <geom type=\"capsule\" size=\""
+    << num(n.shape.wire_radius) << "\" density=\"" << num(n.density) << "\" condim=\"4\" friction=\""
+    << num(c.friction) << " 0.005 0.0001\" solref=\"" << num(c.solref_timeconst)
+    << " 1\" solimp=\"0.95 0.99 0.0001\" contype=\"" << kBitNeedle << "\" conaffinity=\""
+    << (kBitTable | kBitPsm1 | kBitPsm2) << "\" rgba=\"0.85 0.85 0.9 1\"/>\n    </default>\n";
+  x << "  </default>\n";
+  x << "  <asset>\n    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" width=\"256\" "
+       "height=\"256\" rgb1=\"0.55 0.35 0.35\" rgb2=\"0.5 0.32 0.32\"/>\n"
+       "    <material name=\"tissue\" texture=\"grid\" texrepeat=\"8 8\" reflectance=\"0.05\"/>\n"
+       "  </asset>\n";
+  x << "  <worldbody>\n";
+  x << "    <light name=\"top\" pos=\"0 0 0.5\" dir=\"0 0 -1\" directional=\"true\" "
+       "diffuse=\"0.5 0.5 0.5\"/>\n";
+  x << "    <geom name=\"table\" type=\"box\" size=\"0.15 0.15 0.005\" pos=\""
+    << vec(Vec3(spec.workspace_centre.x(), spec.workspace_centre.y(), spec.table_height - 0.005))
+    << "\" material=\"tissue\" contype=\"" << kBitTable << "\" conaffinity=\""
+    << (kBitNeedle | kBitPsm1 | kBitPsm2) << "\"/>\n";
+  for (int side = 0; side < 2; ++side) {
+    const Pose cam = endoscopeCameraPose(spec, side);
+    x << "    <camera name=\"" << (side == 0 ? "endo_left" : "endo_right") << "\" pos=\""
+      << vec(cam.translation()) << "\" xyaxes=\"" << vec(cam.linear().col(0)) << ' '
+      << vec(cam.linear().col(1)) << "\" fovy=\"" << num(spec.endoscope_fovy_deg) << "\"/>\n";
+  }
+  for (int arm = 0; arm < kArms; ++arm) writeArm(x, spec, arm);
+  writeNeedle(x, spec);
+  x << "  </worldbody>\n";
+  // Grasp locks: one weld per (arm, needle segment), inactive until a contact-qualified closure
+  // activates it at the current relative pose (sim::GraspLock).
+  x << "  <equality>\n";
+  for (int arm = 0; arm < kArms; ++arm) {
+    for (int i = 0; i < n.shape.segments; ++i) {
+      x << "    <weld name=\"psm" << arm + 1 << "_lock" << i << "\" body1=\"psm" << arm + 1
+        << "_tool_yaw_link\" body2=\"needle_seg" << i << "\" active=\"false\" solref=\""
+        << num(4.0 * spec.timestep) << " 1\"/>\n";
+    }
+  }
+  x << "  </equality>\n";
+  x << "  <actuator>\n";
+  const auto& g = robot::largeNeedleDriver();
+  for (int arm = 0; arm < kArms; ++arm) {
+    const std::string p = "psm" + std::to_string(arm + 1) + "_";
+    for (int i = 0; i < robot::kArmJoints; ++i) {
+      const std::string joint = p + g.joint_names[static_cast<std::size_t>(i)];
+      x << "    <position name=\"" << joint << "_servo\" joint=\"" << joint << "\" kp=\""
+        << num(kJointPhysics[i].kp) << "\"/>\n";
+    }
+    for (int blade = 1; blade <= 2; ++blade) {
+      const std::string joint = p + "jaw" + std::to_string(blade);
+      x << "    <position name=\"" << joint << "_servo\" joint=\"" << joint << "\" kp=\""
+        << num(kJawKp) << "\" forcelimited=\"true\" forcerange=\"" << num(-kJawTorqueLimit)
+        << ' ' << num(kJawTorqueLimit) << "\"/>\n";
+    }
+  }
+  x << "  </actuator>\n";
+  x << "</mujoco>\n";
+  return x.str();
+}
+
+}  // namespace needlebench::sim

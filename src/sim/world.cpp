@@ -1,0 +1,303 @@
+#include "sim/world.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "util/error.hpp"
+
+namespace needlebench::sim {
+namespace {
+
+using geometry::Pose;
+using geometry::Vec3;
+
+int requireId(const mjModel* m, mjtObj type, const std::string& name) {
+  const int id = mj_name2id(m, type, name.c_str());
+  if (id < 0) {
+    throw util::InputError("scene model: missing " + std::string(mju_type2Str(type)) + " '" +
+                           name + "' required by the naming contract");
+  }
+  return id;
+}
+
+mjModel* compileXml(const std::string& xml, const std::string& origin) {
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  const char* name = "needlebench_scene.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size())) != 0) {
+    throw std::runtime_error("cannot allocate MuJoCo VFS file");
+  }
+  const int file = mj_findFileVFS(vfs.get(), name);
+  std::memcpy(vfs->filedata[file], xml.data(), xml.size());
+  char error[1024] = "";
+  mjModel* model = mj_loadXML(name, vfs.get(), error, sizeof(error));
+  mj_deleteFileVFS(vfs.get(), name);
+  if (!model) throw util::InputError(origin + ": " + error);
+  if (error[0] != '\0') {
+    mj_deleteModel(model);
+    throw util::InputError(origin + ": MuJoCo compiler warning: " + error);
+  }
+  return model;
+}
+
+SceneIndex buildIndex(const mjModel* m, int segments) {
+  SceneIndex idx;
+  const auto& g = robot::largeNeedleDriver();
+  for (int arm = 0; arm < kArms; ++arm) {
+    ArmIndex& a = idx.arm[static_cast<std::size_t>(arm)];
+    const std::string p = "psm" + std::to_string(arm + 1) + "_";
+    for (int i = 0; i < robot::kArmJoints; ++i) {
+      const std::string joint = p + g.joint_names[static_cast<std::size_t>(i)];
+      const int j = requireId(m, mjOBJ_JOINT, joint);
+      a.qpos[static_cast<std::size_t>(i)] = m->jnt_qposadr[j];
+      a.dof[static_cast<std::size_t>(i)] = m->jnt_dofadr[j];
+      a.actuator[static_cast<std::size_t>(i)] = requireId(m, mjOBJ_ACTUATOR, joint + "_servo");
+    }
+    for (int b = 0; b < 2; ++b) {
+      const std::string jaw = p + "jaw" + std::to_string(b + 1);
+      const int j = requireId(m, mjOBJ_JOINT, jaw);
+      a.jaw_qpos[static_cast<std::size_t>(b)] = m->jnt_qposadr[j];
+      a.jaw_dof[static_cast<std::size_t>(b)] = m->jnt_dofadr[j];
+      a.jaw_actuator[static_cast<std::size_t>(b)] = requireId(m, mjOBJ_ACTUATOR, jaw + "_servo");
+      a.pad_geom[static_cast<std::size_t>(b)] = requireId(m, mjOBJ_GEOM, jaw + "_pad");
+    }
+    a.tip_site = requireId(m, mjOBJ_SITE, p + "tool_tip");
+    a.rcm_body = requireId(m, mjOBJ_BODY, p + "rcm");
+    a.yaw_body = requireId(m, mjOBJ_BODY, p + "tool_yaw_link");
+    for (int s = 0; s < segments; ++s) {
+      a.lock_eq.push_back(requireId(m, mjOBJ_EQUALITY, p + "lock" + std::to_string(s)));
+    }
+    // An arm's geoms are those of bodies below its RCM body.
+    for (int geom = 0; geom < m->ngeom; ++geom) {
+      for (int b = m->geom_bodyid[geom]; b > 0; b = m->body_parentid[b]) {
+        if (b == a.rcm_body) {
+          if (m->geom_contype[geom] != 0 || m->geom_conaffinity[geom] != 0) a.geoms.push_back(geom);
+          break;
+        }
+      }
+    }
+  }
+  idx.needle_body = requireId(m, mjOBJ_BODY, "needle");
+  const int free = requireId(m, mjOBJ_JOINT, "needle_free");
+  idx.needle_qpos = m->jnt_qposadr[free];
+  idx.needle_dof = m->jnt_dofadr[free];
+  for (int s = 0; s < segments; ++s) {
+    idx.segment_body.push_back(requireId(m, mjOBJ_BODY, "needle_seg" + std::to_string(s)));
+    idx.segment_geom.push_back(requireId(m, mjOBJ_GEOM, "needle_geom" + std::to_string(s)));
+  }
+  idx.table_geom = requireId(m, mjOBJ_GEOM, "table");
+  idx.camera[0] = requireId(m, mjOBJ_CAMERA, "endo_left");
+  idx.camera[1] = requireId(m, mjOBJ_CAMERA, "endo_right");
+  return idx;
+}
+
+}  // namespace
+
+SceneModel::SceneModel(const SceneSpec& spec)
+    : SceneModel(compileXml(buildSceneXml(spec), "generated scene"), spec) {}
+
+SceneModel::SceneModel(mjModel* model, const SceneSpec& spec) : model_(model), spec_(spec) {
+  try {
+    index_ = buildIndex(model_, spec_.needle.shape.segments);
+  } catch (...) {
+    mj_deleteModel(model_);
+    throw;
+  }
+}
+
+std::shared_ptr<const SceneModel> SceneModel::fromFile(const std::string& path,
+                                                       const SceneSpec& spec) {
+  std::ifstream in(path);
+  if (!in) throw util::InputError(path + ": cannot open model file");
+  std::stringstream text;
+  text << in.rdbuf();
+  mjModel* model = compileXml(text.str(), path);
+  try {
+    return std::shared_ptr<const SceneModel>(new SceneModel(model, spec));
+  } catch (const util::InputError& e) {
+    throw util::InputError(path + ": " + e.what());
+  }
+}
+
+SceneModel::~SceneModel() { mj_deleteModel(model_); }
+
+World::World(std::shared_ptr<const SceneModel> scene) : scene_(std::move(scene)) {
+  model_ = mj_copyModel(nullptr, scene_->model());
+  data_ = mj_makeData(model_);
+  reset();
+}
+
+World::~World() {
+  mj_deleteData(data_);
+  mj_deleteModel(model_);
+}
+
+void World::reset() {
+  mj_resetData(model_, data_);
+  for (int e = 0; e < model_->neq; ++e) model_->eq_active[e] = scene_->model()->eq_active[e];
+  for (int g = 0; g < model_->ngeom; ++g) {
+    model_->geom_contype[g] = scene_->model()->geom_contype[g];
+    model_->geom_conaffinity[g] = scene_->model()->geom_conaffinity[g];
+  }
+  for (int arm = 0; arm < kArms; ++arm) {
+    target_[static_cast<std::size_t>(arm)] = armJoints(arm);
+    target_velocity_[static_cast<std::size_t>(arm)].setZero();
+    jaw_target_[static_cast<std::size_t>(arm)] = jawAngle(arm);
+  }
+  steps_ = 0;
+  mj_forward(model_, data_);
+}
+
+void World::applyControls() {
+  for (int arm = 0; arm < kArms; ++arm) {
+    const ArmIndex& a = index().arm[static_cast<std::size_t>(arm)];
+    const auto& q = target_[static_cast<std::size_t>(arm)];
+    const auto& qd = target_velocity_[static_cast<std::size_t>(arm)];
+    for (int i = 0; i < robot::kArmJoints; ++i) {
+      const int act = a.actuator[static_cast<std::size_t>(i)];
+      const int dof = a.dof[static_cast<std::size_t>(i)];
+      const double kp = model_->actuator_gainprm[act * mjNGAIN];
+      data_->ctrl[act] = q(i) + model_->dof_damping[dof] / kp * qd(i);
+      // Gravity and Coriolis compensation, as the dVRK controller does.
+      data_->qfrc_applied[dof] = data_->qfrc_bias[dof];
+    }
+    for (int b = 0; b < 2; ++b) {
+      data_->ctrl[a.jaw_actuator[static_cast<std::size_t>(b)]] =
+          0.5 * jaw_target_[static_cast<std::size_t>(arm)];
+      const int dof = a.jaw_dof[static_cast<std::size_t>(b)];
+      data_->qfrc_applied[dof] = data_->qfrc_bias[dof];
+    }
+  }
+}
+
+void World::step(int n) {
+  for (int i = 0; i < n; ++i) {
+    applyControls();
+    const double before = data_->time;
+    mj_step(model_, data_);
+    ++steps_;
+    if (data_->time <= before) {
+      throw util::SimulationError("MuJoCo reset the simulation (bad acceleration) at t=" +
+                                  std::to_string(before));
+    }
+    checkHealth();
+  }
+}
+
+void World::checkHealth() const {
+  static const char* kNames[] = {"near-singular inertia", "contact buffer full",
+                                 "constraint buffer full", "visual geom buffer full",
+                                 "bad qpos", "bad qvel", "bad qacc", "bad ctrl"};
+  for (int w = 0; w < mjNWARNING; ++w) {
+    if (w == mjWARN_VGEOMFULL) continue;  // a rendering matter, not physics
+    if (data_->warning[w].number > 0) {
+      throw util::SimulationError(std::string("MuJoCo warning: ") + kNames[w] + " (info " +
+                                  std::to_string(data_->warning[w].lastinfo) + ") at t=" +
+                                  std::to_string(data_->time));
+    }
+  }
+}
+
+robot::JointVector World::armJoints(int arm) const {
+  const ArmIndex& a = index().arm[static_cast<std::size_t>(arm)];
+  robot::JointVector q;
+  for (int i = 0; i < robot::kArmJoints; ++i) q(i) = data_->qpos[a.qpos[static_cast<std::size_t>(i)]];
+  return q;
+}
+
+robot::JointVector World::armVelocities(int arm) const {
+  const ArmIndex& a = index().arm[static_cast<std::size_t>(arm)];
+  robot::JointVector v;
+  for (int i = 0; i < robot::kArmJoints; ++i) v(i) = data_->qvel[a.dof[static_cast<std::size_t>(i)]];
+  return v;
+}
+
+void World::setArmJoints(int arm, const robot::JointVector& q) {
+  const ArmIndex& a = index().arm[static_cast<std::size_t>(arm)];
+  for (int i = 0; i < robot::kArmJoints; ++i) {
+    data_->qpos[a.qpos[static_cast<std::size_t>(i)]] = q(i);
+    data_->qvel[a.dof[static_cast<std::size_t>(i)]] = 0.0;
+  }
+  target_[static_cast<std::size_t>(arm)] = q;
+  target_velocity_[static_cast<std::size_t>(arm)].setZero();
+}
+
+void World::setServoTarget(int arm, const robot::JointVector& q, const robot::JointVector& qdot) {
+  target_[static_cast<std::size_t>(arm)] = q;
+  target_velocity_[static_cast<std::size_t>(arm)] = qdot;
+}
+
+double World::jawAngle(int arm) const {
+  const ArmIndex& a = index().arm[static_cast<std::size_t>(arm)];
+  return data_->qpos[a.jaw_qpos[0]] + data_->qpos[a.jaw_qpos[1]];
+}
+
+void World::setJawAngle(int arm, double angle) {
+  const ArmIndex& a = index().arm[static_cast<std::size_t>(arm)];
+  for (int b = 0; b < 2; ++b) {
+    data_->qpos[a.jaw_qpos[static_cast<std::size_t>(b)]] = 0.5 * angle;
+    data_->qvel[a.jaw_dof[static_cast<std::size_t>(b)]] = 0.0;
+  }
+  jaw_target_[static_cast<std::size_t>(arm)] = angle;
+}
+
+void World::setJawTarget(int arm, double angle) { jaw_target_[static_cast<std::size_t>(arm)] = angle; }
+
+Pose World::rcmPose(int arm) const {
+  const int b = index().arm[static_cast<std::size_t>(arm)].rcm_body;
+  return geometry::poseFromMujoco(data_->xpos + 3 * b, data_->xquat + 4 * b);
+}
+
+Pose World::toolTipPose(int arm) const {
+  const int s = index().arm[static_cast<std::size_t>(arm)].tip_site;
+  Pose pose = Pose::Identity();
+  pose.translation() = Vec3(data_->site_xpos[3 * s], data_->site_xpos[3 * s + 1],
+                            data_->site_xpos[3 * s + 2]);
+  pose.linear() = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(data_->site_xmat + 9 * s);
+  return pose;
+}
+
+Pose World::yawLinkPose(int arm) const {
+  const int b = index().arm[static_cast<std::size_t>(arm)].yaw_body;
+  return geometry::poseFromMujoco(data_->xpos + 3 * b, data_->xquat + 4 * b);
+}
+
+Pose World::needlePose() const {
+  const int b = index().needle_body;
+  return geometry::poseFromMujoco(data_->xpos + 3 * b, data_->xquat + 4 * b);
+}
+
+void World::setNeedlePose(const Pose& world_T_needle) {
+  geometry::poseToMujoco(world_T_needle, data_->qpos + index().needle_qpos,
+                         data_->qpos + index().needle_qpos + 3);
+  for (int i = 0; i < model_->nv; ++i) {
+    // Zero the needle's velocities: its free joint and every bending joint after it.
+    if (i >= index().needle_dof) data_->qvel[i] = 0.0;
+  }
+}
+
+void World::straightenNeedle() {
+  const int first = index().needle_qpos + 7;
+  for (int i = first; i < model_->nq; ++i) data_->qpos[i] = model_->qpos0[i];
+}
+
+Pose World::segmentPose(int segment) const {
+  const int b = index().segment_body[static_cast<std::size_t>(segment)];
+  return geometry::poseFromMujoco(data_->xpos + 3 * b, data_->xquat + 4 * b);
+}
+
+double World::needleShapeError() const {
+  const Pose needle = needlePose();
+  double worst = 0.0;
+  for (int s = 0; s < segments(); ++s) {
+    const Pose rest = needle * needleSegmentRestPose(scene_->spec().needle.shape, s);
+    worst = std::max(worst, (rest.translation() - segmentPose(s).translation()).norm());
+  }
+  return worst;
+}
+
+void World::forward() { mj_forward(model_, data_); }
+
+}  // namespace needlebench::sim

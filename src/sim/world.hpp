@@ -1,0 +1,136 @@
+// The MuJoCo world of one worker: its own mjModel copy (grasp locks live in mjModel in 2.2) and
+// mjData, with named access to the arms, jaws and needle. Mirrors MuJoCo's split: SceneModel is
+// compiled once and only read; World is the mutable per-trial state.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <mujoco/mujoco.h>
+
+#include "geometry/pose.hpp"
+#include "robot/psm_kinematics.hpp"
+#include "sim/scene.hpp"
+
+namespace needlebench::sim {
+
+// Indices into the compiled model, looked up once by name (the naming contract).
+struct ArmIndex {
+  std::array<int, robot::kArmJoints> qpos{};  // qpos address of each arm joint
+  std::array<int, robot::kArmJoints> dof{};
+  std::array<int, robot::kArmJoints> actuator{};
+  std::array<int, 2> jaw_qpos{};
+  std::array<int, 2> jaw_dof{};
+  std::array<int, 2> jaw_actuator{};
+  std::array<int, 2> pad_geom{};
+  int tip_site = -1;
+  int rcm_body = -1;
+  int yaw_body = -1;  // the distal wrist link the grasp lock welds to
+  std::vector<int> lock_eq;  // weld per needle segment
+  std::vector<int> geoms;    // every collision geom of the arm
+};
+
+struct SceneIndex {
+  std::array<ArmIndex, kArms> arm;
+  int needle_body = -1;
+  int needle_qpos = -1;  // free joint: 3 position + 4 quaternion
+  int needle_dof = -1;
+  std::vector<int> segment_body;
+  std::vector<int> segment_geom;
+  int table_geom = -1;
+  std::array<int, 2> camera{};  // endo_left, endo_right
+};
+
+// A compiled scene, immutable after construction; shared by all workers of a run.
+class SceneModel {
+ public:
+  explicit SceneModel(const SceneSpec& spec);
+  // Loads an MJCF file (e.g. a hand-edited scene); throws util::InputError naming the file.
+  static std::shared_ptr<const SceneModel> fromFile(const std::string& path, const SceneSpec& spec);
+  ~SceneModel();
+  SceneModel(const SceneModel&) = delete;
+  SceneModel& operator=(const SceneModel&) = delete;
+
+  const mjModel* model() const { return model_; }
+  const SceneSpec& spec() const { return spec_; }
+  const SceneIndex& index() const { return index_; }
+
+ private:
+  SceneModel(mjModel* model, const SceneSpec& spec);
+  mjModel* model_ = nullptr;
+  SceneSpec spec_;
+  SceneIndex index_;
+};
+
+// Mutable simulation state of one worker.
+class World {
+ public:
+  explicit World(std::shared_ptr<const SceneModel> scene);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // Restores the initial state (qpos0, no locks, servo targets at qpos0).
+  void reset();
+
+  // Advances n physics steps with gravity compensation of the arms. Throws util::SimulationError
+  // on any MuJoCo warning (instability, contact buffer full, bad qacc) or a non-finite state.
+  void step(int n = 1);
+  double time() const { return data_->time; }
+  double timestep() const { return model_->opt.timestep; }
+  long stepCount() const { return steps_; }
+
+  // Arm state and servo targets. setArmJoints teleports (scene setup only); trials move the arms
+  // through setServoTarget and step().
+  robot::JointVector armJoints(int arm) const;
+  robot::JointVector armVelocities(int arm) const;
+  void setArmJoints(int arm, const robot::JointVector& q);
+  // Position servo with velocity feed-forward: the actuator sees q + (damping/kp) * qdot.
+  void setServoTarget(int arm, const robot::JointVector& q,
+                      const robot::JointVector& qdot = robot::JointVector::Zero());
+  robot::JointVector servoTarget(int arm) const { return target_[static_cast<std::size_t>(arm)]; }
+  double jawAngle(int arm) const;  // opening angle between the blades, rad
+  void setJawAngle(int arm, double angle);  // teleport (setup only)
+  void setJawTarget(int arm, double angle);
+  double jawTarget(int arm) const { return jaw_target_[static_cast<std::size_t>(arm)]; }
+
+  geometry::Pose rcmPose(int arm) const;      // world_T_base (DH base frame)
+  geometry::Pose toolTipPose(int arm) const;  // world_T_tip from the site
+  geometry::Pose yawLinkPose(int arm) const;
+
+  // The needle frame (circle centre, arc in its x-y plane) from the root body.
+  geometry::Pose needlePose() const;
+  // Teleports the needle rigidly (bend state kept), zeroing its velocity.
+  void setNeedlePose(const geometry::Pose& world_T_needle);
+  // Resets the needle's bending joints to its rest shape.
+  void straightenNeedle();
+  geometry::Pose segmentPose(int segment) const;
+  int segments() const { return static_cast<int>(index().segment_body.size()); }
+  // Largest deviation (m) of a segment origin from where the rigid rest shape would put it.
+  double needleShapeError() const;
+
+  // Recomputes derived quantities (poses, contacts) after direct state writes.
+  void forward();
+
+  mjModel* model() { return model_; }
+  const mjModel* model() const { return model_; }
+  mjData* data() { return data_; }
+  const mjData* data() const { return data_; }
+  const SceneModel& scene() const { return *scene_; }
+  const SceneIndex& index() const { return scene_->index(); }
+
+ private:
+  void checkHealth() const;
+  void applyControls();
+  std::shared_ptr<const SceneModel> scene_;
+  mjModel* model_ = nullptr;
+  mjData* data_ = nullptr;
+  std::array<robot::JointVector, kArms> target_{};
+  std::array<robot::JointVector, kArms> target_velocity_{};
+  std::array<double, kArms> jaw_target_{};
+  long steps_ = 0;
+};
+
+}  // namespace needlebench::sim

@@ -1,0 +1,79 @@
+// The generated scene compiles, follows the naming contract, and its kinematics match the DH
+// model exactly.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "robot/psm_kinematics.hpp"
+#include "sim/world.hpp"
+#include "util/error.hpp"
+
+namespace needlebench::sim {
+namespace {
+
+std::shared_ptr<const SceneModel> defaultScene() {
+  static const auto scene = std::make_shared<const SceneModel>(SceneSpec{});
+  return scene;
+}
+
+TEST(Scene, CompilesWithNamingContract) {
+  const mjModel* m = defaultScene()->model();
+  for (const char* arm : {"psm1_", "psm2_"}) {
+    for (const char* j : {"outer_yaw", "outer_pitch", "outer_insertion", "outer_roll",
+                          "outer_wrist_pitch", "outer_wrist_yaw", "jaw1", "jaw2"}) {
+      EXPECT_GE(mj_name2id(m, mjOBJ_JOINT, (std::string(arm) + j).c_str()), 0) << arm << j;
+    }
+    EXPECT_GE(mj_name2id(m, mjOBJ_SITE, (std::string(arm) + "tool_tip").c_str()), 0);
+    EXPECT_GE(mj_name2id(m, mjOBJ_BODY, (std::string(arm) + "rcm").c_str()), 0);
+  }
+  EXPECT_GE(mj_name2id(m, mjOBJ_CAMERA, "endo_left"), 0);
+  EXPECT_GE(mj_name2id(m, mjOBJ_CAMERA, "endo_right"), 0);
+  EXPECT_EQ(m->opt.timestep, 5e-4);
+}
+
+TEST(Scene, MjcfToolTipMatchesDhForwardKinematics) {
+  World world(defaultScene());
+  const robot::PsmKinematics kin;
+  const auto& limits = kin.geometry().limits;
+  std::mt19937_64 rng(7);
+  double worst_pos = 0.0, worst_rot = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    for (int arm = 0; arm < kArms; ++arm) {
+      robot::JointVector q;
+      for (int i = 0; i < robot::kArmJoints; ++i) {
+        std::uniform_real_distribution<double> u(limits[static_cast<std::size_t>(i)].lower,
+                                                 limits[static_cast<std::size_t>(i)].upper);
+        q(i) = u(rng);
+      }
+      world.setArmJoints(arm, q);
+    }
+    world.forward();
+    for (int arm = 0; arm < kArms; ++arm) {
+      const geometry::Pose expected = world.rcmPose(arm) * kin.forward(world.armJoints(arm));
+      const auto err = geometry::poseError(expected, world.toolTipPose(arm));
+      worst_pos = std::max(worst_pos, err.position);
+      worst_rot = std::max(worst_rot, err.rotation);
+    }
+  }
+  EXPECT_LT(worst_pos, 1e-6);
+  EXPECT_LT(worst_rot, 1e-6);
+  RecordProperty("fk_vs_mjcf_position_m", std::to_string(worst_pos));
+  RecordProperty("fk_vs_mjcf_rotation_rad", std::to_string(worst_rot));
+}
+
+TEST(Scene, RcmFrameIsDhBaseFrame) {
+  World world(defaultScene());
+  world.forward();
+  for (int arm = 0; arm < kArms; ++arm) {
+    const auto err = geometry::poseError(world.rcmPose(arm), world.scene().spec().rcm[arm]);
+    EXPECT_LT(err.position, 1e-9);
+    EXPECT_LT(err.rotation, 1e-9);
+  }
+}
+
+TEST(Scene, MissingModelFileIsInputError) {
+  EXPECT_THROW(SceneModel::fromFile("/nonexistent/scene.xml", SceneSpec{}), util::InputError);
+}
+
+}  // namespace
+}  // namespace needlebench::sim
