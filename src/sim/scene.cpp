@@ -158,6 +158,38 @@ void writeArm(std::ostringstream& x, const SceneSpec& spec, int arm) {
   x << "    </body>\n";
 }
 
+// Writes segment i (and, recursively, the rest of its branch) as a child of segment `parent`
+// (-1: the needle frame body). The ball joint sits at the point shared with the parent: the
+// segment's start when the branch runs toward the tip, its end when it runs toward the base.
+void writeSegment(std::ostringstream& x, const SceneSpec& spec, int i, int parent, double chord,
+                  const std::string& indent) {
+  const NeedleModel& n = spec.needle;
+  const Pose parent_pose =
+      parent < 0 ? Pose::Identity() : needleSegmentRestPose(n.shape, parent);
+  const Pose local = parent_pose.inverse() * needleSegmentRestPose(n.shape, i);
+  x << indent << "<body name=\"needle_seg" << i << "\" pos=\"" << vec(local.translation())
+    << "\" quat=\"" << quat(local.linear()) << "\">\n";
+  if (parent >= 0) {
+    const bool toward_tip = i > parent;
+    x << indent << "  <joint name=\"needle_bend" << i << "\" type=\"ball\" pos=\""
+      << (toward_tip ? "0" : num(chord)) << " 0 0\" stiffness=\"" << num(n.bend_stiffness)
+      << "\" damping=\"" << num(n.bend_damping) << "\" armature=\"" << num(n.joint_armature)
+      << "\"/>\n";
+  }
+  x << indent << "  <geom name=\"needle_geom" << i << "\" class=\"needle\" fromto=\"0 0 0 "
+    << num(chord) << " 0 0\"/>\n";
+  const std::string inner = indent + "  ";
+  if (parent < 0) {
+    if (i + 1 < n.shape.segments) writeSegment(x, spec, i + 1, i, chord, inner);
+    if (i - 1 >= 0) writeSegment(x, spec, i - 1, i, chord, inner);
+  } else if (i > parent && i + 1 < n.shape.segments) {
+    writeSegment(x, spec, i + 1, i, chord, inner);
+  } else if (i < parent && i - 1 >= 0) {
+    writeSegment(x, spec, i - 1, i, chord, inner);
+  }
+  x << indent << "</body>\n";
+}
+
 void writeNeedle(std::ostringstream& x, const SceneSpec& spec) {
   const NeedleModel& n = spec.needle;
   const auto& shape = n.shape;
@@ -170,29 +202,10 @@ void writeNeedle(std::ostringstream& x, const SceneSpec& spec) {
   // The frame body carries no mass of its own; the segments hang from it. A tiny inertial keeps
   // MuJoCo's compiler content without changing the needle's dynamics measurably.
   x << "      <inertial pos=\"0 0 0\" mass=\"1e-7\" diaginertia=\"1e-13 1e-13 1e-13\"/>\n";
-  std::string indent = "      ";
-  Pose parent = Pose::Identity();
-  for (int i = 0; i < shape.segments; ++i) {
-    const Pose rest = needleSegmentRestPose(shape, i);
-    const Pose local = parent.inverse() * rest;
-    x << indent << "<body name=\"needle_seg" << i << "\" pos=\"" << vec(local.translation())
-      << "\" quat=\"" << quat(local.linear()) << "\">\n";
-    if (i == 0) {
-      // The first segment is welded to the needle frame body: no joint.
-    } else {
-      x << indent << "  <joint name=\"needle_bend" << i << "\" type=\"ball\" stiffness=\""
-        << num(n.bend_stiffness) << "\" damping=\"" << num(n.bend_damping) << "\" armature=\""
-        << num(n.joint_armature) << "\"/>\n";
-    }
-    x << indent << "  <geom name=\"needle_geom" << i << "\" class=\"needle\" fromto=\"0 0 0 "
-      << num(chord) << " 0 0\"/>\n";
-    parent = rest;
-    indent += "  ";
-  }
-  for (int i = shape.segments - 1; i >= 0; --i) {
-    indent.resize(indent.size() - 2);
-    x << indent << "</body>\n";
-  }
+  // The chain branches from the middle segment (welded to the frame body) toward both ends:
+  // half the depth of a chain rooted at one end, which MuJoCo's factorisation rewards.
+  const int middle = shape.segments / 2;
+  writeSegment(x, spec, middle, -1, chord, "      ");
   x << "    </body>\n";
 }
 
