@@ -67,7 +67,7 @@ file(GLOB NB_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
 if(NB_BENCH_SOURCES)
   add_executable(needlebench_bench ${NB_BENCH_SOURCES})
   target_compile_options(needlebench_bench PRIVATE ${NB_WARNINGS})
-  target_link_libraries(needlebench_bench PRIVATE needlebench_lib benchmark::benchmark)
+  target_link_libraries(needlebench_bench PRIVATE needlebench_lib benchmark::benchmark benchmark::benchmark_main)
 endif()
 
 # Tests: one GoogleTest executable per folder under tests/, mirroring src/.
