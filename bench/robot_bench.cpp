@@ -70,7 +70,3 @@ void BM_PsmInverse(benchmark::State& state) {
 BENCHMARK(BM_PsmInverse);
 
 }  // namespace
-
-// The bench executable links benchmark::benchmark (not benchmark_main), so one file defines
-// main; this is it.
-
