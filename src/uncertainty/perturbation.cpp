@@ -1,0 +1,91 @@
+#include "uncertainty/perturbation.hpp"
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+namespace needlebench::uncertainty {
+namespace {
+
+// `!(value >= 0)` so that NaN is rejected too.
+void requireNonNegative(double value, const char* field) {
+  if (!std::isfinite(value) || !(value >= 0.0)) {
+    throw std::invalid_argument(std::string("PerturbationSpec.") + field +
+                                " must be finite and >= 0, got " + std::to_string(value));
+  }
+}
+
+}  // namespace
+
+void PerturbationSpec::validate() const {
+  requireNonNegative(magnitude, "magnitude");
+  requireNonNegative(jitter, "jitter");
+  requireNonNegative(p_normal, "p_normal");
+  requireNonNegative(p_radial, "p_radial");
+  requireNonNegative(p_tangent, "p_tangent");
+  const double sum = p_normal + p_radial + p_tangent;
+  if (std::abs(sum - 1.0) > 1e-9) {
+    throw std::invalid_argument(
+        "PerturbationSpec.p_normal + p_radial + p_tangent must sum to 1, got " +
+        std::to_string(sum));
+  }
+}
+
+const char* toString(PerturbationAxis axis) {
+  switch (axis) {
+    case PerturbationAxis::kNormal:
+      return "normal";
+    case PerturbationAxis::kRadial:
+      return "radial";
+    case PerturbationAxis::kTangent:
+      return "tangent";
+  }
+  return "unknown";
+}
+
+Perturbation drawPerturbation(const PerturbationSpec& spec,
+                              const geometry::Pose& world_T_graspframe, util::Rng& rng) {
+  spec.validate();
+  Perturbation result;
+  result.point = world_T_graspframe.translation();
+  result.world_axis = world_T_graspframe.linear().col(2).normalized();
+  if (!spec.enabled) return result;
+
+  // Fixed draw order (axis, sign, jitter) is part of the reproducibility contract.
+  std::discrete_distribution<int> pick_axis({spec.p_normal, spec.p_radial, spec.p_tangent});
+  std::bernoulli_distribution positive(0.5);
+  std::uniform_real_distribution<double> jitter(-spec.jitter, spec.jitter);
+  const int axis = pick_axis(rng);
+  const double sign = positive(rng) ? 1.0 : -1.0;
+  result.angle = sign * (spec.magnitude + jitter(rng));
+
+  // Frame columns: x = T_p, y = inward radial, z = Z_p.
+  switch (axis) {
+    case 0:
+      result.axis = PerturbationAxis::kNormal;
+      result.world_axis = world_T_graspframe.linear().col(2);
+      break;
+    case 1:
+      result.axis = PerturbationAxis::kRadial;
+      result.world_axis = world_T_graspframe.linear().col(1);
+      break;
+    default:
+      result.axis = PerturbationAxis::kTangent;
+      result.world_axis = world_T_graspframe.linear().col(0);
+      break;
+  }
+  // Guards against a caller's frame that is only nearly orthonormal.
+  result.world_axis.normalize();
+  return result;
+}
+
+geometry::Pose applyPerturbation(const geometry::Pose& world_T_needle,
+                                 const Perturbation& perturbation) {
+  // (t - P) + P need not round back to t; a zero perturbation must leave the pose untouched.
+  if (perturbation.angle == 0.0) return world_T_needle;
+  return geometry::rotateAboutWorldAxis(world_T_needle, perturbation.point, perturbation.world_axis,
+                                        perturbation.angle);
+}
+
+}  // namespace needlebench::uncertainty
