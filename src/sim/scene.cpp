@@ -71,6 +71,9 @@ constexpr double kJawKp = 0.05;
 constexpr double kJawTorqueLimit = 0.002;
 constexpr double kJawArmature = 1e-6;
 constexpr double kJawDamping = 5e-4;
+// The blades do not collide with each other, so their joint limit stops them just past closed
+// instead of letting them cross (the dVRK's negative jaw angles mean squeezing, not crossing).
+constexpr double kJawOvertravel = -0.03;
 
 // Two blades pivoting on the yaw axis (z6 = -x7). Each joint value is half the opening angle, so
 // the dVRK jaw angle is psmN_jaw1 + psmN_jaw2. In the yaw-link frame the jaws extend along +y6
@@ -86,7 +89,7 @@ void writeJaws(std::ostringstream& x, const SceneSpec& spec, const std::string& 
     const double side = blade == 0 ? -1.0 : 1.0;  // blade 1 on -x6, blade 2 on +x6
     x << indent << "<body name=\"" << name << "_link\">\n";
     x << indent << "  <joint name=\"" << name << "\" type=\"hinge\" axis=\"0 0 " << num(-side)
-      << "\" range=\"" << num(0.5 * jaw_limit.lower) << ' ' << num(0.5 * jaw_limit.upper)
+      << "\" range=\"" << num(kJawOvertravel) << ' ' << num(0.5 * jaw_limit.upper)
       << "\" limited=\"true\" armature=\"" << num(kJawArmature) << "\" damping=\""
       << num(kJawDamping) << "\"/>\n";
     x << indent << "  <inertial pos=\"0 " << num(0.5 * j.length)
@@ -268,7 +271,7 @@ std::string buildSceneXml(const SceneSpec& spec) {
   x << "  </default>\n";
   x << "  <asset>\n    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" width=\"256\" "
        "height=\"256\" rgb1=\"0.55 0.35 0.35\" rgb2=\"0.5 0.32 0.32\"/>\n"
-       "    <material name=\"tissue\" texture=\"grid\" texrepeat=\"8 8\" reflectance=\"0.05\"/>\n"
+       "    <material name=\"tissue\" texture=\"grid\" texrepeat=\"8 8\" reflectance=\"0\"/>\n"
        "  </asset>\n";
   x << "  <worldbody>\n";
   x << "    <light name=\"top\" pos=\"0 0 0.5\" dir=\"0 0 -1\" directional=\"true\" "

@@ -1,0 +1,219 @@
+#include "motion/primitives.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace needlebench::motion {
+namespace {
+
+using geometry::Pose;
+using geometry::Vec3;
+
+Pose alongJaws(double distance) {
+  Pose t = Pose::Identity();
+  t.translation() = Vec3(0.0, 0.0, distance);
+  return t;
+}
+
+double maxJump(const robot::JointVector& a, const robot::JointVector& b) {
+  return (a - b).cwiseAbs().maxCoeff();
+}
+
+MotionFailure fromIk(robot::IkStatus s) {
+  return s == robot::IkStatus::kOutOfLimits ? MotionFailure::kJointLimits
+                                            : MotionFailure::kUnreachable;
+}
+
+}  // namespace
+
+const char* toString(MotionFailure f) {
+  switch (f) {
+    case MotionFailure::kNone: return "none";
+    case MotionFailure::kUnreachable: return "unreachable";
+    case MotionFailure::kJointLimits: return "joint limits";
+    case MotionFailure::kDiscontinuous: return "IK discontinuity";
+    case MotionFailure::kCollision: return "collision";
+  }
+  return "unknown";
+}
+
+ArmSetup makeArmSetup(const sim::SceneSpec& spec) {
+  ArmSetup setup;
+  setup.base = spec.rcm;
+  for (int arm = 0; arm < sim::kArms; ++arm) {
+    // Park: shaft toward the workspace centre, tip 7 cm from the RCM, wrist straight.
+    const Vec3 p = spec.rcm[static_cast<std::size_t>(arm)].inverse() * spec.workspace_centre;
+    robot::JointVector q = robot::JointVector::Zero();
+    q(0) = std::atan2(p.x(), -p.z());
+    q(1) = -std::atan2(p.y(), std::hypot(p.x(), p.z()));
+    q(2) = 0.07 + setup.kinematics.geometry().rcm_to_wrist_offset() -
+           setup.kinematics.geometry().pitch_to_yaw();
+    setup.park[static_cast<std::size_t>(arm)] = q;
+  }
+  return setup;
+}
+
+robot::IkResult solveTip(const ArmSetup& setup, int arm, const Pose& world_tip,
+                         const robot::JointVector& hint) {
+  robot::IkResult ik = setup.kinematics.inverse(
+      setup.base[static_cast<std::size_t>(arm)].inverse() * world_tip, hint);
+  if (ik.ok() && ik.q(2) < setup.min_insertion) ik.status = robot::IkStatus::kOutOfLimits;
+  return ik;
+}
+
+MotionPlan planCartesian(const ArmSetup& setup, int arm, const robot::JointVector& q_start,
+                         const Pose& frame_from, const Pose& frame_to, const Pose& tip_T_frame,
+                         CheckContext context, double step_scale) {
+  MotionPlan plan;
+  const auto dist = geometry::poseError(frame_from, frame_to);
+  const double lin = setup.limits.cartesian_step * step_scale;
+  const double rot = setup.limits.rotation_step * step_scale;
+  const int n = std::max(1, static_cast<int>(std::ceil(std::max(dist.position / lin,
+                                                                dist.rotation / rot))));
+  const Pose frame_T_tip = tip_T_frame.inverse();
+  std::vector<robot::JointVector> waypoints{q_start};
+  robot::JointVector q = q_start;
+  for (int k = 1; k <= n; ++k) {
+    const Pose frame = geometry::interpolate(frame_from, frame_to, static_cast<double>(k) / n);
+    const auto ik = solveTip(setup, arm, frame * frame_T_tip, q);
+    if (!ik.ok()) {
+      plan.failure = fromIk(ik.status);
+      plan.detail = std::string("IK ") + robot::toString(ik.status) + " at step " +
+                    std::to_string(k) + "/" + std::to_string(n);
+      return plan;
+    }
+    if (maxJump(ik.q, q) > setup.max_joint_jump * step_scale) {
+      plan.failure = MotionFailure::kDiscontinuous;
+      plan.detail = "joint jump " + std::to_string(maxJump(ik.q, q)) + " at step " +
+                    std::to_string(k);
+      return plan;
+    }
+    if (context.checker) {
+      context.scene.q[static_cast<std::size_t>(arm)] = ik.q;
+      if (context.needle_follows_frame) context.scene.needle = frame;
+      std::string what;
+      if (!context.checker->collisionFree(context.scene, &what)) {
+        plan.failure = MotionFailure::kCollision;
+        plan.detail = what + " at step " + std::to_string(k);
+        return plan;
+      }
+    }
+    q = ik.q;
+    waypoints.push_back(q);
+  }
+  plan.trajectory = timeCartesianPath(arm, std::move(waypoints), setup.kinematics, setup.limits);
+  return plan;
+}
+
+MotionPlan planJointMove(const ArmSetup& setup, int arm, const robot::JointVector& from,
+                         const robot::JointVector& to, CheckContext context) {
+  MotionPlan plan;
+  if (!setup.kinematics.withinLimits(to)) {
+    plan.failure = MotionFailure::kJointLimits;
+    plan.detail = "joint move target out of limits";
+    return plan;
+  }
+  if (context.checker) {
+    const double span = maxJump(from, to);
+    const int n = std::max(1, static_cast<int>(std::ceil(span / 0.02)));
+    for (int k = 1; k <= n; ++k) {
+      context.scene.q[static_cast<std::size_t>(arm)] =
+          from + (static_cast<double>(k) / n) * (to - from);
+      std::string what;
+      if (!context.checker->collisionFree(context.scene, &what)) {
+        plan.failure = MotionFailure::kCollision;
+        plan.detail = what + " during joint move";
+        return plan;
+      }
+    }
+  }
+  plan.trajectory = timeJointMove(arm, from, to, setup.limits);
+  return plan;
+}
+
+namespace {
+
+// Retreat and park of the giving arm, with the other arm (already holding) at q_other.
+void planBackOff(const ArmSetup& setup, int giving, const robot::JointVector& q_giving,
+                 const robot::JointVector& q_other, const Pose& needle, SceneChecker* checker,
+                 HandoffPlan& plan) {
+  const int other = 1 - giving;
+  CheckContext ctx;
+  ctx.checker = checker;
+  ctx.scene.q[static_cast<std::size_t>(giving)] = q_giving;
+  ctx.scene.q[static_cast<std::size_t>(other)] = q_other;
+  ctx.scene.jaw[static_cast<std::size_t>(giving)] = setup.jaw_open;
+  ctx.scene.needle = needle;
+  ctx.scene.pads_on_needle = {true, true};
+  const Pose tip = setup.base[static_cast<std::size_t>(giving)] *
+                   setup.kinematics.forward(q_giving);
+  const MotionPlan retreat = planCartesian(setup, giving, q_giving, tip,
+                                           tip * alongJaws(-setup.pregrasp_offset),
+                                           Pose::Identity(), ctx);
+  if (!retreat.ok()) {
+    plan.failure = retreat.failure;
+    plan.detail = "retreat: " + retreat.detail;
+    return;
+  }
+  ctx.scene.pads_on_needle[static_cast<std::size_t>(giving)] = false;
+  const MotionPlan park = planJointMove(setup, giving, retreat.trajectory.q.back(),
+                                        setup.park[static_cast<std::size_t>(giving)], ctx);
+  if (!park.ok()) {
+    plan.failure = park.failure;
+    plan.detail = "park: " + park.detail;
+    return;
+  }
+  plan.retreat = retreat.trajectory;
+  plan.to_park = park.trajectory;
+}
+
+}  // namespace
+
+HandoffPlan planHandoff(const ArmSetup& setup, int receiving, const robot::JointVector& q_receiving,
+                        const robot::JointVector& q_giving, const Pose& needle,
+                        const Pose& needle_T_tip, SceneChecker* checker) {
+  HandoffPlan plan;
+  const int giving = 1 - receiving;
+  const Pose tip_grasp = needle * needle_T_tip;
+  const Pose tip_pre = tip_grasp * alongJaws(-setup.pregrasp_offset);
+  const auto ik_pre = solveTip(setup, receiving, tip_pre, q_receiving);
+  if (!ik_pre.ok()) {
+    plan.failure = fromIk(ik_pre.status);
+    plan.detail = std::string("pre-grasp IK ") + robot::toString(ik_pre.status);
+    return plan;
+  }
+  CheckContext ctx;
+  ctx.checker = checker;
+  ctx.scene.q[static_cast<std::size_t>(giving)] = q_giving;
+  ctx.scene.jaw[static_cast<std::size_t>(receiving)] = setup.jaw_open;
+  ctx.scene.needle = needle;
+  ctx.scene.pads_on_needle[static_cast<std::size_t>(giving)] = true;
+  const MotionPlan to_pre = planJointMove(setup, receiving, q_receiving, ik_pre.q, ctx);
+  if (!to_pre.ok()) {
+    plan.failure = to_pre.failure;
+    plan.detail = "to pre-grasp: " + to_pre.detail;
+    return plan;
+  }
+  ctx.scene.pads_on_needle[static_cast<std::size_t>(receiving)] = true;
+  const MotionPlan approach =
+      planCartesian(setup, receiving, ik_pre.q, tip_pre, tip_grasp, Pose::Identity(), ctx);
+  if (!approach.ok()) {
+    plan.failure = approach.failure;
+    plan.detail = "approach: " + approach.detail;
+    return plan;
+  }
+  plan.to_pregrasp = to_pre.trajectory;
+  plan.approach = approach.trajectory;
+  planBackOff(setup, giving, q_giving, approach.trajectory.q.back(), needle, checker, plan);
+  return plan;
+}
+
+HandoffPlan planRelease(const ArmSetup& setup, int giving, const robot::JointVector& q_giving,
+                        const robot::JointVector& q_other, const Pose& needle,
+                        SceneChecker* checker) {
+  HandoffPlan plan;
+  planBackOff(setup, giving, q_giving, q_other, needle, checker, plan);
+  return plan;
+}
+
+}  // namespace needlebench::motion

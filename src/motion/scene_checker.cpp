@@ -1,0 +1,74 @@
+#include "motion/scene_checker.hpp"
+
+namespace needlebench::motion {
+namespace {
+constexpr int kOwnerWorld = -1;
+constexpr int kOwnerNeedle = 2;
+}  // namespace
+
+SceneChecker::SceneChecker(std::shared_ptr<const sim::SceneModel> scene, double clearance)
+    : scene_(std::move(scene)), clearance_(clearance) {
+  model_ = mj_copyModel(nullptr, scene_->model());
+  // Contacts are generated up to the margin, so pairs within the clearance are seen.
+  for (int g = 0; g < model_->ngeom; ++g) model_->geom_margin[g] = clearance_;
+  data_ = mj_makeData(model_);
+  const auto& idx = scene_->index();
+  geom_owner_.assign(static_cast<std::size_t>(model_->ngeom), kOwnerWorld);
+  geom_is_pad_.assign(static_cast<std::size_t>(model_->ngeom), false);
+  for (int arm = 0; arm < sim::kArms; ++arm) {
+    for (int g : idx.arm[static_cast<std::size_t>(arm)].geoms) {
+      geom_owner_[static_cast<std::size_t>(g)] = arm;
+    }
+    for (int g : idx.arm[static_cast<std::size_t>(arm)].pad_geom) {
+      geom_is_pad_[static_cast<std::size_t>(g)] = true;
+    }
+  }
+  for (int g : idx.segment_geom) geom_owner_[static_cast<std::size_t>(g)] = kOwnerNeedle;
+}
+
+SceneChecker::~SceneChecker() {
+  mj_deleteData(data_);
+  mj_deleteModel(model_);
+}
+
+bool SceneChecker::collisionFree(const SceneConfiguration& c, std::string* what) {
+  ++checks_;
+  const auto& idx = scene_->index();
+  mju_copy(data_->qpos, model_->qpos0, model_->nq);  // needle in its rest shape
+  for (int arm = 0; arm < sim::kArms; ++arm) {
+    const auto& a = idx.arm[static_cast<std::size_t>(arm)];
+    for (int i = 0; i < robot::kArmJoints; ++i) {
+      data_->qpos[a.qpos[static_cast<std::size_t>(i)]] = c.q[static_cast<std::size_t>(arm)](i);
+    }
+    for (int b = 0; b < 2; ++b) {
+      data_->qpos[a.jaw_qpos[static_cast<std::size_t>(b)]] =
+          0.5 * c.jaw[static_cast<std::size_t>(arm)];
+    }
+  }
+  geometry::poseToMujoco(c.needle, data_->qpos + idx.needle_qpos, data_->qpos + idx.needle_qpos + 3);
+  mj_kinematics(model_, data_);
+  mj_collision(model_, data_);
+  for (int i = 0; i < data_->ncon; ++i) {
+    const mjContact& con = data_->contact[i];
+    if (con.dist >= clearance_) continue;
+    const int o1 = geom_owner_[static_cast<std::size_t>(con.geom1)];
+    const int o2 = geom_owner_[static_cast<std::size_t>(con.geom2)];
+    // Pads of an arm that holds or grasps the needle are meant to touch it.
+    const bool pad_needle =
+        (o1 == kOwnerNeedle && o2 >= 0 && o2 < sim::kArms &&
+         geom_is_pad_[static_cast<std::size_t>(con.geom2)] &&
+         c.pads_on_needle[static_cast<std::size_t>(o2)]) ||
+        (o2 == kOwnerNeedle && o1 >= 0 && o1 < sim::kArms &&
+         geom_is_pad_[static_cast<std::size_t>(con.geom1)] &&
+         c.pads_on_needle[static_cast<std::size_t>(o1)]);
+    if (pad_needle) continue;
+    if (what) {
+      *what = std::string(mj_id2name(model_, mjOBJ_GEOM, con.geom1)) + " / " +
+              mj_id2name(model_, mjOBJ_GEOM, con.geom2);
+    }
+    return false;
+  }
+  return true;
+}
+
+}  // namespace needlebench::motion

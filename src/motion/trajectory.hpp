@@ -1,0 +1,48 @@
+// Timed joint-space trajectories of one arm, and their execution by the servo in the physics.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "robot/psm_kinematics.hpp"
+#include "sim/world.hpp"
+
+namespace needlebench::motion {
+
+// Speeds the executors move at: realistic for the dVRK during needle handling.
+struct MotionLimits {
+  double linear_speed = 0.02;    // m/s of the tool tip (or of the needle during transfers)
+  double angular_speed = 0.5;    // rad/s of the tool tip
+  double joint_speed = 0.6;      // rad/s (revolute) for joint-space moves
+  double insertion_speed = 0.04;  // m/s for joint-space moves of the insertion joint
+  double settle_time = 0.05;     // s held at the end of each trajectory
+  double cartesian_step = 0.001;  // m between IK waypoints of Cartesian paths
+  double rotation_step = 0.02;    // rad between IK waypoints of Cartesian paths
+};
+
+struct JointTrajectory {
+  int arm = 0;
+  std::vector<robot::JointVector> q;  // waypoints
+  std::vector<double> time;           // s, time[0] = 0, increasing
+  double duration() const { return time.empty() ? 0.0 : time.back(); }
+  bool empty() const { return q.empty(); }
+  // Linear interpolation; qdot is the segment's velocity (zero after the end).
+  robot::JointVector at(double t, robot::JointVector* qdot = nullptr) const;
+};
+
+// Times waypoints so that neither the tip's linear nor its angular speed exceeds the limits.
+JointTrajectory timeCartesianPath(int arm, std::vector<robot::JointVector> q,
+                                  const robot::PsmKinematics& kin, const MotionLimits& limits);
+// Times a straight joint-space move under the joint speed limits.
+JointTrajectory timeJointMove(int arm, const robot::JointVector& from,
+                              const robot::JointVector& to, const MotionLimits& limits);
+
+// Called after every physics step; returning false stops the execution early.
+using StepMonitor = std::function<bool(const sim::World&)>;
+
+// Follows the trajectory with the servo (velocity feed-forward), then holds for settle_time.
+// Returns false when the monitor stopped it.
+bool execute(sim::World& world, const JointTrajectory& trajectory, const MotionLimits& limits,
+             const StepMonitor& monitor = {});
+
+}  // namespace needlebench::motion

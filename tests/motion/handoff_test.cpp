@@ -1,0 +1,176 @@
+// Grasping, transfer and handoff in the physics: slip of a secure grasp, missed and insecure
+// closures, and a batch of scripted handoffs. Counts are exact for the fixed seed.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "grasp/closure.hpp"
+#include "motion/handoff.hpp"
+#include "sim/grasp_lock.hpp"
+
+namespace needlebench::motion {
+namespace {
+
+using geometry::Pose;
+using geometry::Vec3;
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Fixture {
+  std::shared_ptr<const sim::SceneModel> scene = std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
+  ArmSetup setup = makeArmSetup(scene->spec());
+  grasp::GraspSet grasps{grasp::GraspSetSpec::paperDefault(), scene->spec().needle.shape,
+                         scene->spec().jaw.length};
+  grasp::ClosureThresholds thresholds;
+  SceneChecker checker{scene};
+  sim::World world{scene};
+};
+
+Pose randomNeedlePose(std::mt19937_64& rng, double half_extent) {
+  std::uniform_real_distribution<double> u(-half_extent, half_extent);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Eigen::Quaterniond q(n(rng), n(rng), n(rng), n(rng));
+  return geometry::makePose(Vec3(u(rng), u(rng), u(rng)), q.normalized());
+}
+
+// Finds a needle pose where `arm` holds grasp index `hold` and the other arm can take `take`.
+struct Scripted {
+  Pose needle;
+  int hold = -1;
+  int take = -1;
+  HandoffPlan plan;
+};
+
+std::optional<Scripted> findHandoff(Fixture& f, int arm, std::mt19937_64& rng) {
+  std::uniform_int_distribution<int> pick(0, f.grasps.size() - 1);
+  for (int attempt = 0; attempt < 2000; ++attempt) {
+    Scripted s;
+    s.needle = randomNeedlePose(rng, 0.02);
+    s.hold = pick(rng);
+    s.take = pick(rng);
+    if (std::abs(f.grasps[s.hold].arc_angle - f.grasps[s.take].arc_angle) < 0.6) continue;
+    if (!placeHeldNeedle(f.world, f.setup, f.grasps, arm, f.grasps[s.hold], s.needle)) continue;
+    SceneConfiguration c;
+    c.q = {f.world.armJoints(0), f.world.armJoints(1)};
+    c.needle = s.needle;
+    c.pads_on_needle[static_cast<std::size_t>(arm)] = true;
+    if (!f.checker.collisionFree(c)) continue;
+    s.plan = planHandoff(f.setup, 1 - arm, f.world.armJoints(1 - arm), f.world.armJoints(arm),
+                         s.needle, f.grasps.needleToTip(f.grasps[s.take]), &f.checker);
+    if (s.plan.ok()) return s;
+  }
+  return std::nullopt;
+}
+
+TEST(Grasp, SecureGraspCarriesNeedleThroughTransferAndWristRoll) {
+  Fixture f;
+  std::mt19937_64 rng(11);
+  // A transfer of 5 cm along x with the needle held by PSM1.
+  std::uniform_int_distribution<int> pick(0, f.grasps.size() - 1);
+  bool ran = false;
+  for (int attempt = 0; attempt < 3000 && !ran; ++attempt) {
+    const int g = pick(rng);
+    Pose from = randomNeedlePose(rng, 0.005);
+    from.translation() = Vec3(-0.025, 0.0, 0.0);
+    Pose to = from;
+    to.translation().x() += 0.05;
+    if (!placeHeldNeedle(f.world, f.setup, f.grasps, 0, f.grasps[g], from)) continue;
+    CheckContext ctx;
+    ctx.checker = &f.checker;
+    ctx.scene.q = {f.world.armJoints(0), f.world.armJoints(1)};
+    ctx.scene.needle = from;
+    ctx.scene.pads_on_needle = {true, false};
+    ctx.needle_follows_frame = true;
+    const Pose tip_T_needle = f.grasps.needleToTip(f.grasps[g]).inverse();
+    const MotionPlan transfer =
+        planCartesian(f.setup, 0, f.world.armJoints(0), from, to, tip_T_needle, ctx);
+    if (!transfer.ok()) continue;
+    robot::JointVector roll = transfer.trajectory.q.back();
+    roll(3) += 0.5 * kPi;
+    if (!f.setup.kinematics.withinLimits(roll)) continue;
+    ran = true;
+    const int seg = *sim::lockedSegment(f.world, 0);
+    const Pose rel0 = f.world.yawLinkPose(0).inverse() * f.world.segmentPose(seg);
+    ASSERT_TRUE(execute(f.world, transfer.trajectory, f.setup.limits));
+    const double moved = (f.world.needlePose().translation() - from.translation()).norm();
+    EXPECT_NEAR(moved, 0.05, 1e-3);
+    ASSERT_TRUE(execute(f.world, timeJointMove(0, transfer.trajectory.q.back(), roll, f.setup.limits),
+                        f.setup.limits));
+    const Pose rel1 = f.world.yawLinkPose(0).inverse() * f.world.segmentPose(seg);
+    const auto slip = geometry::poseError(rel0, rel1);
+    std::printf("slip after 5 cm transfer + 90 deg roll: %.4f mm, %.5f rad\n", 1e3 * slip.position,
+                slip.rotation);
+    EXPECT_LT(slip.position, 0.5e-3);
+  }
+  EXPECT_TRUE(ran) << "no reachable 5 cm transfer found";
+}
+
+TEST(Grasp, ClosingBesideTheWireIsMissedAndDoesNotCarry) {
+  Fixture f;
+  std::mt19937_64 rng(5);
+  auto s = findHandoff(f, 0, rng);
+  ASSERT_TRUE(s.has_value());
+  // Shift the receiving grasp 3 mm along the jaw opening direction: the wire is outside the jaws.
+  Pose beside = f.grasps.needleToTip(f.grasps[s->take]);
+  beside = beside * geometry::makePose(Vec3(0.0, 0.003, 0.0), geometry::Mat3::Identity());
+  const HandoffPlan plan = planHandoff(f.setup, 1, f.world.armJoints(1), f.world.armJoints(0),
+                                       s->needle, beside, nullptr);
+  ASSERT_TRUE(plan.ok()) << plan.detail;
+  const HandoffResult r = runHandoff(f.world, f.setup, plan, 1, f.grasps, f.thresholds);
+  EXPECT_EQ(r.closure.kind, grasp::ClosureKind::kMissed) << r.closure.reason;
+  EXPECT_FALSE(sim::lockedSegment(f.world, 1).has_value());
+  EXPECT_FALSE(r.released);
+  // Not carried: when PSM1 lets go too, nothing holds the needle and it falls away.
+  const Pose before = f.world.needlePose();
+  grasp::openJaws(f.world, 0, f.thresholds);
+  f.world.step(static_cast<int>(0.3 / f.world.timestep()));
+  EXPECT_LT(f.world.needlePose().translation().z(), before.translation().z() - 0.02);
+}
+
+TEST(Grasp, ClosingAtTheJawTipIsInsecure) {
+  Fixture f;
+  std::mt19937_64 rng(9);
+  auto s = findHandoff(f, 0, rng);
+  ASSERT_TRUE(s.has_value());
+  grasp::Grasp tip_grasp = f.grasps[s->take];
+  tip_grasp.depth = 0.0003;  // the wire just inside the jaw tip
+  const HandoffPlan plan = planHandoff(f.setup, 1, f.world.armJoints(1), f.world.armJoints(0),
+                                       s->needle, f.grasps.needleToTip(tip_grasp), nullptr);
+  ASSERT_TRUE(plan.ok()) << plan.detail;
+  const HandoffResult r = runHandoff(f.world, f.setup, plan, 1, f.grasps, f.thresholds);
+  EXPECT_EQ(r.closure.kind, grasp::ClosureKind::kInsecure) << r.closure.reason;
+  EXPECT_FALSE(sim::lockedSegment(f.world, 1).has_value());
+}
+
+TEST(Handoff, HundredScriptedHandoffsEndSecureAtThePlannedGrasp) {
+  Fixture f;
+  std::mt19937_64 rng(2020);
+  int good = 0, total = 0;
+  std::string failures;
+  for (int i = 0; i < 100; ++i) {
+    const int giver = i % 2;
+    auto s = findHandoff(f, giver, rng);
+    ASSERT_TRUE(s.has_value());
+    const HandoffResult r = runHandoff(f.world, f.setup, s->plan, 1 - giver, f.grasps, f.thresholds);
+    ++total;
+    const Pose planned = f.grasps.needleToTip(f.grasps[s->take]);
+    const Pose actual = f.world.needlePose().inverse() * f.world.toolTipPose(1 - giver);
+    const auto err = geometry::poseError(planned, actual);
+    const bool ok = r.closure.kind == grasp::ClosureKind::kSecure && r.released &&
+                    err.position < 1e-3 && err.rotation < 0.05;
+    if (ok) {
+      ++good;
+    } else {
+      failures += "  #" + std::to_string(i) + ": " + grasp::toString(r.closure.kind) + " " +
+                  r.closure.reason + " err " + std::to_string(err.position * 1e3) + " mm " +
+                  std::to_string(err.rotation) + " rad\n";
+    }
+  }
+  std::printf("scripted handoffs: %d/%d secure at the planned grasp\n%s", good, total,
+              failures.c_str());
+  EXPECT_GE(good, 98);
+}
+
+}  // namespace
+}  // namespace needlebench::motion

@@ -1,0 +1,289 @@
+#include "render/renderer.hpp"
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "geometry/needle_arc.hpp"
+#include "render/camera.hpp"
+#include "render/image_io.hpp"
+#include "render/offscreen_context.hpp"
+#include "render/presentation.hpp"
+#include "sim/scene.hpp"
+#include "sim/world.hpp"
+#include "util/error.hpp"
+
+namespace needlebench::render {
+namespace {
+
+using geometry::Pose;
+using geometry::Vec3;
+
+constexpr int kWidth = 320;
+constexpr int kHeight = 240;
+constexpr int kSegment = 8;  // the middle of the 16-segment arc
+
+// Everything one rendering test needs: GL context, scene, world and renderer. Built per test
+// (no shared mutable state); a 320x240 software render takes a few tens of milliseconds.
+struct Bench {
+  OffscreenContext gl;
+  std::shared_ptr<const sim::SceneModel> scene =
+      std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
+  sim::World world{scene};
+  Renderer renderer{world.model(), kWidth, kHeight};
+  int camera = world.index().camera[0];
+
+  Bench() {
+    // Arms retracted (insertion 0 at qpos0) keep the needle unoccluded.
+    world.setNeedlePose(defaultNeedlePose(scene->spec()));
+    world.forward();
+  }
+  Frame render() { return renderer.render(world.model(), world.data(), camera); }
+  PinholeCamera pinhole() const {
+    return PinholeCamera::fromMujoco(world.model(), world.data(), camera, kWidth, kHeight);
+  }
+  double chord() const {
+    const auto& shape = scene->spec().needle.shape;
+    return 2.0 * shape.radius * std::sin(0.5 * shape.arc / shape.segments);
+  }
+  Vec3 segmentCentre(int segment) const {
+    return world.segmentPose(segment) * Vec3(0.5 * chord(), 0.0, 0.0);
+  }
+};
+
+// Direction (world) of the ray through the centre of pixel (col, row).
+Vec3 pixelRay(const PinholeCamera& cam, int col, int row) {
+  const double f = cam.focalPixels();
+  const Vec3 local((col + 0.5 - 0.5 * cam.width) / f, -(row + 0.5 - 0.5 * cam.height) / f, -1.0);
+  return cam.world_T_camera.linear() * local.normalized();
+}
+
+// Nearest intersection (ray parameter) of the ray o + t*u with the infinite cylinder of radius r
+// about the line through a with unit direction w.
+std::optional<double> rayCylinder(const Vec3& o, const Vec3& u, const Vec3& a, const Vec3& w,
+                                  double r) {
+  const Vec3 d = u - u.dot(w) * w;
+  const Vec3 e = (o - a) - (o - a).dot(w) * w;
+  const double qa = d.squaredNorm();
+  const double qb = 2.0 * d.dot(e);
+  const double qc = e.squaredNorm() - r * r;
+  const double disc = qb * qb - 4.0 * qa * qc;
+  if (disc < 0.0) return std::nullopt;
+  return (-qb - std::sqrt(disc)) / (2.0 * qa);
+}
+
+double colourDistance(const cv::Mat& a, const cv::Mat& b, int col, int row) {
+  const auto& pa = a.at<cv::Vec3b>(row, col);
+  const auto& pb = b.at<cv::Vec3b>(row, col);
+  double sum = 0.0;
+  for (int c = 0; c < 3; ++c) sum += std::abs(static_cast<double>(pa[c]) - pb[c]);
+  return sum;
+}
+
+TEST(Renderer, FrameHasRequestedSizeAndTypes) {
+  Bench b;
+  const Frame frame = b.render();
+  EXPECT_EQ(frame.width, kWidth);
+  EXPECT_EQ(frame.height, kHeight);
+  EXPECT_EQ(frame.rgb.type(), CV_8UC3);
+  EXPECT_EQ(frame.rgb.cols, kWidth);
+  EXPECT_EQ(frame.rgb.rows, kHeight);
+  EXPECT_EQ(frame.depth.type(), CV_32F);
+}
+
+TEST(Renderer, NeedleSegmentAppearsAtItsProjectionWithMetricDepth) {
+  Bench b;
+  const PinholeCamera cam = b.pinhole();
+  const Vec3 centre = b.segmentCentre(kSegment);
+  const auto pixel = cam.project(centre);
+  ASSERT_TRUE(pixel.has_value());
+  ASSERT_TRUE(cam.inImage(*pixel));
+  const int col = static_cast<int>(std::floor(pixel->x()));
+  const int row = static_cast<int>(std::floor(pixel->y()));
+  const Pose seg = b.world.segmentPose(kSegment);
+  const Frame with = b.render();
+
+  // Same scene with the needle far below the table.
+  b.world.setNeedlePose(Pose(Eigen::Translation3d(0.0, 0.0, -1.0)));
+  b.world.forward();
+  const Frame without = b.render();
+  EXPECT_GT(colourDistance(with.rgb, without.rgb, col, row), 60.0)
+      << "pixel (" << col << ", " << row << ") does not change when the needle leaves";
+
+  // The true depth: where the ray through that pixel's centre meets the wire's surface, which
+  // is nearer than the segment axis by about the wire radius.
+  const Vec3 eye = cam.world_T_camera.translation();
+  const Vec3 ray = pixelRay(cam, col, row);
+  const double wire = b.scene->spec().needle.shape.wire_radius;
+  const auto t = rayCylinder(eye, ray, seg.translation(), seg.linear().col(0), wire);
+  ASSERT_TRUE(t.has_value()) << "pixel ray misses the wire";
+  const Vec3 hit = eye + *t * ray;
+  const double expected = cam.depth(hit);
+  const double measured = with.depth.at<float>(row, col);
+  EXPECT_NEAR(measured, expected, 1e-3);
+  // Measured 15 um (a multisample's sub-pixel offset): tight enough to see the 0.4 mm radius.
+  EXPECT_NEAR(measured, expected, 1e-4) << "depth linearisation or projection is off";
+  EXPECT_LT(measured, cam.depth(centre) - 0.5 * wire) << "depth of the axis, not the surface";
+}
+
+// Checks the depth linearisation over the range the table spans (0.17-0.23 m), against the
+// exact ray-plane intersection at the pixel centre.
+TEST(Renderer, TableDepthMatchesRayPlaneIntersection) {
+  Bench b;
+  b.world.setNeedlePose(Pose(Eigen::Translation3d(0.0, 0.0, -1.0)));
+  b.world.forward();
+  RenderOptions single_sample;
+  single_sample.multisamples = 0;
+  Renderer exact(b.world.model(), kWidth, kHeight, single_sample);
+  const Frame at_centres = exact.render(b.world.model(), b.world.data(), b.camera);
+  const Frame multisampled = b.render();
+
+  const PinholeCamera cam = b.pinhole();
+  const double table_top = b.scene->spec().table_height;
+  const Vec3 eye = cam.world_T_camera.translation();
+  const auto plane_depth = [&](int col, int row) {
+    const Vec3 ray = pixelRay(cam, col, row);
+    return cam.depth(eye + (table_top - eye.z()) / ray.z() * ray);
+  };
+  for (const auto& [col, row] :
+       {std::pair{160, 200}, std::pair{40, 230}, std::pair{300, 120}, std::pair{160, 20}}) {
+    const double expected = plane_depth(col, row);
+    EXPECT_NEAR(at_centres.depth.at<float>(row, col), expected, 2e-6) << col << ", " << row;
+    // Multisampled depth comes from one sample within the pixel: off by at most half a row's
+    // worth of depth change.
+    const double per_row = 0.5 * std::abs(plane_depth(col, row + 1) - plane_depth(col, row - 1));
+    EXPECT_NEAR(multisampled.depth.at<float>(row, col), expected, 0.5 * per_row)
+        << col << ", " << row;
+  }
+}
+
+TEST(Renderer, GhostNeedleIsDrawnWhereTheNeedleWouldBe) {
+  Bench b;
+  std::vector<Pose> segments;
+  for (int s = 0; s < b.world.segments(); ++s) segments.push_back(b.world.segmentPose(s));
+  const PinholeCamera cam = b.pinhole();
+  const auto pixel = cam.project(b.segmentCentre(kSegment));
+  ASSERT_TRUE(pixel.has_value());
+  const int col = static_cast<int>(std::floor(pixel->x()));
+  const int row = static_cast<int>(std::floor(pixel->y()));
+
+  b.world.setNeedlePose(Pose(Eigen::Translation3d(0.0, 0.0, -1.0)));
+  b.world.forward();
+  const Frame plain = b.render();
+  b.renderer.addGhostNeedle(segments, b.scene->spec().needle.shape.wire_radius, b.chord(),
+                            {0.2f, 1.0f, 0.2f, 0.6f});
+  const Frame ghost = b.render();
+  EXPECT_GT(colourDistance(plain.rgb, ghost.rgb, col, row), 30.0);
+  // Green ghost over the pink table: green rises.
+  EXPECT_GT(ghost.rgb.at<cv::Vec3b>(row, col)[1], plain.rgb.at<cv::Vec3b>(row, col)[1] + 20);
+  b.renderer.clearOverlay();
+  const Frame cleared = b.render();
+  EXPECT_EQ(colourDistance(plain.rgb, cleared.rgb, col, row), 0.0);
+}
+
+TEST(Renderer, UnknownCameraIsAnInputErrorListingCameras) {
+  Bench b;
+  try {
+    b.renderer.render(b.world.model(), b.world.data(), "endo_middle");
+    FAIL() << "no exception";
+  } catch (const util::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("unknown camera 'endo_middle'"), std::string::npos) << what;
+    EXPECT_NE(what.find("endo_left"), std::string::npos) << what;
+    EXPECT_NE(what.find("endo_right"), std::string::npos) << what;
+  }
+  EXPECT_THROW(b.renderer.render(b.world.model(), b.world.data(), 99), util::InputError);
+  EXPECT_EQ(cameraId(b.world.model(), "endo_right"), b.world.index().camera[1]);
+}
+
+TEST(Renderer, SizeBeyondTheModelsOffscreenBufferIsRejected) {
+  Bench b;
+  EXPECT_THROW(Renderer(b.world.model(), 1281, 480), util::InputError);
+  EXPECT_THROW(Renderer(b.world.model(), 640, 1025), util::InputError);
+  EXPECT_THROW(Renderer(b.world.model(), 0, 480), util::InputError);
+}
+
+TEST(LinearDepth, EndsOfTheDepthRangeMapToTheClipPlanes) {
+  EXPECT_NEAR(linearDepth(0.0, 0.01, 5.0), 0.01, 1e-12);
+  EXPECT_NEAR(linearDepth(1.0, 0.01, 5.0), 5.0, 1e-9);
+  // Standard GL: d = (f/(f-n)) (1 - n/z) for eye depth z.
+  const double n = 0.01, f = 5.0, z = 0.137;
+  EXPECT_NEAR(linearDepth(f / (f - n) * (1.0 - n / z), n, f), z, 1e-12);
+}
+
+TEST(PinholeCamera, ProjectsTheOpticalAxisToTheImageCentreWithRowsDown) {
+  PinholeCamera cam;
+  cam.fovy_rad = 0.5;
+  cam.width = 640;
+  cam.height = 480;
+  const auto centre = cam.project(Vec3(0.0, 0.0, -1.0));
+  ASSERT_TRUE(centre.has_value());
+  EXPECT_NEAR(centre->x(), 320.0, 1e-12);
+  EXPECT_NEAR(centre->y(), 240.0, 1e-12);
+  // Camera +y is image up: a point above the axis lands in a smaller row; the top edge of the
+  // field of view lands on row 0.
+  const auto top = cam.project(Vec3(0.0, std::tan(0.25), -1.0));
+  ASSERT_TRUE(top.has_value());
+  EXPECT_NEAR(top->y(), 0.0, 1e-9);
+  EXPECT_FALSE(cam.project(Vec3(0.0, 0.0, 1.0)).has_value());  // behind
+  EXPECT_DOUBLE_EQ(cam.depth(Vec3(0.3, 0.2, -2.0)), 2.0);
+}
+
+// The CLI's default configuration: each tool tip at its grasp point on the needle (PSM1 closed on
+// the wire 5.5 mm from the pivot, PSM2 6 mm further back), jaws across the wire.
+TEST(Presentation, ToolTipsMeetTheNeedle) {
+  const auto scene = std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
+  sim::World world(scene);
+  const Pose needle = defaultNeedlePose(scene->spec());
+  const PresentationPose pose = presentationPose(world, needle);
+  applyPresentationPose(world, pose);
+  const auto& shape = scene->spec().needle.shape;
+  constexpr double kPi = 3.14159265358979323846;
+  const double grasp_angle[2] = {5.0 * kPi / 6.0, kPi / 6.0};
+  const double pivot_to_wire[2] = {0.0055, 0.0115};
+  for (int arm = 0; arm < sim::kArms; ++arm) {
+    if (!pose.from_ik[static_cast<std::size_t>(arm)]) {
+      GTEST_SKIP() << "IK not available for PSM" << arm + 1;
+    }
+    const Pose tip = world.toolTipPose(arm);
+    const Pose at = needle * geometry::arcFrame(shape, grasp_angle[arm]);
+    const Vec3 jaw_point = tip * Vec3(0.0, 0.0, pivot_to_wire[arm]);
+    EXPECT_LT((jaw_point - at.translation()).norm(), 1e-6) << "PSM" << arm + 1;
+    // The wire lies along the yaw axis x7.
+    EXPECT_GT(std::abs(tip.linear().col(0).dot(at.linear().col(0))), 1.0 - 1e-9);
+  }
+}
+
+TEST(ImageIo, PngKeepsRgbOrderAndDepthIsMillimetres) {
+  cv::Mat rgb(2, 3, CV_8UC3, cv::Scalar(10, 20, 30));
+  rgb.at<cv::Vec3b>(1, 2) = cv::Vec3b(200, 100, 50);
+  const std::string dir = ::testing::TempDir();
+  writePng(dir + "nb_render_rgb.png", rgb);
+  const cv::Mat bgr = cv::imread(dir + "nb_render_rgb.png", cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(bgr.type(), CV_8UC3);
+  EXPECT_EQ(bgr.at<cv::Vec3b>(1, 2), cv::Vec3b(50, 100, 200));  // files are BGR for OpenCV
+
+  cv::Mat depth(1, 3, CV_32F);
+  depth.at<float>(0, 0) = 0.1374f;
+  depth.at<float>(0, 1) = std::numeric_limits<float>::infinity();
+  depth.at<float>(0, 2) = 70.0f;  // beyond 16 bits of millimetres
+  writeDepthPng(dir + "nb_render_depth.png", depth);
+  const cv::Mat mm = cv::imread(dir + "nb_render_depth.png", cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(mm.type(), CV_16U);
+  EXPECT_EQ(mm.at<std::uint16_t>(0, 0), 137);
+  EXPECT_EQ(mm.at<std::uint16_t>(0, 1), 0);
+  EXPECT_EQ(mm.at<std::uint16_t>(0, 2), 0);
+  EXPECT_THROW(writePng("/nonexistent-dir/x.png", rgb), util::InputError);
+}
+
+}  // namespace
+}  // namespace needlebench::render
