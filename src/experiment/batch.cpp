@@ -1,0 +1,429 @@
+#include "experiment/batch.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+#include <utility>
+
+#include "util/error.hpp"
+#include "util/seed.hpp"
+
+namespace needlebench::experiment {
+
+TrialRunner::~TrialRunner() = default;
+
+namespace {
+
+using json = nlohmann::ordered_json;
+using Clock = std::chrono::steady_clock;
+
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+double numberOr(const json& j, const char* key, double fallback) {
+  const auto it = j.find(key);
+  if (it == j.end() || it->is_null()) return fallback;  // NaN is written as null
+  return it->get<double>();
+}
+
+int intOr(const json& j, const char* key, int fallback) {
+  const auto it = j.find(key);
+  if (it == j.end() || it->is_null()) return fallback;
+  return it->get<int>();
+}
+
+// The append-only trial log: one O_APPEND descriptor under an exclusive advisory lock, so that a
+// second needlebench process cannot interleave lines into the same file.
+class TrialLog {
+ public:
+  explicit TrialLog(const std::filesystem::path& path) : path_(path) {
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (fd_ < 0) {
+      throw util::InputError(path.string() + ": cannot open for writing: " + std::strerror(errno));
+    }
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw util::InputError(path.string() + ": another needlebench process is writing it");
+    }
+  }
+  ~TrialLog() {
+    if (fd_ >= 0) ::close(fd_);  // closing releases the lock
+  }
+  TrialLog(const TrialLog&) = delete;
+  TrialLog& operator=(const TrialLog&) = delete;
+
+  void append(const std::string& line) {
+    std::string data = line + "\n";
+    const char* p = data.data();
+    std::size_t left = data.size();
+    while (left > 0) {
+      const ssize_t written = ::write(fd_, p, left);
+      if (written < 0) {
+        if (errno == EINTR) continue;
+        throw std::runtime_error(path_.string() + ": write failed: " + std::strerror(errno));
+      }
+      p += written;
+      left -= static_cast<std::size_t>(written);
+    }
+  }
+
+ private:
+  std::filesystem::path path_;
+  int fd_ = -1;
+};
+
+std::string formatEta(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long total = std::lround(s);
+  char buffer[32];
+  if (total >= 3600) {
+    std::snprintf(buffer, sizeof buffer, "%ld:%02ld:%02ld", total / 3600, (total / 60) % 60,
+                  total % 60);
+  } else {
+    std::snprintf(buffer, sizeof buffer, "%ld:%02ld", total / 60, total % 60);
+  }
+  return buffer;
+}
+
+bool byConditionTrial(const TrialRecord& a, const TrialRecord& b) {
+  return a.condition != b.condition ? a.condition < b.condition : a.trial < b.trial;
+}
+
+}  // namespace
+
+std::uint64_t seedOf(const ExperimentConfig& config, int condition, int trial) {
+  return util::trialSeed(config.master_seed, condition, trial);
+}
+
+std::string trialRecordJson(const TrialRecord& r, const std::string& experiment,
+                            const std::string& label) {
+  json j;
+  j["experiment"] = experiment;
+  j["condition"] = r.condition;
+  j["label"] = label;
+  j["trial"] = r.trial;
+  j["seed"] = r.seed;
+  j["outcome"] = std::string(1, outcomeCode(r.outcome));
+  j["outcome_name"] = outcomeName(r.outcome);
+  j["detail"] = r.detail;
+  j["final_position_error"] = r.final_position_error;
+  j["final_rotation_error"] = r.final_rotation_error;
+  j["grasp_position_error"] = r.grasp_position_error;
+  j["grasp_rotation_error"] = r.grasp_rotation_error;
+  j["handoffs"] = r.handoffs;
+  j["perturbations"] = r.perturbations;
+  j["corrections"] = r.corrections;
+  j["sim_time"] = r.sim_time;
+  j["wall_time"] = r.wall_time;
+  j["planning_time"] = r.planning_time;
+  j["replanning_time"] = r.replanning_time;
+  // Replace invalid UTF-8 in the detail rather than failing the whole run.
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+TrialRecord parseTrialRecord(const std::string& line, std::string* experiment, std::string* label) {
+  try {
+    const json j = json::parse(line);
+    if (!j.is_object()) throw std::runtime_error("not a JSON object");
+    TrialRecord r;
+    r.condition = j.at("condition").get<int>();
+    r.trial = j.at("trial").get<int>();
+    r.seed = j.at("seed").get<std::uint64_t>();
+    const std::string code = j.at("outcome").get<std::string>();
+    const std::optional<Outcome> outcome =
+        code.size() == 1 ? outcomeFromCode(code[0]) : std::nullopt;
+    if (!outcome) throw std::runtime_error("unknown outcome '" + code + "'");
+    r.outcome = *outcome;
+    r.detail = j.value("detail", std::string());
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    r.final_position_error = numberOr(j, "final_position_error", nan);
+    r.final_rotation_error = numberOr(j, "final_rotation_error", nan);
+    r.grasp_position_error = numberOr(j, "grasp_position_error", nan);
+    r.grasp_rotation_error = numberOr(j, "grasp_rotation_error", nan);
+    r.handoffs = intOr(j, "handoffs", 0);
+    r.perturbations = intOr(j, "perturbations", 0);
+    r.corrections = intOr(j, "corrections", 0);
+    r.sim_time = numberOr(j, "sim_time", nan);
+    r.wall_time = numberOr(j, "wall_time", nan);
+    r.planning_time = numberOr(j, "planning_time", nan);
+    r.replanning_time = numberOr(j, "replanning_time", nan);
+    if (experiment) *experiment = j.at("experiment").get<std::string>();
+    if (label) *label = j.at("label").get<std::string>();
+    return r;
+  } catch (const json::exception& e) {
+    throw std::runtime_error(e.what());
+  }
+}
+
+std::vector<TrialRecord> readTrials(const std::filesystem::path& file,
+                                    const ExperimentConfig& config, bool repair) {
+  std::vector<TrialRecord> records;
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return records;
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  in.close();
+
+  // Split into lines; a last piece without '\n' is torn (the process died while writing it).
+  std::vector<std::pair<std::size_t, std::size_t>> lines;  // [begin, end) without the newline
+  std::size_t begin = 0;
+  while (begin < text.size()) {
+    const std::size_t end = text.find('\n', begin);
+    if (end == std::string::npos) break;
+    lines.emplace_back(begin, end);
+    begin = end + 1;
+  }
+  std::size_t keep = begin;  // bytes of complete lines
+  const std::string name = file.string();
+  std::set<std::pair<int, int>> seen;
+  for (std::size_t n = 0; n < lines.size(); ++n) {
+    const std::string line = text.substr(lines[n].first, lines[n].second - lines[n].first);
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = name + ":" + std::to_string(n + 1);
+    TrialRecord r;
+    std::string experiment;
+    std::string label;
+    try {
+      r = parseTrialRecord(line, &experiment, &label);
+    } catch (const std::exception& e) {
+      if (n + 1 == lines.size()) {  // a torn last line that happens to end in a newline
+        keep = lines[n].first;
+        break;
+      }
+      throw util::InputError(where + ": corrupt trial record (" + e.what() + ")");
+    }
+    if (experiment != config.name) {
+      throw util::InputError(where + ": record of experiment '" + experiment + "', not '" +
+                             config.name + "': use another --out");
+    }
+    if (r.condition < 0 || r.condition >= static_cast<int>(config.conditions.size()) ||
+        r.trial < 0) {
+      throw util::InputError(where + ": condition " + std::to_string(r.condition) + " trial " +
+                             std::to_string(r.trial) + " is not in this experiment (" +
+                             std::to_string(config.conditions.size()) +
+                             " conditions): a different experiment file; use another --out");
+    }
+    const std::string& expected_label =
+        config.conditions[static_cast<std::size_t>(r.condition)].label;
+    if (label != expected_label) {
+      throw util::InputError(where + ": condition " + std::to_string(r.condition) +
+                             " was labelled '" + label + "', the experiment file says '" +
+                             expected_label + "': a different experiment file; use another --out");
+    }
+    const std::uint64_t seed = seedOf(config, r.condition, r.trial);
+    if (r.seed != seed) {
+      throw util::InputError(where + ": trial " + std::to_string(r.trial) + " of condition " +
+                             std::to_string(r.condition) + " ran with seed " +
+                             std::to_string(r.seed) + " but master seed " +
+                             std::to_string(config.master_seed) + " gives " + std::to_string(seed) +
+                             ": a different experiment or --seed; use another --out");
+    }
+    if (r.trial >= config.trials) continue;  // kept in the file, outside this run's trials
+    if (!seen.insert({r.condition, r.trial}).second) continue;
+    records.push_back(std::move(r));
+  }
+  if (repair && keep < text.size()) std::filesystem::resize_file(file, keep);
+  std::sort(records.begin(), records.end(), byConditionTrial);
+  return records;
+}
+
+TrialRecord runOneTrial(TrialRunner& runner, const ResolvedCondition& condition, int trial_index,
+                        std::uint64_t seed) {
+  const Clock::time_point start = Clock::now();
+  TrialRecord r;
+  try {
+    r = runner.run(condition, trial_index, seed);
+  } catch (const std::exception& e) {
+    r = TrialRecord{};
+    r.outcome = Outcome::kSimulationError;
+    r.detail = std::string("exception: ") + e.what();
+  } catch (...) {
+    r = TrialRecord{};
+    r.outcome = Outcome::kSimulationError;
+    r.detail = "exception: (not a std::exception)";
+  }
+  r.condition = condition.index;
+  r.trial = trial_index;
+  r.seed = seed;
+  if (r.wall_time <= 0) r.wall_time = seconds(Clock::now() - start);
+  return r;
+}
+
+BatchResult runBatch(const ExperimentConfig& config_in, const TrialRunnerFactory& factory,
+                     const BatchOptions& options, std::atomic<bool>* stop) {
+  const Clock::time_point start = Clock::now();
+  BatchResult result;
+  result.config = config_in;
+  ExperimentConfig& config = result.config;
+  applyOverrides(config, options.trials_override, options.seed_override);
+  if (options.out_dir.empty()) throw util::InputError("no output directory given");
+  if (!factory) throw std::invalid_argument("runBatch: no trial runner factory");
+  if (options.jobs < 0) {
+    throw util::InputError("--jobs: must be >= 0, got " + std::to_string(options.jobs));
+  }
+  std::vector<bool> selected(config.conditions.size(), options.only_conditions.empty());
+  for (int k : options.only_conditions) {
+    if (k < 0 || k >= static_cast<int>(config.conditions.size())) {
+      throw util::InputError("condition " + std::to_string(k) + " is not in experiment '" +
+                             config.name + "' (it has " + std::to_string(config.conditions.size()) +
+                             ", numbered from 0)");
+    }
+    selected[static_cast<std::size_t>(k)] = true;
+  }
+
+  result.dir = std::filesystem::path(options.out_dir) / config.name;
+  std::error_code ec;
+  std::filesystem::create_directories(result.dir, ec);
+  if (ec) {
+    throw util::InputError(result.dir.string() + ": cannot create directory: " + ec.message());
+  }
+  const std::filesystem::path log_path = result.dir / "trials.jsonl";
+  if (!options.resume && std::filesystem::exists(log_path) &&
+      std::filesystem::file_size(log_path) > 0) {
+    throw util::InputError(log_path.string() +
+                           " already holds trials of an earlier run: pass --resume to continue "
+                           "it, or choose another --out");
+  }
+  TrialLog log(log_path);  // locked from here on
+  std::vector<TrialRecord> records = readTrials(log_path, config, /*repair=*/true);
+  result.resumed = static_cast<int>(records.size());
+
+  std::set<std::pair<int, int>> done;
+  for (const TrialRecord& r : records) done.insert({r.condition, r.trial});
+  std::vector<std::pair<int, int>> work;
+  int selected_total = 0;
+  int selected_done = 0;
+  for (std::size_t k = 0; k < config.conditions.size(); ++k) {
+    if (!selected[k]) continue;
+    for (int i = 0; i < config.trials; ++i) {
+      ++selected_total;
+      if (done.count({static_cast<int>(k), i})) {
+        ++selected_done;
+      } else {
+        work.emplace_back(static_cast<int>(k), i);
+      }
+    }
+  }
+
+  int jobs =
+      options.jobs == 0 ? static_cast<int>(std::thread::hardware_concurrency()) : options.jobs;
+  jobs = std::max(1, std::min(jobs, static_cast<int>(work.size())));
+  const bool progress = !options.quiet && ::isatty(STDERR_FILENO) == 1;
+
+  std::mutex mutex;  // guards log, records, counters, progress and first_error
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> abort{false};
+  std::exception_ptr first_error;
+  int ran = 0;
+  Clock::time_point last_draw = start;
+  auto stopRequested = [&] { return abort.load() || (stop != nullptr && stop->load()); };
+  auto draw = [&](bool force) {
+    const Clock::time_point now = Clock::now();
+    if (!force && seconds(now - last_draw) < 0.2) return;
+    last_draw = now;
+    const double elapsed = seconds(now - start);
+    const double rate = elapsed > 0 ? ran / elapsed : 0.0;
+    const int finished = selected_done + ran;
+    const double eta =
+        rate > 0 ? (selected_total - finished) / rate : std::numeric_limits<double>::infinity();
+    std::fprintf(stderr, "\r[%s] %d/%d trials  %.1f trials/s  ETA %s\033[K", config.name.c_str(),
+                 finished, selected_total, rate, formatEta(eta).c_str());
+    std::fflush(stderr);
+  };
+
+  auto worker = [&] {
+    try {
+      std::unique_ptr<TrialRunner> runner;
+      while (!stopRequested()) {
+        const std::size_t w = next.fetch_add(1);
+        if (w >= work.size()) break;
+        if (!runner) {
+          runner = factory();
+          if (!runner) throw std::runtime_error("the trial runner factory returned no runner");
+        }
+        const auto [k, i] = work[w];
+        const ResolvedCondition& condition = config.conditions[static_cast<std::size_t>(k)];
+        TrialRecord r = runOneTrial(*runner, condition, i, seedOf(config, k, i));
+        const std::string line = trialRecordJson(r, config.name, condition.label);
+        std::lock_guard<std::mutex> lock(mutex);
+        log.append(line);
+        records.push_back(std::move(r));
+        ++ran;
+        if (progress) draw(false);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!first_error) first_error = std::current_exception();
+      abort = true;
+    }
+  };
+
+  if (progress && !work.empty()) draw(true);
+  std::vector<std::thread> threads;
+  if (!work.empty()) {
+    for (int t = 1; t < jobs; ++t) threads.emplace_back(worker);
+    worker();  // the calling thread is worker 0
+  }
+  for (std::thread& t : threads) t.join();
+  if (progress && !work.empty()) {
+    draw(true);
+    std::fprintf(stderr, "\n");
+  }
+  if (first_error) std::rethrow_exception(first_error);
+
+  std::sort(records.begin(), records.end(), byConditionTrial);
+  result.records = std::move(records);
+  result.ran = ran;
+  result.pending = selected_total - selected_done - ran;
+  result.stopped = result.pending > 0;
+  result.wall_time = seconds(Clock::now() - start);
+  return result;
+}
+
+RunResult runExperiments(const std::vector<ExperimentConfig>& experiments,
+                         const TrialRunnerFactory& factory, const BatchOptions& options,
+                         const Metadata& metadata, std::atomic<bool>* stop) {
+  RunResult run;
+  const std::filesystem::path out(options.out_dir);
+  for (const ExperimentConfig& config : experiments) {
+    if (stop != nullptr && stop->load()) {
+      run.stopped = true;
+      break;
+    }
+    BatchResult batch = runBatch(config, factory, options, stop);
+    Metadata m = metadata;
+    m.master_seed = batch.config.master_seed;
+    m.trials = batch.config.trials;
+    m.jobs =
+        options.jobs == 0 ? static_cast<int>(std::thread::hardware_concurrency()) : options.jobs;
+    m.wall_time = batch.wall_time;
+    if (m.date.empty()) m.date = utcNow();
+    ExperimentSummary summary =
+        summarize(batch.config, batch.records, m, makeControlLookup(out, run.summaries));
+    writeSummaries(batch.dir, summary);
+    run.stopped = run.stopped || batch.stopped;
+    run.summaries.push_back(std::move(summary));
+    run.batches.push_back(std::move(batch));
+    if (run.stopped) break;
+  }
+  writeRunReadme(out, run.summaries);
+  return run;
+}
+
+}  // namespace needlebench::experiment

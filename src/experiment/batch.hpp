@@ -1,0 +1,115 @@
+// The Monte Carlo batch runner: runs every (condition, trial) of an experiment on worker threads,
+// appends one flushed JSON line per finished trial, resumes killed runs, and stops cleanly.
+//
+// Layout of a run directory OUT (BatchOptions::out_dir):
+//   OUT/<experiment name>/trials.jsonl   one JSON object per finished trial, append-only
+//   OUT/<experiment name>/summary.md     the experiment's table (also .csv, .json)
+//   OUT/README.md                        every experiment's table
+//   OUT/plots/*.png                      scripts/plot OUT
+//
+// A line of trials.jsonl holds every TrialRecord field plus the experiment name, the condition's
+// label and the outcome code and name:
+//   {"experiment":"exp2_perturbation","condition":0,"label":"0.2 ± 0.01","trial":3,
+//    "seed":123...,"outcome":"F","outcome_name":"correction failed","detail":"...",
+//    "final_position_error":...,"final_rotation_error":...,"grasp_position_error":...,
+//    "grasp_rotation_error":...,"handoffs":3,"perturbations":2,"corrections":2,"sim_time":...,
+//    "wall_time":...,"planning_time":...,"replanning_time":...}
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "experiment/config.hpp"
+#include "experiment/outcome.hpp"
+#include "experiment/report.hpp"
+
+namespace needlebench::experiment {
+
+// Runs one trial. One instance per worker thread, used by that thread only, so an implementation
+// may keep mutable state (its own MuJoCo model copy, scratch buffers) without locking. The result
+// must depend only on (condition, trial_index, seed), never on what the instance ran before.
+class TrialRunner {
+ public:
+  virtual ~TrialRunner();
+  virtual TrialRecord run(const ResolvedCondition& condition, int trial_index,
+                          std::uint64_t seed) = 0;
+};
+
+// Called once in each worker thread, before its first trial.
+using TrialRunnerFactory = std::function<std::unique_ptr<TrialRunner>()>;
+
+struct BatchOptions {
+  int jobs = 1;         // worker threads; 0 = one per hardware thread
+  std::string out_dir;  // run directory; the experiment writes to out_dir/<name>/
+  bool resume = false;  // continue an earlier run in the same directory
+  bool quiet = false;   // no progress line
+  std::optional<int> trials_override;
+  std::optional<std::uint64_t> seed_override;
+  // Empty = all; 0-based indices. runExperiments applies it to every experiment of the list, so
+  // it is meant for single-experiment files.
+  std::vector<int> only_conditions;
+};
+
+struct BatchResult {
+  ExperimentConfig config;           // with the overrides applied
+  std::filesystem::path dir;         // out_dir/<name>
+  std::vector<TrialRecord> records;  // every finished trial (earlier runs too), sorted
+  int resumed = 0;                   // trials found finished in trials.jsonl
+  int ran = 0;                       // trials run by this call
+  int pending = 0;                   // selected trials still missing (stopped early)
+  bool stopped = false;              // the stop flag ended the run before all trials ran
+  double wall_time = 0;              // s, this call
+};
+
+// Runs (or resumes) one experiment. Trial i of condition k gets the seed
+// util::trialSeed(master_seed, k, i); results are identical for any number of jobs. Throws
+// util::InputError for unusable options or an existing trials.jsonl (without resume) or one
+// written by a different experiment or seed (with resume). When `stop` becomes true, workers
+// finish their current trial and return. Exceptions from TrialRunner::run become outcome E;
+// exceptions from the factory or from writing the file end the run and are rethrown.
+BatchResult runBatch(const ExperimentConfig& config, const TrialRunnerFactory& factory,
+                     const BatchOptions& options, std::atomic<bool>* stop = nullptr);
+
+// Runs one trial with the runner, turning an exception into outcome E (message in detail) and
+// filling condition, trial and seed. Also what re-running a single trial from its index uses.
+TrialRecord runOneTrial(TrialRunner& runner, const ResolvedCondition& condition, int trial_index,
+                        std::uint64_t seed);
+
+// The seed of trial `trial` of condition `condition` under the configuration's master seed.
+std::uint64_t seedOf(const ExperimentConfig& config, int condition, int trial);
+
+// The finished trials recorded in `file` for `config` (sorted; trials beyond config.trials are
+// skipped). Throws util::InputError when a record belongs to another experiment, condition label
+// or seed, or a line before the last is corrupt. A torn last line is ignored; with `repair` the
+// file is truncated to its last complete line.
+std::vector<TrialRecord> readTrials(const std::filesystem::path& file,
+                                    const ExperimentConfig& config, bool repair = false);
+
+// One line of trials.jsonl (without the newline), and back. parseTrialRecord throws
+// std::runtime_error on a malformed line; `experiment` and `label` receive those fields.
+std::string trialRecordJson(const TrialRecord& record, const std::string& experiment,
+                            const std::string& label);
+TrialRecord parseTrialRecord(const std::string& line, std::string* experiment = nullptr,
+                             std::string* label = nullptr);
+
+// Runs every experiment of a list into options.out_dir, writing each experiment's summaries as
+// soon as it ends (also when stopped: marked incomplete) and then OUT/README.md. `metadata`
+// supplies the versions; master seed, trials, jobs and wall time are filled per experiment.
+// Measured controls (report.control.experiment) are looked up among the experiments of this
+// call, then in OUT/<experiment>/summary.json.
+struct RunResult {
+  std::vector<BatchResult> batches;
+  std::vector<ExperimentSummary> summaries;
+  bool stopped = false;
+};
+RunResult runExperiments(const std::vector<ExperimentConfig>& experiments,
+                         const TrialRunnerFactory& factory, const BatchOptions& options,
+                         const Metadata& metadata, std::atomic<bool>* stop = nullptr);
+
+}  // namespace needlebench::experiment

@@ -1,0 +1,600 @@
+#include "experiment/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include "util/error.hpp"
+
+namespace needlebench::experiment {
+
+const char* executorTypeName(ExecutorType type) {
+  switch (type) {
+    case ExecutorType::kOpenLoop:
+      return "open_loop";
+    case ExecutorType::kLpc:
+      return "lpc";
+    case ExecutorType::kGlobalReplan:
+      return "global_replan";
+  }
+  return "lpc";
+}
+
+namespace {
+
+std::string formatNumber(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g", value);
+  return buffer;
+}
+
+std::string location(const std::string& file, const YAML::Mark& mark) {
+  if (mark.is_null()) return file;
+  return file + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+}
+
+[[noreturn]] void failAt(const std::string& file, const YAML::Mark& mark, const std::string& key,
+                         const std::string& what) {
+  throw util::InputError(location(file, mark) + ": key '" + key + "': " + what);
+}
+
+std::string describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Undefined:
+      return "nothing";
+    case YAML::NodeType::Null:
+      return "null";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    case YAML::NodeType::Scalar:
+      return "'" + node.Scalar() + "'";
+  }
+  return "something else";
+}
+
+bool isQuoted(const YAML::Node& node) { return node.Tag() == "!"; }
+
+// A closed, half-open or open interval of allowed values; infinite ends mean "no bound".
+struct Range {
+  double lo = -HUGE_VAL;
+  double hi = HUGE_VAL;
+  bool lo_open = false;
+  bool hi_open = false;
+
+  static Range closed(double a, double b) { return {a, b, false, false}; }
+  static Range positive() { return {0.0, HUGE_VAL, true, false}; }
+  static Range nonNegative() { return {0.0, HUGE_VAL, false, false}; }
+
+  bool contains(double v) const {
+    if (lo_open ? !(v > lo) : !(v >= lo)) return false;
+    if (hi_open ? !(v < hi) : !(v <= hi)) return false;
+    return true;
+  }
+  std::string text() const {
+    if (std::isinf(hi)) return std::string(lo_open ? "> " : ">= ") + formatNumber(lo);
+    if (std::isinf(lo)) return std::string(hi_open ? "< " : "<= ") + formatNumber(hi);
+    return std::string("in ") + (lo_open ? "(" : "[") + formatNumber(lo) + ", " + formatNumber(hi) +
+           (hi_open ? ")" : "]");
+  }
+};
+
+// One YAML mapping of the file: rejects duplicate and unknown keys on construction, then reads
+// typed, range-checked values. An absent section (undefined node) reads as empty.
+class Section {
+ public:
+  Section(const std::string& file, const YAML::Node& node, std::string path,
+          const std::vector<std::string>& allowed)
+      : file_(file), node_(node), path_(std::move(path)) {
+    if (!node_.IsDefined()) return;
+    if (!node_.IsMap()) {
+      failAt(file_, node_.Mark(), path_.empty() ? "(document)" : path_,
+             "expected a mapping, got " + describe(node_));
+    }
+    std::set<std::string> seen;
+    for (const auto& entry : node_) {
+      const YAML::Node& key = entry.first;
+      if (!key.IsScalar()) failAt(file_, key.Mark(), path_, "expected a key name");
+      const std::string& name = key.Scalar();
+      if (!seen.insert(name).second) failAt(file_, key.Mark(), keyPath(name), "duplicate key");
+      bool known = false;
+      for (const std::string& a : allowed) known = known || name == a;
+      if (!known) {
+        std::string expected;
+        for (const std::string& a : allowed) expected += (expected.empty() ? "" : ", ") + a;
+        failAt(file_, key.Mark(), keyPath(name), "unknown key (expected one of: " + expected + ")");
+      }
+    }
+  }
+
+  const std::string& file() const { return file_; }
+  const YAML::Node& node() const { return node_; }
+  bool defined() const { return node_.IsDefined(); }
+  bool has(const std::string& key) const { return node_.IsDefined() && node_[key].IsDefined(); }
+  YAML::Node get(const std::string& key) const {
+    return node_.IsDefined() ? node_[key] : YAML::Node(YAML::NodeType::Undefined);
+  }
+  std::string keyPath(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
+  const std::string& path() const { return path_; }
+  YAML::Mark mark() const { return node_.IsDefined() ? node_.Mark() : YAML::Mark::null_mark(); }
+  YAML::Mark mark(const std::string& key) const { return has(key) ? get(key).Mark() : mark(); }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    failAt(file_, mark(key), keyPath(key), what);
+  }
+
+  void require(const std::string& key) const {
+    if (!has(key)) fail(key, "required key missing");
+  }
+
+  // Numbers: `scale` converts the file's unit to SI after the range check in the file's unit.
+  bool readDouble(const std::string& key, double& out, const Range& range,
+                  double scale = 1.0) const {
+    if (!has(key)) return false;
+    out = toDouble(get(key), keyPath(key), range) * scale;
+    return true;
+  }
+
+  bool readInt(const std::string& key, int& out, long long lo, long long hi) const {
+    if (!has(key)) return false;
+    const YAML::Node value = get(key);
+    const long long v = toInteger(value, keyPath(key));
+    if (v < lo || v > hi) {
+      failAt(file_, value.Mark(), keyPath(key),
+             "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                 std::to_string(v));
+    }
+    out = static_cast<int>(v);
+    return true;
+  }
+
+  bool readUint64(const std::string& key, std::uint64_t& out) const {
+    if (!has(key)) return false;
+    const YAML::Node value = get(key);
+    const std::string text = scalarText(value, keyPath(key), "a non-negative integer");
+    errno = 0;
+    char* end = nullptr;
+    const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
+    if (text.empty() || text[0] == '-' || text[0] == '+' || *end != '\0' || errno == ERANGE) {
+      failAt(file_, value.Mark(), keyPath(key),
+             "expected a non-negative integer below 2^64, got " + describe(value));
+    }
+    out = static_cast<std::uint64_t>(v);
+    return true;
+  }
+
+  bool readBool(const std::string& key, bool& out) const {
+    if (!has(key)) return false;
+    const YAML::Node value = get(key);
+    const std::string text = scalarText(value, keyPath(key), "true or false");
+    if (text == "true" || text == "True" || text == "TRUE") {
+      out = true;
+    } else if (text == "false" || text == "False" || text == "FALSE") {
+      out = false;
+    } else {
+      failAt(file_, value.Mark(), keyPath(key), "expected true or false, got " + describe(value));
+    }
+    return true;
+  }
+
+  bool readString(const std::string& key, std::string& out) const {
+    if (!has(key)) return false;
+    const YAML::Node value = get(key);
+    if (!value.IsScalar()) {
+      failAt(file_, value.Mark(), keyPath(key), "expected a string, got " + describe(value));
+    }
+    out = value.Scalar();
+    return true;
+  }
+
+  bool readNumberList(const std::string& key, std::vector<double>& out, const Range& range,
+                      double scale) const {
+    if (!has(key)) return false;
+    const YAML::Node value = get(key);
+    if (!value.IsSequence()) {
+      failAt(file_, value.Mark(), keyPath(key),
+             "expected a list of numbers, got " + describe(value));
+    }
+    if (value.size() == 0) failAt(file_, value.Mark(), keyPath(key), "must not be empty");
+    out.clear();
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      out.push_back(toDouble(value[i], keyPath(key) + "[" + std::to_string(i) + "]", range) *
+                    scale);
+    }
+    return true;
+  }
+
+ private:
+  std::string scalarText(const YAML::Node& value, const std::string& key,
+                         const std::string& expected) const {
+    if (!value.IsScalar() || isQuoted(value)) {
+      failAt(file_, value.Mark(), key,
+             "expected " + expected + ", got " + (isQuoted(value) ? "the string " : "") +
+                 describe(value));
+    }
+    return value.Scalar();
+  }
+
+  double toDouble(const YAML::Node& value, const std::string& key, const Range& range) const {
+    const std::string text = scalarText(value, key, "a number");
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || !std::isfinite(v)) {
+      failAt(file_, value.Mark(), key, "expected a finite number, got " + describe(value));
+    }
+    if (!range.contains(v)) {
+      failAt(file_, value.Mark(), key, "must be " + range.text() + ", got " + formatNumber(v));
+    }
+    return v;
+  }
+
+  long long toInteger(const YAML::Node& value, const std::string& key) const {
+    const std::string text = scalarText(value, key, "an integer");
+    errno = 0;
+    char* end = nullptr;
+    const long long v = std::strtoll(text.c_str(), &end, 10);
+    if (text.empty() || *end != '\0' || errno == ERANGE) {
+      failAt(file_, value.Mark(), key, "expected an integer, got " + describe(value));
+    }
+    return v;
+  }
+
+  std::string file_;
+  YAML::Node node_;
+  std::string path_;
+};
+
+void parseNeedle(const Section& s, NeedleConfig& c) {
+  s.readDouble("radius", c.radius, Range::closed(0.004, 0.03));
+  s.readDouble("arc_deg", c.arc_rad, Range::closed(90, 300), degToRad(1.0));
+  s.readDouble("wire_diameter", c.wire_diameter, Range::closed(0.0002, 0.002));
+  s.readInt("segments", c.segments, 4, 64);
+  s.readDouble("bend_stiffness", c.bend_stiffness, Range::positive());
+  s.readDouble("bend_damping", c.bend_damping, Range::nonNegative());
+}
+
+void parseGraspSet(const Section& s, GraspSetConfig& c) {
+  s.readNumberList("depth_mm", c.depths_m, Range::closed(0, 5), 1e-3);
+  s.readNumberList("tilt_deg", c.tilts_rad, Range::closed(-90, 90), degToRad(1.0));
+  s.readNumberList("roll_deg", c.rolls_rad, Range::closed(0, 360), degToRad(1.0));
+  s.readNumberList("arc_deg", c.arc_positions_rad, Range::closed(0, 360), degToRad(1.0));
+}
+
+void parsePlanner(const Section& s, PlannerConfig& c) {
+  s.readDouble("time_limit", c.time_limit, Range::positive());
+  s.readDouble("range", c.range, Range::positive());
+  s.readDouble("handoff_probability", c.handoff_probability, Range::closed(0, 1));
+  s.readBool("simplify", c.simplify);
+  s.readDouble("workspace_half_extent", c.workspace_half_extent, Range::positive());
+}
+
+void parseExecutor(const Section& s, ExecutorConfig& c) {
+  std::string type;
+  if (s.readString("type", type)) {
+    if (type == "open_loop") {
+      c.type = ExecutorType::kOpenLoop;
+    } else if (type == "lpc") {
+      c.type = ExecutorType::kLpc;
+    } else if (type == "global_replan") {
+      c.type = ExecutorType::kGlobalReplan;
+    } else {
+      s.fail("type", "expected one of open_loop, lpc, global_replan, got '" + type + "'");
+    }
+  }
+  s.readDouble("epsilon_position", c.epsilon_position, Range::positive());
+  s.readDouble("epsilon_rotation", c.epsilon_rotation, Range::positive());
+  s.readDouble("step_length", c.step_length, Range::positive());
+  s.readDouble("step_rotation", c.step_rotation, Range::positive());
+  s.readInt("max_iterations", c.max_iterations, 1, 1000);
+}
+
+void parsePerturbation(const Section& s, PerturbationConfig& c) {
+  s.readBool("enabled", c.enabled);
+  s.readDouble("magnitude", c.magnitude, Range::closed(0, 1.5));
+  s.readDouble("jitter", c.jitter, Range::closed(0, 0.5));
+  s.readDouble("p_normal", c.p_normal, Range::closed(0, 1));
+  s.readDouble("p_radial", c.p_radial, Range::closed(0, 1));
+  s.readDouble("p_tangent", c.p_tangent, Range::closed(0, 1));
+}
+
+void parseTracker(const Section& s, TrackerConfig& c) {
+  s.readDouble("sigma_rotation", c.sigma_rotation, Range::closed(0, 0.5));
+  s.readDouble("sigma_depth", c.sigma_depth, Range::closed(0, 0.02));
+  s.readDouble("sigma_lateral", c.sigma_lateral, Range::closed(0, 0.02));
+}
+
+void parseTolerance(const Section& s, ToleranceConfig& c) {
+  s.readDouble("position", c.position, Range::positive());
+  s.readDouble("rotation", c.rotation, Range::positive());
+}
+
+// Keys of each section a condition may override.
+std::vector<std::string> sectionKeys(const std::string& section) {
+  if (section == "needle") {
+    return {"radius", "arc_deg", "wire_diameter", "segments", "bend_stiffness", "bend_damping"};
+  }
+  if (section == "grasp_set") return {"depth_mm", "tilt_deg", "roll_deg", "arc_deg"};
+  if (section == "planner") {
+    return {"time_limit", "range", "handoff_probability", "simplify", "workspace_half_extent"};
+  }
+  if (section == "executor") {
+    return {"type",        "epsilon_position", "epsilon_rotation",
+            "step_length", "step_rotation",    "max_iterations"};
+  }
+  if (section == "perturbation") {
+    return {"enabled", "magnitude", "jitter", "p_normal", "p_radial", "p_tangent"};
+  }
+  if (section == "tracker") return {"sigma_rotation", "sigma_depth", "sigma_lateral"};
+  if (section == "tolerance") return {"position", "rotation"};
+  return {};
+}
+
+// The sub-section `name` of `parent`, key-checked.
+Section subSection(const Section& parent, const std::string& name) {
+  return Section(parent.file(), parent.get(name), parent.keyPath(name), sectionKeys(name));
+}
+
+// The sections a condition may override, merged.
+struct Sections {
+  NeedleConfig needle;
+  GraspSetConfig grasp_set;
+  PlannerConfig planner;
+  ExecutorConfig executor;
+  PerturbationConfig perturbation;
+  TrackerConfig tracker;
+  ToleranceConfig tolerance;
+};
+
+// Cross-field checks of a merged set of sections. `parent` is the mapping holding the sections
+// that were just applied (the document or one condition); errors point at what it overrides.
+void checkSections(const Section& parent, const Sections& c) {
+  const Section pert = subSection(parent, "perturbation");
+  const double sum = c.perturbation.p_normal + c.perturbation.p_radial + c.perturbation.p_tangent;
+  if (std::fabs(sum - 1.0) > 1e-9) {
+    const YAML::Mark mark = pert.has("p_normal")    ? pert.mark("p_normal")
+                            : pert.has("p_radial")  ? pert.mark("p_radial")
+                            : pert.has("p_tangent") ? pert.mark("p_tangent")
+                                                    : pert.mark();
+    failAt(parent.file(), mark, pert.path(),
+           "p_normal + p_radial + p_tangent must be 1, got " + formatNumber(sum));
+  }
+  const double arc = c.needle.arc_rad;
+  for (double phi : c.grasp_set.arc_positions_rad) {
+    if (phi > arc + 1e-12) {
+      const Section grasp = subSection(parent, "grasp_set");
+      const Section needle = subSection(parent, "needle");
+      const bool on_grasp = grasp.has("arc_deg") || !needle.has("arc_deg");
+      failAt(parent.file(), on_grasp ? grasp.mark("arc_deg") : needle.mark("arc_deg"),
+             on_grasp ? grasp.keyPath("arc_deg") : needle.keyPath("arc_deg"),
+             "grasp position " + formatNumber(phi / degToRad(1.0)) +
+                 " deg lies beyond the needle's arc of " + formatNumber(arc / degToRad(1.0)) +
+                 " deg");
+    }
+  }
+}
+
+// Applies the sections present in `parent` (experiment level or one condition) onto `c`.
+void applySections(const Section& parent, Sections& c) {
+  parseNeedle(subSection(parent, "needle"), c.needle);
+  parseGraspSet(subSection(parent, "grasp_set"), c.grasp_set);
+  parsePlanner(subSection(parent, "planner"), c.planner);
+  parseExecutor(subSection(parent, "executor"), c.executor);
+  parsePerturbation(subSection(parent, "perturbation"), c.perturbation);
+  parseTracker(subSection(parent, "tracker"), c.tracker);
+  parseTolerance(subSection(parent, "tolerance"), c.tolerance);
+  checkSections(parent, c);
+}
+
+PaperFigures parsePaper(const Section& s, int default_trials) {
+  PaperFigures p;
+  p.trials = default_trials;
+  s.readInt("trials", p.trials, 1, kMaxTrials);
+  s.require("successes");
+  s.readInt("successes", p.successes, 0, p.trials);
+  const Section failures(s.file(), s.get("failures"), s.keyPath("failures"),
+                         {"F", "I", "M", "D", "T", "E"});
+  int sum = 0;
+  for (std::size_t i = 0; i < kFailureCodes.size(); ++i) {
+    failures.readInt(std::string(1, kFailureCodes[i]), p.failures[i], 0, kMaxTrials);
+    sum += p.failures[i];
+  }
+  if (sum > p.trials - p.successes) {
+    failAt(s.file(), failures.mark(), failures.path(),
+           "failures sum to " + std::to_string(sum) + " but only " +
+               std::to_string(p.trials - p.successes) + " trials failed");
+  }
+  return p;
+}
+
+void parseReport(const Section& s, ReportConfig& r) {
+  s.readString("column", r.column);
+  if (s.has("control")) {
+    const Section c(s.file(), s.get("control"), s.keyPath("control"),
+                    {"label", "successes", "trials", "experiment", "condition"});
+    ControlConfig control;
+    c.require("label");
+    c.readString("label", control.label);
+    c.require("trials");
+    c.readInt("trials", control.trials, 1, kMaxTrials);
+    c.require("successes");
+    c.readInt("successes", control.successes, 0, control.trials);
+    std::string experiment;
+    if (c.readString("experiment", experiment)) control.experiment = experiment;
+    c.readInt("condition", control.condition, 0, kMaxConditions - 1);
+    r.control = control;
+  }
+  if (s.has("control_condition")) {
+    if (r.control) s.fail("control_condition", "give either 'control' or 'control_condition'");
+    int index = 0;
+    s.readInt("control_condition", index, 0, kMaxConditions - 1);
+    r.control_condition = index;
+  }
+}
+
+bool validName(const std::string& name) {
+  if (name.empty() || name == "." || name == ".." || name == "plots") return false;
+  for (char ch : name) {
+    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
+                    (ch >= '0' && ch <= '9') || ch == '_' || ch == '-' || ch == '.';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+YAML::Node loadYaml(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw util::InputError(path + ": cannot open");
+  try {
+    return YAML::Load(in);
+  } catch (const YAML::ParserException& e) {
+    throw util::InputError(location(path, e.mark) + ": YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw util::InputError(location(path, e.mark) + ": YAML error: " + e.msg);
+  }
+}
+
+ExperimentConfig parseExperiment(const std::string& file, const YAML::Node& root) {
+  if (!root.IsMap()) {
+    throw util::InputError(location(file, root.Mark()) +
+                           ": expected a mapping with 'name' and 'conditions', got " +
+                           describe(root));
+  }
+  const Section top(file, root, "",
+                    {"name", "title", "master_seed", "trials", "needle", "grasp_set", "planner",
+                     "executor", "perturbation", "tracker", "tolerance", "report", "conditions"});
+  ExperimentConfig config;
+  config.source = file;
+  top.require("name");
+  top.readString("name", config.name);
+  if (!validName(config.name)) {
+    top.fail("name", "'" + config.name +
+                         "' is not a valid directory name (letters, digits, '_', '-', '.')");
+  }
+  config.title = config.name;
+  top.readString("title", config.title);
+  top.readUint64("master_seed", config.master_seed);
+  top.readInt("trials", config.trials, 1, kMaxTrials);
+
+  Sections base;
+  applySections(top, base);
+
+  top.require("conditions");
+  const YAML::Node list = top.get("conditions");
+  if (!list.IsSequence()) {
+    top.fail("conditions", "expected a list of conditions, got " + describe(list));
+  }
+  if (list.size() < 1 || list.size() > static_cast<std::size_t>(kMaxConditions)) {
+    top.fail("conditions", "must hold 1 to " + std::to_string(kMaxConditions) +
+                               " conditions, got " + std::to_string(list.size()));
+  }
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const Section cs(file, list[k], "conditions[" + std::to_string(k) + "]",
+                     {"label", "needle", "grasp_set", "planner", "executor", "perturbation",
+                      "tracker", "tolerance", "paper"});
+    ResolvedCondition c;
+    c.index = static_cast<int>(k);
+    cs.require("label");
+    cs.readString("label", c.label);
+    if (c.label.empty()) cs.fail("label", "must not be empty");
+    Sections merged = base;
+    applySections(cs, merged);
+    c.needle = merged.needle;
+    c.grasp_set = merged.grasp_set;
+    c.planner = merged.planner;
+    c.executor = merged.executor;
+    c.perturbation = merged.perturbation;
+    c.tracker = merged.tracker;
+    c.tolerance = merged.tolerance;
+    if (cs.has("paper")) {
+      c.paper = parsePaper(
+          Section(file, cs.get("paper"), cs.keyPath("paper"), {"successes", "trials", "failures"}),
+          config.trials);
+    }
+    config.conditions.push_back(std::move(c));
+  }
+
+  const Section report(file, top.get("report"), "report",
+                       {"column", "control", "control_condition"});
+  parseReport(report, config.report);
+  if (config.report.control_condition &&
+      *config.report.control_condition >= static_cast<int>(config.conditions.size())) {
+    report.fail("control_condition", "must name one of the " +
+                                         std::to_string(config.conditions.size()) +
+                                         " conditions (0-based), got " +
+                                         std::to_string(*config.report.control_condition));
+  }
+  return config;
+}
+
+}  // namespace
+
+ExperimentConfig loadExperiment(const std::string& path) {
+  const YAML::Node root = loadYaml(path);
+  if (root.IsMap() && root["include"].IsDefined()) {
+    throw util::InputError(location(path, root["include"].Mark()) +
+                           ": key 'include': this is a list file; load it as a list");
+  }
+  return parseExperiment(path, root);
+}
+
+std::vector<ExperimentConfig> loadExperimentList(const std::string& path) {
+  const YAML::Node root = loadYaml(path);
+  if (!(root.IsMap() && root["include"].IsDefined())) return {parseExperiment(path, root)};
+  const Section top(path, root, "", {"include"});
+  const YAML::Node include = top.get("include");
+  if (!include.IsSequence() || include.size() == 0) {
+    top.fail("include", "expected a non-empty list of experiment files, got " + describe(include));
+  }
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  std::vector<ExperimentConfig> list;
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < include.size(); ++i) {
+    const std::string key = "include[" + std::to_string(i) + "]";
+    if (!include[i].IsScalar()) {
+      failAt(path, include[i].Mark(), key, "expected a file name, got " + describe(include[i]));
+    }
+    const std::filesystem::path file = dir / include[i].Scalar();
+    const YAML::Node sub = loadYaml(file.string());
+    if (sub.IsMap() && sub["include"].IsDefined()) {
+      failAt(path, include[i].Mark(), key, "'" + file.string() + "' is itself a list file");
+    }
+    ExperimentConfig config = parseExperiment(file.string(), sub);
+    if (!names.insert(config.name).second) {
+      failAt(path, include[i].Mark(), key,
+             "experiment name '" + config.name + "' appears twice in the list");
+    }
+    list.push_back(std::move(config));
+  }
+  return list;
+}
+
+void applyTrialsOverride(ExperimentConfig& config, int trials) {
+  if (trials < 1 || trials > kMaxTrials) {
+    throw util::InputError("--trials: must be in [1, " + std::to_string(kMaxTrials) + "], got " +
+                           std::to_string(trials));
+  }
+  config.trials = trials;
+}
+
+void applySeedOverride(ExperimentConfig& config, std::uint64_t master_seed) {
+  config.master_seed = master_seed;
+}
+
+void applyOverrides(ExperimentConfig& config, std::optional<int> trials,
+                    std::optional<std::uint64_t> master_seed) {
+  if (trials) applyTrialsOverride(config, *trials);
+  if (master_seed) applySeedOverride(config, *master_seed);
+}
+
+}  // namespace needlebench::experiment

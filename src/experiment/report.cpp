@@ -1,0 +1,606 @@
+#include "experiment/report.hpp"
+
+#include <mujoco/mujoco.h>
+#include <ompl/config.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+
+#include "util/error.hpp"
+
+#ifndef NB_SOURCE_DIR
+#define NB_SOURCE_DIR "."
+#endif
+#ifndef NB_COMPILER
+#define NB_COMPILER "unknown"
+#endif
+
+namespace needlebench::experiment {
+
+namespace {
+
+using json = nlohmann::ordered_json;
+
+std::string trimmedFixed(double value, int decimals) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, value);
+  std::string s = buffer;
+  if (s.find('.') != std::string::npos) {
+    while (!s.empty() && s.back() == '0') s.pop_back();
+    if (!s.empty() && s.back() == '.') s.pop_back();
+  }
+  if (s == "-0") s = "0";
+  return s;
+}
+
+// Percent with at most one decimal: 0.9 -> "90", 5/6 -> "83.3".
+std::string percent(double fraction) { return trimmedFixed(fraction * 100.0, 1); }
+
+// Interval in percent with one decimal: "[9.7, 70.0]".
+std::string percentInterval(const Interval& ci) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "[%.1f, %.1f]", ci.low * 100.0, ci.high * 100.0);
+  return buffer;
+}
+
+std::string signedPoints(double points) {
+  const std::string s = trimmedFixed(points, 1);
+  if (s == "0" || s[0] == '-') return s;
+  return "+" + s;
+}
+
+std::string duration(double seconds) {
+  const long total = std::lround(std::max(0.0, seconds));
+  char buffer[32];
+  if (total >= 3600) {
+    std::snprintf(buffer, sizeof buffer, "%ld:%02ld:%02ld", total / 3600, (total / 60) % 60,
+                  total % 60);
+  } else {
+    std::snprintf(buffer, sizeof buffer, "%ld:%02ld", total / 60, total % 60);
+  }
+  return buffer;
+}
+
+std::string markdownCell(const std::string& text) {
+  std::string out;
+  for (char ch : text) {
+    if (ch == '|') out += '\\';
+    out += (ch == '\n') ? ' ' : ch;
+  }
+  return out;
+}
+
+std::string csvField(const std::string& text) {
+  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char ch : text) {
+    if (ch == '"') out += '"';
+    out += ch;
+  }
+  return out + "\"";
+}
+
+std::string number(double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.10g", value);
+  return buffer;
+}
+
+std::string runCommand(const std::string& command) {
+  std::string out;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return out;
+  char buffer[256];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) out += buffer;
+  ::pclose(pipe);
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out;
+}
+
+json failuresJson(const FailureCounts& failures) {
+  json j = json::object();
+  for (std::size_t i = 0; i < kFailureCodes.size(); ++i) {
+    j[std::string(1, kFailureCodes[i])] = failures[i];
+  }
+  return j;
+}
+
+json conditionConfigJson(const ResolvedCondition& c) {
+  json j;
+  j["needle"] = {{"radius", c.needle.radius},
+                 {"arc_rad", c.needle.arc_rad},
+                 {"wire_diameter", c.needle.wire_diameter},
+                 {"segments", c.needle.segments},
+                 {"bend_stiffness", c.needle.bend_stiffness},
+                 {"bend_damping", c.needle.bend_damping}};
+  j["grasp_set"] = {{"depths_m", c.grasp_set.depths_m},
+                    {"tilts_rad", c.grasp_set.tilts_rad},
+                    {"rolls_rad", c.grasp_set.rolls_rad},
+                    {"arc_positions_rad", c.grasp_set.arc_positions_rad}};
+  j["planner"] = {{"time_limit", c.planner.time_limit},
+                  {"range", c.planner.range},
+                  {"handoff_probability", c.planner.handoff_probability},
+                  {"simplify", c.planner.simplify},
+                  {"workspace_half_extent", c.planner.workspace_half_extent}};
+  j["executor"] = {{"type", executorTypeName(c.executor.type)},
+                   {"epsilon_position", c.executor.epsilon_position},
+                   {"epsilon_rotation", c.executor.epsilon_rotation},
+                   {"step_length", c.executor.step_length},
+                   {"step_rotation", c.executor.step_rotation},
+                   {"max_iterations", c.executor.max_iterations}};
+  j["perturbation"] = {
+      {"enabled", c.perturbation.enabled},   {"magnitude", c.perturbation.magnitude},
+      {"jitter", c.perturbation.jitter},     {"p_normal", c.perturbation.p_normal},
+      {"p_radial", c.perturbation.p_radial}, {"p_tangent", c.perturbation.p_tangent}};
+  j["tracker"] = {{"sigma_rotation", c.tracker.sigma_rotation},
+                  {"sigma_depth", c.tracker.sigma_depth},
+                  {"sigma_lateral", c.tracker.sigma_lateral}};
+  j["tolerance"] = {{"position", c.tolerance.position}, {"rotation", c.tolerance.rotation}};
+  return j;
+}
+
+json metadataJson(const Metadata& m) {
+  return {{"git_revision", m.git_revision},
+          {"mujoco_version", m.mujoco_version},
+          {"ompl_version", m.ompl_version},
+          {"compiler", m.compiler},
+          {"master_seed", m.master_seed},
+          {"trials", m.trials},
+          {"jobs", m.jobs},
+          {"wall_time", m.wall_time},
+          {"date", m.date},
+          {"command", m.command}};
+}
+
+json optionalNumber(const std::optional<double>& value) {
+  return value ? json(*value) : json(nullptr);
+}
+
+}  // namespace
+
+std::string utcNow() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  ::gmtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buffer;
+}
+
+Metadata collectMetadata() {
+  Metadata m;
+  m.git_revision = runCommand(std::string("git -C '") + NB_SOURCE_DIR +
+                              "' describe --always --dirty --abbrev=12 2>/dev/null");
+  if (m.git_revision.empty()) m.git_revision = "unknown";
+  m.mujoco_version = mj_versionString();
+  m.ompl_version = std::to_string(OMPL_MAJOR_VERSION) + "." + std::to_string(OMPL_MINOR_VERSION) +
+                   "." + std::to_string(OMPL_PATCH_VERSION);
+  m.compiler = NB_COMPILER;
+  m.date = utcNow();
+  return m;
+}
+
+std::string successesCell(int successes, const FailureCounts& failures) {
+  std::string out = std::to_string(successes);
+  std::string inner;
+  for (std::size_t i = 0; i < kFailureCodes.size(); ++i) {
+    if (failures[i] == 0) continue;
+    if (!inner.empty()) inner += ", ";
+    inner += std::to_string(failures[i]) + " " + kFailureCodes[i];
+  }
+  if (!inner.empty()) out += " (" + inner + ")";
+  return out;
+}
+
+ControlLookup makeControlLookup(const std::filesystem::path& run_dir,
+                                const std::vector<ExperimentSummary>& summaries) {
+  // Copies the counts so that the lookup stays valid after `summaries` changes.
+  std::map<std::pair<std::string, int>, MeasuredCount> known;
+  for (const ExperimentSummary& s : summaries) {
+    for (const ConditionSummary& c : s.conditions) {
+      known[{s.name, c.index}] = MeasuredCount{c.successes, c.n};
+    }
+  }
+  return [run_dir, known](const std::string& experiment,
+                          int condition) -> std::optional<MeasuredCount> {
+    const auto it = known.find({experiment, condition});
+    if (it != known.end()) return it->second;
+    std::ifstream in(run_dir / experiment / "summary.json");
+    if (!in) return std::nullopt;
+    try {
+      const json j = json::parse(in);
+      for (const json& c : j.at("conditions")) {
+        if (c.at("index").get<int>() == condition) {
+          return MeasuredCount{c.at("successes").get<int>(), c.at("n").get<int>()};
+        }
+      }
+    } catch (const std::exception&) {
+      return std::nullopt;
+    }
+    return std::nullopt;
+  };
+}
+
+ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<TrialRecord>& records,
+                            const Metadata& metadata, const ControlLookup& lookup) {
+  ExperimentSummary s;
+  s.name = config.name;
+  s.title = config.title;
+  s.source = config.source;
+  s.column = config.report.column;
+  s.master_seed = config.master_seed;
+  s.trials = config.trials;
+  s.change_column =
+      config.report.control.has_value() || config.report.control_condition.has_value();
+  s.metadata = metadata;
+
+  for (const ResolvedCondition& rc : config.conditions) {
+    ConditionSummary c;
+    c.index = rc.index;
+    c.label = rc.label;
+    c.trials = config.trials;
+    c.paper = rc.paper;
+    c.config = rc;
+    s.conditions.push_back(std::move(c));
+  }
+  // Count each (condition, trial) once.
+  std::set<std::pair<int, int>> seen;
+  for (const TrialRecord& r : records) {
+    if (r.condition < 0 || r.condition >= static_cast<int>(s.conditions.size())) continue;
+    if (r.trial < 0 || r.trial >= config.trials) continue;
+    if (!seen.insert({r.condition, r.trial}).second) continue;
+    ConditionSummary& c = s.conditions[static_cast<std::size_t>(r.condition)];
+    ++c.n;
+    if (r.outcome == Outcome::kSuccess) {
+      ++c.successes;
+    } else {
+      const char code = outcomeCode(r.outcome);
+      for (std::size_t i = 0; i < kFailureCodes.size(); ++i) {
+        if (kFailureCodes[i] == code) ++c.failures[i];
+      }
+    }
+    TrialMeans& m = c.means;
+    m.final_position_error += r.final_position_error;
+    m.final_rotation_error += r.final_rotation_error;
+    m.grasp_position_error += r.grasp_position_error;
+    m.grasp_rotation_error += r.grasp_rotation_error;
+    m.handoffs += r.handoffs;
+    m.perturbations += r.perturbations;
+    m.corrections += r.corrections;
+    m.sim_time += r.sim_time;
+    m.wall_time += r.wall_time;
+    m.planning_time += r.planning_time;
+    m.replanning_time += r.replanning_time;
+  }
+  s.complete = true;
+  for (ConditionSummary& c : s.conditions) {
+    if (c.n < c.trials) s.complete = false;
+    c.rate = c.n > 0 ? static_cast<double>(c.successes) / c.n : 0.0;
+    c.wilson = wilson(c.successes, c.n);
+    if (c.n > 0) {
+      const double n = static_cast<double>(c.n);
+      TrialMeans& m = c.means;
+      for (double* v : {&m.final_position_error, &m.final_rotation_error, &m.grasp_position_error,
+                        &m.grasp_rotation_error, &m.handoffs, &m.perturbations, &m.corrections,
+                        &m.sim_time, &m.wall_time, &m.planning_time, &m.replanning_time}) {
+        *v /= n;
+      }
+    }
+  }
+
+  // The control row.
+  if (config.report.control) {
+    const ControlConfig& cc = *config.report.control;
+    ControlSummary control;
+    control.label = cc.label;
+    control.paper_rate = static_cast<double>(cc.successes) / cc.trials;
+    std::optional<MeasuredCount> measured;
+    if (cc.experiment && lookup) measured = lookup(*cc.experiment, cc.condition);
+    if (measured && measured->n > 0) {
+      control.successes = measured->successes;
+      control.trials = measured->n;
+      control.source = "measured";
+      control.experiment = *cc.experiment;
+      control.condition = cc.condition;
+    } else {
+      control.successes = cc.successes;
+      control.trials = cc.trials;
+      control.source = "paper";
+    }
+    control.rate = static_cast<double>(control.successes) / control.trials;
+    s.control = control;
+  } else if (config.report.control_condition) {
+    const int k = *config.report.control_condition;
+    ConditionSummary& row = s.conditions[static_cast<std::size_t>(k)];
+    row.is_control = true;
+    if (row.n > 0) {
+      ControlSummary control;
+      control.label = row.label;
+      control.successes = row.successes;
+      control.trials = row.n;
+      control.rate = row.rate;
+      control.source = "condition";
+      control.condition = k;
+      if (row.paper) {
+        control.paper_rate = static_cast<double>(row.paper->successes) / row.paper->trials;
+      }
+      s.control = control;
+    }
+  }
+  for (ConditionSummary& c : s.conditions) {
+    if (s.control && c.n > 0) c.change_pp = (c.rate - s.control->rate) * 100.0;
+    if (s.control && s.control->paper_rate && c.paper) {
+      c.paper_change_pp =
+          (static_cast<double>(c.paper->successes) / c.paper->trials - *s.control->paper_rate) *
+          100.0;
+    }
+  }
+  return s;
+}
+
+std::string markdownSummary(const ExperimentSummary& s) {
+  bool any_paper = false;
+  for (const ConditionSummary& c : s.conditions) any_paper = any_paper || c.paper.has_value();
+  std::ostringstream out;
+  out << "### " << markdownCell(s.title.empty() ? s.name : s.title) << "\n\n";
+  out << "| " << markdownCell(s.column) << " | Successes | Success rate (%) | Wilson 95% CI |";
+  if (s.change_column) out << " Change (%-points) |";
+  if (any_paper) out << " Paper | Paper rate (%) |";
+  out << "\n|---|---:|---:|---:|" << (s.change_column ? "---:|" : "")
+      << (any_paper ? "---:|---:|" : "") << "\n";
+  std::vector<std::string> incomplete;
+  for (const ConditionSummary& c : s.conditions) {
+    out << "| " << markdownCell(c.label) << " | ";
+    if (c.n == 0) {
+      out << "— | — | — |";
+    } else {
+      out << successesCell(c.successes, c.failures) << " | " << percent(c.rate) << " | "
+          << percentInterval(c.wilson) << " |";
+    }
+    if (s.change_column) {
+      out << " "
+          << (c.is_control  ? "control"
+              : c.change_pp ? signedPoints(*c.change_pp)
+                            : "—")
+          << " |";
+    }
+    if (any_paper) {
+      if (c.paper) {
+        out << " " << successesCell(c.paper->successes, c.paper->failures) << " | "
+            << percent(static_cast<double>(c.paper->successes) / c.paper->trials) << " |";
+      } else {
+        out << " — | — |";
+      }
+    }
+    out << "\n";
+    if (c.n < c.trials) {
+      incomplete.push_back(markdownCell(c.label) + ": " + std::to_string(c.n) + " of " +
+                           std::to_string(c.trials));
+    }
+  }
+  out << "\n";
+  out << "`" << s.name << "` (" << s.source << "): " << s.trials
+      << " trials per condition, master seed " << s.master_seed << ".";
+  if (!incomplete.empty()) {
+    out << " **Incomplete** (trials finished): ";
+    for (std::size_t i = 0; i < incomplete.size(); ++i) out << (i ? "; " : "") << incomplete[i];
+    out << ".";
+  }
+  out << "\n";
+  if (s.control) {
+    const ControlSummary& c = *s.control;
+    out << "Change: %-points against " << markdownCell(c.label);
+    if (c.source == "measured") {
+      out << " as measured in this run (`" << c.experiment << "` condition " << c.condition << ": "
+          << c.successes << " of " << c.trials << ", " << percent(c.rate) << "%)";
+      if (c.paper_rate) out << "; the paper's: " << percent(*c.paper_rate) << "%";
+    } else if (c.source == "paper") {
+      out << " as published (" << c.successes << " of " << c.trials << ", " << percent(c.rate)
+          << "%)";
+    } else {
+      out << ", the control row of this table (" << c.successes << " of " << c.trials << ", "
+          << percent(c.rate) << "%)";
+    }
+    out << ".\n";
+  }
+  if (any_paper) {
+    out << "Paper: the published successes and rate of the same condition (failure classes as "
+           "the paper reports them).\n";
+  }
+  out << "Failures: F correction failed, I insecure grasp, M missed grasp, D dropped, T out of "
+         "tolerance, E simulation error.\n";
+  const Metadata& m = s.metadata;
+  out << "Run: git " << m.git_revision << ", MuJoCo " << m.mujoco_version << ", OMPL "
+      << m.ompl_version << ", " << m.compiler << ", " << m.jobs << " job"
+      << (m.jobs == 1 ? "" : "s") << ", wall time " << duration(m.wall_time) << ", " << m.date
+      << ".\n";
+  return out.str();
+}
+
+std::string csvSummary(const ExperimentSummary& s) {
+  // rate, wilson_low, wilson_high as fractions; change_pp in %-points; empty cell = unknown.
+  std::ostringstream out;
+  out << "experiment,condition,label,trials,n,successes";
+  for (char code : kFailureCodes) out << ',' << code;
+  out << ",rate,wilson_low,wilson_high,change_pp,control_label,control_source,control_rate,"
+         "paper_trials,paper_successes";
+  for (char code : kFailureCodes) out << ",paper_" << code;
+  out << ",paper_rate,paper_change_pp,mean_handoffs,mean_perturbations,mean_corrections,"
+         "mean_final_position_error,mean_final_rotation_error,mean_wall_time\n";
+  for (const ConditionSummary& c : s.conditions) {
+    out << csvField(s.name) << ',' << c.index << ',' << csvField(c.label) << ',' << c.trials << ','
+        << c.n << ',' << c.successes;
+    for (int f : c.failures) out << ',' << f;
+    out << ',' << number(c.rate) << ',' << number(c.wilson.low) << ',' << number(c.wilson.high)
+        << ',' << (c.change_pp ? number(*c.change_pp) : "") << ','
+        << (s.control ? csvField(s.control->label) : "") << ','
+        << (s.control ? s.control->source : "") << ',' << (s.control ? number(s.control->rate) : "")
+        << ',';
+    if (c.paper) {
+      out << c.paper->trials << ',' << c.paper->successes;
+      for (int f : c.paper->failures) out << ',' << f;
+      out << ',' << number(static_cast<double>(c.paper->successes) / c.paper->trials);
+    } else {
+      out << ',';
+      for (std::size_t i = 0; i < kFailureCodes.size(); ++i) out << ',';
+      out << ',';
+    }
+    out << ',' << (c.paper_change_pp ? number(*c.paper_change_pp) : "") << ','
+        << number(c.means.handoffs) << ',' << number(c.means.perturbations) << ','
+        << number(c.means.corrections) << ',' << number(c.means.final_position_error) << ','
+        << number(c.means.final_rotation_error) << ',' << number(c.means.wall_time) << '\n';
+  }
+  return out.str();
+}
+
+std::string jsonSummary(const ExperimentSummary& s) {
+  json j;
+  j["format"] = "needlebench-summary-1";
+  j["experiment"] = {{"name", s.name},
+                     {"title", s.title},
+                     {"source", s.source},
+                     {"column", s.column},
+                     {"master_seed", s.master_seed},
+                     {"trials", s.trials},
+                     {"complete", s.complete},
+                     {"change_column", s.change_column}};
+  j["metadata"] = metadataJson(s.metadata);
+  if (s.control) {
+    const ControlSummary& c = *s.control;
+    j["control"] = {{"label", c.label},
+                    {"successes", c.successes},
+                    {"trials", c.trials},
+                    {"rate", c.rate},
+                    {"source", c.source},
+                    {"experiment", c.source == "measured" ? json(c.experiment) : json(nullptr)},
+                    {"condition", c.source == "paper" ? json(nullptr) : json(c.condition)},
+                    {"paper_rate", optionalNumber(c.paper_rate)}};
+  } else {
+    j["control"] = nullptr;
+  }
+  json conditions = json::array();
+  for (const ConditionSummary& c : s.conditions) {
+    json row;
+    row["index"] = c.index;
+    row["label"] = c.label;
+    row["trials"] = c.trials;
+    row["n"] = c.n;
+    row["successes"] = c.successes;
+    row["failures"] = failuresJson(c.failures);
+    row["successes_cell"] = successesCell(c.successes, c.failures);
+    row["rate"] = c.rate;
+    row["wilson"] = {{"low", c.wilson.low}, {"high", c.wilson.high}, {"z", 1.96}};
+    row["change_pp"] = optionalNumber(c.change_pp);
+    row["is_control"] = c.is_control;
+    if (c.paper) {
+      row["paper"] = {{"successes", c.paper->successes},
+                      {"trials", c.paper->trials},
+                      {"failures", failuresJson(c.paper->failures)},
+                      {"successes_cell", successesCell(c.paper->successes, c.paper->failures)},
+                      {"rate", static_cast<double>(c.paper->successes) / c.paper->trials},
+                      {"change_pp", optionalNumber(c.paper_change_pp)}};
+    } else {
+      row["paper"] = nullptr;
+    }
+    const TrialMeans& m = c.means;
+    row["means"] = {{"final_position_error", m.final_position_error},
+                    {"final_rotation_error", m.final_rotation_error},
+                    {"grasp_position_error", m.grasp_position_error},
+                    {"grasp_rotation_error", m.grasp_rotation_error},
+                    {"handoffs", m.handoffs},
+                    {"perturbations", m.perturbations},
+                    {"corrections", m.corrections},
+                    {"sim_time", m.sim_time},
+                    {"wall_time", m.wall_time},
+                    {"planning_time", m.planning_time},
+                    {"replanning_time", m.replanning_time}};
+    row["config"] = conditionConfigJson(c.config);
+    conditions.push_back(std::move(row));
+  }
+  j["conditions"] = std::move(conditions);
+  return j.dump(2) + "\n";
+}
+
+std::string runReadme(const std::vector<ExperimentSummary>& summaries,
+                      const std::vector<std::string>& other_tables) {
+  std::ostringstream out;
+  out << "# needlebench results\n\n";
+  out << "Reproduction of Experiments I-III of Lu, Shkurti and Cavusoglu, \"Dual-Arm Needle "
+         "Manipulation with the da Vinci Surgical Robot Under Uncertainty\". Each experiment's "
+         "directory holds `trials.jsonl` (one line per trial) and `summary.{md,csv,json}`; "
+         "`scripts/plot` draws `plots/`.\n\n";
+  if (!summaries.empty()) {
+    const Metadata& m = summaries.front().metadata;
+    out << "Written " << m.date << " by git " << m.git_revision << " (MuJoCo " << m.mujoco_version
+        << ", OMPL " << m.ompl_version << ", " << m.compiler << ").\n\n";
+  }
+  for (const ExperimentSummary& s : summaries) {
+    out << markdownSummary(s) << "\nFiles: [summary.md](" << s.name << "/summary.md), [csv]("
+        << s.name << "/summary.csv), [json](" << s.name << "/summary.json), [trials](" << s.name
+        << "/trials.jsonl).\n\n";
+  }
+  for (const std::string& table : other_tables) out << table << "\n";
+  return out.str();
+}
+
+void writeFileAtomic(const std::filesystem::path& path, const std::string& content) {
+  std::filesystem::path tmp = path;
+  tmp += ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
+    out << content;
+    out.flush();
+    if (!out) throw std::runtime_error(tmp.string() + ": write failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path.string() + ": cannot replace: " + ec.message());
+  }
+}
+
+void writeSummaries(const std::filesystem::path& experiment_dir, const ExperimentSummary& summary) {
+  std::filesystem::create_directories(experiment_dir);
+  writeFileAtomic(experiment_dir / "summary.md", markdownSummary(summary));
+  writeFileAtomic(experiment_dir / "summary.csv", csvSummary(summary));
+  writeFileAtomic(experiment_dir / "summary.json", jsonSummary(summary));
+}
+
+void writeRunReadme(const std::filesystem::path& run_dir,
+                    const std::vector<ExperimentSummary>& summaries) {
+  std::set<std::string> names;
+  for (const ExperimentSummary& s : summaries) names.insert(s.name);
+  std::vector<std::filesystem::path> others;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(run_dir, ec)) {
+    const std::filesystem::path md = entry.path() / "summary.md";
+    if (entry.is_directory() && !names.count(entry.path().filename().string()) &&
+        std::filesystem::exists(md)) {
+      others.push_back(md);
+    }
+  }
+  std::sort(others.begin(), others.end());
+  std::vector<std::string> tables;
+  for (const auto& md : others) {
+    std::ifstream in(md);
+    std::ostringstream text;
+    text << in.rdbuf();
+    tables.push_back(text.str());
+  }
+  std::filesystem::create_directories(run_dir);
+  writeFileAtomic(run_dir / "README.md", runReadme(summaries, tables));
+}
+
+}  // namespace needlebench::experiment

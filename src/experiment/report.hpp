@@ -1,0 +1,138 @@
+// Success-rate tables of one experiment, shaped like the paper's Tables I-III: per condition the
+// successes with their failure classes, the rate, its Wilson 95% interval, the change in
+// %-points against a control, and the paper's figures side by side. Written as Markdown, CSV and
+// JSON (OUT/<experiment>/summary.{md,csv,json}); OUT/README.md gathers all experiments.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "experiment/config.hpp"
+#include "experiment/outcome.hpp"
+#include "experiment/stats.hpp"
+
+namespace needlebench::experiment {
+
+// Where and how the results were produced; written into every summary.
+struct Metadata {
+  std::string git_revision;  // `git describe --always --dirty` of the source tree
+  std::string mujoco_version;
+  std::string ompl_version;
+  std::string compiler;
+  std::uint64_t master_seed = 0;
+  int trials = 0;  // per condition
+  int jobs = 1;
+  double wall_time = 0;  // s, of the call that wrote the summary
+  std::string date;      // ISO 8601, UTC
+  std::string command;   // command line, if the caller sets it
+};
+
+// Fills git revision, MuJoCo and OMPL versions, compiler and the current date.
+Metadata collectMetadata();
+std::string utcNow();  // "2024-05-01T12:34:56Z"
+
+// Means over the finished trials of a condition.
+struct TrialMeans {
+  double final_position_error = 0;
+  double final_rotation_error = 0;
+  double grasp_position_error = 0;
+  double grasp_rotation_error = 0;
+  double handoffs = 0;
+  double perturbations = 0;
+  double corrections = 0;
+  double sim_time = 0;
+  double wall_time = 0;
+  double planning_time = 0;
+  double replanning_time = 0;
+};
+
+struct ConditionSummary {
+  int index = 0;
+  std::string label;
+  int trials = 0;  // configured
+  int n = 0;       // finished
+  int successes = 0;
+  FailureCounts failures{};  // order F, I, M, D, T, E
+  double rate = 0;           // successes / n (0 when n = 0)
+  Interval wilson;
+  std::optional<double> change_pp;  // (rate - control rate) * 100
+  bool is_control = false;          // this row is the control (report.control_condition)
+  std::optional<PaperFigures> paper;
+  std::optional<double> paper_change_pp;  // the paper's rate against the paper's control
+  TrialMeans means;
+  ResolvedCondition config;
+};
+
+struct ControlSummary {
+  std::string label;
+  int successes = 0;
+  int trials = 0;
+  double rate = 0;
+  // "paper" (the figures in the file), "measured" (experiment/condition of this run) or
+  // "condition" (report.control_condition).
+  std::string source;
+  std::string experiment;  // for "measured"
+  int condition = 0;       // for "measured" and "condition"
+  // The paper's control rate, for paper_change_pp (absent when unknown).
+  std::optional<double> paper_rate;
+};
+
+struct ExperimentSummary {
+  std::string name;
+  std::string title;
+  std::string source;
+  std::string column;
+  std::uint64_t master_seed = 0;
+  int trials = 0;
+  bool complete = false;       // every condition has all its trials
+  bool change_column = false;  // the configuration names a control (report.control[_condition])
+  std::optional<ControlSummary> control;
+  std::vector<ConditionSummary> conditions;
+  Metadata metadata;
+};
+
+// Measured successes and finished trials of condition `condition` of experiment `experiment`, if
+// known (used for report.control.experiment).
+struct MeasuredCount {
+  int successes = 0;
+  int n = 0;
+};
+using ControlLookup =
+    std::function<std::optional<MeasuredCount>(const std::string& experiment, int condition)>;
+
+// Looks controls up among `summaries`, then in run_dir/<experiment>/summary.json.
+ControlLookup makeControlLookup(const std::filesystem::path& run_dir,
+                                const std::vector<ExperimentSummary>& summaries);
+
+// Summarises the records of one experiment (records of other conditions or beyond the configured
+// trials are ignored).
+ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<TrialRecord>& records,
+                            const Metadata& metadata, const ControlLookup& lookup = {});
+
+// "13 (2 F, 5 I)": successes, then the nonzero failure classes in order F, I, M, D, T, E;
+// "20" alone without failures.
+std::string successesCell(int successes, const FailureCounts& failures);
+
+// Writers.
+std::string markdownSummary(const ExperimentSummary& summary);  // heading, table, notes
+std::string csvSummary(const ExperimentSummary& summary);
+std::string jsonSummary(const ExperimentSummary& summary);  // pretty-printed
+std::string runReadme(const std::vector<ExperimentSummary>& summaries,
+                      const std::vector<std::string>& other_tables);
+
+// Writes `content` to a temporary file next to `path`, then renames it over `path`.
+void writeFileAtomic(const std::filesystem::path& path, const std::string& content);
+
+// experiment_dir/summary.{md,csv,json}.
+void writeSummaries(const std::filesystem::path& experiment_dir, const ExperimentSummary& summary);
+
+// run_dir/README.md with the tables of `summaries`, followed by those of other experiments
+// already in run_dir (their summary.md).
+void writeRunReadme(const std::filesystem::path& run_dir,
+                    const std::vector<ExperimentSummary>& summaries);
+
+}  // namespace needlebench::experiment

@@ -1,0 +1,451 @@
+#include "experiment/batch.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "util/error.hpp"
+#include "util/seed.hpp"
+
+namespace needlebench::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A trial whose outcome and numbers depend only on the seed, like the real one should. It sleeps
+// a seed-dependent moment so that, with several jobs, trials finish out of order.
+class FakeRunner : public TrialRunner {
+ public:
+  explicit FakeRunner(int throw_on_trial = -1, std::atomic<bool>* stop = nullptr,
+                      std::atomic<int>* counter = nullptr, int stop_after = 0)
+      : throw_on_trial_(throw_on_trial), stop_(stop), counter_(counter), stop_after_(stop_after) {}
+
+  TrialRecord run(const ResolvedCondition& condition, int trial_index,
+                  std::uint64_t seed) override {
+    if (counter_ != nullptr && stop_ != nullptr && ++*counter_ >= stop_after_) *stop_ = true;
+    if (trial_index == throw_on_trial_) throw util::SimulationError("mjWARN_BADQACC at t=0.25");
+    util::Rng rng(seed);
+    std::this_thread::sleep_for(std::chrono::microseconds(rng() % 500));
+    TrialRecord r;
+    // Success probability depends on the condition: 0.9, 0.6, ...
+    const double p = 0.9 - 0.3 * condition.index;
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    if (u(rng) < p) {
+      r.outcome = Outcome::kSuccess;
+    } else {
+      const Outcome failures[] = {Outcome::kCorrectionFailed, Outcome::kInsecureGrasp,
+                                  Outcome::kMissedGrasp, Outcome::kDropped};
+      r.outcome = failures[rng() % 4];
+      r.detail = "failed at handoff " + std::to_string(rng() % 3);
+    }
+    r.final_position_error = u(rng) * 1e-3;
+    r.final_rotation_error = u(rng) * 0.1;
+    r.handoffs = static_cast<int>(rng() % 4);
+    r.perturbations = r.handoffs > 0 ? r.handoffs - 1 : 0;
+    r.corrections = r.perturbations;
+    r.sim_time = 10 * u(rng);
+    r.planning_time = u(rng);
+    return r;
+  }
+
+ private:
+  int throw_on_trial_;
+  std::atomic<bool>* stop_;
+  std::atomic<int>* counter_;
+  int stop_after_;
+};
+
+TrialRunnerFactory fakeFactory(int throw_on_trial = -1) {
+  return [throw_on_trial] { return std::make_unique<FakeRunner>(throw_on_trial); };
+}
+
+ExperimentConfig testConfig(int trials = 9) {
+  ExperimentConfig c;
+  c.name = "fake_exp";
+  c.title = "Fake";
+  c.source = "memory";
+  c.master_seed = 42;
+  c.trials = trials;
+  c.report.column = "Level";
+  c.report.control = ControlConfig{"Paper control", 2, 10, std::nullopt, 0};
+  for (int k = 0; k < 3; ++k) {
+    ResolvedCondition rc;
+    rc.index = k;
+    rc.label = "level " + std::to_string(k);
+    c.conditions.push_back(rc);
+  }
+  return c;
+}
+
+// Everything but the wall time.
+void expectSameRecords(const std::vector<TrialRecord>& a, const std::vector<TrialRecord>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].condition, b[i].condition) << i;
+    EXPECT_EQ(a[i].trial, b[i].trial) << i;
+    EXPECT_EQ(a[i].seed, b[i].seed) << i;
+    EXPECT_EQ(a[i].outcome, b[i].outcome) << i;
+    EXPECT_EQ(a[i].detail, b[i].detail) << i;
+    EXPECT_EQ(a[i].final_position_error, b[i].final_position_error) << i;
+    EXPECT_EQ(a[i].final_rotation_error, b[i].final_rotation_error) << i;
+    EXPECT_EQ(a[i].handoffs, b[i].handoffs) << i;
+    EXPECT_EQ(a[i].sim_time, b[i].sim_time) << i;
+  }
+}
+
+// The summary tables without the parts that legitimately differ between runs.
+std::string tablesOf(const ExperimentConfig& config, const std::vector<TrialRecord>& records) {
+  Metadata m;
+  m.git_revision = "test";
+  ExperimentSummary s = summarize(config, records, m);
+  for (ConditionSummary& c : s.conditions) c.means.wall_time = 0;
+  return markdownSummary(s) + csvSummary(s);
+}
+
+std::vector<std::string> linesOf(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+class BatchTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("nb_batch_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  BatchOptions options(const std::string& sub, int jobs = 1) {
+    BatchOptions o;
+    o.jobs = jobs;
+    o.out_dir = (dir_ / sub).string();
+    o.quiet = true;
+    return o;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(BatchTest, SeedsFollowTrialSeed) {
+  const ExperimentConfig config = testConfig(4);
+  const BatchResult r = runBatch(config, fakeFactory(), options("a"));
+  ASSERT_EQ(r.records.size(), 12u);
+  for (const TrialRecord& t : r.records) {
+    EXPECT_EQ(t.seed, util::trialSeed(42, t.condition, t.trial));
+  }
+  EXPECT_EQ(r.ran, 12);
+  EXPECT_EQ(r.resumed, 0);
+  EXPECT_FALSE(r.stopped);
+  EXPECT_EQ(linesOf(r.dir / "trials.jsonl").size(), 12u);
+}
+
+TEST_F(BatchTest, JobsDoNotChangeResults) {
+  const ExperimentConfig config = testConfig(15);
+  const BatchResult one = runBatch(config, fakeFactory(), options("one", 1));
+  const BatchResult two = runBatch(config, fakeFactory(), options("two", 2));
+  const BatchResult four = runBatch(config, fakeFactory(), options("four", 4));
+  expectSameRecords(one.records, two.records);
+  expectSameRecords(one.records, four.records);
+  EXPECT_EQ(tablesOf(config, one.records), tablesOf(config, four.records));
+  // Records are sorted by (condition, trial) whatever order they finished in.
+  for (std::size_t i = 0; i < four.records.size(); ++i) {
+    EXPECT_EQ(four.records[i].condition, static_cast<int>(i) / 15);
+    EXPECT_EQ(four.records[i].trial, static_cast<int>(i) % 15);
+  }
+}
+
+TEST_F(BatchTest, ResumeAfterTornLineMatchesUninterruptedRun) {
+  const ExperimentConfig config = testConfig(10);
+  const BatchResult full = runBatch(config, fakeFactory(), options("full", 2));
+
+  BatchResult partial = runBatch(config, fakeFactory(), options("torn", 2));
+  const fs::path log = partial.dir / "trials.jsonl";
+  // Cut the file in the middle of line 13.
+  std::string text;
+  {
+    std::ifstream in(log);
+    std::ostringstream s;
+    s << in.rdbuf();
+    text = s.str();
+  }
+  std::size_t cut = 0;
+  for (int i = 0; i < 12; ++i) cut = text.find('\n', cut) + 1;
+  cut += 25;
+  ASSERT_NE(text[cut - 1], '\n');
+  fs::resize_file(log, cut);
+
+  BatchOptions o = options("torn", 3);
+  EXPECT_THROW(runBatch(config, fakeFactory(), o), util::InputError);  // no --resume
+  o.resume = true;
+  const BatchResult resumed = runBatch(config, fakeFactory(), o);
+  EXPECT_EQ(resumed.resumed, 12);
+  EXPECT_EQ(resumed.ran, 18);
+  expectSameRecords(full.records, resumed.records);
+  EXPECT_EQ(tablesOf(config, full.records), tablesOf(config, resumed.records));
+  // The torn line is gone and every line parses.
+  const auto lines = linesOf(log);
+  EXPECT_EQ(lines.size(), 30u);
+  for (const std::string& line : lines) EXPECT_NO_THROW(parseTrialRecord(line)) << line;
+
+  // Resuming a finished run runs nothing.
+  const BatchResult again = runBatch(config, fakeFactory(), o);
+  EXPECT_EQ(again.ran, 0);
+  EXPECT_EQ(again.resumed, 30);
+}
+
+TEST_F(BatchTest, StopFlagEndsCleanlyAndResumeFinishes) {
+  const ExperimentConfig config = testConfig(8);
+  const BatchResult full = runBatch(config, fakeFactory(), options("full"));
+
+  std::atomic<bool> stop{false};
+  std::atomic<int> counter{0};
+  TrialRunnerFactory stopping = [&] {
+    return std::make_unique<FakeRunner>(-1, &stop, &counter, 5);
+  };
+  const BatchResult first = runBatch(config, stopping, options("stopped", 2), &stop);
+  EXPECT_TRUE(first.stopped);
+  EXPECT_GT(first.pending, 0);
+  EXPECT_GE(first.ran, 5);
+  EXPECT_LE(first.ran, 6);  // each of the two workers finishes its current trial
+  EXPECT_EQ(linesOf(first.dir / "trials.jsonl").size(), static_cast<std::size_t>(first.ran));
+
+  BatchOptions o = options("stopped", 2);
+  o.resume = true;
+  const BatchResult rest = runBatch(config, fakeFactory(), o);
+  EXPECT_FALSE(rest.stopped);
+  EXPECT_EQ(rest.resumed + rest.ran, 24);
+  expectSameRecords(full.records, rest.records);
+}
+
+TEST_F(BatchTest, AnyTrialCanBeRerunAloneFromItsIndex) {
+  const ExperimentConfig config = testConfig(6);
+  const BatchResult r = runBatch(config, fakeFactory(), options("one", 3));
+  FakeRunner runner;
+  for (const TrialRecord& t : r.records) {
+    const TrialRecord again =
+        runOneTrial(runner, config.conditions[static_cast<std::size_t>(t.condition)], t.trial,
+                    seedOf(config, t.condition, t.trial));
+    expectSameRecords({t}, {again});
+  }
+}
+
+TEST_F(BatchTest, ThrowingRunnerGivesSimulationErrorAndRunGoesOn) {
+  const ExperimentConfig config = testConfig(6);
+  const BatchResult r = runBatch(config, fakeFactory(/*throw_on_trial=*/3), options("e", 2));
+  ASSERT_EQ(r.records.size(), 18u);
+  int errors = 0;
+  for (const TrialRecord& t : r.records) {
+    if (t.trial == 3) {
+      ++errors;
+      EXPECT_EQ(t.outcome, Outcome::kSimulationError);
+      EXPECT_NE(t.detail.find("mjWARN_BADQACC at t=0.25"), std::string::npos) << t.detail;
+      EXPECT_EQ(t.seed, util::trialSeed(42, t.condition, 3));
+    } else {
+      EXPECT_NE(t.detail.find("exception"), 0u);
+    }
+  }
+  EXPECT_EQ(errors, 3);
+  const ExperimentSummary s = summarize(r.config, r.records, Metadata{});
+  for (const ConditionSummary& c : s.conditions) EXPECT_GE(c.failures[5], 1);
+}
+
+TEST_F(BatchTest, FactoryFailureIsRethrown) {
+  TrialRunnerFactory bad = []() -> std::unique_ptr<TrialRunner> {
+    throw std::runtime_error("cannot load model");
+  };
+  EXPECT_THROW(runBatch(testConfig(3), bad, options("f", 2)), std::runtime_error);
+  TrialRunnerFactory null = []() -> std::unique_ptr<TrialRunner> { return nullptr; };
+  EXPECT_THROW(runBatch(testConfig(3), null, options("g", 1)), std::runtime_error);
+}
+
+TEST_F(BatchTest, ResumeRefusesADifferentSeedOrExperiment) {
+  const ExperimentConfig config = testConfig(3);
+  runBatch(config, fakeFactory(), options("s"));
+  BatchOptions o = options("s");
+  o.resume = true;
+  o.seed_override = 43;
+  try {
+    runBatch(config, fakeFactory(), o);
+    FAIL();
+  } catch (const util::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("a different experiment or --seed"), std::string::npos)
+        << e.what();
+  }
+  ExperimentConfig relabelled = config;
+  relabelled.conditions[1].label = "other";
+  o.seed_override.reset();
+  EXPECT_THROW(runBatch(relabelled, fakeFactory(), o), util::InputError);
+  ExperimentConfig fewer = config;
+  fewer.conditions.pop_back();
+  EXPECT_THROW(runBatch(fewer, fakeFactory(), o), util::InputError);
+}
+
+TEST_F(BatchTest, MoreTrialsExtendsAndOnlyConditionsSelects) {
+  const ExperimentConfig config = testConfig(4);
+  BatchOptions o = options("x");
+  o.only_conditions = {1};
+  BatchResult r = runBatch(config, fakeFactory(), o);
+  EXPECT_EQ(r.ran, 4);
+  for (const TrialRecord& t : r.records) EXPECT_EQ(t.condition, 1);
+
+  o.only_conditions = {5};
+  o.resume = true;
+  EXPECT_THROW(runBatch(config, fakeFactory(), o), util::InputError);
+
+  o.only_conditions.clear();
+  o.trials_override = 6;
+  r = runBatch(config, fakeFactory(), o);
+  EXPECT_EQ(r.resumed, 4);
+  EXPECT_EQ(r.ran, 14);
+  EXPECT_EQ(r.config.trials, 6);
+
+  // Fewer trials than recorded: the extra ones stay in the file but outside the summary.
+  o.trials_override = 2;
+  r = runBatch(config, fakeFactory(), o);
+  EXPECT_EQ(r.ran, 0);
+  EXPECT_EQ(r.records.size(), 6u);
+
+  const BatchResult reference = runBatch(config, fakeFactory(), [&] {
+    BatchOptions p = options("ref");
+    p.trials_override = 6;
+    return p;
+  }());
+  o.trials_override = 6;
+  r = runBatch(config, fakeFactory(), o);
+  expectSameRecords(reference.records, r.records);
+}
+
+TEST_F(BatchTest, EmptyExistingLogIsNotAnEarlierRun) {
+  const ExperimentConfig config = testConfig(2);
+  fs::create_directories(dir_ / "e" / config.name);
+  std::ofstream(dir_ / "e" / config.name / "trials.jsonl").close();
+  EXPECT_NO_THROW(runBatch(config, fakeFactory(), options("e")));
+}
+
+TEST_F(BatchTest, CorruptMiddleLineIsAnError) {
+  const ExperimentConfig config = testConfig(3);
+  const BatchResult r = runBatch(config, fakeFactory(), options("c"));
+  auto lines = linesOf(r.dir / "trials.jsonl");
+  lines[2] = "{not json";
+  {
+    std::ofstream out(r.dir / "trials.jsonl", std::ios::trunc);
+    for (const std::string& line : lines) out << line << "\n";
+  }
+  BatchOptions o = options("c");
+  o.resume = true;
+  try {
+    runBatch(config, fakeFactory(), o);
+    FAIL();
+  } catch (const util::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("trials.jsonl:3: corrupt trial record"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST_F(BatchTest, RecordJsonRoundTrip) {
+  TrialRecord r;
+  r.condition = 2;
+  r.trial = 17;
+  r.seed = 18446744073709551615ull;
+  r.outcome = Outcome::kInsecureGrasp;
+  r.detail = "grasp 3 mm from the tip \"quoted\"\n";
+  r.final_position_error = 1.25e-3;
+  r.final_rotation_error = 0.5;
+  r.grasp_position_error = 2e-4;
+  r.grasp_rotation_error = 0.01;
+  r.handoffs = 3;
+  r.perturbations = 2;
+  r.corrections = 1;
+  r.sim_time = 12.5;
+  r.wall_time = 3.25;
+  r.planning_time = 0.75;
+  r.replanning_time = 0.125;
+  const std::string line = trialRecordJson(r, "exp", "0.2 ± 0.01");
+  EXPECT_EQ(line.find('\n'), std::string::npos);
+  EXPECT_NE(line.find("\"outcome\":\"I\""), std::string::npos);
+  EXPECT_NE(line.find("\"outcome_name\":\"insecure grasp\""), std::string::npos);
+  std::string experiment;
+  std::string label;
+  const TrialRecord back = parseTrialRecord(line, &experiment, &label);
+  EXPECT_EQ(experiment, "exp");
+  EXPECT_EQ(label, "0.2 ± 0.01");
+  EXPECT_EQ(back.condition, 2);
+  EXPECT_EQ(back.trial, 17);
+  EXPECT_EQ(back.seed, r.seed);
+  EXPECT_EQ(back.outcome, r.outcome);
+  EXPECT_EQ(back.detail, r.detail);
+  EXPECT_EQ(back.final_position_error, r.final_position_error);
+  EXPECT_EQ(back.grasp_rotation_error, r.grasp_rotation_error);
+  EXPECT_EQ(back.handoffs, 3);
+  EXPECT_EQ(back.corrections, 1);
+  EXPECT_EQ(back.replanning_time, r.replanning_time);
+  EXPECT_THROW(parseTrialRecord("{\"condition\": 1}"), std::runtime_error);
+  EXPECT_THROW(parseTrialRecord("[1,2"), std::runtime_error);
+}
+
+TEST_F(BatchTest, RunExperimentsWritesLayoutAndMeasuredControl) {
+  ExperimentConfig control = testConfig(5);
+  control.name = "control_exp";
+  control.report.control.reset();
+  control.conditions.resize(1);
+  ExperimentConfig main = testConfig(5);
+  main.name = "main_exp";
+  main.report.control = ControlConfig{"Control", 2, 10, std::string("control_exp"), 0};
+  for (ResolvedCondition& c : main.conditions) c.paper = PaperFigures{18, 20, {2, 0, 0, 0, 0, 0}};
+
+  Metadata m;
+  m.git_revision = "abc";
+  BatchOptions o = options("run", 2);
+  const RunResult run = runExperiments({control, main}, fakeFactory(), o, m);
+  ASSERT_EQ(run.summaries.size(), 2u);
+  EXPECT_FALSE(run.stopped);
+  const fs::path out = dir_ / "run";
+  for (const char* name : {"control_exp", "main_exp"}) {
+    for (const char* file : {"trials.jsonl", "summary.md", "summary.csv", "summary.json"}) {
+      EXPECT_TRUE(fs::exists(out / name / file)) << name << "/" << file;
+    }
+  }
+  EXPECT_TRUE(fs::exists(out / "README.md"));
+  for (const auto& entry : fs::recursive_directory_iterator(out)) {
+    EXPECT_EQ(entry.path().string().find(".tmp."), std::string::npos) << entry.path();
+  }
+  const ExperimentSummary& s = run.summaries[1];
+  ASSERT_TRUE(s.control.has_value());
+  EXPECT_EQ(s.control->source, "measured");
+  EXPECT_EQ(s.control->trials, 5);
+  EXPECT_EQ(s.control->successes, run.summaries[0].conditions[0].successes);
+  EXPECT_EQ(s.metadata.master_seed, 42u);
+  EXPECT_EQ(s.metadata.trials, 5);
+  EXPECT_EQ(s.metadata.jobs, 2);
+  ASSERT_TRUE(s.conditions[0].paper_change_pp.has_value());
+  EXPECT_NEAR(*s.conditions[0].paper_change_pp, 70.0, 1e-9);
+
+  // The main experiment alone, into the same directory later: the control comes from disk.
+  BatchOptions again = o;
+  again.resume = true;
+  const RunResult alone = runExperiments({main}, fakeFactory(), again, m);
+  EXPECT_EQ(alone.summaries[0].control->source, "measured");
+  EXPECT_EQ(alone.summaries[0].control->successes, s.control->successes);
+  // The README still shows both experiments.
+  std::ifstream readme(out / "README.md");
+  std::ostringstream text;
+  text << readme.rdbuf();
+  EXPECT_NE(text.str().find("`main_exp`"), std::string::npos);
+  EXPECT_NE(text.str().find("`control_exp`"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace needlebench::experiment

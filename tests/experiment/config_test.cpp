@@ -1,0 +1,390 @@
+#include "experiment/config.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "util/error.hpp"
+
+namespace needlebench::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kPi = 3.14159265358979323846;
+
+fs::path sourceDir() {
+  const char* env = std::getenv("NB_SOURCE_DIR");
+  return env != nullptr ? fs::path(env) : fs::path(NB_SOURCE_DIR);
+}
+
+class ConfigTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("nb_config_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string write(const std::string& name, const std::string& text) {
+    const fs::path path = dir_ / name;
+    std::ofstream(path) << text;
+    return path.string();
+  }
+
+  // The message of the InputError thrown by loading `text`.
+  std::string errorOf(const std::string& text) {
+    const std::string path = write("e.yaml", text);
+    try {
+      loadExperiment(path);
+    } catch (const util::InputError& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "no error for:\n" << text;
+    return "";
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(ConfigTest, MinimalFileGetsDefaults) {
+  const ExperimentConfig c =
+      loadExperiment(write("m.yaml", "name: m\nconditions:\n  - label: a\n"));
+  EXPECT_EQ(c.name, "m");
+  EXPECT_EQ(c.title, "m");
+  EXPECT_EQ(c.master_seed, 2020u);
+  EXPECT_EQ(c.trials, 20);
+  ASSERT_EQ(c.conditions.size(), 1u);
+  const ResolvedCondition& r = c.conditions[0];
+  EXPECT_EQ(r.index, 0);
+  EXPECT_EQ(r.label, "a");
+  EXPECT_DOUBLE_EQ(r.needle.radius, 0.0125);
+  EXPECT_NEAR(r.needle.arc_rad, kPi, 1e-12);
+  EXPECT_EQ(r.needle.segments, 16);
+  ASSERT_EQ(r.grasp_set.depths_m.size(), 1u);
+  EXPECT_NEAR(r.grasp_set.depths_m[0], 0.004, 1e-15);
+  EXPECT_EQ(r.grasp_set.tilts_rad.size(), 3u);
+  EXPECT_EQ(r.grasp_set.rolls_rad.size(), 4u);
+  EXPECT_EQ(r.grasp_set.arc_positions_rad.size(), 7u);
+  EXPECT_NEAR(r.grasp_set.arc_positions_rad[6], 150 * kPi / 180, 1e-12);
+  EXPECT_EQ(r.executor.type, ExecutorType::kLpc);
+  EXPECT_EQ(r.executor.max_iterations, 20);
+  EXPECT_TRUE(r.perturbation.enabled);
+  EXPECT_DOUBLE_EQ(r.perturbation.magnitude, 0.2);
+  EXPECT_DOUBLE_EQ(r.tracker.sigma_rotation, 0.0);
+  EXPECT_DOUBLE_EQ(r.tolerance.position, 0.002);
+  EXPECT_FALSE(r.paper.has_value());
+  EXPECT_EQ(c.report.column, "Condition");
+  EXPECT_FALSE(c.report.control.has_value());
+  EXPECT_FALSE(c.report.control_condition.has_value());
+}
+
+TEST_F(ConfigTest, ConditionOverridesMergeOverExperimentLevel) {
+  const ExperimentConfig c = loadExperiment(write("o.yaml", R"(name: o
+trials: 7
+master_seed: 18446744073709551615
+needle: {arc_deg: 200, radius: 0.01}
+grasp_set: {depth_mm: [2, 3], arc_deg: [190]}
+tracker: {sigma_depth: 0.001}
+executor: {type: open_loop, max_iterations: 5}
+conditions:
+  - label: base
+  - label: over
+    executor: {type: global_replan}
+    tracker: {sigma_rotation: 0.03}
+    perturbation: {p_normal: 1, p_radial: 0, p_tangent: 0, enabled: false}
+    paper: {successes: 3, failures: {F: 1, I: 2}}
+)"));
+  EXPECT_EQ(c.trials, 7);
+  EXPECT_EQ(c.master_seed, 18446744073709551615ull);
+  const ResolvedCondition& a = c.conditions[0];
+  const ResolvedCondition& b = c.conditions[1];
+  EXPECT_EQ(b.index, 1);
+  EXPECT_NEAR(a.needle.arc_rad, 200 * kPi / 180, 1e-12);
+  EXPECT_NEAR(a.grasp_set.depths_m[1], 0.003, 1e-15);
+  EXPECT_EQ(a.executor.type, ExecutorType::kOpenLoop);
+  EXPECT_EQ(b.executor.type, ExecutorType::kGlobalReplan);
+  EXPECT_EQ(b.executor.max_iterations, 5);  // inherited
+  EXPECT_DOUBLE_EQ(a.tracker.sigma_rotation, 0.0);
+  EXPECT_DOUBLE_EQ(b.tracker.sigma_rotation, 0.03);
+  EXPECT_DOUBLE_EQ(b.tracker.sigma_depth, 0.001);  // inherited
+  EXPECT_FALSE(b.perturbation.enabled);
+  ASSERT_TRUE(b.paper.has_value());
+  EXPECT_EQ(b.paper->successes, 3);
+  EXPECT_EQ(b.paper->trials, 7);  // the experiment's trials
+  EXPECT_EQ(b.paper->failures[0], 1);
+  EXPECT_EQ(b.paper->failures[1], 2);
+  EXPECT_EQ(b.paper->failures[2], 0);
+}
+
+TEST_F(ConfigTest, UnknownNestedKeyNamesFileLineColumnAndKey) {
+  const std::string path = write("u.yaml", R"(name: t
+conditions:
+  - label: a
+  - label: b
+    executor:
+      type: lpc
+      typo: 3
+)");
+  try {
+    loadExperiment(path);
+    FAIL() << "no error";
+  } catch (const util::InputError& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(message.rfind(path + ":7:7: key 'conditions[1].executor.typo': unknown key", 0), 0u)
+        << message;
+    EXPECT_NE(message.find("epsilon_position"), std::string::npos) << message;
+  }
+}
+
+TEST_F(ConfigTest, UnknownKeysAtEveryLevel) {
+  EXPECT_NE(errorOf("name: t\nfoo: 1\nconditions: [{label: a}]\n").find(":2:1: key 'foo'"),
+            std::string::npos);
+  EXPECT_NE(errorOf("name: t\nneedle:\n  radiuss: 0.01\nconditions: [{label: a}]\n")
+                .find(":3:3: key 'needle.radiuss': unknown key"),
+            std::string::npos);
+  EXPECT_NE(
+      errorOf("name: t\nconditions:\n  - {label: a, paper: {successes: 1, failures: {X: 1}}}\n")
+          .find("key 'conditions[0].paper.failures.X': unknown key"),
+      std::string::npos);
+  EXPECT_NE(errorOf("name: t\nreport: {control: {label: c, successes: 1, trials: 2, x: 1}}\n"
+                    "conditions: [{label: a}]\n")
+                .find("key 'report.control.x': unknown key"),
+            std::string::npos);
+}
+
+TEST_F(ConfigTest, WrongTypes) {
+  std::string m = errorOf("name: t\ntrials: many\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find(":2:9: key 'trials': expected an integer, got 'many'"), std::string::npos) << m;
+  m = errorOf("name: t\ntrials: 2.5\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'trials': expected an integer"), std::string::npos) << m;
+  m = errorOf("name: t\nneedle: {radius: \"0.01\"}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'needle.radius': expected a number, got the string '0.01'"),
+            std::string::npos)
+      << m;
+  m = errorOf("name: t\nplanner: {simplify: 1}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'planner.simplify': expected true or false"), std::string::npos) << m;
+  m = errorOf("name: t\nneedle: [1, 2]\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'needle': expected a mapping, got a list"), std::string::npos) << m;
+  m = errorOf("name: t\ngrasp_set: {tilt_deg: 30}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'grasp_set.tilt_deg': expected a list of numbers"), std::string::npos) << m;
+  m = errorOf("name: t\nmaster_seed: -1\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'master_seed': expected a non-negative integer"), std::string::npos) << m;
+  m = errorOf("name: t\nexecutor: {type: closed_loop}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'executor.type': expected one of open_loop, lpc, global_replan"),
+            std::string::npos)
+      << m;
+  m = errorOf("name: t\nconditions: {label: a}\n");
+  EXPECT_NE(m.find("key 'conditions': expected a list of conditions"), std::string::npos) << m;
+  m = errorOf("name: t\nneedle: {radius: .nan}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'needle.radius': expected a finite number"), std::string::npos) << m;
+}
+
+TEST_F(ConfigTest, OutOfRangeValues) {
+  std::string m = errorOf("name: t\nneedle:\n  radius: 0.5\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find(":3:11: key 'needle.radius': must be in [0.004, 0.03], got 0.5"),
+            std::string::npos)
+      << m;
+  m = errorOf("name: t\ntrials: 0\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'trials': must be in [1, 100000], got 0"), std::string::npos) << m;
+  m = errorOf("name: t\nplanner: {time_limit: 0}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'planner.time_limit': must be > 0, got 0"), std::string::npos) << m;
+  m = errorOf("name: t\nconditions:\n  - label: a\n    tracker: {sigma_depth: 0.5}\n");
+  EXPECT_NE(m.find("key 'conditions[0].tracker.sigma_depth': must be in [0, 0.02]"),
+            std::string::npos)
+      << m;
+  m = errorOf("name: t\ngrasp_set: {roll_deg: [0, 400]}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'grasp_set.roll_deg[1]': must be in [0, 360], got 400"), std::string::npos)
+      << m;
+  m = errorOf("name: t\ngrasp_set: {depth_mm: []}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'grasp_set.depth_mm': must not be empty"), std::string::npos) << m;
+  m = errorOf("name: t\ngrasp_set: {arc_deg: [170, 200]}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'grasp_set.arc_deg': grasp position 200 deg lies beyond the needle's arc"),
+            std::string::npos)
+      << m;
+  m = errorOf("name: t\nconditions:\n  - label: a\n    needle: {arc_deg: 120}\n");
+  EXPECT_NE(m.find("key 'conditions[0].needle.arc_deg': grasp position 130 deg"), std::string::npos)
+      << m;
+  m = errorOf("name: t\nconditions:\n  - label: a\n    perturbation: {p_normal: 0.9}\n");
+  EXPECT_NE(m.find(":4:30: key 'conditions[0].perturbation': p_normal + p_radial + p_tangent "
+                   "must be 1, got 1.4"),
+            std::string::npos)
+      << m;
+  m = errorOf("name: t\nconditions: [{label: a, paper: {successes: 21}}]\n");
+  EXPECT_NE(m.find("key 'conditions[0].paper.successes': must be in [0, 20], got 21"),
+            std::string::npos)
+      << m;
+  m = errorOf(
+      "name: t\nconditions: [{label: a, paper: {successes: 15, failures: {F: 3, M: 3}}}]\n");
+  EXPECT_NE(m.find("key 'conditions[0].paper.failures': failures sum to 6 but only 5"),
+            std::string::npos)
+      << m;
+  m = errorOf("name: t\nreport: {control_condition: 2}\nconditions: [{label: a}, {label: b}]\n");
+  EXPECT_NE(m.find("key 'report.control_condition': must name one of the 2 conditions"),
+            std::string::npos)
+      << m;
+  m = errorOf(
+      "name: t\nreport:\n  control: {label: c, successes: 1, trials: 2}\n"
+      "  control_condition: 0\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'report.control_condition': give either 'control' or"), std::string::npos)
+      << m;
+}
+
+TEST_F(ConfigTest, MissingAndDuplicateKeys) {
+  std::string m = errorOf("conditions: [{label: a}]\n");
+  EXPECT_NE(m.find(":1:1: key 'name': required key missing"), std::string::npos) << m;
+  m = errorOf("name: t\n");
+  EXPECT_NE(m.find("key 'conditions': required key missing"), std::string::npos) << m;
+  m = errorOf("name: t\nconditions:\n  - executor: {type: lpc}\n");
+  EXPECT_NE(m.find(":3:5: key 'conditions[0].label': required key missing"), std::string::npos)
+      << m;
+  m = errorOf("name: t\nconditions: []\n");
+  EXPECT_NE(m.find("key 'conditions': must hold 1 to 100 conditions, got 0"), std::string::npos)
+      << m;
+  m = errorOf("name: t\ntrials: 3\ntrials: 4\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find(":3:1: key 'trials': duplicate key"), std::string::npos) << m;
+  m = errorOf("name: a/b\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'name': 'a/b' is not a valid directory name"), std::string::npos) << m;
+  m = errorOf("name: t\nconditions: [{label: a, paper: {trials: 20}}]\n");
+  EXPECT_NE(m.find("key 'conditions[0].paper.successes': required key missing"), std::string::npos)
+      << m;
+}
+
+TEST_F(ConfigTest, MalformedYaml) {
+  const std::string m = errorOf("name: t\nconditions: [{label: a}\n");
+  EXPECT_NE(m.find("e.yaml:"), std::string::npos) << m;
+  EXPECT_NE(m.find(": YAML syntax error: "), std::string::npos) << m;
+  const std::string m2 = errorOf("name: t\n  bad indent: 1\n");
+  EXPECT_NE(m2.find(": YAML syntax error: "), std::string::npos) << m2;
+  const std::string m3 = errorOf("- just\n- a list\n");
+  EXPECT_NE(m3.find("expected a mapping with 'name' and 'conditions'"), std::string::npos) << m3;
+}
+
+TEST_F(ConfigTest, MissingFile) {
+  const std::string path = (dir_ / "nope.yaml").string();
+  try {
+    loadExperiment(path);
+    FAIL();
+  } catch (const util::InputError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": cannot open");
+  }
+  EXPECT_THROW(loadExperimentList(path), util::InputError);
+}
+
+TEST_F(ConfigTest, ListFiles) {
+  write("a.yaml", "name: a\nconditions: [{label: x}]\n");
+  write("b.yaml", "name: b\nconditions: [{label: y}]\n");
+  fs::create_directories(dir_ / "sub");
+  write("sub/list.yaml", "include: [../a.yaml, ../b.yaml]\n");
+  const auto list = loadExperimentList((dir_ / "sub/list.yaml").string());
+  ASSERT_EQ(list.size(), 2u);
+  EXPECT_EQ(list[0].name, "a");
+  EXPECT_EQ(list[1].name, "b");
+  // A plain file is a list of one.
+  EXPECT_EQ(loadExperimentList((dir_ / "a.yaml").string()).size(), 1u);
+  // Duplicate names, missing include, extra keys.
+  write("dup.yaml", "include: [a.yaml, a.yaml]\n");
+  EXPECT_THROW(loadExperimentList((dir_ / "dup.yaml").string()), util::InputError);
+  write("missing.yaml", "include: [zzz.yaml]\n");
+  try {
+    loadExperimentList((dir_ / "missing.yaml").string());
+    FAIL();
+  } catch (const util::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("zzz.yaml: cannot open"), std::string::npos);
+  }
+  write("extra.yaml", "include: [a.yaml]\nname: x\n");
+  EXPECT_THROW(loadExperimentList((dir_ / "extra.yaml").string()), util::InputError);
+  EXPECT_THROW(loadExperiment((dir_ / "sub/list.yaml").string()), util::InputError);
+}
+
+TEST_F(ConfigTest, Overrides) {
+  ExperimentConfig c = loadExperiment(write("m.yaml", "name: m\nconditions:\n  - label: a\n"));
+  applyOverrides(c, 100, 7u);
+  EXPECT_EQ(c.trials, 100);
+  EXPECT_EQ(c.master_seed, 7u);
+  EXPECT_THROW(applyTrialsOverride(c, 0), util::InputError);
+  EXPECT_THROW(applyTrialsOverride(c, kMaxTrials + 1), util::InputError);
+  applyOverrides(c, std::nullopt, std::nullopt);
+  EXPECT_EQ(c.trials, 100);
+}
+
+TEST(ShippedExperiments, EveryFileLoads) {
+  const fs::path dir = sourceDir() / "experiments";
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++files;
+    EXPECT_NO_THROW({
+      const auto list = loadExperimentList(entry.path().string());
+      EXPECT_FALSE(list.empty());
+    }) << entry.path();
+  }
+  EXPECT_GE(files, 6);
+}
+
+TEST(ShippedExperiments, PaperFiguresAndParameters) {
+  const auto list = loadExperimentList((sourceDir() / "experiments/paper.yaml").string());
+  ASSERT_EQ(list.size(), 4u);
+  const ExperimentConfig& e1 = list[0];
+  EXPECT_EQ(e1.name, "exp1_baseline");
+  EXPECT_EQ(e1.trials, 10);
+  EXPECT_EQ(e1.conditions[0].executor.type, ExecutorType::kOpenLoop);
+  EXPECT_EQ(e1.conditions[0].paper->successes, 2);
+  EXPECT_EQ(e1.conditions[0].paper->trials, 10);
+
+  const ExperimentConfig& e2 = list[1];
+  EXPECT_EQ(e2.name, "exp2_perturbation");
+  ASSERT_EQ(e2.conditions.size(), 4u);
+  const int paper2[] = {18, 18, 16, 14};
+  for (int k = 0; k < 4; ++k) {
+    const ResolvedCondition& c = e2.conditions[static_cast<std::size_t>(k)];
+    EXPECT_EQ(c.executor.type, ExecutorType::kLpc);
+    EXPECT_NEAR(c.perturbation.magnitude, 0.2 + 0.1 * k, 1e-12);
+    EXPECT_DOUBLE_EQ(c.perturbation.jitter, 0.01);
+    EXPECT_EQ(c.paper->successes, paper2[k]);
+  }
+  ASSERT_TRUE(e2.report.control.has_value());
+  EXPECT_EQ(e2.report.control->successes, 2);
+  EXPECT_EQ(e2.report.control->trials, 10);
+  EXPECT_EQ(e2.report.control->label, "Exp. I");
+
+  const ExperimentConfig& e3o = list[2];
+  const double sigma_rot[] = {0.01, 0.03, 0.07};
+  const int paper3o[] = {19, 13, 12};
+  for (int k = 0; k < 3; ++k) {
+    const ResolvedCondition& c = e3o.conditions[static_cast<std::size_t>(k)];
+    EXPECT_DOUBLE_EQ(c.tracker.sigma_rotation, sigma_rot[k]);
+    EXPECT_DOUBLE_EQ(c.tracker.sigma_depth, 0.0001);
+    EXPECT_DOUBLE_EQ(c.perturbation.magnitude, 0.2);
+    EXPECT_EQ(c.paper->successes, paper3o[k]);
+  }
+  EXPECT_EQ(e3o.conditions[1].paper->failures[1], 5);  // 13 (2 F, 5 I)
+  EXPECT_EQ(e3o.report.control->successes, 18);
+
+  const ExperimentConfig& e3p = list[3];
+  const int paper3p[] = {14, 12, 5};
+  for (int k = 0; k < 3; ++k) {
+    const ResolvedCondition& c = e3p.conditions[static_cast<std::size_t>(k)];
+    EXPECT_DOUBLE_EQ(c.tracker.sigma_depth, 0.001 * (k + 1));
+    EXPECT_DOUBLE_EQ(c.tracker.sigma_rotation, 0.001);
+    EXPECT_EQ(c.paper->successes, paper3p[k]);
+  }
+  EXPECT_EQ(e3p.conditions[2].paper->failures[2], 14);  // 5 (1 F, 14 M)
+
+  const ExperimentConfig smoke = loadExperiment((sourceDir() / "experiments/smoke.yaml").string());
+  ASSERT_EQ(smoke.conditions.size(), 2u);
+  EXPECT_EQ(smoke.trials, 6);
+  EXPECT_EQ(smoke.conditions[0].executor.type, ExecutorType::kOpenLoop);
+  EXPECT_EQ(smoke.conditions[1].executor.type, ExecutorType::kLpc);
+  EXPECT_DOUBLE_EQ(smoke.conditions[1].planner.time_limit, 0.5);
+}
+
+}  // namespace
+}  // namespace needlebench::experiment

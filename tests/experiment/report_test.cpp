@@ -1,0 +1,257 @@
+#include "experiment/report.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace needlebench::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+FailureCounts counts(int f, int i, int m, int d = 0, int t = 0, int e = 0) {
+  return {f, i, m, d, t, e};
+}
+
+TEST(SuccessesCell, PaperFormat) {
+  EXPECT_EQ(successesCell(13, counts(2, 5, 0)), "13 (2 F, 5 I)");
+  EXPECT_EQ(successesCell(20, counts(0, 0, 0)), "20");
+  EXPECT_EQ(successesCell(19, counts(1, 0, 0)), "19 (1 F)");
+  EXPECT_EQ(successesCell(5, counts(1, 0, 14)), "5 (1 F, 14 M)");
+  EXPECT_EQ(successesCell(0, counts(0, 1, 0, 2, 3, 4)), "0 (1 I, 2 D, 3 T, 4 E)");
+}
+
+// Records with the given outcomes for condition k (trial indices from 0).
+std::vector<TrialRecord> recordsOf(int k, const std::string& codes) {
+  std::vector<TrialRecord> records;
+  for (std::size_t i = 0; i < codes.size(); ++i) {
+    TrialRecord r;
+    r.condition = k;
+    r.trial = static_cast<int>(i);
+    r.outcome = *outcomeFromCode(codes[i]);
+    r.handoffs = 2;
+    records.push_back(r);
+  }
+  return records;
+}
+
+ExperimentConfig tableTwoConfig() {
+  ExperimentConfig c;
+  c.name = "exp3_orientation_noise";
+  c.title = "TABLE II: Tolerance to Orientation Noise";
+  c.source = "experiments/exp3_orientation_noise.yaml";
+  c.trials = 20;
+  c.report.column = "Level of Noise (rad)";
+  c.report.control = ControlConfig{"Table I, 0.2 rad", 18, 20, std::nullopt, 0};
+  const char* labels[] = {"0.01", "0.03", "0.07"};
+  const PaperFigures paper[] = {
+      {19, 20, counts(1, 0, 0)}, {13, 20, counts(2, 5, 0)}, {12, 20, counts(1, 7, 0)}};
+  for (int k = 0; k < 3; ++k) {
+    ResolvedCondition rc;
+    rc.index = k;
+    rc.label = labels[k];
+    rc.paper = paper[k];
+    c.conditions.push_back(rc);
+  }
+  return c;
+}
+
+std::vector<TrialRecord> tableTwoRecords() {
+  std::vector<TrialRecord> all;
+  for (const auto& part :
+       {recordsOf(0, "SSSSSSSSSSSSSSSSSSSF"), recordsOf(1, "SSSSSSSSSSSSSFFIIIII"),
+        recordsOf(2, "SSSSSSSSSSSSFIIIIIII")}) {
+    all.insert(all.end(), part.begin(), part.end());
+  }
+  return all;
+}
+
+TEST(Summarize, CountsRatesIntervalsAndChange) {
+  const ExperimentSummary s = summarize(tableTwoConfig(), tableTwoRecords(), Metadata{});
+  ASSERT_EQ(s.conditions.size(), 3u);
+  EXPECT_TRUE(s.complete);
+  const ConditionSummary& c1 = s.conditions[1];
+  EXPECT_EQ(c1.n, 20);
+  EXPECT_EQ(c1.successes, 13);
+  EXPECT_EQ(c1.failures[0], 2);
+  EXPECT_EQ(c1.failures[1], 5);
+  EXPECT_DOUBLE_EQ(c1.rate, 0.65);
+  EXPECT_NEAR(c1.wilson.low, 0.433, 5e-4);
+  EXPECT_NEAR(c1.wilson.high, 0.819, 5e-4);
+  ASSERT_TRUE(c1.change_pp.has_value());
+  EXPECT_NEAR(*c1.change_pp, -25.0, 1e-9);
+  EXPECT_NEAR(*s.conditions[0].change_pp, 5.0, 1e-9);
+  EXPECT_NEAR(*s.conditions[2].paper_change_pp, -30.0, 1e-9);
+  EXPECT_EQ(s.control->source, "paper");
+  EXPECT_DOUBLE_EQ(c1.means.handoffs, 2.0);
+}
+
+TEST(Summarize, IgnoresDuplicatesAndTrialsBeyondConfig) {
+  ExperimentConfig config = tableTwoConfig();
+  config.trials = 3;
+  std::vector<TrialRecord> records = recordsOf(0, "SFSSSS");  // trials 3..5 are beyond
+  records.push_back(records[1]);                              // duplicate
+  const ExperimentSummary s = summarize(config, records, Metadata{});
+  EXPECT_EQ(s.conditions[0].n, 3);
+  EXPECT_EQ(s.conditions[0].successes, 2);
+  EXPECT_EQ(s.conditions[1].n, 0);
+  EXPECT_FALSE(s.complete);
+  EXPECT_FALSE(s.conditions[1].change_pp.has_value());
+}
+
+TEST(Summarize, ControlCondition) {
+  ExperimentConfig config = tableTwoConfig();
+  config.report.control.reset();
+  config.report.control_condition = 0;
+  const ExperimentSummary s = summarize(config, tableTwoRecords(), Metadata{});
+  ASSERT_TRUE(s.control.has_value());
+  EXPECT_EQ(s.control->source, "condition");
+  EXPECT_TRUE(s.conditions[0].is_control);
+  EXPECT_NEAR(*s.conditions[1].change_pp, -30.0, 1e-9);  // 65 - 95
+  EXPECT_NEAR(*s.conditions[1].paper_change_pp, -30.0, 1e-9);
+  const std::string md = markdownSummary(s);
+  EXPECT_NE(md.find("| 0.01 | 19 (1 F) | 95 | [76.4, 99.1] | control |"), std::string::npos) << md;
+}
+
+TEST(Summarize, MeasuredControlFallsBackToPaper) {
+  ExperimentConfig config = tableTwoConfig();
+  config.report.control->experiment = "exp2_perturbation";
+  ControlLookup lookup = [](const std::string& experiment,
+                            int condition) -> std::optional<MeasuredCount> {
+    if (experiment == "exp2_perturbation" && condition == 0) return MeasuredCount{16, 20};
+    return std::nullopt;
+  };
+  ExperimentSummary s = summarize(config, tableTwoRecords(), Metadata{}, lookup);
+  EXPECT_EQ(s.control->source, "measured");
+  EXPECT_NEAR(*s.conditions[1].change_pp, -15.0, 1e-9);        // 65 - 80
+  EXPECT_NEAR(*s.conditions[1].paper_change_pp, -25.0, 1e-9);  // paper: 65 - 90
+  EXPECT_NE(markdownSummary(s).find("as measured in this run"), std::string::npos);
+  config.report.control->experiment = "missing";
+  s = summarize(config, tableTwoRecords(), Metadata{}, lookup);
+  EXPECT_EQ(s.control->source, "paper");
+  EXPECT_NEAR(*s.conditions[1].change_pp, -25.0, 1e-9);
+}
+
+TEST(Writers, MarkdownShapedLikeThePaper) {
+  Metadata m;
+  m.git_revision = "0123abcd";
+  m.mujoco_version = "2.2.2";
+  m.ompl_version = "1.5.2";
+  m.compiler = "GNU-12.2.0";
+  m.jobs = 4;
+  m.wall_time = 75;
+  m.date = "2024-01-01T00:00:00Z";
+  const std::string md = markdownSummary(summarize(tableTwoConfig(), tableTwoRecords(), m));
+  EXPECT_NE(md.find("### TABLE II: Tolerance to Orientation Noise\n"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Level of Noise (rad) | Successes | Success rate (%) | Wilson 95% CI | "
+                    "Change (%-points) | Paper | Paper rate (%) |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 0.03 | 13 (2 F, 5 I) | 65 | [43.3, 81.9] | -25 | 13 (2 F, 5 I) | 65 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 0.01 | 19 (1 F) | 95 | [76.4, 99.1] | +5 | 19 (1 F) | 95 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("git 0123abcd, MuJoCo 2.2.2, OMPL 1.5.2, GNU-12.2.0, 4 jobs, wall time 1:15"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("as published (18 of 20, 90%)"), std::string::npos) << md;
+}
+
+TEST(Writers, IncompleteRowsAndNoPaper) {
+  ExperimentConfig config = tableTwoConfig();
+  for (ResolvedCondition& c : config.conditions) c.paper.reset();
+  config.report.control.reset();
+  const std::string md = markdownSummary(summarize(config, recordsOf(0, "SSF"), Metadata{}));
+  // Without a control and without paper figures, those columns are left out.
+  EXPECT_NE(md.find("| Level of Noise (rad) | Successes | Success rate (%) | Wilson 95% CI |\n"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 0.01 | 2 (1 F) | 66.7 | [20.8, 93.9] |\n"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 0.03 | — | — | — |\n"), std::string::npos) << md;
+  EXPECT_NE(md.find("**Incomplete**"), std::string::npos) << md;
+}
+
+TEST(Writers, CsvHasOneColumnPerCount) {
+  ExperimentConfig config = tableTwoConfig();
+  config.conditions[0].label = "a, \"b\"";
+  const std::string csv = csvSummary(summarize(config, tableTwoRecords(), Metadata{}));
+  std::istringstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("experiment,condition,label,trials,n,successes,F,I,M,D,T,E,rate,"
+                         "wilson_low,wilson_high,change_pp,",
+                         0),
+            0u)
+      << header;
+  std::string row;
+  std::getline(in, row);
+  EXPECT_EQ(row.rfind("exp3_orientation_noise,0,\"a, \"\"b\"\"\",20,20,19,1,0,0,0,0,0,0.95,", 0),
+            0u)
+      << row;
+  int rows = 1;
+  while (std::getline(in, row)) ++rows;
+  EXPECT_EQ(rows, 3);
+}
+
+TEST(Writers, JsonHoldsEverything) {
+  Metadata m;
+  m.git_revision = "rev";
+  m.master_seed = 2020;
+  m.trials = 20;
+  const nlohmann::json j =
+      nlohmann::json::parse(jsonSummary(summarize(tableTwoConfig(), tableTwoRecords(), m)));
+  EXPECT_EQ(j["experiment"]["name"], "exp3_orientation_noise");
+  EXPECT_EQ(j["experiment"]["complete"], true);
+  EXPECT_EQ(j["metadata"]["git_revision"], "rev");
+  EXPECT_EQ(j["metadata"]["master_seed"], 2020);
+  EXPECT_EQ(j["control"]["successes"], 18);
+  const auto& c = j["conditions"][1];
+  EXPECT_EQ(c["successes"], 13);
+  EXPECT_EQ(c["failures"]["I"], 5);
+  EXPECT_EQ(c["successes_cell"], "13 (2 F, 5 I)");
+  EXPECT_NEAR(c["wilson"]["low"].get<double>(), 0.433, 5e-4);
+  EXPECT_NEAR(c["change_pp"].get<double>(), -25.0, 1e-9);
+  EXPECT_EQ(c["paper"]["successes"], 13);
+  EXPECT_EQ(c["config"]["executor"]["type"], "lpc");
+  EXPECT_TRUE(c["config"]["tracker"].contains("sigma_rotation"));
+}
+
+TEST(Writers, AtomicWriteReplacesWithoutLeftovers) {
+  const fs::path dir = fs::temp_directory_path() / ("nb_report_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  writeFileAtomic(dir / "x.md", "one");
+  writeFileAtomic(dir / "x.md", "two");
+  std::ifstream in(dir / "x.md");
+  std::string text;
+  std::getline(in, text);
+  EXPECT_EQ(text, "two");
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    (void)entry;
+    ++files;
+  }
+  EXPECT_EQ(files, 1);
+  writeSummaries(dir / "exp", summarize(tableTwoConfig(), tableTwoRecords(), Metadata{}));
+  EXPECT_TRUE(fs::exists(dir / "exp" / "summary.json"));
+  fs::remove_all(dir);
+}
+
+TEST(Metadata, CollectFillsVersions) {
+  const Metadata m = collectMetadata();
+  EXPECT_FALSE(m.mujoco_version.empty());
+  EXPECT_EQ(m.ompl_version.rfind("1.", 0), 0u);
+  EXPECT_FALSE(m.compiler.empty());
+  EXPECT_EQ(m.date.size(), 20u);
+  EXPECT_FALSE(m.git_revision.empty());
+}
+
+}  // namespace
+}  // namespace needlebench::experiment
