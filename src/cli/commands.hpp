@@ -8,5 +8,9 @@ namespace needlebench::cli {
 
 void addModelCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
+void addRunCommand(CLI::App& app);
+void addTrialCommand(CLI::App& app);
+void addPlanCommand(CLI::App& app);
+void addBenchCommand(CLI::App& app);
 
 }  // namespace needlebench::cli

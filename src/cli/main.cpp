@@ -9,6 +9,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   needlebench::cli::addModelCommand(app);
   needlebench::cli::addRenderCommand(app);
+  needlebench::cli::addRunCommand(app);
+  needlebench::cli::addTrialCommand(app);
+  needlebench::cli::addPlanCommand(app);
+  needlebench::cli::addBenchCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -32,9 +32,9 @@
 //     type: open_loop | lpc | global_replan (lpc)
 //     epsilon_position: m (0.001) > 0
 //     epsilon_rotation: rad (0.02) > 0
-//     step_length: m (0.005) > 0
-//     step_rotation: rad (0.1) > 0
-//     max_iterations: int (20) 1..1000
+//     step_length: m (0.01) > 0
+//     step_rotation: rad (0.25) > 0
+//     max_iterations: int (50) 1..1000
 //   perturbation:
 //     enabled: bool (true)
 //     magnitude: rad (0.2) 0..1.5
@@ -82,7 +82,7 @@ struct NeedleConfig {
   double radius = 0.0125;                   // m
   double arc_rad = 3.14159265358979323846;  // rad (file: arc_deg)
   double wire_diameter = 0.0008;            // m
-  int segments = 16;                        // capsules of the elastic chain
+  int segments = 10;                        // capsules of the elastic chain
   double bend_stiffness = 0.05;             // N·m/rad per joint
   double bend_damping = 2e-4;               // N·m·s/rad per joint
 };
@@ -117,9 +117,9 @@ struct ExecutorConfig {
   ExecutorType type = ExecutorType::kLpc;
   double epsilon_position = 0.001;  // m, "same pose" threshold of LPC
   double epsilon_rotation = 0.02;   // rad
-  double step_length = 0.005;       // m, Cartesian progress per correction step
-  double step_rotation = 0.1;       // rad
-  int max_iterations = 20;
+  double step_length = 0.01;        // m, Cartesian progress per correction step
+  double step_rotation = 0.25;      // rad
+  int max_iterations = 50;
 };
 
 struct PerturbationConfig {

@@ -49,12 +49,22 @@ HandoffResult runHandoff(sim::World& world, const ArmSetup& setup, const Handoff
   result.closure = grasp::closeJaws(world, receiving, grasps, thresholds);
   if (result.closure.kind != grasp::ClosureKind::kSecure) return result;
   grasp::openJaws(world, giving, thresholds);
-  if (after_release) after_release(world);
+  if (after_release) after_release(world, result.closure);
   execute(world, plan.retreat, setup.limits);
   world.setJawTarget(giving, 0.0);
   execute(world, plan.to_park, setup.limits);
   result.released = true;
   return result;
+}
+
+}  // namespace needlebench::motion
+
+namespace needlebench::motion {
+
+void perturbNeedle(sim::World& world, int holding_arm, const geometry::Pose& new_needle_pose) {
+  world.setNeedlePose(new_needle_pose);
+  world.forward();
+  sim::relockAtCurrentPose(world, holding_arm);
 }
 
 }  // namespace needlebench::motion

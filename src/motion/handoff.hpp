@@ -23,7 +23,8 @@ bool placeHeldNeedle(sim::World& world, const ArmSetup& setup, const grasp::Gras
                      int arm, const grasp::Grasp& g, const geometry::Pose& needle,
                      std::string* why = nullptr);
 
-using ReleaseHook = std::function<void(sim::World&)>;
+// Runs right after the giving jaws opened, with the receiving closure (the new grasp point).
+using ReleaseHook = std::function<void(sim::World&, const grasp::ClosureReport&)>;
 
 struct HandoffResult {
   grasp::ClosureReport closure;
@@ -36,5 +37,13 @@ HandoffResult runHandoff(sim::World& world, const ArmSetup& setup, const Handoff
                          int receiving, const grasp::GraspSet& grasps,
                          const grasp::ClosureThresholds& thresholds,
                          const ReleaseHook& after_release = {});
+
+}  // namespace needlebench::motion
+
+namespace needlebench::motion {
+
+// Applies a drawn perturbation physically: the needle snaps rigidly (its bend kept) about the
+// axis through the grasp point, and the holding arm's lock takes the new relative pose.
+void perturbNeedle(sim::World& world, int holding_arm, const geometry::Pose& new_needle_pose);
 
 }  // namespace needlebench::motion

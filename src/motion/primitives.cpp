@@ -147,9 +147,19 @@ void planBackOff(const ArmSetup& setup, int giving, const robot::JointVector& q_
   ctx.scene.pads_on_needle = {true, true};
   const Pose tip = setup.base[static_cast<std::size_t>(giving)] *
                    setup.kinematics.forward(q_giving);
-  const MotionPlan retreat = planCartesian(setup, giving, q_giving, tip,
-                                           tip * alongJaws(-setup.pregrasp_offset),
-                                           Pose::Identity(), ctx);
+  MotionPlan retreat = planCartesian(setup, giving, q_giving, tip,
+                                     tip * alongJaws(-setup.pregrasp_offset), Pose::Identity(),
+                                     ctx);
+  if (!retreat.ok()) {
+    // Backing off along the jaws can run into a wrist limit after a perturbation; pulling the
+    // instrument back along its shaft (insertion only) always keeps the wrist as it is.
+    robot::JointVector back = q_giving;
+    back(2) -= setup.pregrasp_offset;
+    if (back(2) >= setup.min_insertion) {
+      const MotionPlan along_shaft = planJointMove(setup, giving, q_giving, back, ctx);
+      if (along_shaft.ok()) retreat = along_shaft;
+    }
+  }
   if (!retreat.ok()) {
     plan.failure = retreat.failure;
     plan.detail = "retreat: " + retreat.detail;

@@ -38,7 +38,9 @@ JointTrajectory timeJointMove(int arm, const robot::JointVector& from,
   const robot::JointVector delta = to - from;
   double duration = 1e-3;
   for (int i = 0; i < robot::kArmJoints; ++i) {
-    const double speed = i == 2 ? limits.insertion_speed : limits.joint_speed;
+    const double speed = i < 2    ? limits.outer_joint_speed
+                         : i == 2 ? limits.insertion_speed
+                                  : limits.wrist_joint_speed;
     duration = std::max(duration, std::abs(delta(i)) / speed);
   }
   // Waypoints every ~10 ms keep the interpolation joint-linear and the feed-forward smooth.

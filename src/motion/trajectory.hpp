@@ -13,8 +13,11 @@ namespace needlebench::motion {
 struct MotionLimits {
   double linear_speed = 0.02;    // m/s of the tool tip (or of the needle during transfers)
   double angular_speed = 0.5;    // rad/s of the tool tip
-  double joint_speed = 0.6;      // rad/s (revolute) for joint-space moves
-  double insertion_speed = 0.04;  // m/s for joint-space moves of the insertion joint
+  // Joint-space moves (approach from and return to park): outer yaw/pitch (rad/s), insertion
+  // (m/s), wrist roll/pitch/yaw (rad/s). The dVRK wrist is fast; the outer joints are not.
+  double outer_joint_speed = 1.0;
+  double insertion_speed = 0.08;
+  double wrist_joint_speed = 3.0;
   double settle_time = 0.05;     // s held at the end of each trajectory
   double cartesian_step = 0.001;  // m between IK waypoints of Cartesian paths
   double rotation_step = 0.02;    // rad between IK waypoints of Cartesian paths

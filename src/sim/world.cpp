@@ -183,6 +183,7 @@ void World::step(int n) {
                                   std::to_string(before));
     }
     checkHealth();
+    if (observer_) observer_(*this);
   }
 }
 

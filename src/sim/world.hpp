@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -111,6 +112,10 @@ class World {
   // Largest deviation (m) of a segment origin from where the rigid rest shape would put it.
   double needleShapeError() const;
 
+  // Called after every physics step (e.g. a frame recorder); empty by default.
+  using StepObserver = std::function<void(const World&)>;
+  void setStepObserver(StepObserver observer) { observer_ = std::move(observer); }
+
   // Recomputes derived quantities (poses, contacts) after direct state writes.
   void forward();
 
@@ -131,6 +136,7 @@ class World {
   std::array<robot::JointVector, kArms> target_velocity_{};
   std::array<double, kArms> jaw_target_{};
   long steps_ = 0;
+  StepObserver observer_;
 };
 
 }  // namespace needlebench::sim

@@ -1,0 +1,264 @@
+// `needlebench bench`: a measurement of this machine, not a test. Physics step rate, trial
+// throughput at one and two worker threads, and where a trial's wall time goes.
+#include <stdlib.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <system_error>
+#include <thread>
+#include <vector>
+
+#include <mujoco/mujoco.h>
+
+#include "cli/commands.hpp"
+#include "experiment/batch.hpp"
+#include "experiment/config.hpp"
+#include "experiment/trial.hpp"
+#include "grasp/grasp_set.hpp"
+#include "motion/handoff.hpp"
+#include "motion/primitives.hpp"
+#include "motion/scene_validity.hpp"
+#include "planning/planner.hpp"
+#include "sim/grasp_lock.hpp"
+#include "sim/world.hpp"
+#include "util/error.hpp"
+#include "util/seed.hpp"
+
+namespace needlebench::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+struct BenchOptions {
+  double seconds = 3.0;
+  std::string file = std::string(NB_SOURCE_DIR) + "/experiments/smoke.yaml";
+  std::optional<int> trials;
+};
+
+// A fresh directory under the system temp dir, removed with its contents at scope exit.
+class TempDir {
+ public:
+  TempDir() {
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "needlebench-bench-XXXXXX").string();
+    if (!mkdtemp(pattern.data())) throw std::runtime_error(pattern + ": cannot create");
+    path_ = pattern;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+struct StepRate {
+  double mj_step_s = 0;     // wall seconds per mj_step alone
+  double world_step_s = 0;  // per World::step (controls, gravity compensation, health check)
+  double contacts = 0;      // mean contacts during the mj_step run
+  long steps = 0;
+  double wall = 0;
+  bool still_held = false;
+};
+
+// Runs `step` in chunks until `seconds` of wall time pass; returns (steps, wall).
+template <typename F>
+std::pair<long, double> timeSteps(double seconds, F&& step) {
+  constexpr int kChunk = 200;  // keeps clock reads out of the measurement
+  long n = 0;
+  const auto t0 = Clock::now();
+  double wall = 0;
+  do {
+    for (int i = 0; i < kChunk; ++i) step();
+    n += kChunk;
+    wall = since(t0);
+  } while (wall < seconds);
+  return {n, wall};
+}
+
+// The default scene with the needle held by one arm (the start state of a drawn problem), the
+// other arm parked: the load of a transfer segment without its motion.
+StepRate measureStepRate(double seconds) {
+  const experiment::ResolvedCondition c;
+  const auto scene = std::make_shared<const sim::SceneModel>(experiment::sceneSpecFor(c));
+  const motion::ArmSetup arms = motion::makeArmSetup(scene->spec());
+  const grasp::GraspSet grasps(
+      grasp::GraspSetSpec{c.grasp_set.arc_positions_rad, c.grasp_set.depths_m,
+                          c.grasp_set.tilts_rad, c.grasp_set.rolls_rad},
+      scene->spec().needle.shape, scene->spec().jaw.length);
+  motion::ValidityOptions options;
+  options.workspace_half_extent = c.planner.workspace_half_extent;
+  options.workspace_centre = scene->spec().workspace_centre;
+  const motion::SceneValidity validity(scene, arms, grasps, options);
+  util::Rng rng = util::makeStream(1, "problem");
+  const auto problem =
+      planning::generateProblem(validity, experiment::plannerConfigFor(c.planner), rng);
+  if (!problem) throw std::runtime_error("bench: no valid start state drawn");
+  sim::World world(scene);
+  std::string why;
+  if (!motion::placeHeldNeedle(world, arms, grasps, problem->start.arm,
+                               grasps[problem->start.grasp], problem->start.needle, &why)) {
+    throw std::runtime_error("bench: start state not placeable: " + why);
+  }
+  world.step(400);  // settle the grip (0.2 s) so contacts are steady
+
+  StepRate r;
+  // World::step first: it leaves ctrl and the gravity compensation in place for mj_step alone.
+  const auto [world_steps, world_wall] =
+      timeSteps(std::min(1.0, seconds), [&world] { world.step(); });
+  r.world_step_s = world_wall / static_cast<double>(world_steps);
+  mjModel* m = world.model();
+  mjData* d = world.data();
+  long contacts = 0;
+  const auto [steps, wall] = timeSteps(seconds, [m, d, &contacts] {
+    mj_step(m, d);
+    contacts += d->ncon;
+  });
+  r.steps = steps;
+  r.wall = wall;
+  r.mj_step_s = wall / static_cast<double>(steps);
+  r.contacts = static_cast<double>(contacts) / static_cast<double>(steps);
+  r.still_held = sim::lockedSegment(world, problem->start.arm).has_value();
+  return r;
+}
+
+experiment::BatchResult timeBatch(const experiment::ExperimentConfig& config, int jobs,
+                                  std::optional<int> trials) {
+  const TempDir dir;
+  experiment::BatchOptions options;
+  options.jobs = jobs;
+  options.out_dir = dir.path().string();
+  options.quiet = true;
+  options.trials_override = trials;
+  return experiment::runBatch(
+      config, [] { return std::make_unique<experiment::PhysicsTrialRunner>(); }, options);
+}
+
+double meanWall(const experiment::BatchResult& b) {
+  double sum = 0;
+  for (const auto& r : b.records) sum += r.wall_time;
+  return b.records.empty() ? 0.0 : sum / static_cast<double>(b.records.size());
+}
+
+double rateOf(const experiment::BatchResult& b) {
+  return b.wall_time > 0 ? b.ran / b.wall_time : 0.0;
+}
+
+int differing(const experiment::BatchResult& a, const experiment::BatchResult& b) {
+  int n = 0;
+  for (std::size_t i = 0; i < std::min(a.records.size(), b.records.size()); ++i) {
+    if (a.records[i].outcome != b.records[i].outcome ||
+        a.records[i].sim_time != b.records[i].sim_time) {
+      ++n;
+    }
+  }
+  return n + static_cast<int>(std::max(a.records.size(), b.records.size()) -
+                              std::min(a.records.size(), b.records.size()));
+}
+
+void row(const char* name, const std::string& value) {
+  std::printf("| %-34s | %s |\n", name, value.c_str());
+}
+
+std::string fmt(const char* format, double a, double b = 0, double c = 0, double d = 0) {
+  char buf[200];
+  std::snprintf(buf, sizeof(buf), format, a, b, c, d);
+  return buf;
+}
+
+void benchCommand(const BenchOptions& o) {
+  if (!(o.seconds > 0) || !std::isfinite(o.seconds)) {
+    throw util::InputError("--seconds must be > 0");
+  }
+  auto experiments = experiment::loadExperimentList(o.file);
+  if (experiments.size() != 1) {
+    throw util::InputError(o.file + ": bench needs a single experiment, not a list file");
+  }
+  experiment::ExperimentConfig config = experiments.front();
+  if (o.trials) experiment::applyTrialsOverride(config, *o.trials);
+  const int total = config.trials * static_cast<int>(config.conditions.size());
+  std::fprintf(stderr, "needlebench bench: mj_step for %.1f s, then %d trials of %s twice...\n",
+               o.seconds, total, config.name.c_str());
+
+  const StepRate step = measureStepRate(o.seconds);
+  const experiment::BatchResult one = timeBatch(config, 1, std::nullopt);
+  const experiment::BatchResult two = timeBatch(config, 2, std::nullopt);
+
+  // Where the single-threaded wall time went. No observer runs in these trials, so wall time is
+  // planning + physics + everything else (IK, collision checks, setup, bookkeeping).
+  const double dt = sim::SceneSpec{}.timestep;
+  double wall = 0, planning = 0, replanning = 0, steps = 0;
+  for (const auto& r : one.records) {
+    wall += r.wall_time;
+    planning += r.planning_time;
+    replanning += r.replanning_time;
+    steps += std::round(r.sim_time / dt);
+  }
+  const double physics = steps * step.mj_step_s;
+  const double world_physics = steps * step.world_step_s;
+  const double other = wall - planning - replanning - physics;
+  const double pct = wall > 0 ? 100.0 / wall : 0.0;
+  const double r1 = rateOf(one), r2 = rateOf(two);
+
+  std::printf("needlebench bench (%u hardware threads, MuJoCo %s)\n\n",
+              std::thread::hardware_concurrency(), mj_versionString());
+  std::printf("| %-34s | %s |\n|%s|%s|\n", "measure", "value", std::string(36, '-').c_str(),
+              std::string(60, '-').c_str());
+  row("mj_step, held needle (dt 0.5 ms)",
+      fmt("%.0f steps/s (%.1f us/step, %.1f contacts), %.0fx real time", 1.0 / step.mj_step_s,
+          1e6 * step.mj_step_s, step.contacts, dt / step.mj_step_s) +
+          (step.still_held ? "" : "; grip lost during the run"));
+  row("World::step (controls + checks)",
+      fmt("%.0f steps/s (%.1f us/step)", 1.0 / step.world_step_s, 1e6 * step.world_step_s));
+  row(("trials, jobs=1 (" + config.name + ")").c_str(),
+      fmt("%.0f trials in %.1f s: %.2f trials/s, %.2f s/trial", one.ran, one.wall_time, r1,
+          meanWall(one)));
+  row("trials, jobs=2", fmt("%.0f trials in %.1f s: %.2f trials/s, %.2f s/trial", two.ran,
+                            two.wall_time, r2, meanWall(two)));
+  row("parallel efficiency (r2/r1)/2", fmt("%.2f", r1 > 0 ? r2 / r1 / 2.0 : 0.0));
+  const int diff = differing(one, two);
+  row("jobs=1 vs jobs=2 outcomes", diff == 0 ? std::string("identical (outcome and sim time)")
+                                             : std::to_string(diff) + " trials differ");
+  row("simulated time, jobs=1", fmt("%.1f s (%.0f steps), %.1f s/trial", steps * dt, steps,
+                                    steps * dt / std::max(1, one.ran)));
+  row("wall time, jobs=1 (sum of trials)", fmt("%.1f s", wall));
+  row("  planning", fmt("%.1f s (%.0f%%)", planning, planning * pct));
+  row("  replanning / corrections", fmt("%.1f s (%.0f%%)", replanning, replanning * pct));
+  row("  mj_step (steps x cost)", fmt("%.1f s (%.0f%%)", physics, physics * pct));
+  row("  outside mj_step and planning", fmt("%.1f s (%.0f%%)", other, other * pct));
+  row("  of which World::step overhead",
+      fmt("%.1f s (%.0f%%)", world_physics - physics, (world_physics - physics) * pct));
+  std::printf(
+      "\nmj_step cost is measured on the idle held-needle scene; handoffs add jaw contacts, so "
+      "the\nphysics share is an estimate. Planning times include redrawn problems.\n");
+}
+
+}  // namespace
+
+void addBenchCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "bench", "Measure step rate, trial throughput (1 and 2 threads) and time split");
+  auto o = std::make_shared<BenchOptions>();
+  cmd->add_option("--seconds", o->seconds, "Wall seconds of the mj_step measurement")
+      ->capture_default_str();
+  cmd->add_option("--experiment,--file,-f", o->file, "Experiment YAML for the trial timings")
+      ->capture_default_str();
+  cmd->add_option("--trials", o->trials, "Trials per condition (default: the file's)");
+  cmd->callback([o] { benchCommand(*o); });
+}
+
+}  // namespace needlebench::cli

@@ -1,0 +1,188 @@
+// `needlebench run` (batch Monte Carlo) and `needlebench trial` (one trial, with its event log).
+#include <pthread.h>
+#include <signal.h>
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include "cli/commands.hpp"
+#include "cli/frame_recorder.hpp"
+#include "experiment/batch.hpp"
+#include "experiment/config.hpp"
+#include "experiment/report.hpp"
+#include "experiment/trial.hpp"
+#include "util/error.hpp"
+
+namespace needlebench::cli {
+namespace {
+
+// Ctrl-C sets `stop` (owned by the caller) from a thread that waits for the signal, so no
+// signal handler and no global flag are needed. Workers finish their current trial.
+class InterruptWatch {
+ public:
+  explicit InterruptWatch(std::atomic<bool>& stop) {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &set, nullptr);  // inherited by every thread started later
+    waiter_ = std::thread([set, &stop] {
+      int sig = 0;
+      sigwait(&set, &sig);
+      if (sig == SIGINT || sig == SIGTERM) {
+        std::fprintf(stderr, "\nneedlebench: stopping after the running trials...\n");
+        stop = true;
+      }
+    });
+  }
+  ~InterruptWatch() {
+    pthread_kill(waiter_.native_handle(), SIGUSR1 == 0 ? SIGTERM : SIGTERM);
+    waiter_.join();
+  }
+
+ private:
+  std::thread waiter_;
+};
+
+struct RunOptions {
+  std::string file;
+  int jobs = 0;
+  std::optional<int> trials;
+  std::optional<std::uint64_t> seed;
+  std::string out = "out/run";
+  bool resume = false;
+  bool quiet = false;
+  std::vector<int> conditions;
+};
+
+void runCommand(const RunOptions& o) {
+  auto experiments = experiment::loadExperimentList(o.file);
+  experiment::BatchOptions batch;
+  batch.jobs = o.jobs;
+  batch.out_dir = o.out;
+  batch.resume = o.resume;
+  batch.quiet = o.quiet;
+  batch.trials_override = o.trials;
+  batch.seed_override = o.seed;
+  batch.only_conditions = o.conditions;
+  std::atomic<bool> stop{false};
+  experiment::RunResult result;
+  {
+    InterruptWatch watch(stop);
+    result = experiment::runExperiments(
+        experiments, [] { return std::make_unique<experiment::PhysicsTrialRunner>(); }, batch,
+        experiment::collectMetadata(), &stop);
+  }
+  for (const auto& summary : result.summaries) {
+    std::cout << experiment::markdownSummary(summary) << "\n";
+  }
+  std::cout << "Results in " << o.out << " (README.md, <experiment>/summary.{md,csv,json}, trials.jsonl)\n";
+  if (result.stopped) {
+    std::cerr << "needlebench: stopped; run again with --resume to finish\n";
+    throw util::InputError("interrupted");
+  }
+}
+
+struct TrialOptions {
+  std::string file;
+  std::string experiment_name;
+  int condition = 0;
+  int trial = 0;
+  std::optional<std::uint64_t> seed;
+  std::string frames_dir;
+  double frames_every_ms = 100.0;
+  std::string camera = "endo_left";
+};
+
+void trialCommand(const TrialOptions& o) {
+  auto experiments = experiment::loadExperimentList(o.file);
+  const experiment::ExperimentConfig* config = &experiments.front();
+  if (!o.experiment_name.empty()) {
+    config = nullptr;
+    for (const auto& e : experiments) {
+      if (e.name == o.experiment_name) config = &e;
+    }
+    if (!config) throw util::InputError(o.file + ": no experiment named '" + o.experiment_name + "'");
+  } else if (experiments.size() > 1) {
+    throw util::InputError(o.file + ": holds several experiments; choose one with --experiment");
+  }
+  if (o.condition < 0 || o.condition >= static_cast<int>(config->conditions.size())) {
+    throw util::InputError("--condition " + std::to_string(o.condition) + ": " + config->source +
+                           " has " + std::to_string(config->conditions.size()) + " conditions");
+  }
+  if (o.trial < 0) throw util::InputError("--trial must be >= 0");
+  experiment::ExperimentConfig cfg = *config;
+  experiment::applyOverrides(cfg, std::nullopt, o.seed);
+  const auto& condition = cfg.conditions[static_cast<std::size_t>(o.condition)];
+  const std::uint64_t seed = experiment::seedOf(cfg, o.condition, o.trial);
+  experiment::PhysicsTrialRunner runner;
+  experiment::TrialTrace trace;
+  std::unique_ptr<FrameRecorder> recorder;
+  experiment::TrialObserver observer;
+  if (!o.frames_dir.empty()) {
+    recorder = std::make_unique<FrameRecorder>(o.frames_dir, o.camera, o.frames_every_ms / 1e3);
+    observer = recorder->observer();
+  }
+  const experiment::TrialRecord rec =
+      runner.runTraced(condition, o.trial, seed, &trace, recorder ? &observer : nullptr);
+  if (recorder) recorder->finish();
+  std::printf("experiment %s, condition %d (%s), trial %d, seed %llu\n", cfg.name.c_str(),
+              o.condition, condition.label.c_str(), o.trial,
+              static_cast<unsigned long long>(seed));
+  std::printf("problem: %s\n", trace.problem.c_str());
+  for (std::size_t i = 0; i < trace.plan.states.size(); ++i) {
+    const auto& s = trace.plan.states[i];
+    std::printf("  state %zu: PSM%d grasp %d%s\n", i, s.arm + 1, s.grasp,
+                i + 1 < trace.plan.states.size()
+                    ? (std::string(" --") + planning::toString(trace.plan.primitives[i]) + "-->").c_str()
+                    : "");
+  }
+  for (const auto& e : trace.events) std::printf("[%7.3f s] %s\n", e.time, e.text.c_str());
+  std::printf("outcome: %c (%s)%s%s\n", experiment::outcomeCode(rec.outcome),
+              experiment::outcomeName(rec.outcome), rec.detail.empty() ? "" : ": ",
+              rec.detail.c_str());
+  std::printf("final needle error %.2f mm / %.3f rad, grasp error %.2f mm / %.3f rad\n",
+              1e3 * rec.final_position_error, rec.final_rotation_error,
+              1e3 * rec.grasp_position_error, rec.grasp_rotation_error);
+  std::printf("handoffs %d, perturbations %d, corrections %d, simulated %.1f s, wall %.2f s, "
+              "planning %.1f ms, replanning %.1f ms\n",
+              rec.handoffs, rec.perturbations, rec.corrections, rec.sim_time, rec.wall_time,
+              1e3 * rec.planning_time, 1e3 * rec.replanning_time);
+  if (recorder) std::printf("frames: %s\n", recorder->summary().c_str());
+}
+
+}  // namespace
+
+void addRunCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("run", "Run experiments (batch Monte Carlo) and write tables");
+  auto o = std::make_shared<RunOptions>();
+  cmd->add_option("file", o->file, "Experiment YAML (or a list file with include:)")->required();
+  cmd->add_option("--jobs,-j", o->jobs, "Worker threads (0: one per core)")->capture_default_str();
+  cmd->add_option("--trials", o->trials, "Trials per condition (overrides the file)");
+  cmd->add_option("--seed", o->seed, "Master seed (overrides the file)");
+  cmd->add_option("--out", o->out, "Run directory")->capture_default_str();
+  cmd->add_flag("--resume", o->resume, "Continue an interrupted run in --out");
+  cmd->add_flag("--quiet,-q", o->quiet, "No progress line");
+  cmd->add_option("--condition", o->conditions, "Only these condition indices");
+  cmd->callback([o] { runCommand(*o); });
+}
+
+void addTrialCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("trial", "Run one trial and print its event log and outcome");
+  auto o = std::make_shared<TrialOptions>();
+  cmd->add_option("--experiment-file,--file,-f", o->file, "Experiment YAML")->required();
+  cmd->add_option("--experiment", o->experiment_name, "Experiment name within a list file");
+  cmd->add_option("--condition", o->condition, "Condition index")->capture_default_str();
+  cmd->add_option("--trial", o->trial, "Trial index")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Master seed (overrides the file)");
+  cmd->add_option("--frames", o->frames_dir, "Write endoscope frames (PNG) and an MP4 here");
+  cmd->add_option("--frames-every", o->frames_every_ms, "Milliseconds of simulated time per frame")
+      ->capture_default_str();
+  cmd->add_option("--camera", o->camera, "Camera for frames")->capture_default_str();
+  cmd->callback([o] { trialCommand(*o); });
+}
+
+}  // namespace needlebench::cli

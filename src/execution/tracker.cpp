@@ -1,0 +1,15 @@
+#include "execution/tracker.hpp"
+
+namespace needlebench::execution {
+
+NoisyTracker::NoisyTracker(const uncertainty::TrackingNoiseSpec& noise,
+                           const geometry::Pose& world_T_camera, util::Rng& rng)
+    : noise_(noise), camera_(world_T_camera), rng_(rng) {
+  noise_.validate();
+}
+
+geometry::Pose NoisyTracker::observe(const sim::World& world) {
+  return uncertainty::addTrackingNoise(world.needlePose(), camera_, noise_, rng_);
+}
+
+}  // namespace needlebench::execution

@@ -1,0 +1,244 @@
+#include "experiment/trial.hpp"
+
+#include <chrono>
+#include <cstdio>
+
+#include "motion/handoff.hpp"
+#include "motion/scene_validity.hpp"
+#include "planning/planner.hpp"
+#include "sim/grasp_lock.hpp"
+#include "util/error.hpp"
+
+namespace needlebench::experiment {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+bool sameNeedle(const NeedleConfig& a, const NeedleConfig& b) {
+  return a.radius == b.radius && a.arc_rad == b.arc_rad && a.wire_diameter == b.wire_diameter &&
+         a.segments == b.segments && a.bend_stiffness == b.bend_stiffness &&
+         a.bend_damping == b.bend_damping;
+}
+
+bool sameGrasps(const GraspSetConfig& a, const GraspSetConfig& b) {
+  return a.depths_m == b.depths_m && a.tilts_rad == b.tilts_rad && a.rolls_rad == b.rolls_rad &&
+         a.arc_positions_rad == b.arc_positions_rad;
+}
+
+std::string describeState(const planning::HybridState& s) {
+  char buf[160];
+  const auto p = s.needle.translation();
+  std::snprintf(buf, sizeof(buf), "PSM%d grasp %d at (%.1f, %.1f, %.1f) mm", s.arm + 1, s.grasp,
+                1e3 * p.x(), 1e3 * p.y(), 1e3 * p.z());
+  return buf;
+}
+
+Outcome outcomeOf(execution::ExecutionStatus s) {
+  switch (s) {
+    case execution::ExecutionStatus::kCompleted: return Outcome::kSuccess;
+    case execution::ExecutionStatus::kCorrectionFailed: return Outcome::kCorrectionFailed;
+    case execution::ExecutionStatus::kInsecureGrasp: return Outcome::kInsecureGrasp;
+    case execution::ExecutionStatus::kMissedGrasp: return Outcome::kMissedGrasp;
+    case execution::ExecutionStatus::kDropped: return Outcome::kDropped;
+  }
+  return Outcome::kSimulationError;
+}
+
+// Problems whose plan fails are redrawn (from the same stream) this many times.
+constexpr int kProblemAttempts = 5;
+
+}  // namespace
+
+sim::SceneSpec sceneSpecFor(const ResolvedCondition& c) {
+  sim::SceneSpec spec;
+  spec.needle.shape.radius = c.needle.radius;
+  spec.needle.shape.arc = c.needle.arc_rad;
+  spec.needle.shape.wire_radius = 0.5 * c.needle.wire_diameter;
+  spec.needle.shape.segments = c.needle.segments;
+  spec.needle.bend_stiffness = c.needle.bend_stiffness;
+  spec.needle.bend_damping = c.needle.bend_damping;
+  return spec;
+}
+
+execution::ExecutorParams executorParamsFor(const ExecutorConfig& c) {
+  execution::ExecutorParams p;
+  switch (c.type) {
+    case ExecutorType::kOpenLoop: p.type = execution::ExecutorType::kOpenLoop; break;
+    case ExecutorType::kLpc: p.type = execution::ExecutorType::kLocalPathCorrection; break;
+    case ExecutorType::kGlobalReplan: p.type = execution::ExecutorType::kGlobalReplanning; break;
+  }
+  p.epsilon_position = c.epsilon_position;
+  p.epsilon_rotation = c.epsilon_rotation;
+  p.step_length = c.step_length;
+  p.step_rotation = c.step_rotation;
+  p.max_iterations = c.max_iterations;
+  return p;
+}
+
+planning::PlannerConfig plannerConfigFor(const PlannerConfig& c) {
+  planning::PlannerConfig p;
+  p.time_limit = c.time_limit;
+  p.range = c.range;
+  p.handoff_probability = c.handoff_probability;
+  p.simplify = c.simplify;
+  p.workspace_half_extent = c.workspace_half_extent;
+  return p;
+}
+
+struct PhysicsTrialRunner::Setup {
+  NeedleConfig needle;
+  GraspSetConfig grasp_config;
+  std::shared_ptr<const sim::SceneModel> scene;
+  motion::ArmSetup arms;
+  grasp::GraspSet grasps;
+  std::unique_ptr<motion::SceneValidity> validity;
+  std::unique_ptr<sim::World> world;
+
+  Setup(const ResolvedCondition& c)
+      : needle(c.needle),
+        grasp_config(c.grasp_set),
+        scene(std::make_shared<const sim::SceneModel>(sceneSpecFor(c))),
+        arms(motion::makeArmSetup(scene->spec())),
+        grasps(grasp::GraspSetSpec{c.grasp_set.arc_positions_rad, c.grasp_set.depths_m,
+                                   c.grasp_set.tilts_rad, c.grasp_set.rolls_rad},
+               scene->spec().needle.shape, scene->spec().jaw.length),
+        world(std::make_unique<sim::World>(scene)) {
+    motion::ValidityOptions options;
+    options.workspace_half_extent = c.planner.workspace_half_extent;
+    options.workspace_centre = scene->spec().workspace_centre;
+    validity = std::make_unique<motion::SceneValidity>(scene, arms, grasps, options);
+  }
+};
+
+PhysicsTrialRunner::PhysicsTrialRunner() = default;
+PhysicsTrialRunner::~PhysicsTrialRunner() = default;
+
+PhysicsTrialRunner::Setup& PhysicsTrialRunner::setupFor(const ResolvedCondition& c) {
+  for (auto& s : setups_) {
+    if (sameNeedle(s->needle, c.needle) && sameGrasps(s->grasp_config, c.grasp_set)) return *s;
+  }
+  setups_.push_back(std::make_unique<Setup>(c));
+  return *setups_.back();
+}
+
+TrialRecord PhysicsTrialRunner::run(const ResolvedCondition& c, int trial_index,
+                                    std::uint64_t seed) {
+  return runTraced(c, trial_index, seed, nullptr, nullptr);
+}
+
+TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_index,
+                                          std::uint64_t seed, TrialTrace* trace,
+                                          const TrialObserver* observer) {
+  const auto t0 = Clock::now();
+  TrialRecord rec;
+  rec.condition = c.index;
+  rec.trial = trial_index;
+  rec.seed = seed;
+  Setup& s = setupFor(c);
+  sim::World& world = *s.world;
+  world.setStepObserver(observer ? observer->on_step : nullptr);
+
+  util::Rng problem_rng = util::makeStream(seed, "problem");
+  util::Rng planner_rng = util::makeStream(seed, "planner");
+  util::Rng perturbation_rng = util::makeStream(seed, "perturbation");
+  util::Rng tracker_rng = util::makeStream(seed, "tracker");
+  const planning::PlannerConfig planner = plannerConfigFor(c.planner);
+
+  // Problem and plan, as in the paper's Section VI.
+  planning::PlanResult plan;
+  planning::RegraspProblem problem;
+  for (int attempt = 0; attempt < kProblemAttempts && !plan.solved; ++attempt) {
+    const auto generated = planning::generateProblem(*s.validity, planner, problem_rng);
+    if (!generated) break;
+    problem = *generated;
+    plan = planning::planRegrasp(problem.start, problem.goal, *s.validity, planner, planner_rng);
+    rec.planning_time += plan.planning_time;
+  }
+  if (!plan.solved) {
+    rec.outcome = Outcome::kSimulationError;
+    rec.detail = "no plan: " + (plan.failure.empty() ? std::string("no valid problem") : plan.failure);
+    rec.wall_time = since(t0);
+    return rec;
+  }
+  if (trace) {
+    trace->plan = plan.path;
+    trace->problem = describeState(problem.start) + " -> " + describeState(problem.goal);
+  }
+  if (observer && observer->on_plan) observer->on_plan(plan.path, s.scene->spec());
+
+  execution::EventLog log;
+  try {
+    std::string why;
+    if (!motion::placeHeldNeedle(world, s.arms, s.grasps, problem.start.arm,
+                                 s.grasps[problem.start.grasp], problem.start.needle, &why)) {
+      throw util::SimulationError("start state not placeable: " + why);
+    }
+    world.setStepObserver(observer ? observer->on_step : nullptr);
+    const uncertainty::PerturbationSpec pert{c.perturbation.enabled, c.perturbation.magnitude,
+                                             c.perturbation.jitter, c.perturbation.p_normal,
+                                             c.perturbation.p_radial, c.perturbation.p_tangent};
+    execution::PerturbationInjector injector(pert, perturbation_rng);
+    const uncertainty::TrackingNoiseSpec noise{c.tracker.sigma_rotation, c.tracker.sigma_depth,
+                                               c.tracker.sigma_lateral};
+    execution::NoisyTracker tracker(noise, sim::endoscopeCameraPose(s.scene->spec(), 0),
+                                    tracker_rng);
+    const grasp::ClosureThresholds thresholds;
+    execution::ExecutionContext ctx{world,    s.arms,  s.grasps, thresholds,
+                                    *s.validity, tracker, injector, log,
+                                    executorParamsFor(c.executor), planner, &planner_rng, {}};
+    if (observer) ctx.on_segment = observer->on_segment;
+    auto executor = execution::makeExecutor(ctx.params.type);
+    log.add(world, "plan: " + std::to_string(plan.path.states.size()) + " states, " +
+                       std::to_string(plan.path.handoffs()) + " handoffs");
+    const execution::ExecutionResult result = executor->run(plan.path, ctx);
+    rec.handoffs = result.handoffs;
+    rec.corrections = result.corrections;
+    rec.replanning_time = result.replanning_time;
+    rec.perturbations = injector.count();
+    rec.outcome = outcomeOf(result.status);
+    rec.detail = result.detail;
+
+    // Final state against the goal: holding arm, grasp and needle pose.
+    const planning::HybridState& goal = problem.goal;
+    const geometry::Pose needle = world.needlePose();
+    const auto pose_err = geometry::poseError(needle, goal.needle);
+    rec.final_position_error = pose_err.position;
+    rec.final_rotation_error = pose_err.rotation;
+    const geometry::Pose held = needle.inverse() * world.toolTipPose(goal.arm);
+    const auto grasp_err = geometry::poseError(held, s.grasps.needleToTip(s.grasps[goal.grasp]));
+    rec.grasp_position_error = grasp_err.position;
+    rec.grasp_rotation_error = grasp_err.rotation;
+    if (rec.outcome == Outcome::kSuccess) {
+      const bool held_by_goal_arm = sim::lockedSegment(world, goal.arm).has_value() &&
+                                    !sim::lockedSegment(world, 1 - goal.arm).has_value();
+      const double tol_p = c.tolerance.position, tol_r = c.tolerance.rotation;
+      if (!held_by_goal_arm) {
+        rec.outcome = Outcome::kOutOfTolerance;
+        rec.detail = "goal arm does not hold the needle alone";
+      } else if (pose_err.position > tol_p || pose_err.rotation > tol_r ||
+                 grasp_err.position > tol_p || grasp_err.rotation > tol_r) {
+        rec.outcome = Outcome::kOutOfTolerance;
+        char buf[200];
+        std::snprintf(buf, sizeof(buf),
+                      "needle %.2f mm / %.3f rad, grasp %.2f mm / %.3f rad from the goal",
+                      1e3 * pose_err.position, pose_err.rotation, 1e3 * grasp_err.position,
+                      grasp_err.rotation);
+        rec.detail = buf;
+      }
+    }
+  } catch (const util::SimulationError& e) {
+    rec.outcome = Outcome::kSimulationError;
+    rec.detail = e.what();
+  }
+  world.setStepObserver(nullptr);
+  rec.sim_time = world.time();
+  rec.wall_time = since(t0);
+  if (trace) trace->events = log.events();
+  return rec;
+}
+
+}  // namespace needlebench::experiment
