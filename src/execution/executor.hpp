@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "execution/tracker.hpp"
 #include "grasp/closure.hpp"
 #include "grasp/grasp_set.hpp"
-#include "execution/tracker.hpp"
 #include "motion/handoff.hpp"
 #include "motion/scene_validity.hpp"
 #include "planning/hybrid_state.hpp"
@@ -73,7 +73,7 @@ struct ExecutionContext {
   PerturbationInjector& perturbation;
   EventLog& log;
   ExecutorParams params;
-  planning::PlannerConfig planner;  // for global replanning
+  planning::PlannerConfig planner;   // for global replanning
   util::Rng* planner_rng = nullptr;  // for global replanning
   // Told the index of the plan state each segment works toward (frame dumps, logs).
   std::function<void(int state_index, const planning::HybridState& target)> on_segment;
@@ -91,8 +91,8 @@ struct ExecutionResult {
   ExecutionStatus status = ExecutionStatus::kCompleted;
   std::string detail;
   int handoffs = 0;
-  int corrections = 0;      // corrective motions executed (LPC steps, replanned handoffs)
-  int replans = 0;          // global replanning calls
+  int corrections = 0;         // corrective motions executed (LPC steps, replanned handoffs)
+  int replans = 0;             // global replanning calls
   double replanning_time = 0;  // s of planner time during execution
 };
 

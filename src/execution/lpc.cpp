@@ -1,0 +1,128 @@
+#include "execution/lpc.hpp"
+
+#include <algorithm>
+
+namespace needlebench::execution {
+namespace {
+
+using geometry::Pose;
+using planning::HybridState;
+
+int otherArm(int arm) { return 1 - arm; }
+
+bool originalGraspPathValid(ExecutionContext& ctx, const Segment& original, const Observation& obs,
+                            int giving, int receiving) {
+  motion::SceneConfiguration c;
+  c.q[static_cast<std::size_t>(giving)] = obs.q;
+  c.needle = obs.needle;
+  c.jaw[static_cast<std::size_t>(receiving)] = ctx.setup.jaw_open;
+  c.pads_on_needle[static_cast<std::size_t>(giving)] = true;
+  for (const auto* traj : {&original.handoff.to_pregrasp, &original.handoff.approach}) {
+    c.pads_on_needle[static_cast<std::size_t>(receiving)] = traj == &original.handoff.approach;
+    for (const auto& q : traj->q) {
+      c.q[static_cast<std::size_t>(receiving)] = q;
+      if (!ctx.validity.checker().collisionFree(c)) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+const char* toString(HandoffCorrection c) {
+  switch (c) {
+    case HandoffCorrection::kOriginalPath:
+      return "original path";
+    case HandoffCorrection::kReplanned:
+      return "replanned";
+    case HandoffCorrection::kFallback:
+      return "original grasp path + new release path";
+    case HandoffCorrection::kFailure:
+      return "failure";
+  }
+  return "failure";
+}
+
+// Algorithm 1. Returns Succeeded (true) or Failure (false).
+bool correctTransfer(ExecutionContext& ctx, const HybridState& target, bool target_is_goal,
+                     ExecutionResult& result) {
+  const int arm = target.arm;
+  for (int it = 0; it < ctx.params.max_iterations; ++it) {
+    const Observation obs = observe(ctx, arm);
+    if (samePose(obs.needle, target.needle, ctx.params)) return true;
+    // CalcCartesianPath, keeping only its first step of bounded length.
+    const auto err = geometry::poseError(obs.needle, target.needle);
+    const double s = std::min({1.0, ctx.params.step_length / std::max(err.position, 1e-12),
+                               ctx.params.step_rotation / std::max(err.rotation, 1e-12)});
+    const Pose next = geometry::interpolate(obs.needle, target.needle, s);
+    motion::CheckContext check;
+    check.checker = &ctx.validity.checker();
+    check.scene.q[static_cast<std::size_t>(otherArm(arm))] = ctx.world.armJoints(otherArm(arm));
+    check.scene.pads_on_needle[static_cast<std::size_t>(arm)] = true;
+    check.needle_follows_frame = true;
+    const motion::MotionPlan step =
+        motion::planCartesian(ctx.setup, arm, obs.q, obs.needle, next, obs.tip_T_needle, check);
+    if (!step.ok()) {
+      ctx.log.add(ctx.world, "CorrectTransfer: step invalid (" + step.detail + "), " +
+                                 (target_is_goal ? "Failure (target is the goal)" : "Succeeded"));
+      return !target_is_goal;
+    }
+    ctx.log.add(ctx.world, format("CorrectTransfer: step %.2f mm / %.3f rad",
+                                  1e3 * s * err.position, s * err.rotation));
+    motion::execute(ctx.world, step.trajectory, ctx.setup.limits);
+    ++result.corrections;
+  }
+  const Observation obs = observe(ctx, arm);
+  const bool close = samePose(obs.needle, target.needle, ctx.params);
+  ctx.log.add(ctx.world, std::string("CorrectTransfer: iteration limit, ") +
+                             (close || !target_is_goal ? "Succeeded" : "Failure"));
+  return close || !target_is_goal;
+}
+
+// Algorithm 2. Fills new_path; returns false on Failure.
+HandoffCorrection correctHandoff(ExecutionContext& ctx, const HybridState& ideal,
+                                 const HybridState& target, const Segment& original,
+                                 motion::HandoffPlan& new_path, ExecutionResult& result) {
+  const int giving = ideal.arm;
+  const int receiving = target.arm;
+  const Observation obs = observe(ctx, giving);
+  const bool same_needle = samePose(obs.needle, target.needle, ctx.params);
+  const robot::JointVector dq = (obs.q - original.q_holding).cwiseAbs();
+  const bool same_rs = dq.maxCoeff() < ctx.params.epsilon_rotation;
+  if (same_needle && same_rs) {
+    ctx.log.add(ctx.world, "CorrectHandoff: SameNdl and SameRS, original path");
+    new_path = original.handoff;
+    return HandoffCorrection::kOriginalPath;
+  }
+  // hq_temp: the target's arm and grasp at the observed needle pose.
+  new_path =
+      motion::planHandoff(ctx.setup, receiving, ctx.world.armJoints(receiving), obs.q, obs.needle,
+                          ctx.validity.graspTransform(target.grasp), &ctx.validity.checker());
+  if (new_path.ok()) {
+    ctx.log.add(ctx.world, "CorrectHandoff: replanned handoff at the observed pose");
+    ++result.corrections;
+    return HandoffCorrection::kReplanned;
+  }
+  ctx.log.add(ctx.world, "CorrectHandoff: ReplanHandoffPath failed (" + new_path.detail + ")");
+  // Fallback: the original grasp path, if still valid with the observed needle, and a new
+  // release path for the giving arm.
+  if (!originalGraspPathValid(ctx, original, obs, giving, receiving)) {
+    result.detail = "original grasp path invalid at the observed pose";
+    return HandoffCorrection::kFailure;
+  }
+  const motion::HandoffPlan release =
+      motion::planRelease(ctx.setup, giving, obs.q, original.handoff.approach.q.back(), obs.needle,
+                          &ctx.validity.checker());
+  if (!release.ok()) {
+    result.detail = "GenerateNewReleasePath failed: " + release.detail;
+    return HandoffCorrection::kFailure;
+  }
+  new_path = original.handoff;
+  new_path.retreat = release.retreat;
+  new_path.to_park = release.to_park;
+  ctx.log.add(ctx.world, "CorrectHandoff: original grasp path + new release path");
+  ++result.corrections;
+  return HandoffCorrection::kFallback;
+}
+
+}  // namespace needlebench::execution

@@ -1,0 +1,152 @@
+// The branches of Algorithms 1 and 2 on constructed situations, in the physics.
+#include <gtest/gtest.h>
+
+#include "execution/lpc.hpp"
+#include "motion/handoff.hpp"
+#include "motion/scene_validity.hpp"
+#include "planning/planner.hpp"
+
+namespace needlebench::execution {
+namespace {
+
+using geometry::Pose;
+using geometry::Vec3;
+
+// Reports the true needle pose shifted by a fixed offset: a constructed tracking error.
+class OffsetTracker : public NeedleTracker {
+ public:
+  Pose observe(const sim::World& world) override {
+    Pose p = world.needlePose();
+    p.translation() += offset;
+    return p;
+  }
+  Vec3 offset = Vec3::Zero();
+};
+
+struct Bench {
+  std::shared_ptr<const sim::SceneModel> scene =
+      std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
+  motion::ArmSetup setup = motion::makeArmSetup(scene->spec());
+  grasp::GraspSet grasps{grasp::GraspSetSpec::paperDefault(), scene->spec().needle.shape,
+                         scene->spec().jaw.length};
+  motion::SceneValidity validity{scene, setup, grasps, motion::ValidityOptions{}};
+  sim::World world{scene};
+  grasp::ClosureThresholds thresholds;
+  OffsetTracker tracker;
+  util::Rng rng{1};
+  PerturbationInjector injector{uncertainty::PerturbationSpec{}, rng};
+  EventLog log;
+  ExecutionContext ctx{world, setup, grasps, thresholds, validity, tracker, injector, log,
+                       ExecutorParams{}, planning::PlannerConfig{}, nullptr, {}};
+
+  // A valid held state with a valid handoff to the other arm.
+  std::pair<planning::HybridState, planning::HybridState> handoffSituation(std::uint64_t seed) {
+    util::Rng r(seed);
+    for (int attempt = 0; attempt < 200; ++attempt) {
+      const auto p = planning::generateProblem(validity, planning::PlannerConfig{}, r);
+      if (!p) continue;
+      for (int g = 0; g < grasps.size(); ++g) {
+        if (validity.handoffValid(p->start, 1 - p->start.arm, g)) {
+          return {p->start, planning::HybridState{p->start.needle, 1 - p->start.arm, g}};
+        }
+      }
+    }
+    ADD_FAILURE() << "no handoff situation found";
+    return {};
+  }
+
+  void place(const planning::HybridState& s) {
+    ASSERT_TRUE(motion::placeHeldNeedle(world, setup, grasps, s.arm, grasps[s.grasp], s.needle));
+  }
+
+  Segment handoffSegment(const planning::HybridState& s, const planning::HybridState& t) {
+    planning::HybridPath path;
+    path.states = {s, t};
+    path.primitives = {planning::Primitive::kHandoff};
+    std::vector<Segment> segments;
+    std::string why;
+    EXPECT_TRUE(buildSegments(path, ctx, world.armJoints(s.arm), segments, why)) << why;
+    return segments.front();
+  }
+};
+
+TEST(CorrectTransfer, BlockedStepTowardNonGoalSucceedsTowardGoalFails) {
+  for (const bool is_goal : {false, true}) {
+    Bench b;
+    const auto [s, unused] = b.handoffSituation(3);
+    b.place(s);
+    // A target 8 cm below: the steps toward it end in the table or out of reach.
+    planning::HybridState target = s;
+    target.needle.translation().z() -= 0.08;
+    ExecutionResult result;
+    const bool ok = correctTransfer(b.ctx, target, is_goal, result);
+    EXPECT_EQ(ok, !is_goal);
+    EXPECT_GT(result.corrections, 0) << "it should make progress before the step is invalid";
+    EXPECT_LT(b.world.needlePose().translation().z(), s.needle.translation().z() - 0.005);
+  }
+}
+
+TEST(CorrectTransfer, ReachesAReachableTargetWithinEpsilon) {
+  Bench b;
+  const auto [s, unused] = b.handoffSituation(4);
+  b.place(s);
+  planning::HybridState target = s;
+  target.needle.translation() += Vec3(0.004, -0.003, 0.002);
+  ExecutionResult result;
+  ASSERT_TRUE(b.validity.transferValid(s, target.needle));
+  EXPECT_TRUE(correctTransfer(b.ctx, target, true, result));
+  const auto err = geometry::poseError(b.world.needlePose(), target.needle);
+  EXPECT_LT(err.position, b.ctx.params.epsilon_position);
+  EXPECT_LT(err.rotation, b.ctx.params.epsilon_rotation);
+}
+
+TEST(CorrectHandoff, SmallPerturbationKeepsTheOriginalPath) {
+  Bench b;
+  const auto [s, t] = b.handoffSituation(5);
+  b.place(s);
+  const Segment original = b.handoffSegment(s, t);
+  b.tracker.offset = Vec3(0.0002, 0.0, 0.0);  // below epsilon_position (1 mm)
+  motion::HandoffPlan new_path;
+  ExecutionResult result;
+  EXPECT_EQ(correctHandoff(b.ctx, s, t, original, new_path, result),
+            HandoffCorrection::kOriginalPath);
+  EXPECT_EQ(new_path.approach.q.back(), original.handoff.approach.q.back());
+}
+
+TEST(CorrectHandoff, LargerPerturbationReplansTheHandoffAtTheObservedPose) {
+  Bench b;
+  const auto [s, t] = b.handoffSituation(6);
+  b.place(s);
+  const Segment original = b.handoffSegment(s, t);
+  b.tracker.offset = Vec3(0.002, 0.0, 0.0);
+  motion::HandoffPlan new_path;
+  ExecutionResult result;
+  const HandoffCorrection c = correctHandoff(b.ctx, s, t, original, new_path, result);
+  ASSERT_EQ(c, HandoffCorrection::kReplanned) << result.detail;
+  // The new grasp pose is the target grasp at the observed (shifted) needle pose.
+  const Pose tip = b.setup.base[t.arm] * b.setup.kinematics.forward(new_path.approach.q.back());
+  const Pose expected_tip = geometry::makePose(s.needle.translation() + b.tracker.offset,
+                                               Eigen::Matrix3d(s.needle.linear())) *
+                            b.validity.graspTransform(t.grasp);
+  EXPECT_LT(geometry::poseError(tip, expected_tip).position, 1e-6);
+}
+
+TEST(CorrectHandoff, UnreplannableHandoffFallsBackToOriginalGraspPathWithNewRelease) {
+  Bench b;
+  const auto [s, t] = b.handoffSituation(7);
+  b.place(s);
+  const Segment original = b.handoffSegment(s, t);
+  // The tracker places the needle 15 cm away: no handoff can be planned there, while the
+  // original grasp path stays collision-free and the giving arm can still back off.
+  b.tracker.offset = Vec3(0.0, 0.15, 0.0);
+  motion::HandoffPlan new_path;
+  ExecutionResult result;
+  const HandoffCorrection c = correctHandoff(b.ctx, s, t, original, new_path, result);
+  ASSERT_EQ(c, HandoffCorrection::kFallback) << result.detail;
+  EXPECT_EQ(new_path.approach.q.back(), original.handoff.approach.q.back());
+  EXPECT_FALSE(new_path.retreat.empty());
+  EXPECT_FALSE(new_path.to_park.empty());
+}
+
+}  // namespace
+}  // namespace needlebench::execution
