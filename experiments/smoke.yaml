@@ -7,7 +7,8 @@ master_seed: 2020
 trials: 6
 
 planner:
-  time_limit: 0.5
+  # Generous: plans take ~0.2 s, and a plan cut by the time limit would not be reproducible.
+  time_limit: 5.0
 
 executor:
   type: lpc
