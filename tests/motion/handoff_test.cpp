@@ -16,6 +16,7 @@ using geometry::Pose;
 using geometry::Vec3;
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr int kHandoffs = 100;
 
 struct Fixture {
   std::shared_ptr<const sim::SceneModel> scene = std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
@@ -147,13 +148,17 @@ TEST(Handoff, HundredScriptedHandoffsEndSecureAtThePlannedGrasp) {
   Fixture f;
   std::mt19937_64 rng(2020);
   int good = 0, total = 0;
+  double sim_time = 0.0;
+  long steps = 0;
   std::string failures;
-  for (int i = 0; i < 100; ++i) {
+  for (int i = 0; i < kHandoffs; ++i) {
     const int giver = i % 2;
     auto s = findHandoff(f, giver, rng);
     ASSERT_TRUE(s.has_value());
     const HandoffResult r = runHandoff(f.world, f.setup, s->plan, 1 - giver, f.grasps, f.thresholds);
     ++total;
+    sim_time += f.world.time();
+    steps += f.world.stepCount();
     const Pose planned = f.grasps.needleToTip(f.grasps[s->take]);
     const Pose actual = f.world.needlePose().inverse() * f.world.toolTipPose(1 - giver);
     const auto err = geometry::poseError(planned, actual);
@@ -167,8 +172,8 @@ TEST(Handoff, HundredScriptedHandoffsEndSecureAtThePlannedGrasp) {
                   std::to_string(err.rotation) + " rad\n";
     }
   }
-  std::printf("scripted handoffs: %d/%d secure at the planned grasp\n%s", good, total,
-              failures.c_str());
+  std::printf("scripted handoffs: %d/%d secure at the planned grasp (%.1f s simulated, %ld steps)\n%s",
+              good, total, sim_time, steps, failures.c_str());
   EXPECT_GE(good, 98);
 }
 
