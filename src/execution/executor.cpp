@@ -15,6 +15,24 @@ using planning::HybridPath;
 using planning::HybridState;
 using planning::Primitive;
 
+// Runs segment k of `plan` with its precomputed trajectories, as planned.
+ExecutionStatus runPlannedSegment(ExecutionContext& ctx, const HybridPath& plan,
+                                  const std::vector<Segment>& segments, std::size_t k,
+                                  ExecutionResult& result) {
+  const HybridState& target = plan.states[k + 1];
+  if (ctx.on_segment) ctx.on_segment(static_cast<int>(k + 1), target);
+  ExecutionStatus st;
+  if (segments[k].primitive == Primitive::kTransfer) {
+    ctx.log.add(ctx.world, "segment " + std::to_string(k) + ": transfer as planned");
+    st = runTransferTrajectory(ctx, segments[k].transfer.trajectory);
+  } else {
+    ctx.log.add(ctx.world, "segment " + std::to_string(k) + ": handoff to PSM" +
+                               std::to_string(target.arm + 1) + " as planned");
+    st = runHandoff(ctx, segments[k].handoff, target.arm, isLastHandoff(plan, k), result);
+  }
+  return st == ExecutionStatus::kCompleted ? checkHeld(ctx, target.arm, result) : st;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Open loop: the original trajectories, whatever the needle does.
 class OpenLoopExecutor : public Executor {
@@ -30,18 +48,7 @@ class OpenLoopExecutor : public Executor {
       return result;
     }
     for (std::size_t k = 0; k < segments.size(); ++k) {
-      const HybridState& target = plan.states[k + 1];
-      if (ctx.on_segment) ctx.on_segment(static_cast<int>(k + 1), target);
-      ExecutionStatus st;
-      if (segments[k].primitive == Primitive::kTransfer) {
-        ctx.log.add(ctx.world, "segment " + std::to_string(k) + ": transfer (original)");
-        st = runTransferTrajectory(ctx, segments[k].transfer.trajectory);
-      } else {
-        ctx.log.add(ctx.world, "segment " + std::to_string(k) + ": handoff to PSM" +
-                                   std::to_string(target.arm + 1) + " (original)");
-        st = runHandoff(ctx, segments[k].handoff, target.arm, isLastHandoff(plan, k), result);
-      }
-      if (st == ExecutionStatus::kCompleted) st = checkHeld(ctx, target.arm, result);
+      const ExecutionStatus st = runPlannedSegment(ctx, plan, segments, k, result);
       if (st != ExecutionStatus::kCompleted) {
         result.status = st;
         return result;
@@ -167,18 +174,7 @@ class GlobalReplanExecutor : public Executor {
           ++result.corrections;
         }
       }
-      const HybridState& target = plan.states[k + 1];
-      if (ctx.on_segment) ctx.on_segment(static_cast<int>(k + 1), target);
-      ExecutionStatus st;
-      if (segments[k].primitive == Primitive::kTransfer) {
-        ctx.log.add(ctx.world, "segment " + std::to_string(k) + ": transfer");
-        st = runTransferTrajectory(ctx, segments[k].transfer.trajectory);
-      } else {
-        ctx.log.add(ctx.world, "segment " + std::to_string(k) + ": handoff to PSM" +
-                                   std::to_string(target.arm + 1));
-        st = runHandoff(ctx, segments[k].handoff, target.arm, isLastHandoff(plan, k), result);
-      }
-      if (st == ExecutionStatus::kCompleted) st = checkHeld(ctx, target.arm, result);
+      const ExecutionStatus st = runPlannedSegment(ctx, plan, segments, k, result);
       if (st != ExecutionStatus::kCompleted) {
         ctx.validity.setExtraGrasp(std::nullopt);
         result.status = st;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "execution/executor.hpp"
+#include "scene_bench.hpp"
 #include "motion/handoff.hpp"
 #include "motion/scene_validity.hpp"
 #include "planning/planner.hpp"
@@ -16,38 +17,14 @@ namespace {
 using geometry::Pose;
 using geometry::Vec3;
 
-struct Bench {
-  std::shared_ptr<const sim::SceneModel> scene =
-      std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
-  motion::ArmSetup setup = motion::makeArmSetup(scene->spec());
-  grasp::GraspSet grasps{grasp::GraspSetSpec::paperDefault(), scene->spec().needle.shape,
-                         scene->spec().jaw.length};
-  motion::SceneValidity validity{scene, setup, grasps, motion::ValidityOptions{}};
-  sim::World world{scene};
-  grasp::ClosureThresholds thresholds;
-
-  std::pair<planning::HybridState, planning::HybridState> handoffSituation(std::uint64_t seed) {
-    util::Rng r(seed);
-    for (int attempt = 0; attempt < 200; ++attempt) {
-      const auto p = planning::generateProblem(validity, planning::PlannerConfig{}, r);
-      if (!p) continue;
-      for (int g = 0; g < grasps.size(); ++g) {
-        if (validity.handoffValid(p->start, 1 - p->start.arm, g)) {
-          return {p->start, planning::HybridState{p->start.needle, 1 - p->start.arm, g}};
-        }
-      }
-    }
-    ADD_FAILURE() << "no handoff situation found";
-    return {};
-  }
-};
+using Bench = SceneBench;
 
 TEST(PerturbationInjector, NeedleTurnsRelativeToTheReceivingJawByTheDrawnRotation) {
   int checked = 0;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     Bench b;
     const auto [s, t] = b.handoffSituation(seed);
-    ASSERT_TRUE(motion::placeHeldNeedle(b.world, b.setup, b.grasps, s.arm, b.grasps[s.grasp], s.needle));
+    b.place(s);
     const auto plan = motion::planHandoff(b.setup, t.arm, b.world.armJoints(t.arm),
                                           b.world.armJoints(s.arm), s.needle,
                                           b.validity.graspTransform(t.grasp), &b.validity.checker());
@@ -87,7 +64,7 @@ TEST(PerturbationInjector, NeedleTurnsRelativeToTheReceivingJawByTheDrawnRotatio
 TEST(PerturbationInjector, NeverAtTheLastHandoffOrWhenDisabled) {
   Bench b;
   const auto [s, t] = b.handoffSituation(2);
-  ASSERT_TRUE(motion::placeHeldNeedle(b.world, b.setup, b.grasps, s.arm, b.grasps[s.grasp], s.needle));
+  b.place(s);
   util::Rng rng(1);
   EventLog log;
   PerturbationInjector on(uncertainty::PerturbationSpec{true, 0.2, 0.01, 0.5, 0.25, 0.25}, rng);
@@ -103,7 +80,7 @@ TEST(PerturbationInjector, NeverAtTheLastHandoffOrWhenDisabled) {
 TEST(NoisyTracker, NoiselessReportsTheTruthAndDepthNoiseIsAlongTheCameraAxis) {
   Bench b;
   const auto [s, t] = b.handoffSituation(2);
-  ASSERT_TRUE(motion::placeHeldNeedle(b.world, b.setup, b.grasps, s.arm, b.grasps[s.grasp], s.needle));
+  b.place(s);
   const Pose camera = sim::endoscopeCameraPose(b.scene->spec(), 0);
   util::Rng rng(99);
   NoisyTracker exact(uncertainty::TrackingNoiseSpec{}, camera, rng);
@@ -131,7 +108,7 @@ TEST(NaturalSnap, InconsistentGraspsSpringTheNeedleWhenOneOpens) {
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     Bench b;
     const auto [s, t] = b.handoffSituation(seed + 10);
-    ASSERT_TRUE(motion::placeHeldNeedle(b.world, b.setup, b.grasps, s.arm, b.grasps[s.grasp], s.needle));
+    b.place(s);
     const Pose off = b.validity.graspTransform(t.grasp) *
                      geometry::makePose(Vec3(0.0005, 0.0, 0.0),
                                         geometry::rotationAboutAxis(Vec3::UnitY(), 0.05));

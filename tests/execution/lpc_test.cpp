@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "execution/lpc.hpp"
+#include "scene_bench.hpp"
 #include "motion/handoff.hpp"
 #include "motion/scene_validity.hpp"
 #include "planning/planner.hpp"
@@ -23,41 +24,13 @@ class OffsetTracker : public NeedleTracker {
   Vec3 offset = Vec3::Zero();
 };
 
-struct Bench {
-  std::shared_ptr<const sim::SceneModel> scene =
-      std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
-  motion::ArmSetup setup = motion::makeArmSetup(scene->spec());
-  grasp::GraspSet grasps{grasp::GraspSetSpec::paperDefault(), scene->spec().needle.shape,
-                         scene->spec().jaw.length};
-  motion::SceneValidity validity{scene, setup, grasps, motion::ValidityOptions{}};
-  sim::World world{scene};
-  grasp::ClosureThresholds thresholds;
+struct Bench : SceneBench {
   OffsetTracker tracker;
   util::Rng rng{1};
   PerturbationInjector injector{uncertainty::PerturbationSpec{}, rng};
   EventLog log;
   ExecutionContext ctx{world, setup, grasps, thresholds, validity, tracker, injector, log,
                        ExecutorParams{}, planning::PlannerConfig{}, nullptr, {}};
-
-  // A valid held state with a valid handoff to the other arm.
-  std::pair<planning::HybridState, planning::HybridState> handoffSituation(std::uint64_t seed) {
-    util::Rng r(seed);
-    for (int attempt = 0; attempt < 200; ++attempt) {
-      const auto p = planning::generateProblem(validity, planning::PlannerConfig{}, r);
-      if (!p) continue;
-      for (int g = 0; g < grasps.size(); ++g) {
-        if (validity.handoffValid(p->start, 1 - p->start.arm, g)) {
-          return {p->start, planning::HybridState{p->start.needle, 1 - p->start.arm, g}};
-        }
-      }
-    }
-    ADD_FAILURE() << "no handoff situation found";
-    return {};
-  }
-
-  void place(const planning::HybridState& s) {
-    ASSERT_TRUE(motion::placeHeldNeedle(world, setup, grasps, s.arm, grasps[s.grasp], s.needle));
-  }
 
   Segment handoffSegment(const planning::HybridState& s, const planning::HybridState& t) {
     planning::HybridPath path;
