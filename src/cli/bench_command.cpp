@@ -6,9 +6,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <memory>
-#include <optional>
 #include <string>
 #include <system_error>
 #include <thread>
@@ -42,7 +42,7 @@ double since(Clock::time_point t0) {
 struct BenchOptions {
   double seconds = 3.0;
   std::string file = std::string(NB_SOURCE_DIR) + "/experiments/smoke.yaml";
-  std::optional<int> trials;
+  int trials = 3;  // per condition: ~1 minute for the smoke experiment on two cores
 };
 
 // A fresh directory under the system temp dir, removed with its contents at scope exit.
@@ -73,26 +73,20 @@ struct StepRate {
   long steps = 0;
   double wall = 0;
   bool still_held = false;
+  double setup_s = 0;  // scene compile, arm setup, D_grasp and validity, as a trial's first use
 };
 
-// Runs `step` in chunks until `seconds` of wall time pass; returns (steps, wall).
-template <typename F>
-std::pair<long, double> timeSteps(double seconds, F&& step) {
-  constexpr int kChunk = 200;  // keeps clock reads out of the measurement
-  long n = 0;
-  const auto t0 = Clock::now();
-  double wall = 0;
-  do {
-    for (int i = 0; i < kChunk; ++i) step();
-    n += kChunk;
-    wall = since(t0);
-  } while (wall < seconds);
-  return {n, wall};
+// Process CPU seconds (all threads): against wall time it shows whether the workers had cores.
+double cpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 // The default scene with the needle held by one arm (the start state of a drawn problem), the
 // other arm parked: the load of a transfer segment without its motion.
 StepRate measureStepRate(double seconds) {
+  const auto t0 = Clock::now();
   const experiment::ResolvedCondition c;
   const auto scene = std::make_shared<const sim::SceneModel>(experiment::sceneSpecFor(c));
   const motion::ArmSetup arms = motion::makeArmSetup(scene->spec());
@@ -104,6 +98,7 @@ StepRate measureStepRate(double seconds) {
   options.workspace_half_extent = c.planner.workspace_half_extent;
   options.workspace_centre = scene->spec().workspace_centre;
   const motion::SceneValidity validity(scene, arms, grasps, options);
+  const double setup_s = since(t0);
   util::Rng rng = util::makeStream(1, "problem");
   const auto problem =
       planning::generateProblem(validity, experiment::plannerConfigFor(c.planner), rng);
@@ -117,35 +112,54 @@ StepRate measureStepRate(double seconds) {
   world.step(400);  // settle the grip (0.2 s) so contacts are steady
 
   StepRate r;
-  // World::step first: it leaves ctrl and the gravity compensation in place for mj_step alone.
-  const auto [world_steps, world_wall] =
-      timeSteps(std::min(1.0, seconds), [&world] { world.step(); });
-  r.world_step_s = world_wall / static_cast<double>(world_steps);
+  r.setup_s = setup_s;
+  // mj_step alone and World::step in alternating chunks, so that load from other processes
+  // falls on both alike. World::step leaves ctrl and the gravity compensation in place for the
+  // bare mj_step chunks that follow.
+  constexpr int kChunk = 200;
   mjModel* m = world.model();
   mjData* d = world.data();
   long contacts = 0;
-  const auto [steps, wall] = timeSteps(seconds, [m, d, &contacts] {
-    mj_step(m, d);
-    contacts += d->ncon;
-  });
-  r.steps = steps;
-  r.wall = wall;
-  r.mj_step_s = wall / static_cast<double>(steps);
-  r.contacts = static_cast<double>(contacts) / static_cast<double>(steps);
+  double world_wall = 0;
+  long world_steps = 0;
+  const auto start = Clock::now();
+  while (since(start) < seconds) {
+    auto t = Clock::now();
+    world.step(kChunk);
+    world_wall += since(t);
+    world_steps += kChunk;
+    t = Clock::now();
+    for (int i = 0; i < kChunk; ++i) {
+      mj_step(m, d);
+      contacts += d->ncon;
+    }
+    r.wall += since(t);
+    r.steps += kChunk;
+  }
+  r.mj_step_s = r.wall / static_cast<double>(r.steps);
+  r.world_step_s = world_wall / static_cast<double>(world_steps);
+  r.contacts = static_cast<double>(contacts) / static_cast<double>(r.steps);
   r.still_held = sim::lockedSegment(world, problem->start.arm).has_value();
   return r;
 }
 
-experiment::BatchResult timeBatch(const experiment::ExperimentConfig& config, int jobs,
-                                  std::optional<int> trials) {
+struct TimedBatch {
+  experiment::BatchResult batch;
+  double cpu = 0;  // process CPU seconds during the batch
+};
+
+TimedBatch timeBatch(const experiment::ExperimentConfig& config, int jobs) {
   const TempDir dir;
   experiment::BatchOptions options;
   options.jobs = jobs;
   options.out_dir = dir.path().string();
   options.quiet = true;
-  options.trials_override = trials;
-  return experiment::runBatch(
+  TimedBatch t;
+  const double cpu0 = cpuSeconds();
+  t.batch = experiment::runBatch(
       config, [] { return std::make_unique<experiment::PhysicsTrialRunner>(); }, options);
+  t.cpu = cpuSeconds() - cpu0;
+  return t;
 }
 
 double meanWall(const experiment::BatchResult& b) {
@@ -189,20 +203,23 @@ void benchCommand(const BenchOptions& o) {
     throw util::InputError(o.file + ": bench needs a single experiment, not a list file");
   }
   experiment::ExperimentConfig config = experiments.front();
-  if (o.trials) experiment::applyTrialsOverride(config, *o.trials);
+  experiment::applyTrialsOverride(config, o.trials);
   const int total = config.trials * static_cast<int>(config.conditions.size());
+  // Other processes skew every figure here, the parallel efficiency most: say how busy we were.
+  double load[1] = {0.0};
+  const bool have_load = getloadavg(load, 1) == 1;
   std::fprintf(stderr, "needlebench bench: mj_step for %.1f s, then %d trials of %s twice...\n",
                o.seconds, total, config.name.c_str());
 
   const StepRate step = measureStepRate(o.seconds);
-  const experiment::BatchResult one = timeBatch(config, 1, std::nullopt);
-  const experiment::BatchResult two = timeBatch(config, 2, std::nullopt);
+  const TimedBatch one = timeBatch(config, 1);
+  const TimedBatch two = timeBatch(config, 2);
 
   // Where the single-threaded wall time went. No observer runs in these trials, so wall time is
   // planning + physics + everything else (IK, collision checks, setup, bookkeeping).
   const double dt = sim::SceneSpec{}.timestep;
   double wall = 0, planning = 0, replanning = 0, steps = 0;
-  for (const auto& r : one.records) {
+  for (const auto& r : one.batch.records) {
     wall += r.wall_time;
     planning += r.planning_time;
     replanning += r.replanning_time;
@@ -212,29 +229,34 @@ void benchCommand(const BenchOptions& o) {
   const double world_physics = steps * step.world_step_s;
   const double other = wall - planning - replanning - physics;
   const double pct = wall > 0 ? 100.0 / wall : 0.0;
-  const double r1 = rateOf(one), r2 = rateOf(two);
+  const double r1 = rateOf(one.batch), r2 = rateOf(two.batch);
+  auto batchRow = [](const TimedBatch& t) {
+    const experiment::BatchResult& b = t.batch;
+    return fmt("%.0f trials in %.1f s: %.2f trials/s, %.2f s/trial", b.ran, b.wall_time, rateOf(b),
+               meanWall(b)) +
+           fmt("; CPU %.1f s = %.2f cores busy", t.cpu, b.wall_time > 0 ? t.cpu / b.wall_time : 0);
+  };
 
-  std::printf("needlebench bench (%u hardware threads, MuJoCo %s)\n\n",
-              std::thread::hardware_concurrency(), mj_versionString());
+  std::printf("needlebench bench (%u hardware threads, MuJoCo %s, load average %s at start)\n\n",
+              std::thread::hardware_concurrency(), mj_versionString(),
+              have_load ? fmt("%.2f", load[0]).c_str() : "unknown");
   std::printf("| %-34s | %s |\n|%s|%s|\n", "measure", "value", std::string(36, '-').c_str(),
               std::string(60, '-').c_str());
   row("mj_step, held needle (dt 0.5 ms)",
-      fmt("%.0f steps/s (%.1f us/step, %.1f contacts), %.0fx real time", 1.0 / step.mj_step_s,
+      fmt("%.0f steps/s (%.1f us/step, %.1f contacts), %.1fx real time", 1.0 / step.mj_step_s,
           1e6 * step.mj_step_s, step.contacts, dt / step.mj_step_s) +
           (step.still_held ? "" : "; grip lost during the run"));
   row("World::step (controls + checks)",
       fmt("%.0f steps/s (%.1f us/step)", 1.0 / step.world_step_s, 1e6 * step.world_step_s));
-  row(("trials, jobs=1 (" + config.name + ")").c_str(),
-      fmt("%.0f trials in %.1f s: %.2f trials/s, %.2f s/trial", one.ran, one.wall_time, r1,
-          meanWall(one)));
-  row("trials, jobs=2", fmt("%.0f trials in %.1f s: %.2f trials/s, %.2f s/trial", two.ran,
-                            two.wall_time, r2, meanWall(two)));
+  row("scene setup (compile + validity)", fmt("%.0f ms", 1e3 * step.setup_s));
+  row(("trials, jobs=1 (" + config.name + ")").c_str(), batchRow(one));
+  row("trials, jobs=2", batchRow(two));
   row("parallel efficiency (r2/r1)/2", fmt("%.2f", r1 > 0 ? r2 / r1 / 2.0 : 0.0));
-  const int diff = differing(one, two);
+  const int diff = differing(one.batch, two.batch);
   row("jobs=1 vs jobs=2 outcomes", diff == 0 ? std::string("identical (outcome and sim time)")
                                              : std::to_string(diff) + " trials differ");
   row("simulated time, jobs=1", fmt("%.1f s (%.0f steps), %.1f s/trial", steps * dt, steps,
-                                    steps * dt / std::max(1, one.ran)));
+                                    steps * dt / std::max(1, one.batch.ran)));
   row("wall time, jobs=1 (sum of trials)", fmt("%.1f s", wall));
   row("  planning", fmt("%.1f s (%.0f%%)", planning, planning * pct));
   row("  replanning / corrections", fmt("%.1f s (%.0f%%)", replanning, replanning * pct));
@@ -243,8 +265,10 @@ void benchCommand(const BenchOptions& o) {
   row("  of which World::step overhead",
       fmt("%.1f s (%.0f%%)", world_physics - physics, (world_physics - physics) * pct));
   std::printf(
-      "\nmj_step cost is measured on the idle held-needle scene; handoffs add jaw contacts, so "
-      "the\nphysics share is an estimate. Planning times include redrawn problems.\n");
+      "\nThe per-step cost is measured with the needle locked in one gripper; closures, with "
+      "jaw\ncontacts, cost more, so the mj_step share is an estimate. Planning includes redrawn "
+      "problems.\nWith fewer free cores than jobs (see 'cores busy' and the load average), the "
+      "efficiency\nmeasures the machine's load, not needlebench.\n");
 }
 
 }  // namespace
@@ -257,7 +281,8 @@ void addBenchCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--experiment,--file,-f", o->file, "Experiment YAML for the trial timings")
       ->capture_default_str();
-  cmd->add_option("--trials", o->trials, "Trials per condition (default: the file's)");
+  cmd->add_option("--trials", o->trials, "Trials per condition (jobs=1 and jobs=2 each run them)")
+      ->capture_default_str();
   cmd->callback([o] { benchCommand(*o); });
 }
 

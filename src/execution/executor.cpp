@@ -141,10 +141,9 @@ class GlobalReplanExecutor : public Executor {
       const int arm = ideal.arm;
       if (k > 0) {
         const Observation obs = observe(ctx, arm);
-        const Pose ideal_grasp = ctx.validity.graspTransform(ideal.grasp);
-        const bool off = !samePose(obs.needle, ideal.needle, ctx.params) ||
-                         !samePose(obs.tip_T_needle.inverse(), ideal_grasp, ctx.params);
-        if (off) {
+        // A perturbation shows as the needle away from the planned pose; the few tenths of a
+        // millimetre a closure settles the grasp by do not call for a new plan.
+        if (!samePose(obs.needle, ideal.needle, ctx.params)) {
           if (result.replans >= max_replans) {
             result.status = ExecutionStatus::kCorrectionFailed;
             result.detail = "replanning limit reached";

@@ -1,0 +1,56 @@
+# Integration tests of the needlebench CLI (ctest -L integration). Included by the top-level
+# CMakeLists.txt; each test runs the built executable through a small bash script.
+find_program(NB_BASH bash REQUIRED)
+set(NB_IT_DIR ${CMAKE_SOURCE_DIR}/tests/integration)
+set(NB_EXPECT ${NB_BASH} ${NB_IT_DIR}/expect_exit.sh)
+set(NB_EXE $<TARGET_FILE:needlebench>)
+
+# (a) One off-screen frame.
+add_test(NAME it_render_frame
+         COMMAND ${NB_EXPECT} -f ${CMAKE_BINARY_DIR}/it_frame.png 0
+                 ${NB_EXE} render --camera endo_left --out ${CMAKE_BINARY_DIR}/it_frame.png)
+
+# (b) Bad input: exit status 2 and one stderr line naming what was wrong.
+add_test(NAME it_bad_camera
+         COMMAND ${NB_EXPECT} -m nope_cam 2
+                 ${NB_EXE} render --camera nope_cam --out ${CMAKE_BINARY_DIR}/it_bad_camera.png)
+add_test(NAME it_missing_model
+         COMMAND ${NB_EXPECT} -m /nonexistent.xml 2
+                 ${NB_EXE} render --model /nonexistent.xml --out ${CMAKE_BINARY_DIR}/it_nomodel.png)
+add_test(NAME it_malformed_yaml
+         COMMAND ${NB_BASH} ${NB_IT_DIR}/bad_experiment.sh malformed ${CMAKE_BINARY_DIR} ${NB_EXE})
+add_test(NAME it_unknown_key
+         COMMAND ${NB_BASH} ${NB_IT_DIR}/bad_experiment.sh unknown_key ${CMAKE_BINARY_DIR}
+                 ${NB_EXE})
+add_test(NAME it_plan_without_seed COMMAND ${NB_EXPECT} -m --seed 2 ${NB_EXE} plan)
+
+# (c) The generated scene compiles with MuJoCo's own tool (libmujoco-samples).
+add_test(NAME it_model_write
+         COMMAND ${NB_EXPECT} -f ${CMAKE_BINARY_DIR}/scene.xml 0
+                 ${NB_EXE} model --out ${CMAKE_BINARY_DIR}/scene.xml)
+set_tests_properties(it_model_write PROPERTIES FIXTURES_SETUP nb_scene_xml)
+find_program(NB_MUJOCO_COMPILE mujoco-compile)
+if(NB_MUJOCO_COMPILE)
+  add_test(NAME it_model_mujoco_compile
+           COMMAND ${NB_BASH} ${NB_IT_DIR}/compile_model.sh ${NB_MUJOCO_COMPILE}
+                   ${CMAKE_BINARY_DIR}/scene.xml ${CMAKE_BINARY_DIR}/scene.mjb)
+  set_tests_properties(it_model_mujoco_compile PROPERTIES FIXTURES_REQUIRED nb_scene_xml)
+else()
+  message(STATUS "mujoco-compile not found (Debian libmujoco-samples): it_model_mujoco_compile skipped")
+endif()
+
+# The plan command and the frame recorder, on the built-in defaults and the smoke experiment.
+add_test(NAME it_plan_json
+         COMMAND ${NB_EXPECT} -f ${CMAKE_BINARY_DIR}/it_plan.json 0
+                 ${NB_EXE} plan --seed 1 --json ${CMAKE_BINARY_DIR}/it_plan.json)
+add_test(NAME it_trial_frames
+         COMMAND ${NB_EXPECT} -f ${CMAKE_BINARY_DIR}/it_frames/trial.mp4 0
+                 ${NB_EXE} trial -f ${CMAKE_SOURCE_DIR}/experiments/smoke.yaml --condition 0
+                 --trial 0 --frames ${CMAKE_BINARY_DIR}/it_frames --frames-every 500)
+
+set(NB_IT_TESTS it_render_frame it_bad_camera it_missing_model it_malformed_yaml it_unknown_key
+    it_plan_without_seed it_model_write it_plan_json it_trial_frames)
+if(NB_MUJOCO_COMPILE)
+  list(APPEND NB_IT_TESTS it_model_mujoco_compile)
+endif()
+set_tests_properties(${NB_IT_TESTS} PROPERTIES LABELS integration TIMEOUT 300)
