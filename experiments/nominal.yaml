@@ -1,6 +1,6 @@
 # Planned paths executed with no perturbation and no tracking noise (issue: planner acceptance).
-# Both executors should bring the needle to the goal; what fails here is the planner's or the
-# primitives' fault, not the uncertainty's.
+# The open-loop executor runs the planned joint trajectories exactly: what fails here is the
+# planner's or the primitives' fault, not the uncertainty's.
 name: nominal
 title: "Planned regrasps without perturbation or noise"
 master_seed: 4242
@@ -13,7 +13,5 @@ report:
   column: "Executor"
 
 conditions:
-  - label: "open loop"
+  - label: "open loop, as planned"
     executor: {type: open_loop}
-  - label: "LPC"
-    executor: {type: lpc}

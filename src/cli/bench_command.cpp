@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <system_error>
@@ -42,7 +43,8 @@ double since(Clock::time_point t0) {
 struct BenchOptions {
   double seconds = 3.0;
   std::string file = std::string(NB_SOURCE_DIR) + "/experiments/smoke.yaml";
-  int trials = 3;  // per condition: ~1 minute for the smoke experiment on two cores
+  int trials = 3;             // per condition: ~1 minute for the smoke experiment on two cores
+  int planning_problems = 0;  // > 0: the planning benchmark instead
 };
 
 // A fresh directory under the system temp dir, removed with its contents at scope exit.
@@ -194,7 +196,65 @@ std::string fmt(const char* format, double a, double b = 0, double c = 0, double
   return buf;
 }
 
+// Planning alone on the real scene: `problems` random problems as in the paper's Section VI,
+// each with its own seeded streams, with the default condition's planner settings.
+void benchPlanning(int problems) {
+  experiment::ResolvedCondition condition;
+  const auto scene = std::make_shared<const sim::SceneModel>(experiment::sceneSpecFor(condition));
+  const motion::ArmSetup arms = motion::makeArmSetup(scene->spec());
+  const grasp::GraspSet grasps(
+      grasp::GraspSetSpec{condition.grasp_set.arc_positions_rad, condition.grasp_set.depths_m,
+                          condition.grasp_set.tilts_rad, condition.grasp_set.rolls_rad},
+      scene->spec().needle.shape, scene->spec().jaw.length);
+  motion::ValidityOptions options;
+  options.workspace_half_extent = condition.planner.workspace_half_extent;
+  const motion::SceneValidity validity(scene, arms, grasps, options);
+  const planning::PlannerConfig config = experiment::plannerConfigFor(condition.planner);
+  std::vector<double> times;
+  std::map<int, int> handoffs, states;
+  int solved = 0, within_limit = 0, generated = 0;
+  for (int i = 0; i < problems; ++i) {
+    const std::uint64_t seed = util::trialSeed(1, 0, i);
+    util::Rng problem_rng = util::makeStream(seed, "problem");
+    util::Rng planner_rng = util::makeStream(seed, "planner");
+    const auto problem = planning::generateProblem(validity, config, problem_rng);
+    if (!problem) continue;
+    ++generated;
+    const auto plan =
+        planning::planRegrasp(problem->start, problem->goal, validity, config, planner_rng);
+    times.push_back(plan.planning_time);
+    if (plan.solved) {
+      ++solved;
+      if (plan.planning_time <= 1.0) ++within_limit;
+      handoffs[plan.path.handoffs()]++;
+      states[static_cast<int>(plan.path.states.size())]++;
+    }
+  }
+  std::sort(times.begin(), times.end());
+  auto quantile = [&](double q) {
+    return times.empty()
+               ? 0.0
+               : times[static_cast<std::size_t>(q * static_cast<double>(times.size() - 1))];
+  };
+  std::printf("planning on the real scene: %d problems (%d generated), time limit %.1f s\n",
+              problems, generated, config.time_limit);
+  std::printf("  solved %d (%.1f%%), within 1 s %d (%.1f%%)\n", solved,
+              100.0 * solved / std::max(1, generated), within_limit,
+              100.0 * within_limit / std::max(1, generated));
+  std::printf("  planning time: median %.1f ms, p95 %.1f ms, max %.1f ms\n", 1e3 * quantile(0.5),
+              1e3 * quantile(0.95), 1e3 * quantile(1.0));
+  std::printf("  handoffs:");
+  for (const auto& [h, n] : handoffs) std::printf(" %d:%d", h, n);
+  std::printf("\n  states:");
+  for (const auto& [k, n] : states) std::printf(" %d:%d", k, n);
+  std::printf("\n");
+}
+
 void benchCommand(const BenchOptions& o) {
+  if (o.planning_problems > 0) {
+    benchPlanning(o.planning_problems);
+    return;
+  }
   if (!(o.seconds > 0) || !std::isfinite(o.seconds)) {
     throw util::InputError("--seconds must be > 0");
   }
@@ -283,6 +343,8 @@ void addBenchCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--trials", o->trials, "Trials per condition (jobs=1 and jobs=2 each run them)")
       ->capture_default_str();
+  cmd->add_option("--planning", o->planning_problems,
+                  "Instead: plan this many random problems on the real scene and report times");
   cmd->callback([o] { benchCommand(*o); });
 }
 

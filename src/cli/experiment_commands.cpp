@@ -28,6 +28,7 @@ class InterruptWatch {
     sigemptyset(&set);
     sigaddset(&set, SIGINT);
     sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGUSR1);                   // our own wake-up when the run ends
     pthread_sigmask(SIG_BLOCK, &set, nullptr);  // inherited by every thread started later
     waiter_ = std::thread([set, &stop] {
       int sig = 0;
@@ -39,7 +40,7 @@ class InterruptWatch {
     });
   }
   ~InterruptWatch() {
-    pthread_kill(waiter_.native_handle(), SIGUSR1 == 0 ? SIGTERM : SIGTERM);
+    pthread_kill(waiter_.native_handle(), SIGUSR1);
     waiter_.join();
   }
 
@@ -79,7 +80,8 @@ void runCommand(const RunOptions& o) {
   for (const auto& summary : result.summaries) {
     std::cout << experiment::markdownSummary(summary) << "\n";
   }
-  std::cout << "Results in " << o.out << " (README.md, <experiment>/summary.{md,csv,json}, trials.jsonl)\n";
+  std::cout << "Results in " << o.out
+            << " (README.md, <experiment>/summary.{md,csv,json}, trials.jsonl)\n";
   if (result.stopped) {
     std::cerr << "needlebench: stopped; run again with --resume to finish\n";
     throw util::InputError("interrupted");
@@ -105,7 +107,8 @@ void trialCommand(const TrialOptions& o) {
     for (const auto& e : experiments) {
       if (e.name == o.experiment_name) config = &e;
     }
-    if (!config) throw util::InputError(o.file + ": no experiment named '" + o.experiment_name + "'");
+    if (!config)
+      throw util::InputError(o.file + ": no experiment named '" + o.experiment_name + "'");
   } else if (experiments.size() > 1) {
     throw util::InputError(o.file + ": holds several experiments; choose one with --experiment");
   }
@@ -130,15 +133,15 @@ void trialCommand(const TrialOptions& o) {
       runner.runTraced(condition, o.trial, seed, &trace, recorder ? &observer : nullptr);
   if (recorder) recorder->finish();
   std::printf("experiment %s, condition %d (%s), trial %d, seed %llu\n", cfg.name.c_str(),
-              o.condition, condition.label.c_str(), o.trial,
-              static_cast<unsigned long long>(seed));
+              o.condition, condition.label.c_str(), o.trial, static_cast<unsigned long long>(seed));
   std::printf("problem: %s\n", trace.problem.c_str());
   for (std::size_t i = 0; i < trace.plan.states.size(); ++i) {
     const auto& s = trace.plan.states[i];
-    std::printf("  state %zu: PSM%d grasp %d%s\n", i, s.arm + 1, s.grasp,
-                i + 1 < trace.plan.states.size()
-                    ? (std::string(" --") + planning::toString(trace.plan.primitives[i]) + "-->").c_str()
-                    : "");
+    std::printf(
+        "  state %zu: PSM%d grasp %d%s\n", i, s.arm + 1, s.grasp,
+        i + 1 < trace.plan.states.size()
+            ? (std::string(" --") + planning::toString(trace.plan.primitives[i]) + "-->").c_str()
+            : "");
   }
   for (const auto& e : trace.events) std::printf("[%7.3f s] %s\n", e.time, e.text.c_str());
   std::printf("outcome: %c (%s)%s%s\n", experiment::outcomeCode(rec.outcome),
@@ -147,10 +150,11 @@ void trialCommand(const TrialOptions& o) {
   std::printf("final needle error %.2f mm / %.3f rad, grasp error %.2f mm / %.3f rad\n",
               1e3 * rec.final_position_error, rec.final_rotation_error,
               1e3 * rec.grasp_position_error, rec.grasp_rotation_error);
-  std::printf("handoffs %d, perturbations %d, corrections %d, simulated %.1f s, wall %.2f s, "
-              "planning %.1f ms, replanning %.1f ms\n",
-              rec.handoffs, rec.perturbations, rec.corrections, rec.sim_time, rec.wall_time,
-              1e3 * rec.planning_time, 1e3 * rec.replanning_time);
+  std::printf(
+      "handoffs %d, perturbations %d, corrections %d, simulated %.1f s, wall %.2f s, "
+      "planning %.1f ms, replanning %.1f ms\n",
+      rec.handoffs, rec.perturbations, rec.corrections, rec.sim_time, rec.wall_time,
+      1e3 * rec.planning_time, 1e3 * rec.replanning_time);
   if (recorder) std::printf("frames: %s\n", recorder->summary().c_str());
 }
 

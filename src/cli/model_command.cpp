@@ -21,7 +21,8 @@ void addModelCommand(CLI::App& app) {
       if (!f) throw util::InputError(*out + ": cannot write");
       f << xml;
     }
-    if (std::rename(tmp.c_str(), out->c_str()) != 0) throw util::InputError(*out + ": cannot write");
+    if (std::rename(tmp.c_str(), out->c_str()) != 0)
+      throw util::InputError(*out + ": cannot write");
   });
 }
 

@@ -29,7 +29,7 @@ struct TrialRecord {
   int trial = 0;
   std::uint64_t seed = 0;
   Outcome outcome = Outcome::kSimulationError;
-  std::string detail;              // human-readable reason (first failure event)
+  std::string detail;               // human-readable reason (first failure event)
   double final_position_error = 0;  // m, needle vs goal pose
   double final_rotation_error = 0;  // rad
   double grasp_position_error = 0;  // m, held grasp vs goal grasp
@@ -37,9 +37,9 @@ struct TrialRecord {
   int handoffs = 0;
   int perturbations = 0;
   int corrections = 0;
-  double sim_time = 0;       // s of simulated time
-  double wall_time = 0;      // s
-  double planning_time = 0;  // s, initial plan
+  double sim_time = 0;         // s of simulated time
+  double wall_time = 0;        // s
+  double planning_time = 0;    // s, initial plan
   double replanning_time = 0;  // s, corrections / global replanning
 };
 

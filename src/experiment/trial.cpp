@@ -39,11 +39,16 @@ std::string describeState(const planning::HybridState& s) {
 
 Outcome outcomeOf(execution::ExecutionStatus s) {
   switch (s) {
-    case execution::ExecutionStatus::kCompleted: return Outcome::kSuccess;
-    case execution::ExecutionStatus::kCorrectionFailed: return Outcome::kCorrectionFailed;
-    case execution::ExecutionStatus::kInsecureGrasp: return Outcome::kInsecureGrasp;
-    case execution::ExecutionStatus::kMissedGrasp: return Outcome::kMissedGrasp;
-    case execution::ExecutionStatus::kDropped: return Outcome::kDropped;
+    case execution::ExecutionStatus::kCompleted:
+      return Outcome::kSuccess;
+    case execution::ExecutionStatus::kCorrectionFailed:
+      return Outcome::kCorrectionFailed;
+    case execution::ExecutionStatus::kInsecureGrasp:
+      return Outcome::kInsecureGrasp;
+    case execution::ExecutionStatus::kMissedGrasp:
+      return Outcome::kMissedGrasp;
+    case execution::ExecutionStatus::kDropped:
+      return Outcome::kDropped;
   }
   return Outcome::kSimulationError;
 }
@@ -67,9 +72,15 @@ sim::SceneSpec sceneSpecFor(const ResolvedCondition& c) {
 execution::ExecutorParams executorParamsFor(const ExecutorConfig& c) {
   execution::ExecutorParams p;
   switch (c.type) {
-    case ExecutorType::kOpenLoop: p.type = execution::ExecutorType::kOpenLoop; break;
-    case ExecutorType::kLpc: p.type = execution::ExecutorType::kLocalPathCorrection; break;
-    case ExecutorType::kGlobalReplan: p.type = execution::ExecutorType::kGlobalReplanning; break;
+    case ExecutorType::kOpenLoop:
+      p.type = execution::ExecutorType::kOpenLoop;
+      break;
+    case ExecutorType::kLpc:
+      p.type = execution::ExecutorType::kLocalPathCorrection;
+      break;
+    case ExecutorType::kGlobalReplan:
+      p.type = execution::ExecutorType::kGlobalReplanning;
+      break;
   }
   p.epsilon_position = c.epsilon_position;
   p.epsilon_rotation = c.epsilon_rotation;
@@ -160,7 +171,8 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
   }
   if (!plan.solved) {
     rec.outcome = Outcome::kSimulationError;
-    rec.detail = "no plan: " + (plan.failure.empty() ? std::string("no valid problem") : plan.failure);
+    rec.detail =
+        "no plan: " + (plan.failure.empty() ? std::string("no valid problem") : plan.failure);
     rec.wall_time = since(t0);
     return rec;
   }
@@ -178,8 +190,8 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
       throw util::SimulationError("start state not placeable: " + why);
     }
     world.setStepObserver(observer ? observer->on_step : nullptr);
-    const uncertainty::PerturbationSpec pert{c.perturbation.enabled, c.perturbation.magnitude,
-                                             c.perturbation.jitter, c.perturbation.p_normal,
+    const uncertainty::PerturbationSpec pert{c.perturbation.enabled,  c.perturbation.magnitude,
+                                             c.perturbation.jitter,   c.perturbation.p_normal,
                                              c.perturbation.p_radial, c.perturbation.p_tangent};
     execution::PerturbationInjector injector(pert, perturbation_rng);
     const uncertainty::TrackingNoiseSpec noise{c.tracker.sigma_rotation, c.tracker.sigma_depth,
@@ -187,9 +199,10 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
     execution::NoisyTracker tracker(noise, sim::endoscopeCameraPose(s.scene->spec(), 0),
                                     tracker_rng);
     const grasp::ClosureThresholds thresholds;
-    execution::ExecutionContext ctx{world,    s.arms,  s.grasps, thresholds,
-                                    *s.validity, tracker, injector, log,
-                                    executorParamsFor(c.executor), planner, &planner_rng, {}};
+    execution::ExecutionContext ctx{world,      s.arms,       s.grasps,
+                                    thresholds, *s.validity,  tracker,
+                                    injector,   log,          executorParamsFor(c.executor),
+                                    planner,    &planner_rng, {}};
     if (observer) ctx.on_segment = observer->on_segment;
     auto executor = execution::makeExecutor(ctx.params.type);
     log.add(world, "plan: " + std::to_string(plan.path.states.size()) + " states, " +

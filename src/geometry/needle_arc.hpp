@@ -9,10 +9,10 @@
 namespace needlebench::geometry {
 
 struct NeedleShape {
-  double radius = 0.0125;       // m, circle radius (the paper's planner used 12.5 mm)
+  double radius = 0.0125;               // m, circle radius (the paper's planner used 12.5 mm)
   double arc = 3.14159265358979323846;  // rad, 180 degrees
-  double wire_radius = 0.0004;  // m, 0.8 mm steel wire
-  int segments = 10;            // capsules in the simulated elastic chain
+  double wire_radius = 0.0004;          // m, 0.8 mm steel wire
+  int segments = 10;                    // capsules in the simulated elastic chain
 };
 
 // Frame at the point of the arc at angle phi (0 = base, arc = tip):

@@ -10,9 +10,12 @@ namespace needlebench::grasp {
 
 const char* toString(ClosureKind kind) {
   switch (kind) {
-    case ClosureKind::kSecure: return "secure";
-    case ClosureKind::kInsecure: return "insecure";
-    case ClosureKind::kMissed: return "missed";
+    case ClosureKind::kSecure:
+      return "secure";
+    case ClosureKind::kInsecure:
+      return "insecure";
+    case ClosureKind::kMissed:
+      return "missed";
   }
   return "missed";
 }
@@ -43,9 +46,10 @@ ClosureReport closeJaws(sim::World& world, int arm, const GraspSet& grasps,
     return report;
   }
   centre /= weight;
-  report.segment = std::max_element(force_by_segment.begin(), force_by_segment.end(),
-                                    [](const auto& a, const auto& b) { return a.second < b.second; })
-                       ->first;
+  report.segment =
+      std::max_element(force_by_segment.begin(), force_by_segment.end(),
+                       [](const auto& a, const auto& b) { return a.second < b.second; })
+          ->first;
   const geometry::Vec3 in_tip = world.toolTipPose(arm).inverse() * centre;
   report.depth_from_jaw_tip = grasps.jawLength() - in_tip.z();
   const geometry::Vec3 in_needle = world.needlePose().inverse() * centre;
@@ -57,12 +61,12 @@ ClosureReport closeJaws(sim::World& world, int arm, const GraspSet& grasps,
       grasps.shape(), std::clamp(report.arc_angle, 0.0, grasps.shape().arc));
   if (report.depth_from_jaw_tip < t.min_depth_from_jaw_tip) {
     report.kind = ClosureKind::kInsecure;
-    report.reason = "wire " + std::to_string(report.depth_from_jaw_tip * 1e3) +
-                    " mm from the jaw tip";
+    report.reason =
+        "wire " + std::to_string(report.depth_from_jaw_tip * 1e3) + " mm from the jaw tip";
   } else if (report.distance_to_end < t.min_distance_to_needle_end) {
     report.kind = ClosureKind::kInsecure;
-    report.reason = "grasp point " + std::to_string(report.distance_to_end * 1e3) +
-                    " mm from a needle end";
+    report.reason =
+        "grasp point " + std::to_string(report.distance_to_end * 1e3) + " mm from a needle end";
   } else {
     report.kind = ClosureKind::kSecure;
     sim::lockGrasp(world, arm, report.segment);

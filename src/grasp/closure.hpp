@@ -13,8 +13,8 @@
 namespace needlebench::grasp {
 
 struct ClosureThresholds {
-  double min_normal_force = 0.02;           // N, on each pad
-  double min_depth_from_jaw_tip = 0.001;    // m: a wire nearer the jaw tip is insecure
+  double min_normal_force = 0.02;             // N, on each pad
+  double min_depth_from_jaw_tip = 0.001;      // m: a wire nearer the jaw tip is insecure
   double min_distance_to_needle_end = 0.002;  // m of arc from the tip or base: insecure
   double close_command = -0.2;  // rad jaw target while squeezing (the torque limit bounds force)
   double open_command = 0.6;    // rad jaw opening for approach and release

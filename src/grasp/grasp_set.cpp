@@ -59,8 +59,9 @@ geometry::Pose GraspSet::needleToTip(const Grasp& g) const {
 
 std::string describe(const Grasp& g) {
   char buf[128];
-  std::snprintf(buf, sizeof(buf), "grasp %d (arc %.0f deg, depth %.1f mm, tilt %.0f deg, roll %.0f deg)",
-                g.id, g.arc_angle / kDeg, g.depth * 1e3, g.tilt / kDeg, g.roll / kDeg);
+  std::snprintf(buf, sizeof(buf),
+                "grasp %d (arc %.0f deg, depth %.1f mm, tilt %.0f deg, roll %.0f deg)", g.id,
+                g.arc_angle / kDeg, g.depth * 1e3, g.tilt / kDeg, g.roll / kDeg);
   return buf;
 }
 

@@ -16,11 +16,11 @@
 namespace needlebench::grasp {
 
 struct Grasp {
-  int id = -1;            // index in its GraspSet
-  double arc_angle = 0;   // rad from the needle base (0) toward the tip (arc)
-  double depth = 0.004;   // m from the jaw tip to the wire
-  double tilt = 0;        // rad
-  double roll = 0;        // rad
+  int id = -1;           // index in its GraspSet
+  double arc_angle = 0;  // rad from the needle base (0) toward the tip (arc)
+  double depth = 0.004;  // m from the jaw tip to the wire
+  double tilt = 0;       // rad
+  double roll = 0;       // rad
 };
 
 // The grid, as lists of values (SI units). Every combination is a grasp.

@@ -28,11 +28,16 @@ MotionFailure fromIk(robot::IkStatus s) {
 
 const char* toString(MotionFailure f) {
   switch (f) {
-    case MotionFailure::kNone: return "none";
-    case MotionFailure::kUnreachable: return "unreachable";
-    case MotionFailure::kJointLimits: return "joint limits";
-    case MotionFailure::kDiscontinuous: return "IK discontinuity";
-    case MotionFailure::kCollision: return "collision";
+    case MotionFailure::kNone:
+      return "none";
+    case MotionFailure::kUnreachable:
+      return "unreachable";
+    case MotionFailure::kJointLimits:
+      return "joint limits";
+    case MotionFailure::kDiscontinuous:
+      return "IK discontinuity";
+    case MotionFailure::kCollision:
+      return "collision";
   }
   return "unknown";
 }
@@ -68,8 +73,8 @@ MotionPlan planCartesian(const ArmSetup& setup, int arm, const robot::JointVecto
   const auto dist = geometry::poseError(frame_from, frame_to);
   const double lin = setup.limits.cartesian_step * step_scale;
   const double rot = setup.limits.rotation_step * step_scale;
-  const int n = std::max(1, static_cast<int>(std::ceil(std::max(dist.position / lin,
-                                                                dist.rotation / rot))));
+  const int n =
+      std::max(1, static_cast<int>(std::ceil(std::max(dist.position / lin, dist.rotation / rot))));
   const Pose frame_T_tip = tip_T_frame.inverse();
   std::vector<robot::JointVector> waypoints{q_start};
   robot::JointVector q = q_start;
@@ -84,8 +89,8 @@ MotionPlan planCartesian(const ArmSetup& setup, int arm, const robot::JointVecto
     }
     if (maxJump(ik.q, q) > setup.max_joint_jump * step_scale) {
       plan.failure = MotionFailure::kDiscontinuous;
-      plan.detail = "joint jump " + std::to_string(maxJump(ik.q, q)) + " at step " +
-                    std::to_string(k);
+      plan.detail =
+          "joint jump " + std::to_string(maxJump(ik.q, q)) + " at step " + std::to_string(k);
       return plan;
     }
     if (context.checker) {
@@ -145,11 +150,10 @@ void planBackOff(const ArmSetup& setup, int giving, const robot::JointVector& q_
   ctx.scene.jaw[static_cast<std::size_t>(giving)] = setup.jaw_open;
   ctx.scene.needle = needle;
   ctx.scene.pads_on_needle = {true, true};
-  const Pose tip = setup.base[static_cast<std::size_t>(giving)] *
-                   setup.kinematics.forward(q_giving);
-  MotionPlan retreat = planCartesian(setup, giving, q_giving, tip,
-                                     tip * alongJaws(-setup.pregrasp_offset), Pose::Identity(),
-                                     ctx);
+  const Pose tip =
+      setup.base[static_cast<std::size_t>(giving)] * setup.kinematics.forward(q_giving);
+  MotionPlan retreat = planCartesian(
+      setup, giving, q_giving, tip, tip * alongJaws(-setup.pregrasp_offset), Pose::Identity(), ctx);
   if (!retreat.ok()) {
     // Backing off along the jaws can run into a wrist limit after a perturbation; pulling the
     // instrument back along its shaft (insertion only) always keeps the wrist as it is.

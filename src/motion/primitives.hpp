@@ -22,10 +22,10 @@ struct ArmSetup {
   std::array<geometry::Pose, sim::kArms> base;  // world_T_rcm
   robot::PsmKinematics kinematics;
   std::array<robot::JointVector, sim::kArms> park;  // where the free arm waits
-  double pregrasp_offset = 0.01;     // m, approach and retreat along the jaw axis
-  double max_joint_jump = 0.2;       // rad (m for insertion) between IK waypoints: continuity
-  double min_insertion = 0.03;       // m, keeps the wrist well ahead of the RCM
-  double jaw_open = 0.6;             // rad, jaws while approaching
+  double pregrasp_offset = 0.01;                    // m, approach and retreat along the jaw axis
+  double max_joint_jump = 0.2;  // rad (m for insertion) between IK waypoints: continuity
+  double min_insertion = 0.03;  // m, keeps the wrist well ahead of the RCM
+  double jaw_open = 0.6;        // rad, jaws while approaching
   MotionLimits limits;
 };
 ArmSetup makeArmSetup(const sim::SceneSpec& spec);

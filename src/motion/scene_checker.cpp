@@ -45,7 +45,8 @@ bool SceneChecker::collisionFree(const SceneConfiguration& c, std::string* what)
           0.5 * c.jaw[static_cast<std::size_t>(arm)];
     }
   }
-  geometry::poseToMujoco(c.needle, data_->qpos + idx.needle_qpos, data_->qpos + idx.needle_qpos + 3);
+  geometry::poseToMujoco(c.needle, data_->qpos + idx.needle_qpos,
+                         data_->qpos + idx.needle_qpos + 3);
   mj_kinematics(model_, data_);
   mj_collision(model_, data_);
   for (int i = 0; i < data_->ncon; ++i) {
@@ -54,13 +55,12 @@ bool SceneChecker::collisionFree(const SceneConfiguration& c, std::string* what)
     const int o1 = geom_owner_[static_cast<std::size_t>(con.geom1)];
     const int o2 = geom_owner_[static_cast<std::size_t>(con.geom2)];
     // Pads of an arm that holds or grasps the needle are meant to touch it.
-    const bool pad_needle =
-        (o1 == kOwnerNeedle && o2 >= 0 && o2 < sim::kArms &&
-         geom_is_pad_[static_cast<std::size_t>(con.geom2)] &&
-         c.pads_on_needle[static_cast<std::size_t>(o2)]) ||
-        (o2 == kOwnerNeedle && o1 >= 0 && o1 < sim::kArms &&
-         geom_is_pad_[static_cast<std::size_t>(con.geom1)] &&
-         c.pads_on_needle[static_cast<std::size_t>(o1)]);
+    const bool pad_needle = (o1 == kOwnerNeedle && o2 >= 0 && o2 < sim::kArms &&
+                             geom_is_pad_[static_cast<std::size_t>(con.geom2)] &&
+                             c.pads_on_needle[static_cast<std::size_t>(o2)]) ||
+                            (o2 == kOwnerNeedle && o1 >= 0 && o1 < sim::kArms &&
+                             geom_is_pad_[static_cast<std::size_t>(con.geom1)] &&
+                             c.pads_on_needle[static_cast<std::size_t>(o1)]);
     if (pad_needle) continue;
     if (what) {
       *what = std::string(mj_id2name(model_, mjOBJ_GEOM, con.geom1)) + " / " +

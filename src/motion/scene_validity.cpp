@@ -64,8 +64,8 @@ bool SceneValidity::transferValid(const planning::HybridState& from,
   ctx.scene.pads_on_needle[static_cast<std::size_t>(from.arm)] = true;
   ctx.needle_follows_frame = true;
   const geometry::Pose tip_T_needle = graspTransform(from.grasp).inverse();
-  const MotionPlan plan = planCartesian(setup_, from.arm, ik.q, from.needle, to, tip_T_needle,
-                                        ctx, options_.check_step_scale);
+  const MotionPlan plan = planCartesian(setup_, from.arm, ik.q, from.needle, to, tip_T_needle, ctx,
+                                        options_.check_step_scale);
   if (!plan.ok()) return false;
   // IK continuity also means the end is where the planner's own IK (from park) would put it:
   // executions start each segment from the configuration the previous one ended in.
@@ -79,15 +79,14 @@ bool SceneValidity::transferValid(const planning::HybridState& from,
 bool SceneValidity::handoffValid(const planning::HybridState& from, int arm, int grasp) const {
   // A handoff changes arm; it never hands over into the observed (extra) grasp.
   if (arm == from.arm || grasp >= grasps_.size()) return false;
-  if (std::abs(graspArc(grasp) - graspArc(from.grasp)) <
-      options_.min_grasp_separation) {
+  if (std::abs(graspArc(grasp) - graspArc(from.grasp)) < options_.min_grasp_separation) {
     return false;
   }
   const auto giving = holdingJoints(from);
   if (!giving.ok()) return false;
-  const HandoffPlan plan = planHandoff(setup_, arm, setup_.park[static_cast<std::size_t>(arm)],
-                                       giving.q, from.needle, graspTransform(grasp),
-                                       checker_.get());
+  const HandoffPlan plan =
+      planHandoff(setup_, arm, setup_.park[static_cast<std::size_t>(arm)], giving.q, from.needle,
+                  graspTransform(grasp), checker_.get());
   if (!plan.ok()) return false;
   planning::HybridState after{from.needle, arm, grasp};
   const auto receiving = holdingJoints(after);

@@ -25,16 +25,16 @@ JointTrajectory timeCartesianPath(int arm, std::vector<robot::JointVector> q,
   traj.time.push_back(0.0);
   for (std::size_t i = 1; i < q.size(); ++i) {
     const auto err = geometry::poseError(kin.forward(q[i - 1]), kin.forward(q[i]));
-    const double dt = std::max({err.position / limits.linear_speed,
-                                err.rotation / limits.angular_speed, 1e-4});
+    const double dt =
+        std::max({err.position / limits.linear_speed, err.rotation / limits.angular_speed, 1e-4});
     traj.time.push_back(traj.time.back() + dt);
   }
   traj.q = std::move(q);
   return traj;
 }
 
-JointTrajectory timeJointMove(int arm, const robot::JointVector& from,
-                              const robot::JointVector& to, const MotionLimits& limits) {
+JointTrajectory timeJointMove(int arm, const robot::JointVector& from, const robot::JointVector& to,
+                              const MotionLimits& limits) {
   const robot::JointVector delta = to - from;
   double duration = 1e-3;
   for (int i = 0; i < robot::kArmJoints; ++i) {

@@ -11,14 +11,14 @@ namespace needlebench::motion {
 
 // Speeds the executors move at: realistic for the dVRK during needle handling.
 struct MotionLimits {
-  double linear_speed = 0.02;    // m/s of the tool tip (or of the needle during transfers)
-  double angular_speed = 0.5;    // rad/s of the tool tip
+  double linear_speed = 0.02;  // m/s of the tool tip (or of the needle during transfers)
+  double angular_speed = 0.5;  // rad/s of the tool tip
   // Joint-space moves (approach from and return to park): outer yaw/pitch (rad/s), insertion
   // (m/s), wrist roll/pitch/yaw (rad/s). The dVRK wrist is fast; the outer joints are not.
   double outer_joint_speed = 1.0;
   double insertion_speed = 0.08;
   double wrist_joint_speed = 3.0;
-  double settle_time = 0.05;     // s held at the end of each trajectory
+  double settle_time = 0.05;      // s held at the end of each trajectory
   double cartesian_step = 0.001;  // m between IK waypoints of Cartesian paths
   double rotation_step = 0.02;    // rad between IK waypoints of Cartesian paths
 };
@@ -37,8 +37,8 @@ struct JointTrajectory {
 JointTrajectory timeCartesianPath(int arm, std::vector<robot::JointVector> q,
                                   const robot::PsmKinematics& kin, const MotionLimits& limits);
 // Times a straight joint-space move under the joint speed limits.
-JointTrajectory timeJointMove(int arm, const robot::JointVector& from,
-                              const robot::JointVector& to, const MotionLimits& limits);
+JointTrajectory timeJointMove(int arm, const robot::JointVector& from, const robot::JointVector& to,
+                              const MotionLimits& limits);
 
 // Called after every physics step; returning false stops the execution early.
 using StepMonitor = std::function<bool(const sim::World&)>;

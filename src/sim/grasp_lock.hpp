@@ -17,8 +17,8 @@ namespace needlebench::sim {
 
 struct PadContact {
   int segment = -1;
-  double normal_force = 0.0;   // N
-  geometry::Vec3 position;     // world, contact point
+  double normal_force = 0.0;  // N
+  geometry::Vec3 position;    // world, contact point
 };
 
 // Contacts of each jaw pad (0, 1) of `arm` with needle segments, from the current mjData.

@@ -108,16 +108,15 @@ void writeArm(std::ostringstream& x, const SceneSpec& spec, int arm) {
   const Pose& base = spec.rcm[static_cast<std::size_t>(arm)];
   const int self = armBit(arm);
   const int affinity = kBitTable | kBitNeedle | otherArmBit(arm);
-  const std::string coll = " contype=\"" + std::to_string(self) + "\" conaffinity=\"" +
-                           std::to_string(affinity) + "\"";
+  const std::string coll =
+      " contype=\"" + std::to_string(self) + "\" conaffinity=\"" + std::to_string(affinity) + "\"";
   x << "    <body name=\"" << p << "rcm\" pos=\"" << vec(base.translation()) << "\" quat=\""
     << quat(base.linear()) << "\">\n";
   x << "      <geom type=\"sphere\" size=\"0.003\" rgba=\"1 0.4 0.1 0.6\" contype=\"0\" "
        "conaffinity=\"0\" group=\"2\"/>\n";
   // One body per DH row: pos = (a, -d sin(alpha), d cos(alpha)), quat = Rx(alpha) Rz(offset).
-  static const char* kBodyNames[robot::kArmJoints] = {"yaw_link",  "pitch_link", "insertion_link",
-                                                      "roll_link", "wrist_pitch_link",
-                                                      "tool_yaw_link"};
+  static const char* kBodyNames[robot::kArmJoints] = {
+      "yaw_link", "pitch_link", "insertion_link", "roll_link", "wrist_pitch_link", "tool_yaw_link"};
   std::string indent = "      ";
   for (int i = 0; i < robot::kArmJoints; ++i) {
     const auto& row = g.dh[static_cast<std::size_t>(i)];
@@ -125,17 +124,17 @@ void writeArm(std::ostringstream& x, const SceneSpec& spec, int arm) {
     const double d = row.d;
     const double offset = prismatic ? 0.0 : row.theta_offset;
     const Vec3 pos(row.a, -d * std::sin(row.alpha), d * std::cos(row.alpha));
-    x << indent << "<body name=\"" << p << kBodyNames[i] << "\" pos=\"" << vec(pos)
-      << "\" quat=\"" << quat(rotX(row.alpha) * rotZ(offset)) << "\">\n";
+    x << indent << "<body name=\"" << p << kBodyNames[i] << "\" pos=\"" << vec(pos) << "\" quat=\""
+      << quat(rotX(row.alpha) * rotZ(offset)) << "\">\n";
     const auto& lim = g.limits[static_cast<std::size_t>(i)];
     const auto& jp = kJointPhysics[i];
     x << indent << "  <joint name=\"" << p << g.joint_names[static_cast<std::size_t>(i)]
       << "\" type=\"" << (prismatic ? "slide" : "hinge") << "\" axis=\"0 0 1\" range=\""
       << num(lim.lower) << ' ' << num(lim.upper) << "\" limited=\"true\" armature=\""
       << num(jp.armature) << "\" damping=\"" << num(jp.damping) << "\"/>\n";
-    x << indent << "  <inertial pos=\"0 0 0\" mass=\"" << num(kLinkMass[i])
-      << "\" diaginertia=\"" << num(kLinkInertia[i]) << ' ' << num(kLinkInertia[i]) << ' '
-      << num(kLinkInertia[i]) << "\"/>\n";
+    x << indent << "  <inertial pos=\"0 0 0\" mass=\"" << num(kLinkMass[i]) << "\" diaginertia=\""
+      << num(kLinkInertia[i]) << ' ' << num(kLinkInertia[i]) << ' ' << num(kLinkInertia[i])
+      << "\"/>\n";
     if (i == 2) {
       // Instrument shaft (8 mm): its body frame origin is 0.4162 m behind the wrist.
       x << indent << "  <geom name=\"" << p << "shaft\" type=\"capsule\" size=\"0.004\" "
@@ -167,8 +166,7 @@ void writeArm(std::ostringstream& x, const SceneSpec& spec, int arm) {
 void writeSegment(std::ostringstream& x, const SceneSpec& spec, int i, int parent, double chord,
                   const std::string& indent) {
   const NeedleModel& n = spec.needle;
-  const Pose parent_pose =
-      parent < 0 ? Pose::Identity() : needleSegmentRestPose(n.shape, parent);
+  const Pose parent_pose = parent < 0 ? Pose::Identity() : needleSegmentRestPose(n.shape, parent);
   const Pose local = parent_pose.inverse() * needleSegmentRestPose(n.shape, i);
   x << indent << "<body name=\"needle_seg" << i << "\" pos=\"" << vec(local.translation())
     << "\" quat=\"" << quat(local.linear()) << "\">\n";
@@ -264,10 +262,11 @@ std::string buildSceneXml(const SceneSpec& spec) {
     << " 0.005 0.0001\" solref=\"" << num(c.solref_timeconst)
     << " 1\" solimp=\"0.95 0.99 0.0001\"/>\n    </default>\n";
   x << "    <default class=\"needle\">\n      <geom type=\"capsule\" size=\""
-    << num(n.shape.wire_radius) << "\" density=\"" << num(n.density) << "\" condim=\"4\" friction=\""
-    << num(c.friction) << " 0.005 0.0001\" solref=\"" << num(c.solref_timeconst)
-    << " 1\" solimp=\"0.95 0.99 0.0001\" contype=\"" << kBitNeedle << "\" conaffinity=\""
-    << (kBitTable | kBitPsm1 | kBitPsm2) << "\" rgba=\"0.85 0.85 0.9 1\"/>\n    </default>\n";
+    << num(n.shape.wire_radius) << "\" density=\"" << num(n.density)
+    << "\" condim=\"4\" friction=\"" << num(c.friction) << " 0.005 0.0001\" solref=\""
+    << num(c.solref_timeconst) << " 1\" solimp=\"0.95 0.99 0.0001\" contype=\"" << kBitNeedle
+    << "\" conaffinity=\"" << (kBitTable | kBitPsm1 | kBitPsm2)
+    << "\" rgba=\"0.85 0.85 0.9 1\"/>\n    </default>\n";
   x << "  </default>\n";
   x << "  <asset>\n    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" width=\"256\" "
        "height=\"256\" rgb1=\"0.55 0.35 0.35\" rgb2=\"0.5 0.32 0.32\"/>\n"
@@ -312,8 +311,8 @@ std::string buildSceneXml(const SceneSpec& spec) {
     for (int blade = 1; blade <= 2; ++blade) {
       const std::string joint = p + "jaw" + std::to_string(blade);
       x << "    <position name=\"" << joint << "_servo\" joint=\"" << joint << "\" kp=\""
-        << num(kJawKp) << "\" forcelimited=\"true\" forcerange=\"" << num(-kJawTorqueLimit)
-        << ' ' << num(kJawTorqueLimit) << "\"/>\n";
+        << num(kJawKp) << "\" forcelimited=\"true\" forcerange=\"" << num(-kJawTorqueLimit) << ' '
+        << num(kJawTorqueLimit) << "\"/>\n";
     }
   }
   x << "  </actuator>\n";

@@ -49,7 +49,7 @@ struct SceneSpec {
   // 12 cm above it, shafts tilted toward it as on a dVRK cart.
   std::array<geometry::Pose, kArms> rcm;
   geometry::Vec3 workspace_centre{0.0, 0.0, 0.0};
-  double table_height = -0.06;  // m, z of the table top, below the needle workspace
+  double table_height = -0.06;        // m, z of the table top, below the needle workspace
   double endoscope_baseline = 0.005;  // m
   geometry::Vec3 endoscope_position{0.0, -0.06, 0.12};  // midpoint of the stereo pair
   double endoscope_fovy_deg = 35.0;

@@ -16,8 +16,8 @@ using geometry::Vec3;
 int requireId(const mjModel* m, mjtObj type, const std::string& name) {
   const int id = mj_name2id(m, type, name.c_str());
   if (id < 0) {
-    throw util::InputError("scene model: missing " + std::string(mju_type2Str(type)) + " '" +
-                           name + "' required by the naming contract");
+    throw util::InputError("scene model: missing " + std::string(mju_type2Str(type)) + " '" + name +
+                           "' required by the naming contract");
   }
   return id;
 }
@@ -188,15 +188,20 @@ void World::step(int n) {
 }
 
 void World::checkHealth() const {
-  static const char* kNames[] = {"near-singular inertia", "contact buffer full",
-                                 "constraint buffer full", "visual geom buffer full",
-                                 "bad qpos", "bad qvel", "bad qacc", "bad ctrl"};
+  static const char* kNames[] = {"near-singular inertia",
+                                 "contact buffer full",
+                                 "constraint buffer full",
+                                 "visual geom buffer full",
+                                 "bad qpos",
+                                 "bad qvel",
+                                 "bad qacc",
+                                 "bad ctrl"};
   for (int w = 0; w < mjNWARNING; ++w) {
     if (w == mjWARN_VGEOMFULL) continue;  // a rendering matter, not physics
     if (data_->warning[w].number > 0) {
       throw util::SimulationError(std::string("MuJoCo warning: ") + kNames[w] + " (info " +
-                                  std::to_string(data_->warning[w].lastinfo) + ") at t=" +
-                                  std::to_string(data_->time));
+                                  std::to_string(data_->warning[w].lastinfo) +
+                                  ") at t=" + std::to_string(data_->time));
     }
   }
 }
@@ -204,14 +209,16 @@ void World::checkHealth() const {
 robot::JointVector World::armJoints(int arm) const {
   const ArmIndex& a = index().arm[static_cast<std::size_t>(arm)];
   robot::JointVector q;
-  for (int i = 0; i < robot::kArmJoints; ++i) q(i) = data_->qpos[a.qpos[static_cast<std::size_t>(i)]];
+  for (int i = 0; i < robot::kArmJoints; ++i)
+    q(i) = data_->qpos[a.qpos[static_cast<std::size_t>(i)]];
   return q;
 }
 
 robot::JointVector World::armVelocities(int arm) const {
   const ArmIndex& a = index().arm[static_cast<std::size_t>(arm)];
   robot::JointVector v;
-  for (int i = 0; i < robot::kArmJoints; ++i) v(i) = data_->qvel[a.dof[static_cast<std::size_t>(i)]];
+  for (int i = 0; i < robot::kArmJoints; ++i)
+    v(i) = data_->qvel[a.dof[static_cast<std::size_t>(i)]];
   return v;
 }
 
@@ -244,7 +251,9 @@ void World::setJawAngle(int arm, double angle) {
   jaw_target_[static_cast<std::size_t>(arm)] = angle;
 }
 
-void World::setJawTarget(int arm, double angle) { jaw_target_[static_cast<std::size_t>(arm)] = angle; }
+void World::setJawTarget(int arm, double angle) {
+  jaw_target_[static_cast<std::size_t>(arm)] = angle;
+}
 
 Pose World::rcmPose(int arm) const {
   const int b = index().arm[static_cast<std::size_t>(arm)].rcm_body;
@@ -254,9 +263,10 @@ Pose World::rcmPose(int arm) const {
 Pose World::toolTipPose(int arm) const {
   const int s = index().arm[static_cast<std::size_t>(arm)].tip_site;
   Pose pose = Pose::Identity();
-  pose.translation() = Vec3(data_->site_xpos[3 * s], data_->site_xpos[3 * s + 1],
-                            data_->site_xpos[3 * s + 2]);
-  pose.linear() = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(data_->site_xmat + 9 * s);
+  pose.translation() =
+      Vec3(data_->site_xpos[3 * s], data_->site_xpos[3 * s + 1], data_->site_xpos[3 * s + 2]);
+  pose.linear() =
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(data_->site_xmat + 9 * s);
   return pose;
 }
 

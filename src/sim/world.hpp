@@ -28,7 +28,7 @@ struct ArmIndex {
   std::array<int, 2> pad_geom{};
   int tip_site = -1;
   int rcm_body = -1;
-  int yaw_body = -1;  // the distal wrist link the grasp lock welds to
+  int yaw_body = -1;         // the distal wrist link the grasp lock welds to
   std::vector<int> lock_eq;  // weld per needle segment
   std::vector<int> geoms;    // every collision geom of the arm
 };
@@ -92,7 +92,7 @@ class World {
   void setServoTarget(int arm, const robot::JointVector& q,
                       const robot::JointVector& qdot = robot::JointVector::Zero());
   robot::JointVector servoTarget(int arm) const { return target_[static_cast<std::size_t>(arm)]; }
-  double jawAngle(int arm) const;  // opening angle between the blades, rad
+  double jawAngle(int arm) const;           // opening angle between the blades, rad
   void setJawAngle(int arm, double angle);  // teleport (setup only)
   void setJawTarget(int arm, double angle);
   double jawTarget(int arm) const { return jaw_target_[static_cast<std::size_t>(arm)]; }

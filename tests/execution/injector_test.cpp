@@ -5,10 +5,10 @@
 #include <cmath>
 
 #include "execution/executor.hpp"
-#include "scene_bench.hpp"
 #include "motion/handoff.hpp"
 #include "motion/scene_validity.hpp"
 #include "planning/planner.hpp"
+#include "scene_bench.hpp"
 #include "sim/grasp_lock.hpp"
 
 namespace needlebench::execution {
@@ -25,22 +25,22 @@ TEST(PerturbationInjector, NeedleTurnsRelativeToTheReceivingJawByTheDrawnRotatio
     Bench b;
     const auto [s, t] = b.handoffSituation(seed);
     b.place(s);
-    const auto plan = motion::planHandoff(b.setup, t.arm, b.world.armJoints(t.arm),
-                                          b.world.armJoints(s.arm), s.needle,
-                                          b.validity.graspTransform(t.grasp), &b.validity.checker());
+    const auto plan =
+        motion::planHandoff(b.setup, t.arm, b.world.armJoints(t.arm), b.world.armJoints(s.arm),
+                            s.needle, b.validity.graspTransform(t.grasp), &b.validity.checker());
     ASSERT_TRUE(plan.ok());
     util::Rng rng(seed);
     PerturbationInjector injector(uncertainty::PerturbationSpec{true, 0.2, 0.01, 0.5, 0.25, 0.25},
                                   rng);
     EventLog log;
     Pose rel_before, rel_after;
-    const auto result = motion::runHandoff(
-        b.world, b.setup, plan, t.arm, b.grasps, b.thresholds,
-        [&](sim::World& w, const grasp::ClosureReport& closure) {
-          rel_before = w.yawLinkPose(t.arm).inverse() * w.needlePose();
-          injector.onRelease(w, t.arm, b.grasps, closure.arc_angle, false, log);
-          rel_after = w.yawLinkPose(t.arm).inverse() * w.needlePose();
-        });
+    const auto result =
+        motion::runHandoff(b.world, b.setup, plan, t.arm, b.grasps, b.thresholds,
+                           [&](sim::World& w, const grasp::ClosureReport& closure) {
+                             rel_before = w.yawLinkPose(t.arm).inverse() * w.needlePose();
+                             injector.onRelease(w, t.arm, b.grasps, closure.arc_angle, false, log);
+                             rel_after = w.yawLinkPose(t.arm).inverse() * w.needlePose();
+                           });
     ASSERT_EQ(result.closure.kind, grasp::ClosureKind::kSecure);
     ASSERT_EQ(injector.count(), 1);
     const auto& p = injector.applied().front();
@@ -51,8 +51,8 @@ TEST(PerturbationInjector, NeedleTurnsRelativeToTheReceivingJawByTheDrawnRotatio
     const Eigen::Matrix3d drawn =
         Eigen::AngleAxisd(p.angle, yaw_R.transpose() * p.world_axis).toRotationMatrix();
     (void)rel_after;
-    const double err = geometry::rotationAngle(
-        (drawn * rel_before.linear()).transpose() * rel_end.linear());
+    const double err =
+        geometry::rotationAngle((drawn * rel_before.linear()).transpose() * rel_end.linear());
     EXPECT_LT(err, 1e-3) << "seed " << seed << " axis " << uncertainty::toString(p.axis);
     EXPECT_NEAR(geometry::rotationAngle(rel_before.linear().transpose() * rel_end.linear()),
                 std::abs(p.angle), 1e-3);

@@ -2,10 +2,10 @@
 #include <gtest/gtest.h>
 
 #include "execution/lpc.hpp"
-#include "scene_bench.hpp"
 #include "motion/handoff.hpp"
 #include "motion/scene_validity.hpp"
 #include "planning/planner.hpp"
+#include "scene_bench.hpp"
 
 namespace needlebench::execution {
 namespace {
@@ -29,8 +29,9 @@ struct Bench : SceneBench {
   util::Rng rng{1};
   PerturbationInjector injector{uncertainty::PerturbationSpec{}, rng};
   EventLog log;
-  ExecutionContext ctx{world, setup, grasps, thresholds, validity, tracker, injector, log,
-                       ExecutorParams{}, planning::PlannerConfig{}, nullptr, {}};
+  ExecutionContext ctx{world,   setup,    grasps, thresholds,       validity,
+                       tracker, injector, log,    ExecutorParams{}, planning::PlannerConfig{},
+                       nullptr, {}};
 
   Segment handoffSegment(const planning::HybridState& s, const planning::HybridState& t) {
     planning::HybridPath path;

@@ -19,7 +19,8 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kHandoffs = 100;
 
 struct Fixture {
-  std::shared_ptr<const sim::SceneModel> scene = std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
+  std::shared_ptr<const sim::SceneModel> scene =
+      std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
   ArmSetup setup = makeArmSetup(scene->spec());
   grasp::GraspSet grasps{grasp::GraspSetSpec::paperDefault(), scene->spec().needle.shape,
                          scene->spec().jaw.length};
@@ -96,7 +97,8 @@ TEST(Grasp, SecureGraspCarriesNeedleThroughTransferAndWristRoll) {
     ASSERT_TRUE(execute(f.world, transfer.trajectory, f.setup.limits));
     const double moved = (f.world.needlePose().translation() - from.translation()).norm();
     EXPECT_NEAR(moved, 0.05, 1e-3);
-    ASSERT_TRUE(execute(f.world, timeJointMove(0, transfer.trajectory.q.back(), roll, f.setup.limits),
+    ASSERT_TRUE(execute(f.world,
+                        timeJointMove(0, transfer.trajectory.q.back(), roll, f.setup.limits),
                         f.setup.limits));
     const Pose rel1 = f.world.yawLinkPose(0).inverse() * f.world.segmentPose(seg);
     const auto slip = geometry::poseError(rel0, rel1);
@@ -155,7 +157,8 @@ TEST(Handoff, HundredScriptedHandoffsEndSecureAtThePlannedGrasp) {
     const int giver = i % 2;
     auto s = findHandoff(f, giver, rng);
     ASSERT_TRUE(s.has_value());
-    const HandoffResult r = runHandoff(f.world, f.setup, s->plan, 1 - giver, f.grasps, f.thresholds);
+    const HandoffResult r =
+        runHandoff(f.world, f.setup, s->plan, 1 - giver, f.grasps, f.thresholds);
     ++total;
     sim_time += f.world.time();
     steps += f.world.stepCount();
@@ -172,8 +175,9 @@ TEST(Handoff, HundredScriptedHandoffsEndSecureAtThePlannedGrasp) {
                   std::to_string(err.rotation) + " rad\n";
     }
   }
-  std::printf("scripted handoffs: %d/%d secure at the planned grasp (%.1f s simulated, %ld steps)\n%s",
-              good, total, sim_time, steps, failures.c_str());
+  std::printf(
+      "scripted handoffs: %d/%d secure at the planned grasp (%.1f s simulated, %ld steps)\n%s",
+      good, total, sim_time, steps, failures.c_str());
   EXPECT_GE(good, 98);
 }
 

@@ -78,7 +78,9 @@ void expectSameRecords(const std::vector<TrialRecord>& a, const std::vector<Tria
 // the checks that share one are grouped in one test.
 class Smoke : public ::testing::Test {
  protected:
-  void SetUp() override { reference_ = std::make_unique<BatchResult>(runSmoke(2, freshDir("jobs2"))); }
+  void SetUp() override {
+    reference_ = std::make_unique<BatchResult>(runSmoke(2, freshDir("jobs2")));
+  }
   std::unique_ptr<BatchResult> reference_;
 };
 

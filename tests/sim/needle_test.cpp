@@ -46,8 +46,8 @@ TwoArmHold holdWithArms(World& world, int arms) {
       world.setJawAngle(arm, 0.15);
       world.forward();
       const double step = spec.needle.shape.arc / spec.needle.shape.segments;
-      hold.segment[arm] = std::min(spec.needle.shape.segments - 1,
-                                   static_cast<int>(g.arc_angle / step));
+      hold.segment[arm] =
+          std::min(spec.needle.shape.segments - 1, static_cast<int>(g.arc_angle / step));
       used_angle = g.arc_angle;
       break;
     }

@@ -56,8 +56,8 @@ Tracking followLine(World& world, int arm, const Vec3& delta, double speed) {
     target.translation() += s * delta;
     const auto sol = kin.inverse(base.inverse() * target, q_prev);
     EXPECT_TRUE(sol.ok());
-    const robot::JointVector qdot = k <= steps ? ((sol.q - q_prev) / dt).eval()
-                                               : robot::JointVector::Zero().eval();
+    const robot::JointVector qdot =
+        k <= steps ? ((sol.q - q_prev) / dt).eval() : robot::JointVector::Zero().eval();
     world.setServoTarget(arm, sol.q, qdot);
     q_prev = sol.q;
     world.step();
@@ -71,8 +71,9 @@ Tracking followLine(World& world, int arm, const Vec3& delta, double speed) {
 // The free needle lies flat on the table, out of the way of the arms.
 void parkNeedle(World& world) {
   const auto& spec = world.scene().spec();
-  world.setNeedlePose(geometry::makePose(
-      Vec3(0.1, 0.1, spec.table_height + spec.needle.shape.wire_radius), geometry::Mat3::Identity()));
+  world.setNeedlePose(
+      geometry::makePose(Vec3(0.1, 0.1, spec.table_height + spec.needle.shape.wire_radius),
+                         geometry::Mat3::Identity()));
   world.forward();
 }
 
