@@ -84,14 +84,23 @@ bool SceneValidity::handoffValid(const planning::HybridState& from, int arm, int
   }
   const auto giving = holdingJoints(from);
   if (!giving.ok()) return false;
+  // Cheap rejections first: the receiving arm's IK at the grasp and both arms on the needle
+  // there. Most candidate handoffs fail here, before the full approach and release are planned.
+  planning::HybridState after{from.needle, arm, grasp};
+  const auto receiving = holdingJoints(after);
+  if (!receiving.ok()) return false;
+  SceneConfiguration at_grasp;
+  at_grasp.q[static_cast<std::size_t>(from.arm)] = giving.q;
+  at_grasp.q[static_cast<std::size_t>(arm)] = receiving.q;
+  at_grasp.jaw[static_cast<std::size_t>(arm)] = setup_.jaw_open;  // as at the approach's end
+  at_grasp.needle = from.needle;
+  at_grasp.pads_on_needle = {true, true};
+  if (!checker_->collisionFree(at_grasp)) return false;
   const HandoffPlan plan =
       planHandoff(setup_, arm, setup_.park[static_cast<std::size_t>(arm)], giving.q, from.needle,
                   graspTransform(grasp), checker_.get());
   if (!plan.ok()) return false;
-  planning::HybridState after{from.needle, arm, grasp};
-  const auto receiving = holdingJoints(after);
-  return receiving.ok() &&
-         (receiving.q - plan.approach.q.back()).cwiseAbs().maxCoeff() < setup_.max_joint_jump;
+  return (receiving.q - plan.approach.q.back()).cwiseAbs().maxCoeff() < setup_.max_joint_jump;
 }
 
 }  // namespace needlebench::motion
