@@ -57,8 +57,7 @@ TEST(Scene, MjcfToolTipMatchesDhForwardKinematics) {
   }
   EXPECT_LT(worst_pos, 1e-6);
   EXPECT_LT(worst_rot, 1e-6);
-  RecordProperty("fk_vs_mjcf_position_m", std::to_string(worst_pos));
-  RecordProperty("fk_vs_mjcf_rotation_rad", std::to_string(worst_rot));
+  std::printf("MJCF tool tip vs DH FK: %.3e m, %.3e rad (worst of 400)\n", worst_pos, worst_rot);
 }
 
 TEST(Scene, RcmFrameIsDhBaseFrame) {
