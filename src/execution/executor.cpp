@@ -158,14 +158,19 @@ class GlobalReplanExecutor : public Executor {
           result.replanning_time +=
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
           ++result.replans;
-          ctx.log.add(ctx.world, "global replan: " +
-                                     std::string(replanned.solved ? "solved" : replanned.failure) +
-                                     format(" in %.1f ms", 1e3 * replanned.planning_time));
+          const std::string why_start = replanned.failure == "invalid start"
+                                            ? " (" + ctx.validity.whyInvalid(from) + ")"
+                                            : "";
+          ctx.log.add(
+              ctx.world,
+              "global replan: " + std::string(replanned.solved ? "solved" : replanned.failure) +
+                  why_start + format(" in %.1f ms", 1e3 * replanned.planning_time));
           if (!replanned.solved || !buildSegments(replanned.path, ctx, obs.q, segments, why)) {
             ctx.validity.setExtraGrasp(std::nullopt);
             result.status = ExecutionStatus::kCorrectionFailed;
-            result.detail = replanned.solved ? "replanned path not executable: " + why
-                                             : "global replanning failed: " + replanned.failure;
+            result.detail = replanned.solved
+                                ? "replanned path not executable: " + why
+                                : "global replanning failed: " + replanned.failure + why_start;
             return result;
           }
           plan = replanned.path;

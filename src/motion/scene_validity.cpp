@@ -41,15 +41,24 @@ robot::IkResult SceneValidity::holdingJoints(const planning::HybridState& s) con
 }
 
 bool SceneValidity::stateValid(const planning::HybridState& s) const {
-  if (!inWorkspace(s.needle)) return false;
+  return whyInvalid(s).empty();
+}
+
+std::string SceneValidity::whyInvalid(const planning::HybridState& s) const {
+  // The workspace cube bounds where plans take the needle; the observed state a replanning
+  // starts from (the only one holding the extra grasp) may lie a perturbation outside it.
+  const bool replanning_start = s.grasp >= grasps_.size();
+  if (!replanning_start && !inWorkspace(s.needle)) return "needle outside the workspace";
   const auto ik = holdingJoints(s);
-  if (!ik.ok()) return false;
+  if (!ik.ok()) return std::string("holding arm IK ") + robot::toString(ik.status);
   SceneConfiguration c;
   c.q[static_cast<std::size_t>(s.arm)] = ik.q;
   c.q[static_cast<std::size_t>(1 - s.arm)] = setup_.park[static_cast<std::size_t>(1 - s.arm)];
   c.needle = s.needle;
   c.pads_on_needle[static_cast<std::size_t>(s.arm)] = true;
-  return checker_->collisionFree(c);
+  std::string what;
+  if (!checker_->collisionFree(c, &what)) return "collision " + what;
+  return "";
 }
 
 bool SceneValidity::transferValid(const planning::HybridState& from,

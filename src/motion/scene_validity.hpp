@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "grasp/grasp_set.hpp"
 #include "motion/primitives.hpp"
@@ -25,6 +26,8 @@ class SceneValidity : public planning::HybridValidity {
                 const grasp::GraspSet& grasps, const ValidityOptions& options);
 
   bool stateValid(const planning::HybridState& s) const override;
+  // Why stateValid(s) is false ("" when it is true), for logs.
+  std::string whyInvalid(const planning::HybridState& s) const;
   bool transferValid(const planning::HybridState& from, const geometry::Pose& to) const override;
   bool handoffValid(const planning::HybridState& from, int arm, int grasp) const override;
   int graspCount() const override { return grasps_.size() + (extra_ ? 1 : 0); }
