@@ -16,9 +16,9 @@ bool originalGraspPathValid(ExecutionContext& ctx, const Segment& original, cons
   c.q[static_cast<std::size_t>(giving)] = obs.q;
   c.needle = obs.needle;
   c.jaw[static_cast<std::size_t>(receiving)] = ctx.setup.jaw_open;
-  c.pads_on_needle[static_cast<std::size_t>(giving)] = true;
+  c.holding[static_cast<std::size_t>(giving)] = true;
   for (const auto* traj : {&original.handoff.to_pregrasp, &original.handoff.approach}) {
-    c.pads_on_needle[static_cast<std::size_t>(receiving)] = traj == &original.handoff.approach;
+    c.grasping[static_cast<std::size_t>(receiving)] = traj == &original.handoff.approach;
     for (const auto& q : traj->q) {
       c.q[static_cast<std::size_t>(receiving)] = q;
       if (!ctx.validity.checker().collisionFree(c)) return false;
@@ -58,7 +58,7 @@ bool correctTransfer(ExecutionContext& ctx, const HybridState& target, bool targ
     motion::CheckContext check;
     check.checker = &ctx.validity.checker();
     check.scene.q[static_cast<std::size_t>(otherArm(arm))] = ctx.world.armJoints(otherArm(arm));
-    check.scene.pads_on_needle[static_cast<std::size_t>(arm)] = true;
+    check.scene.holding[static_cast<std::size_t>(arm)] = true;
     check.needle_follows_frame = true;
     const motion::MotionPlan step =
         motion::planCartesian(ctx.setup, arm, obs.q, obs.needle, next, obs.tip_T_needle, check);

@@ -49,7 +49,7 @@ bool buildSegments(const HybridPath& plan, ExecutionContext& ctx, robot::JointVe
       check.checker = &ctx.validity.checker();
       check.scene.q[static_cast<std::size_t>(otherArm(s.arm))] =
           ctx.setup.park[static_cast<std::size_t>(otherArm(s.arm))];
-      check.scene.pads_on_needle[static_cast<std::size_t>(s.arm)] = true;
+      check.scene.holding[static_cast<std::size_t>(s.arm)] = true;
       check.needle_follows_frame = true;
       seg.transfer = motion::planCartesian(ctx.setup, s.arm, q_holding, s.needle, t.needle,
                                            ctx.validity.graspTransform(s.grasp).inverse(), check);

@@ -149,7 +149,7 @@ void planBackOff(const ArmSetup& setup, int giving, const robot::JointVector& q_
   ctx.scene.q[static_cast<std::size_t>(other)] = q_other;
   ctx.scene.jaw[static_cast<std::size_t>(giving)] = setup.jaw_open;
   ctx.scene.needle = needle;
-  ctx.scene.pads_on_needle = {true, true};
+  ctx.scene.holding = {true, true};  // the receiver holds; the giver just let go
   const Pose tip =
       setup.base[static_cast<std::size_t>(giving)] * setup.kinematics.forward(q_giving);
   MotionPlan retreat = planCartesian(
@@ -169,7 +169,7 @@ void planBackOff(const ArmSetup& setup, int giving, const robot::JointVector& q_
     plan.detail = "retreat: " + retreat.detail;
     return;
   }
-  ctx.scene.pads_on_needle[static_cast<std::size_t>(giving)] = false;
+  ctx.scene.holding[static_cast<std::size_t>(giving)] = false;
   const MotionPlan park = planJointMove(setup, giving, retreat.trajectory.q.back(),
                                         setup.park[static_cast<std::size_t>(giving)], ctx);
   if (!park.ok()) {
@@ -201,14 +201,14 @@ HandoffPlan planHandoff(const ArmSetup& setup, int receiving, const robot::Joint
   ctx.scene.q[static_cast<std::size_t>(giving)] = q_giving;
   ctx.scene.jaw[static_cast<std::size_t>(receiving)] = setup.jaw_open;
   ctx.scene.needle = needle;
-  ctx.scene.pads_on_needle[static_cast<std::size_t>(giving)] = true;
+  ctx.scene.holding[static_cast<std::size_t>(giving)] = true;
   const MotionPlan to_pre = planJointMove(setup, receiving, q_receiving, ik_pre.q, ctx);
   if (!to_pre.ok()) {
     plan.failure = to_pre.failure;
     plan.detail = "to pre-grasp: " + to_pre.detail;
     return plan;
   }
-  ctx.scene.pads_on_needle[static_cast<std::size_t>(receiving)] = true;
+  ctx.scene.grasping[static_cast<std::size_t>(receiving)] = true;
   const MotionPlan approach =
       planCartesian(setup, receiving, ik_pre.q, tip_pre, tip_grasp, Pose::Identity(), ctx);
   if (!approach.ok()) {

@@ -26,6 +26,15 @@ SceneChecker::SceneChecker(std::shared_ptr<const sim::SceneModel> scene, double 
   for (int g : idx.segment_geom) geom_owner_[static_cast<std::size_t>(g)] = kOwnerNeedle;
 }
 
+// Needle contacts with an arm that holds it, or with the pads of an arm grasping it, are meant
+// to be there.
+bool SceneChecker::meantToTouch(const SceneConfiguration& c, int needle_owner, int arm_owner,
+                                int arm_geom) const {
+  if (needle_owner != kOwnerNeedle || arm_owner < 0 || arm_owner >= sim::kArms) return false;
+  const auto a = static_cast<std::size_t>(arm_owner);
+  return c.holding[a] || (c.grasping[a] && geom_is_pad_[static_cast<std::size_t>(arm_geom)]);
+}
+
 SceneChecker::~SceneChecker() {
   mj_deleteData(data_);
   mj_deleteModel(model_);
@@ -54,14 +63,7 @@ bool SceneChecker::collisionFree(const SceneConfiguration& c, std::string* what)
     if (con.dist >= clearance_) continue;
     const int o1 = geom_owner_[static_cast<std::size_t>(con.geom1)];
     const int o2 = geom_owner_[static_cast<std::size_t>(con.geom2)];
-    // Pads of an arm that holds or grasps the needle are meant to touch it.
-    const bool pad_needle = (o1 == kOwnerNeedle && o2 >= 0 && o2 < sim::kArms &&
-                             geom_is_pad_[static_cast<std::size_t>(con.geom2)] &&
-                             c.pads_on_needle[static_cast<std::size_t>(o2)]) ||
-                            (o2 == kOwnerNeedle && o1 >= 0 && o1 < sim::kArms &&
-                             geom_is_pad_[static_cast<std::size_t>(con.geom1)] &&
-                             c.pads_on_needle[static_cast<std::size_t>(o1)]);
-    if (pad_needle) continue;
+    if (meantToTouch(c, o1, o2, con.geom2) || meantToTouch(c, o2, o1, con.geom1)) continue;
     if (what) {
       *what = std::string(mj_id2name(model_, mjOBJ_GEOM, con.geom1)) + " / " +
               mj_id2name(model_, mjOBJ_GEOM, con.geom2);

@@ -18,8 +18,12 @@ struct SceneConfiguration {
   std::array<robot::JointVector, sim::kArms> q{};
   std::array<double, sim::kArms> jaw{0.0, 0.0};
   geometry::Pose needle = geometry::Pose::Identity();
-  // Arms whose jaw pads are meant to touch the needle (holding or grasping it).
-  std::array<bool, sim::kArms> pads_on_needle{false, false};
+  // The needle is attached to an arm that holds it: none of that arm's geoms counts as colliding
+  // with the needle (as MoveIt treats an attached object and its gripper links). This matters
+  // under tracking noise, when the believed needle pose sits a millimetre inside the gripper.
+  std::array<bool, sim::kArms> holding{false, false};
+  // An arm closing on the needle: its jaw pads may touch it, nothing else of it may.
+  std::array<bool, sim::kArms> grasping{false, false};
 };
 
 class SceneChecker {
@@ -36,6 +40,8 @@ class SceneChecker {
   long checks() const { return checks_; }
 
  private:
+  bool meantToTouch(const SceneConfiguration& c, int needle_owner, int arm_owner,
+                    int arm_geom) const;
   std::shared_ptr<const sim::SceneModel> scene_;
   mjModel* model_ = nullptr;
   mjData* data_ = nullptr;

@@ -56,7 +56,7 @@ std::optional<Scripted> findHandoff(Fixture& f, int arm, std::mt19937_64& rng) {
     SceneConfiguration c;
     c.q = {f.world.armJoints(0), f.world.armJoints(1)};
     c.needle = s.needle;
-    c.pads_on_needle[static_cast<std::size_t>(arm)] = true;
+    c.holding[static_cast<std::size_t>(arm)] = true;
     if (!f.checker.collisionFree(c)) continue;
     s.plan = planHandoff(f.setup, 1 - arm, f.world.armJoints(1 - arm), f.world.armJoints(arm),
                          s.needle, f.grasps.needleToTip(f.grasps[s.take]), &f.checker);
@@ -82,7 +82,7 @@ TEST(Grasp, SecureGraspCarriesNeedleThroughTransferAndWristRoll) {
     ctx.checker = &f.checker;
     ctx.scene.q = {f.world.armJoints(0), f.world.armJoints(1)};
     ctx.scene.needle = from;
-    ctx.scene.pads_on_needle = {true, false};
+    ctx.scene.holding = {true, false};
     ctx.needle_follows_frame = true;
     const Pose tip_T_needle = f.grasps.needleToTip(f.grasps[g]).inverse();
     const MotionPlan transfer =
