@@ -54,6 +54,8 @@ TEST(PerturbationInjector, NeedleTurnsRelativeToTheReceivingJawByTheDrawnRotatio
     const double err =
         geometry::rotationAngle((drawn * rel_before.linear()).transpose() * rel_end.linear());
     EXPECT_LT(err, 1e-3) << "seed " << seed << " axis " << uncertainty::toString(p.axis);
+    std::printf("perturbation %s %.4f rad: relative rotation error %.2e rad\n",
+                uncertainty::toString(p.axis), p.angle, err);
     EXPECT_NEAR(geometry::rotationAngle(rel_before.linear().transpose() * rel_end.linear()),
                 std::abs(p.angle), 1e-3);
     ++checked;

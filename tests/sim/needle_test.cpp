@@ -61,6 +61,7 @@ TEST(Needle, RestShapeDoesNotDriftInTenSeconds) {
   world.setNeedlePose(geometry::makePose(Vec3(0, 0, 0.02), geometry::Mat3::Identity()));
   world.forward();
   world.step(static_cast<int>(10.0 / world.timestep()));
+  std::printf("rest shape error after 10 s: %.2e m\n", world.needleShapeError());
   EXPECT_LT(world.needleShapeError(), 1e-6);
 }
 
