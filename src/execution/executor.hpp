@@ -93,7 +93,7 @@ struct ExecutionResult {
   int handoffs = 0;
   int corrections = 0;         // corrective motions executed (LPC steps, replanned handoffs)
   int replans = 0;             // global replanning calls
-  double replanning_time = 0;  // s of planner time during execution
+  double replanning_time = 0;  // s planning during execution: LPC corrections, global replans
 };
 
 class Executor {

@@ -1,6 +1,7 @@
 #include "execution/lpc.hpp"
 
 #include <algorithm>
+#include <chrono>
 
 namespace needlebench::execution {
 namespace {
@@ -9,6 +10,14 @@ using geometry::Pose;
 using planning::HybridState;
 
 int otherArm(int arm) { return 1 - arm; }
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+HandoffCorrection correctHandoffUntimed(ExecutionContext& ctx, const HybridState& ideal,
+                                        const HybridState& target, const Segment& original,
+                                        motion::HandoffPlan& new_path, ExecutionResult& result);
 
 bool originalGraspPathValid(ExecutionContext& ctx, const Segment& original, const Observation& obs,
                             int giving, int receiving) {
@@ -60,8 +69,10 @@ bool correctTransfer(ExecutionContext& ctx, const HybridState& target, bool targ
     check.scene.q[static_cast<std::size_t>(otherArm(arm))] = ctx.world.armJoints(otherArm(arm));
     check.scene.holding[static_cast<std::size_t>(arm)] = true;
     check.needle_follows_frame = true;
+    const auto t0 = std::chrono::steady_clock::now();
     const motion::MotionPlan step =
         motion::planCartesian(ctx.setup, arm, obs.q, obs.needle, next, obs.tip_T_needle, check);
+    result.replanning_time += secondsSince(t0);
     if (!step.ok()) {
       ctx.log.add(ctx.world, "CorrectTransfer: step invalid (" + step.detail + "), " +
                                  (target_is_goal ? "Failure (target is the goal)" : "Succeeded"));
@@ -83,6 +94,17 @@ bool correctTransfer(ExecutionContext& ctx, const HybridState& target, bool targ
 HandoffCorrection correctHandoff(ExecutionContext& ctx, const HybridState& ideal,
                                  const HybridState& target, const Segment& original,
                                  motion::HandoffPlan& new_path, ExecutionResult& result) {
+  // Everything here is planning (nothing moves): it all counts as correction planning time.
+  const auto t0 = std::chrono::steady_clock::now();
+  const HandoffCorrection c = correctHandoffUntimed(ctx, ideal, target, original, new_path, result);
+  result.replanning_time += secondsSince(t0);
+  return c;
+}
+
+namespace {
+HandoffCorrection correctHandoffUntimed(ExecutionContext& ctx, const HybridState& ideal,
+                                        const HybridState& target, const Segment& original,
+                                        motion::HandoffPlan& new_path, ExecutionResult& result) {
   const int giving = ideal.arm;
   const int receiving = target.arm;
   const Observation obs = observe(ctx, giving);
@@ -124,5 +146,7 @@ HandoffCorrection correctHandoff(ExecutionContext& ctx, const HybridState& ideal
   ++result.corrections;
   return HandoffCorrection::kFallback;
 }
+
+}  // namespace
 
 }  // namespace needlebench::execution
