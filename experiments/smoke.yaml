@@ -1,14 +1,10 @@
-# Small CI case: open loop against LPC under a 0.2 rad perturbation, 6 trials each, with a short
-# planning budget. The %-points column is LPC's change against the open-loop row.
+# Small CI case: open loop against LPC under a 0.2 rad perturbation, 6 trials each. The
+# %-points column is LPC's change against the open-loop row. Golden outcomes: tests/regression/
 # Schema and defaults: experiments/README.md.
 name: smoke
 title: "Smoke test: open loop vs LPC under 0.2 rad perturbation"
 master_seed: 2020
 trials: 6
-
-planner:
-  # Generous: plans take ~0.2 s, and a plan cut by the time limit would not be reproducible.
-  time_limit: 5.0
 
 executor:
   type: lpc

@@ -211,6 +211,7 @@ void benchPlanning(int problems) {
   const motion::SceneValidity validity(scene, arms, grasps, options);
   const planning::PlannerConfig config = experiment::plannerConfigFor(condition.planner);
   std::vector<double> times;
+  std::vector<long> iterations;
   std::map<int, int> handoffs, states;
   int solved = 0, within_limit = 0, generated = 0;
   for (int i = 0; i < problems; ++i) {
@@ -223,6 +224,7 @@ void benchPlanning(int problems) {
     const auto plan =
         planning::planRegrasp(problem->start, problem->goal, validity, config, planner_rng);
     times.push_back(plan.planning_time);
+    iterations.push_back(plan.iterations);
     if (plan.solved) {
       ++solved;
       if (plan.planning_time <= 1.0) ++within_limit;
@@ -243,6 +245,11 @@ void benchPlanning(int problems) {
               100.0 * within_limit / std::max(1, generated));
   std::printf("  planning time: median %.1f ms, p95 %.1f ms, max %.1f ms\n", 1e3 * quantile(0.5),
               1e3 * quantile(0.95), 1e3 * quantile(1.0));
+  std::sort(iterations.begin(), iterations.end());
+  if (!iterations.empty()) {
+    std::printf("  iterations: median %ld, p95 %ld, max %ld\n", iterations[iterations.size() / 2],
+                iterations[iterations.size() * 95 / 100], iterations.back());
+  }
   std::printf("  handoffs:");
   for (const auto& [h, n] : handoffs) std::printf(" %d:%d", h, n);
   std::printf("\n  states:");

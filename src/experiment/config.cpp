@@ -277,6 +277,7 @@ void parsePlanner(const Section& s, PlannerConfig& c) {
   s.readDouble("handoff_probability", c.handoff_probability, Range::closed(0, 1));
   s.readBool("simplify", c.simplify);
   s.readDouble("workspace_half_extent", c.workspace_half_extent, Range::positive());
+  s.readInt("max_iterations", c.max_iterations, 10, 10000000);
 }
 
 void parseExecutor(const Section& s, ExecutorConfig& c) {
@@ -326,7 +327,8 @@ std::vector<std::string> sectionKeys(const std::string& section) {
   }
   if (section == "grasp_set") return {"depth_mm", "tilt_deg", "roll_deg", "arc_deg"};
   if (section == "planner") {
-    return {"time_limit", "range", "handoff_probability", "simplify", "workspace_half_extent"};
+    return {"time_limit",           "range",         "handoff_probability", "simplify",
+            "workspace_half_extent", "max_iterations"};
   }
   if (section == "executor") {
     return {"type",        "epsilon_position", "epsilon_rotation",

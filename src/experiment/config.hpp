@@ -14,7 +14,7 @@
 //     radius: m (0.0125) 0.004..0.03
 //     arc_deg: deg (180) 90..300
 //     wire_diameter: m (0.0008) 0.0002..0.002
-//     segments: int (16) 4..64
+//     segments: int (10) 4..64
 //     bend_stiffness: N·m/rad (0.05) > 0
 //     bend_damping: N·m·s/rad (2e-4) >= 0
 //   grasp_set:                          D_grasp, the discrete grid of grasps (lists non-empty)
@@ -23,7 +23,8 @@
 //     roll_deg: [deg] ([0, 90, 180, 270]) each 0..360
 //     arc_deg: [deg] ([30, 50, 70, 90, 110, 130, 150]) each 0..needle.arc_deg
 //   planner:
-//     time_limit: s (1.0) > 0
+//     time_limit: s (10.0) > 0, a safety net: a plan cut by it is not reproducible
+//     max_iterations: int (3000) 10..1e7, the planning budget (reproducible)
 //     range: m (0.01) > 0               object-transfer step
 //     handoff_probability: (0.3) 0..1
 //     simplify: bool (true)
@@ -103,7 +104,10 @@ struct GraspSetConfig {
 };
 
 struct PlannerConfig {
-  double time_limit = 1.0;              // s
+  // The budget is counted in iterations, so that a plan does not depend on the machine's load;
+  // the time limit only stops a runaway search (measured: median 144, max 982 iterations).
+  double time_limit = 10.0;             // s
+  int max_iterations = 3000;
   double range = 0.01;                  // m, object-transfer step
   double handoff_probability = 0.3;     // chance a sampled motion is a handoff
   bool simplify = true;                 // shortcut the solution path

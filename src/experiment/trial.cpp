@@ -93,6 +93,7 @@ execution::ExecutorParams executorParamsFor(const ExecutorConfig& c) {
 planning::PlannerConfig plannerConfigFor(const PlannerConfig& c) {
   planning::PlannerConfig p;
   p.time_limit = c.time_limit;
+  p.max_iterations = c.max_iterations;
   p.range = c.range;
   p.handoff_probability = c.handoff_probability;
   p.simplify = c.simplify;

@@ -67,7 +67,7 @@ TEST_F(ConfigTest, MinimalFileGetsDefaults) {
   EXPECT_EQ(r.label, "a");
   EXPECT_DOUBLE_EQ(r.needle.radius, 0.0125);
   EXPECT_NEAR(r.needle.arc_rad, kPi, 1e-12);
-  EXPECT_EQ(r.needle.segments, 16);
+  EXPECT_EQ(r.needle.segments, 10);
   ASSERT_EQ(r.grasp_set.depths_m.size(), 1u);
   EXPECT_NEAR(r.grasp_set.depths_m[0], 0.004, 1e-15);
   EXPECT_EQ(r.grasp_set.tilts_rad.size(), 3u);
@@ -75,7 +75,8 @@ TEST_F(ConfigTest, MinimalFileGetsDefaults) {
   EXPECT_EQ(r.grasp_set.arc_positions_rad.size(), 7u);
   EXPECT_NEAR(r.grasp_set.arc_positions_rad[6], 150 * kPi / 180, 1e-12);
   EXPECT_EQ(r.executor.type, ExecutorType::kLpc);
-  EXPECT_EQ(r.executor.max_iterations, 20);
+  EXPECT_EQ(r.executor.max_iterations, 50);
+  EXPECT_EQ(r.planner.max_iterations, 3000);
   EXPECT_TRUE(r.perturbation.enabled);
   EXPECT_DOUBLE_EQ(r.perturbation.magnitude, 0.2);
   EXPECT_DOUBLE_EQ(r.tracker.sigma_rotation, 0.0);
@@ -383,7 +384,7 @@ TEST(ShippedExperiments, PaperFiguresAndParameters) {
   EXPECT_EQ(smoke.trials, 6);
   EXPECT_EQ(smoke.conditions[0].executor.type, ExecutorType::kOpenLoop);
   EXPECT_EQ(smoke.conditions[1].executor.type, ExecutorType::kLpc);
-  EXPECT_DOUBLE_EQ(smoke.conditions[1].planner.time_limit, 0.5);
+  EXPECT_EQ(smoke.conditions[1].planner.max_iterations, 3000);
 }
 
 }  // namespace
