@@ -2,9 +2,16 @@
 // arguments and calls the library.
 #pragma once
 
+#include <stdexcept>
+
 #include <CLI/CLI.hpp>
 
 namespace needlebench::cli {
+
+// A run stopped by Ctrl-C (or SIGTERM): main exits with 130, the shell's code for SIGINT.
+struct Interrupted : std::runtime_error {
+  Interrupted() : std::runtime_error("interrupted") {}
+};
 
 void addModelCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);

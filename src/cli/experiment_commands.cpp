@@ -84,7 +84,7 @@ void runCommand(const RunOptions& o) {
             << " (README.md, <experiment>/summary.{md,csv,json}, trials.jsonl)\n";
   if (result.stopped) {
     std::cerr << "needlebench: stopped; run again with --resume to finish\n";
-    throw util::InputError("interrupted");
+    throw Interrupted();
   }
 }
 

@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
+  } catch (const needlebench::cli::Interrupted&) {
+    return 130;
   } catch (const needlebench::util::InputError& e) {
     std::fprintf(stderr, "needlebench: %s\n", e.what());
     return 2;

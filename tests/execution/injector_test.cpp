@@ -33,13 +33,12 @@ TEST(PerturbationInjector, NeedleTurnsRelativeToTheReceivingJawByTheDrawnRotatio
     PerturbationInjector injector(uncertainty::PerturbationSpec{true, 0.2, 0.01, 0.5, 0.25, 0.25},
                                   rng);
     EventLog log;
-    Pose rel_before, rel_after;
+    Pose rel_before;
     const auto result =
         motion::runHandoff(b.world, b.setup, plan, t.arm, b.grasps, b.thresholds,
                            [&](sim::World& w, const grasp::ClosureReport& closure) {
                              rel_before = w.yawLinkPose(t.arm).inverse() * w.needlePose();
                              injector.onRelease(w, t.arm, b.grasps, closure.arc_angle, false, log);
-                             rel_after = w.yawLinkPose(t.arm).inverse() * w.needlePose();
                            });
     ASSERT_EQ(result.closure.kind, grasp::ClosureKind::kSecure);
     ASSERT_EQ(injector.count(), 1);
@@ -50,7 +49,6 @@ TEST(PerturbationInjector, NeedleTurnsRelativeToTheReceivingJawByTheDrawnRotatio
     // The relative rotation the drawn perturbation means, in the jaw frame.
     const Eigen::Matrix3d drawn =
         Eigen::AngleAxisd(p.angle, yaw_R.transpose() * p.world_axis).toRotationMatrix();
-    (void)rel_after;
     const double err =
         geometry::rotationAngle((drawn * rel_before.linear()).transpose() * rel_end.linear());
     EXPECT_LT(err, 1e-3) << "seed " << seed << " axis " << uncertainty::toString(p.axis);
