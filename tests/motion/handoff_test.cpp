@@ -124,11 +124,14 @@ TEST(Grasp, ClosingBesideTheWireIsMissedAndDoesNotCarry) {
   EXPECT_EQ(r.closure.kind, grasp::ClosureKind::kMissed) << r.closure.reason;
   EXPECT_FALSE(sim::lockedSegment(f.world, 1).has_value());
   EXPECT_FALSE(r.released);
-  // Not carried: when PSM1 lets go too, nothing holds the needle and it falls away.
-  const Pose before = f.world.needlePose();
+  // Not carried: when PSM1 lets go too, nothing holds the needle: it drops away from PSM2's
+  // jaws (freely, or onto a link below, but not with them).
+  const Pose before = f.world.toolTipPose(1).inverse() * f.world.needlePose();
   grasp::openJaws(f.world, 0, f.thresholds);
   f.world.step(static_cast<int>(0.3 / f.world.timestep()));
-  EXPECT_LT(f.world.needlePose().translation().z(), before.translation().z() - 0.02);
+  const Pose after = f.world.toolTipPose(1).inverse() * f.world.needlePose();
+  EXPECT_FALSE(sim::lockedSegment(f.world, 1).has_value());
+  EXPECT_GT((after.translation() - before.translation()).norm(), 0.003);
 }
 
 TEST(Grasp, ClosingAtTheJawTipIsInsecure) {
