@@ -1,5 +1,6 @@
-# Small CI case: open loop against LPC under a 0.2 rad perturbation, 6 trials each. The
-# %-points column is LPC's change against the open-loop row. Golden outcomes: tests/regression/
+# Small CI case: open loop, LPC and global replanning under a 0.2 rad perturbation, 6 trials
+# each. The %-points column is the change against the open-loop row. Golden outcomes:
+# tests/regression/smoke_golden.txt.
 # Schema and defaults: experiments/README.md.
 name: smoke
 title: "Smoke test: open loop vs LPC under 0.2 rad perturbation"
@@ -22,3 +23,5 @@ conditions:
   - label: "open loop"
     executor: {type: open_loop}
   - label: "LPC"
+  - label: "global replanning"
+    executor: {type: global_replan}

@@ -124,6 +124,11 @@ class LpcExecutor : public Executor {
 class GlobalReplanExecutor : public Executor {
  public:
   ExecutionResult run(const HybridPath& initial, ExecutionContext& ctx) override {
+    // The observed grasp lives in the validity only while this executor runs, whatever way out.
+    struct ClearExtraGrasp {
+      motion::SceneValidity& validity;
+      ~ClearExtraGrasp() { validity.setExtraGrasp(std::nullopt); }
+    } clear_extra_grasp{ctx.validity};
     ExecutionResult result;
     HybridPath plan = initial;
     const HybridState goal = initial.states.back();
@@ -166,7 +171,6 @@ class GlobalReplanExecutor : public Executor {
               "global replan: " + std::string(replanned.solved ? "solved" : replanned.failure) +
                   why_start + format(" in %.1f ms", 1e3 * replanned.planning_time));
           if (!replanned.solved || !buildSegments(replanned.path, ctx, obs.q, segments, why)) {
-            ctx.validity.setExtraGrasp(std::nullopt);
             result.status = ExecutionStatus::kCorrectionFailed;
             result.detail = replanned.solved
                                 ? "replanned path not executable: " + why
@@ -180,13 +184,11 @@ class GlobalReplanExecutor : public Executor {
       }
       const ExecutionStatus st = runPlannedSegment(ctx, plan, segments, k, result);
       if (st != ExecutionStatus::kCompleted) {
-        ctx.validity.setExtraGrasp(std::nullopt);
         result.status = st;
         return result;
       }
       ++k;
     }
-    ctx.validity.setExtraGrasp(std::nullopt);
     return result;
   }
 };

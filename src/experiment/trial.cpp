@@ -152,6 +152,9 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
   rec.seed = seed;
   Setup& s = setupFor(c);
   sim::World& world = *s.world;
+  // A worker's validity outlives its trials: no grasp left over from an earlier trial's global
+  // replanning (even one that ended in an exception) may change this trial's problem.
+  s.validity->setExtraGrasp(std::nullopt);
   world.setStepObserver(observer ? observer->on_step : nullptr);
 
   util::Rng problem_rng = util::makeStream(seed, "problem");

@@ -380,7 +380,7 @@ TEST(ShippedExperiments, PaperFiguresAndParameters) {
   EXPECT_EQ(e3p.conditions[2].paper->failures[2], 14);  // 5 (1 F, 14 M)
 
   const ExperimentConfig smoke = loadExperiment((sourceDir() / "experiments/smoke.yaml").string());
-  ASSERT_EQ(smoke.conditions.size(), 2u);
+  ASSERT_EQ(smoke.conditions.size(), 3u);
   EXPECT_EQ(smoke.trials, 6);
   EXPECT_EQ(smoke.conditions[0].executor.type, ExecutorType::kOpenLoop);
   EXPECT_EQ(smoke.conditions[1].executor.type, ExecutorType::kLpc);
