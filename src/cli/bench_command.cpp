@@ -90,16 +90,11 @@ double cpuSeconds() {
 StepRate measureStepRate(double seconds) {
   const auto t0 = Clock::now();
   const experiment::ResolvedCondition c;
-  const auto scene = std::make_shared<const sim::SceneModel>(experiment::sceneSpecFor(c));
-  const motion::ArmSetup arms = motion::makeArmSetup(scene->spec());
-  const grasp::GraspSet grasps(
-      grasp::GraspSetSpec{c.grasp_set.arc_positions_rad, c.grasp_set.depths_m,
-                          c.grasp_set.tilts_rad, c.grasp_set.rolls_rad},
-      scene->spec().needle.shape, scene->spec().jaw.length);
-  motion::ValidityOptions options;
-  options.workspace_half_extent = c.planner.workspace_half_extent;
-  options.workspace_centre = scene->spec().workspace_centre;
-  const motion::SceneValidity validity(scene, arms, grasps, options);
+  const experiment::ConditionScene setup(c);
+  const auto& scene = setup.scene;
+  const motion::ArmSetup& arms = setup.arms;
+  const grasp::GraspSet& grasps = setup.grasps;
+  const motion::SceneValidity& validity = *setup.validity;
   const double setup_s = since(t0);
   util::Rng rng = util::makeStream(1, "problem");
   const auto problem =
@@ -199,16 +194,9 @@ std::string fmt(const char* format, double a, double b = 0, double c = 0, double
 // Planning alone on the real scene: `problems` random problems as in the paper's Section VI,
 // each with its own seeded streams, with the default condition's planner settings.
 void benchPlanning(int problems) {
-  experiment::ResolvedCondition condition;
-  const auto scene = std::make_shared<const sim::SceneModel>(experiment::sceneSpecFor(condition));
-  const motion::ArmSetup arms = motion::makeArmSetup(scene->spec());
-  const grasp::GraspSet grasps(
-      grasp::GraspSetSpec{condition.grasp_set.arc_positions_rad, condition.grasp_set.depths_m,
-                          condition.grasp_set.tilts_rad, condition.grasp_set.rolls_rad},
-      scene->spec().needle.shape, scene->spec().jaw.length);
-  motion::ValidityOptions options;
-  options.workspace_half_extent = condition.planner.workspace_half_extent;
-  const motion::SceneValidity validity(scene, arms, grasps, options);
+  const experiment::ResolvedCondition condition;
+  const experiment::ConditionScene setup(condition);
+  const motion::SceneValidity& validity = *setup.validity;
   const planning::PlannerConfig config = experiment::plannerConfigFor(condition.planner);
   std::vector<double> times;
   std::vector<long> iterations;

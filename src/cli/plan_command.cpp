@@ -82,26 +82,6 @@ Selected select(const PlanOptions& o) {
   return sel;
 }
 
-// What experiment::PhysicsTrialRunner builds per needle model, built the same way.
-struct PlanningSetup {
-  std::shared_ptr<const sim::SceneModel> scene;
-  motion::ArmSetup arms;
-  grasp::GraspSet grasps;
-  std::unique_ptr<motion::SceneValidity> validity;
-
-  explicit PlanningSetup(const experiment::ResolvedCondition& c)
-      : scene(std::make_shared<const sim::SceneModel>(experiment::sceneSpecFor(c))),
-        arms(motion::makeArmSetup(scene->spec())),
-        grasps(grasp::GraspSetSpec{c.grasp_set.arc_positions_rad, c.grasp_set.depths_m,
-                                   c.grasp_set.tilts_rad, c.grasp_set.rolls_rad},
-               scene->spec().needle.shape, scene->spec().jaw.length) {
-    motion::ValidityOptions options;
-    options.workspace_half_extent = c.planner.workspace_half_extent;
-    options.workspace_centre = scene->spec().workspace_centre;
-    validity = std::make_unique<motion::SceneValidity>(scene, arms, grasps, options);
-  }
-};
-
 struct Attempt {
   planning::RegraspProblem problem;
   planning::PlanResult plan;
@@ -162,7 +142,7 @@ void writeJson(const std::string& path, const nlohmann::json& j) {
 // One PNG per plan state: the needle at the state's pose, held by the state's arm, the other arm
 // parked; the goal pose as a pale ghost.
 void renderStates(const std::string& dir, const std::string& camera_name,
-                  const planning::HybridPath& path, const PlanningSetup& s) {
+                  const planning::HybridPath& path, const experiment::ConditionScene& s) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir)) {
@@ -218,7 +198,7 @@ void planCommand(const PlanOptions& o) {
     render::cameraId(probe.model(), o.camera);
   }
 
-  const PlanningSetup s(c);
+  const experiment::ConditionScene s(c);
   const planning::PlannerConfig planner = experiment::plannerConfigFor(c.planner);
   // Same streams, same order of draws as PhysicsTrialRunner::runTraced.
   util::Rng problem_rng = util::makeStream(seed, "problem");

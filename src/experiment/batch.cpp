@@ -21,6 +21,7 @@
 #include <thread>
 #include <utility>
 
+#include "util/duration.hpp"
 #include "util/error.hpp"
 #include "util/seed.hpp"
 
@@ -87,18 +88,7 @@ class TrialLog {
   int fd_ = -1;
 };
 
-std::string formatEta(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  const long total = std::lround(s);
-  char buffer[32];
-  if (total >= 3600) {
-    std::snprintf(buffer, sizeof buffer, "%ld:%02ld:%02ld", total / 3600, (total / 60) % 60,
-                  total % 60);
-  } else {
-    std::snprintf(buffer, sizeof buffer, "%ld:%02ld", total / 60, total % 60);
-  }
-  return buffer;
-}
+std::string formatEta(double s) { return s < 0 ? "?" : util::formatDuration(s); }
 
 bool byConditionTrial(const TrialRecord& a, const TrialRecord& b) {
   return a.condition != b.condition ? a.condition < b.condition : a.trial < b.trial;

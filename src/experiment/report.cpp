@@ -17,6 +17,7 @@
 #include <system_error>
 
 #include "util/error.hpp"
+#include "util/duration.hpp"
 
 #ifndef NB_SOURCE_DIR
 #define NB_SOURCE_DIR "."
@@ -59,17 +60,7 @@ std::string signedPoints(double points) {
   return "+" + s;
 }
 
-std::string duration(double seconds) {
-  const long total = std::lround(std::max(0.0, seconds));
-  char buffer[32];
-  if (total >= 3600) {
-    std::snprintf(buffer, sizeof buffer, "%ld:%02ld:%02ld", total / 3600, (total / 60) % 60,
-                  total % 60);
-  } else {
-    std::snprintf(buffer, sizeof buffer, "%ld:%02ld", total / 60, total % 60);
-  }
-  return buffer;
-}
+std::string duration(double seconds) { return util::formatDuration(seconds); }
 
 std::string markdownCell(const std::string& text) {
   std::string out;

@@ -101,29 +101,28 @@ planning::PlannerConfig plannerConfigFor(const PlannerConfig& c) {
   return p;
 }
 
-struct PhysicsTrialRunner::Setup {
+ConditionScene::ConditionScene(const ResolvedCondition& c)
+    : scene(std::make_shared<const sim::SceneModel>(sceneSpecFor(c))),
+      arms(motion::makeArmSetup(scene->spec())),
+      grasps(grasp::GraspSetSpec{c.grasp_set.arc_positions_rad, c.grasp_set.depths_m,
+                                 c.grasp_set.tilts_rad, c.grasp_set.rolls_rad},
+             scene->spec().needle.shape, scene->spec().jaw.length) {
+  motion::ValidityOptions options;
+  options.workspace_half_extent = c.planner.workspace_half_extent;
+  options.workspace_centre = scene->spec().workspace_centre;
+  validity = std::make_unique<motion::SceneValidity>(scene, arms, grasps, options);
+}
+
+// A worker's world for one needle model and grasp set.
+struct PhysicsTrialRunner::Setup : ConditionScene {
+  explicit Setup(const ResolvedCondition& c)
+      : ConditionScene(c),
+        needle(c.needle),
+        grasp_config(c.grasp_set),
+        world(std::make_unique<sim::World>(scene)) {}
   NeedleConfig needle;
   GraspSetConfig grasp_config;
-  std::shared_ptr<const sim::SceneModel> scene;
-  motion::ArmSetup arms;
-  grasp::GraspSet grasps;
-  std::unique_ptr<motion::SceneValidity> validity;
   std::unique_ptr<sim::World> world;
-
-  Setup(const ResolvedCondition& c)
-      : needle(c.needle),
-        grasp_config(c.grasp_set),
-        scene(std::make_shared<const sim::SceneModel>(sceneSpecFor(c))),
-        arms(motion::makeArmSetup(scene->spec())),
-        grasps(grasp::GraspSetSpec{c.grasp_set.arc_positions_rad, c.grasp_set.depths_m,
-                                   c.grasp_set.tilts_rad, c.grasp_set.rolls_rad},
-               scene->spec().needle.shape, scene->spec().jaw.length),
-        world(std::make_unique<sim::World>(scene)) {
-    motion::ValidityOptions options;
-    options.workspace_half_extent = c.planner.workspace_half_extent;
-    options.workspace_centre = scene->spec().workspace_centre;
-    validity = std::make_unique<motion::SceneValidity>(scene, arms, grasps, options);
-  }
 };
 
 PhysicsTrialRunner::PhysicsTrialRunner() = default;

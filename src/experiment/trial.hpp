@@ -11,6 +11,7 @@
 #include "execution/executor.hpp"
 #include "experiment/batch.hpp"
 #include "experiment/config.hpp"
+#include "motion/scene_validity.hpp"
 #include "sim/world.hpp"
 
 namespace needlebench::experiment {
@@ -31,6 +32,16 @@ struct TrialObserver {
 };
 
 sim::SceneSpec sceneSpecFor(const ResolvedCondition& c);
+
+// What a condition's needle and grasp set make of the world, for planning and simulating: the
+// compiled scene, the arms, D_grasp and the planner's validity on that scene.
+struct ConditionScene {
+  explicit ConditionScene(const ResolvedCondition& c);
+  std::shared_ptr<const sim::SceneModel> scene;
+  motion::ArmSetup arms;
+  grasp::GraspSet grasps;
+  std::unique_ptr<motion::SceneValidity> validity;
+};
 execution::ExecutorParams executorParamsFor(const ExecutorConfig& c);
 planning::PlannerConfig plannerConfigFor(const PlannerConfig& c);
 
