@@ -142,7 +142,7 @@ class Section {
   bool readDouble(const std::string& key, double& out, const Range& range,
                   double scale = 1.0) const {
     if (!has(key)) return false;
-    out = toDouble(get(key), keyPath(key), range) * scale;
+    out = numberAt(get(key), keyPath(key), range) * scale;
     return true;
   }
 
@@ -209,7 +209,7 @@ class Section {
     if (value.size() == 0) failAt(file_, value.Mark(), keyPath(key), "must not be empty");
     out.clear();
     for (std::size_t i = 0; i < value.size(); ++i) {
-      out.push_back(toDouble(value[i], keyPath(key) + "[" + std::to_string(i) + "]", range) *
+      out.push_back(numberAt(value[i], keyPath(key) + "[" + std::to_string(i) + "]", range) *
                     scale);
     }
     return true;
@@ -226,7 +226,7 @@ class Section {
     return value.Scalar();
   }
 
-  double toDouble(const YAML::Node& value, const std::string& key, const Range& range) const {
+  double numberAt(const YAML::Node& value, const std::string& key, const Range& range) const {
     const std::string text = scalarText(value, key, "a number");
     char* end = nullptr;
     const double v = std::strtod(text.c_str(), &end);
