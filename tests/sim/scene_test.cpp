@@ -2,7 +2,10 @@
 // model exactly.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include "robot/psm_kinematics.hpp"
 #include "sim/world.hpp"
@@ -68,6 +71,18 @@ TEST(Scene, RcmFrameIsDhBaseFrame) {
     EXPECT_LT(err.position, 1e-9);
     EXPECT_LT(err.rotation, 1e-9);
   }
+}
+
+TEST(Scene, CommittedModelFileIsTheGeneratedScene) {
+  // models/dual_psm_scene.xml is what `needlebench model` writes; regenerate it after a change.
+  const char* env = std::getenv("NB_SOURCE_DIR");
+  const std::string path = std::string(env ? env : NB_SOURCE_DIR) + "/models/dual_psm_scene.xml";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), buildSceneXml(SceneSpec{}))
+      << "stale: run `needlebench model --out models/dual_psm_scene.xml`";
 }
 
 TEST(Scene, MissingModelFileIsInputError) {
