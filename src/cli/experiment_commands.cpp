@@ -50,25 +50,14 @@ class InterruptWatch {
 
 struct RunOptions {
   std::string file;
-  int jobs = 0;
-  std::optional<int> trials;
-  std::optional<std::uint64_t> seed;
   std::string out = "out/run";
-  bool resume = false;
-  bool quiet = false;
-  std::vector<int> conditions;
+  experiment::BatchOptions batch;  // the command line fills it directly
 };
 
-void runCommand(const RunOptions& o) {
+void runCommand(RunOptions o) {
   auto experiments = experiment::loadExperimentList(o.file);
-  experiment::BatchOptions batch;
-  batch.jobs = o.jobs;
-  batch.out_dir = o.out;
-  batch.resume = o.resume;
-  batch.quiet = o.quiet;
-  batch.trials_override = o.trials;
-  batch.seed_override = o.seed;
-  batch.only_conditions = o.conditions;
+  o.batch.out_dir = o.out;
+  const experiment::BatchOptions& batch = o.batch;
   std::atomic<bool> stop{false};
   experiment::RunResult result;
   {
@@ -164,13 +153,16 @@ void addRunCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("run", "Run experiments (batch Monte Carlo) and write tables");
   auto o = std::make_shared<RunOptions>();
   cmd->add_option("file", o->file, "Experiment YAML (or a list file with include:)")->required();
-  cmd->add_option("--jobs,-j", o->jobs, "Worker threads (0: one per core)")->capture_default_str();
-  cmd->add_option("--trials", o->trials, "Trials per condition (overrides the file)");
-  cmd->add_option("--seed", o->seed, "Master seed (overrides the file)");
+  o->batch.jobs = 0;
+  cmd->add_option("--jobs,-j", o->batch.jobs, "Worker threads (0: one per core)")
+      ->capture_default_str();
+  cmd->add_option("--trials", o->batch.trials_override,
+                  "Trials per condition (overrides the file)");
+  cmd->add_option("--seed", o->batch.seed_override, "Master seed (overrides the file)");
   cmd->add_option("--out", o->out, "Run directory")->capture_default_str();
-  cmd->add_flag("--resume", o->resume, "Continue an interrupted run in --out");
-  cmd->add_flag("--quiet,-q", o->quiet, "No progress line");
-  cmd->add_option("--condition", o->conditions, "Only these condition indices");
+  cmd->add_flag("--resume", o->batch.resume, "Continue an interrupted run in --out");
+  cmd->add_flag("--quiet,-q", o->batch.quiet, "No progress line");
+  cmd->add_option("--condition", o->batch.only_conditions, "Only these condition indices");
   cmd->callback([o] { runCommand(*o); });
 }
 

@@ -327,8 +327,8 @@ std::vector<std::string> sectionKeys(const std::string& section) {
   }
   if (section == "grasp_set") return {"depth_mm", "tilt_deg", "roll_deg", "arc_deg"};
   if (section == "planner") {
-    return {"time_limit",           "range",         "handoff_probability", "simplify",
-            "workspace_half_extent", "max_iterations"};
+    return {"time_limit",    "range", "handoff_probability", "simplify", "workspace_half_extent",
+            "max_iterations"};
   }
   if (section == "executor") {
     return {"type",        "epsilon_position", "epsilon_rotation",
@@ -347,20 +347,9 @@ Section subSection(const Section& parent, const std::string& name) {
   return Section(parent.file(), parent.get(name), parent.keyPath(name), sectionKeys(name));
 }
 
-// The sections a condition may override, merged.
-struct Sections {
-  NeedleConfig needle;
-  GraspSetConfig grasp_set;
-  PlannerConfig planner;
-  ExecutorConfig executor;
-  PerturbationConfig perturbation;
-  TrackerConfig tracker;
-  ToleranceConfig tolerance;
-};
-
 // Cross-field checks of a merged set of sections. `parent` is the mapping holding the sections
 // that were just applied (the document or one condition); errors point at what it overrides.
-void checkSections(const Section& parent, const Sections& c) {
+void checkSections(const Section& parent, const ConditionSettings& c) {
   const Section pert = subSection(parent, "perturbation");
   const double sum = c.perturbation.p_normal + c.perturbation.p_radial + c.perturbation.p_tangent;
   if (std::fabs(sum - 1.0) > 1e-9) {
@@ -387,7 +376,7 @@ void checkSections(const Section& parent, const Sections& c) {
 }
 
 // Applies the sections present in `parent` (experiment level or one condition) onto `c`.
-void applySections(const Section& parent, Sections& c) {
+void applySections(const Section& parent, ConditionSettings& c) {
   parseNeedle(subSection(parent, "needle"), c.needle);
   parseGraspSet(subSection(parent, "grasp_set"), c.grasp_set);
   parsePlanner(subSection(parent, "planner"), c.planner);
@@ -488,7 +477,7 @@ ExperimentConfig parseExperiment(const std::string& file, const YAML::Node& root
   top.readUint64("master_seed", config.master_seed);
   top.readInt("trials", config.trials, 1, kMaxTrials);
 
-  Sections base;
+  ConditionSettings base;
   applySections(top, base);
 
   top.require("conditions");
@@ -509,15 +498,9 @@ ExperimentConfig parseExperiment(const std::string& file, const YAML::Node& root
     cs.require("label");
     cs.readString("label", c.label);
     if (c.label.empty()) cs.fail("label", "must not be empty");
-    Sections merged = base;
-    applySections(cs, merged);
-    c.needle = merged.needle;
-    c.grasp_set = merged.grasp_set;
-    c.planner = merged.planner;
-    c.executor = merged.executor;
-    c.perturbation = merged.perturbation;
-    c.tracker = merged.tracker;
-    c.tolerance = merged.tolerance;
+    ConditionSettings& settings = c;
+    settings = base;
+    applySections(cs, settings);
     if (cs.has("paper")) {
       c.paper = parsePaper(
           Section(file, cs.get("paper"), cs.keyPath("paper"), {"successes", "trials", "failures"}),

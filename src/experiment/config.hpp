@@ -106,7 +106,7 @@ struct GraspSetConfig {
 struct PlannerConfig {
   // The budget is counted in iterations, so that a plan does not depend on the machine's load;
   // the time limit only stops a runaway search (measured: median 144, max 982 iterations).
-  double time_limit = 10.0;             // s
+  double time_limit = 10.0;  // s
   int max_iterations = 3000;
   double range = 0.01;                  // m, object-transfer step
   double handoff_probability = 0.3;     // chance a sampled motion is a handoff
@@ -157,9 +157,8 @@ struct PaperFigures {
 };
 
 // One condition with every section resolved (experiment level, then the condition's overrides).
-struct ResolvedCondition {
-  int index = 0;
-  std::string label;
+// The sections of an experiment file a condition may override.
+struct ConditionSettings {
   NeedleConfig needle;
   GraspSetConfig grasp_set;
   PlannerConfig planner;
@@ -167,6 +166,11 @@ struct ResolvedCondition {
   PerturbationConfig perturbation;
   TrackerConfig tracker;
   ToleranceConfig tolerance;
+};
+
+struct ResolvedCondition : ConditionSettings {
+  int index = 0;
+  std::string label;
   std::optional<PaperFigures> paper;
 };
 
