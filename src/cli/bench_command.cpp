@@ -26,7 +26,7 @@
 #include "motion/primitives.hpp"
 #include "motion/scene_validity.hpp"
 #include "planning/planner.hpp"
-#include "sim/grasp_lock.hpp"
+#include "sim/grip.hpp"
 #include "sim/world.hpp"
 #include "util/error.hpp"
 #include "util/seed.hpp"
@@ -102,7 +102,8 @@ StepRate measureStepRate(double seconds) {
   if (!problem) throw std::runtime_error("bench: no valid start state drawn");
   sim::World world(scene);
   std::string why;
-  if (!motion::placeHeldNeedle(world, arms, grasps, problem->start.arm,
+  const grasp::ClosureSettings closure = experiment::closureSettingsFor(c.grasp);
+  if (!motion::placeHeldNeedle(world, arms, grasps, closure, problem->start.arm,
                                grasps[problem->start.grasp], problem->start.needle, &why)) {
     throw std::runtime_error("bench: start state not placeable: " + why);
   }
@@ -136,7 +137,7 @@ StepRate measureStepRate(double seconds) {
   r.mj_step_s = r.wall / static_cast<double>(r.steps);
   r.world_step_s = world_wall / static_cast<double>(world_steps);
   r.contacts = static_cast<double>(contacts) / static_cast<double>(r.steps);
-  r.still_held = sim::lockedSegment(world, problem->start.arm).has_value();
+  r.still_held = sim::holdsNeedle(world, problem->start.arm, closure.min_normal_force);
   return r;
 }
 

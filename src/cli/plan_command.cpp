@@ -142,7 +142,8 @@ void writeJson(const std::string& path, const nlohmann::json& j) {
 // One PNG per plan state: the needle at the state's pose, held by the state's arm, the other arm
 // parked; the goal pose as a pale ghost.
 void renderStates(const std::string& dir, const std::string& camera_name,
-                  const planning::HybridPath& path, const experiment::ConditionScene& s) {
+                  const planning::HybridPath& path, const experiment::ConditionScene& s,
+                  const grasp::ClosureSettings& closure) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir)) {
@@ -164,8 +165,8 @@ void renderStates(const std::string& dir, const std::string& camera_name,
   for (int k = 0; k <= last; ++k) {
     const planning::HybridState& st = path.states[static_cast<std::size_t>(k)];
     std::string why;
-    const bool placed = motion::placeHeldNeedle(world, s.arms, s.grasps, st.arm, s.grasps[st.grasp],
-                                                st.needle, &why);
+    const bool placed = motion::placeHeldNeedle(world, s.arms, s.grasps, closure, st.arm,
+                                                s.grasps[st.grasp], st.needle, &why);
     world.forward();
     render::Frame frame = renderer.render(world.model(), world.data(), camera);
     char caption[96];
@@ -284,7 +285,8 @@ void planCommand(const PlanOptions& o) {
     std::printf("wrote %s\n", o.json.c_str());
   }
   if (!o.render_dir.empty() && solved) {
-    renderStates(o.render_dir, o.camera, attempts.back().plan.path, s);
+    renderStates(o.render_dir, o.camera, attempts.back().plan.path, s,
+                 experiment::closureSettingsFor(c.grasp));
   }
 }
 

@@ -5,7 +5,7 @@
 
 #include "execution/lpc.hpp"
 #include "execution/segments.hpp"
-#include "sim/grasp_lock.hpp"
+#include "sim/grip.hpp"
 
 namespace needlebench::execution {
 namespace {
@@ -18,17 +18,18 @@ using planning::Primitive;
 // Runs segment k of `plan` with its precomputed trajectories, as planned.
 ExecutionStatus runPlannedSegment(ExecutionContext& ctx, const HybridPath& plan,
                                   const std::vector<Segment>& segments, std::size_t k,
-                                  ExecutionResult& result) {
+                                  RetreatPolicy retreat, ExecutionResult& result) {
   const HybridState& target = plan.states[k + 1];
   if (ctx.on_segment) ctx.on_segment(static_cast<int>(k + 1), target);
   ExecutionStatus st;
   if (segments[k].primitive == Primitive::kTransfer) {
     ctx.log.add(ctx.world, "segment " + std::to_string(k) + ": transfer as planned");
-    st = runTransferTrajectory(ctx, segments[k].transfer.trajectory);
+    beginSegment(ctx, target.arm);
+    st = runTransferTrajectory(ctx, segments[k].transfer.trajectory, result);
   } else {
     ctx.log.add(ctx.world, "segment " + std::to_string(k) + ": handoff to PSM" +
                                std::to_string(target.arm + 1) + " as planned");
-    st = runHandoff(ctx, segments[k].handoff, target.arm, isLastHandoff(plan, k), result);
+    st = runHandoff(ctx, segments[k].handoff, target.arm, isLastHandoff(plan, k), retreat, result);
   }
   return st == ExecutionStatus::kCompleted ? checkHeld(ctx, target.arm, result) : st;
 }
@@ -48,7 +49,8 @@ class OpenLoopExecutor : public Executor {
       return result;
     }
     for (std::size_t k = 0; k < segments.size(); ++k) {
-      const ExecutionStatus st = runPlannedSegment(ctx, plan, segments, k, result);
+      const ExecutionStatus st =
+          runPlannedSegment(ctx, plan, segments, k, RetreatPolicy::kAsPlanned, result);
       if (st != ExecutionStatus::kCompleted) {
         result.status = st;
         return result;
@@ -80,7 +82,11 @@ class LpcExecutor : public Executor {
       if (ctx.on_segment) ctx.on_segment(static_cast<int>(k + 1), target);
       if (original_[k].primitive == Primitive::kTransfer) {
         ctx.log.add(ctx.world, "segment " + std::to_string(k) + ": CorrectTransfer");
-        if (!correctTransfer(ctx, target, target_is_goal, result)) {
+        beginSegment(ctx, target.arm);
+        const bool ok = correctTransfer(ctx, target, target_is_goal, result);
+        const ExecutionStatus watched = watchStatus(ctx, result);
+        if (watched != ExecutionStatus::kCompleted) return fail(result, watched, result.detail);
+        if (!ok) {
           return fail(result, ExecutionStatus::kCorrectionFailed,
                       "CorrectTransfer failed toward the goal");
         }
@@ -96,11 +102,15 @@ class LpcExecutor : public Executor {
         return fail(result, ExecutionStatus::kCorrectionFailed,
                     "CorrectHandoff failed: " + result.detail);
       }
-      const ExecutionStatus st =
-          runHandoff(ctx, new_path, target.arm, isLastHandoff(plan, k), result);
+      const ExecutionStatus st = runHandoff(ctx, new_path, target.arm, isLastHandoff(plan, k),
+                                            RetreatPolicy::kCheckObservedNeedle, result);
       if (st != ExecutionStatus::kCompleted) return fail(result, st, result.detail);
       // Lines 12-16: move the needle, now held as planned, back to the target pose.
-      if (!correctTransfer(ctx, target, target_is_goal, result) && k + 1 == n) {
+      beginSegment(ctx, target.arm);
+      const bool ok = correctTransfer(ctx, target, target_is_goal, result);
+      const ExecutionStatus watched = watchStatus(ctx, result);
+      if (watched != ExecutionStatus::kCompleted) return fail(result, watched, result.detail);
+      if (!ok && k + 1 == n) {
         return fail(result, ExecutionStatus::kCorrectionFailed, "final CorrectTransfer failed");
       }
       const ExecutionStatus held = checkHeld(ctx, target.arm, result);
@@ -182,7 +192,8 @@ class GlobalReplanExecutor : public Executor {
           ++result.corrections;
         }
       }
-      const ExecutionStatus st = runPlannedSegment(ctx, plan, segments, k, result);
+      const ExecutionStatus st =
+          runPlannedSegment(ctx, plan, segments, k, RetreatPolicy::kCheckObservedNeedle, result);
       if (st != ExecutionStatus::kCompleted) {
         result.status = st;
         return result;
@@ -211,24 +222,63 @@ void EventLog::add(const sim::World& world, std::string text) {
   events_.push_back({world.time(), std::move(text)});
 }
 
+const char* toString(PerturbationMode mode) {
+  return mode == PerturbationMode::kPhysical ? "physical" : "injected";
+}
+
 PerturbationInjector::PerturbationInjector(const uncertainty::PerturbationSpec& spec,
-                                           util::Rng& rng)
-    : spec_(spec), rng_(rng) {
+                                           PerturbationMode mode, util::Rng& rng)
+    : spec_(spec), mode_(mode), rng_(rng) {
   spec_.validate();
 }
 
 void PerturbationInjector::onRelease(sim::World& world, int holding_arm,
                                      const grasp::GraspSet& grasps, double grasp_arc_angle,
                                      bool last_handoff, EventLog& log) {
-  if (!spec_.enabled || last_handoff) return;
+  if (!injects() || last_handoff) return;
   const Pose needle = world.needlePose();
   const Pose frame = needle * geometry::arcFrame(grasps.shape(), grasp_arc_angle);
   const uncertainty::Perturbation p = uncertainty::drawPerturbation(spec_, frame, rng_);
-  motion::perturbNeedle(world, holding_arm, uncertainty::applyPerturbation(needle, p));
-  applied_.push_back(p);
+  const motion::AppliedPerturbation applied = motion::perturbNeedle(world, holding_arm, p);
+  drawn_.push_back(p);
+  applied_.push_back(applied);
   ++count_;
   log.add(world, std::string("perturbation about ") + uncertainty::toString(p.axis) +
-                     format(" axis, %.4f rad", p.angle));
+                     format(" axis, %.4f rad drawn: %.4f rad applied (pivot and roll in the jaws)",
+                            p.angle, applied.applied) +
+                     format(", %.4f rad out of the pad plane not held", applied.dropped) +
+                     (applied.stopped_by.empty()
+                          ? ""
+                          : "; stopped where the needle meets " + applied.stopped_by));
+}
+
+HoldWatch::HoldWatch(const grasp::ClosureSettings& closure, const grasp::SlipTolerance& tolerance,
+                     const grasp::GraspSet& grasps)
+    : closure_(closure), tolerance_(tolerance), grasps_(grasps) {}
+
+void HoldWatch::arm(const sim::World& world, int holding_arm) {
+  reference_ = grasp::captureGrasp(world, holding_arm, grasps_[0].depth, grasps_.jawLength());
+  verdict_ = grasp::HoldVerdict::kHolding;
+  slip_ = {};
+  unheld_since_ = -1.0;
+}
+
+bool HoldWatch::check(const sim::World& world, int holding_arm) {
+  if (holding_arm != reference_.arm) arm(world, holding_arm);
+  slip_ = grasp::measureSlip(world, reference_);
+  const bool held = sim::holdsNeedle(world, 0, closure_.min_normal_force) ||
+                    sim::holdsNeedle(world, 1, closure_.min_normal_force);
+  if (held) {
+    unheld_since_ = -1.0;
+  } else if (unheld_since_ < 0.0) {
+    unheld_since_ = world.time() - world.timestep();
+  }
+  verdict_ = grasp::judgeHold(slip_, held ? 0.0 : world.time() - unheld_since_, tolerance_);
+  return verdict_ == grasp::HoldVerdict::kHolding;
+}
+
+motion::StepMonitor HoldWatch::monitor(int holding_arm) {
+  return [this, holding_arm](const sim::World& w) { return check(w, holding_arm); };
 }
 
 std::unique_ptr<Executor> makeExecutor(ExecutorType type) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 namespace needlebench::execution {
 namespace {
@@ -25,9 +26,9 @@ bool originalGraspPathValid(ExecutionContext& ctx, const Segment& original, cons
   c.q[static_cast<std::size_t>(giving)] = obs.q;
   c.needle = obs.needle;
   c.jaw[static_cast<std::size_t>(receiving)] = ctx.setup.jaw_open;
-  c.holding[static_cast<std::size_t>(giving)] = true;
+  c.gripping[static_cast<std::size_t>(giving)] = true;
   for (const auto* traj : {&original.handoff.to_pregrasp, &original.handoff.approach}) {
-    c.grasping[static_cast<std::size_t>(receiving)] = traj == &original.handoff.approach;
+    c.gripping[static_cast<std::size_t>(receiving)] = traj == &original.handoff.approach;
     for (const auto& q : traj->q) {
       c.q[static_cast<std::size_t>(receiving)] = q;
       if (!ctx.validity.checker().collisionFree(c)) return false;
@@ -37,6 +38,15 @@ bool originalGraspPathValid(ExecutionContext& ctx, const Segment& original, cons
 }
 
 }  // namespace
+
+bool sameRobotState(const robot::JointVector& a, const robot::JointVector& b,
+                    const ExecutorParams& p) {
+  for (int i = 0; i < robot::kArmJoints; ++i) {
+    const double tolerance = i == 2 ? p.same_rs_insertion : p.same_rs_rotation;
+    if (!(std::abs(a(i) - b(i)) < tolerance)) return false;
+  }
+  return true;
+}
 
 const char* toString(HandoffCorrection c) {
   switch (c) {
@@ -67,7 +77,7 @@ bool correctTransfer(ExecutionContext& ctx, const HybridState& target, bool targ
     motion::CheckContext check;
     check.checker = &ctx.validity.checker();
     check.scene.q[static_cast<std::size_t>(otherArm(arm))] = ctx.world.armJoints(otherArm(arm));
-    check.scene.holding[static_cast<std::size_t>(arm)] = true;
+    check.scene.gripping[static_cast<std::size_t>(arm)] = true;
     check.needle_follows_frame = true;
     const auto t0 = std::chrono::steady_clock::now();
     const motion::MotionPlan step =
@@ -80,8 +90,11 @@ bool correctTransfer(ExecutionContext& ctx, const HybridState& target, bool targ
     }
     ctx.log.add(ctx.world, format("CorrectTransfer: step %.2f mm / %.3f rad",
                                   1e3 * s * err.position, s * err.rotation));
-    motion::execute(ctx.world, step.trajectory, ctx.setup.limits);
     ++result.corrections;
+    // A slip or drop stops the step; the caller reads the hold watch.
+    if (!motion::execute(ctx.world, step.trajectory, ctx.setup.limits, ctx.watch.monitor(arm))) {
+      return false;
+    }
   }
   const Observation obs = observe(ctx, arm);
   const bool close = samePose(obs.needle, target.needle, ctx.params);
@@ -109,8 +122,7 @@ HandoffCorrection correctHandoffUntimed(ExecutionContext& ctx, const HybridState
   const int receiving = target.arm;
   const Observation obs = observe(ctx, giving);
   const bool same_needle = samePose(obs.needle, target.needle, ctx.params);
-  const robot::JointVector dq = (obs.q - original.q_holding).cwiseAbs();
-  const bool same_rs = dq.maxCoeff() < ctx.params.epsilon_rotation;
+  const bool same_rs = sameRobotState(obs.q, original.q_holding, ctx.params);
   if (same_needle && same_rs) {
     ctx.log.add(ctx.world, "CorrectHandoff: SameNdl and SameRS, original path");
     new_path = original.handoff;

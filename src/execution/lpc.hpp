@@ -12,6 +12,11 @@ namespace needlebench::execution {
 bool correctTransfer(ExecutionContext& ctx, const planning::HybridState& target,
                      bool target_is_goal, ExecutionResult& result);
 
+// Algorithm 2's RobotJointDist(hq_cur_ideal, hq_pert) < epsilon, per joint in its own unit:
+// the insertion joint within same_rs_insertion (m), the revolute ones within same_rs_rotation.
+bool sameRobotState(const robot::JointVector& a, const robot::JointVector& b,
+                    const ExecutorParams& p);
+
 // Which branch Algorithm 2 took.
 enum class HandoffCorrection {
   kOriginalPath,  // SameNdl and SameRS: the original handoff path

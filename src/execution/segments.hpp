@@ -36,11 +36,33 @@ bool buildSegments(const planning::HybridPath& plan, ExecutionContext& ctx,
 // True when no handoff follows segment k.
 bool isLastHandoff(const planning::HybridPath& plan, std::size_t k);
 
-// Runs a handoff plan in the physics, with the perturbation injected at the release.
-ExecutionStatus runHandoff(ExecutionContext& ctx, const motion::HandoffPlan& plan, int receiving,
-                           bool last_handoff, ExecutionResult& result);
+// How a handoff treats the giving arm's way back to park once it has let go.
+enum class RetreatPolicy {
+  kAsPlanned,            // the open-loop baseline: the plan, whatever the needle did
+  kCheckObservedNeedle,  // checked against the observed needle, replanned if it would hit it
+};
 
-ExecutionStatus runTransferTrajectory(ExecutionContext& ctx, const motion::JointTrajectory& t);
+// After a release: checks the giving arm's planned park against the observed needle (held by the
+// other arm) and, when it would hit it, replaces it with a straight joint move from where the
+// giving arm is now (when that one is clear).
+enum class ParkCheck { kClear, kReplanned, kNoClearPark };
+ParkCheck recheckPark(ExecutionContext& ctx, int giving, motion::HandoffPlan& plan);
+
+// Runs a handoff plan in the physics, with the perturbation injected at the release, the grasps
+// watched for slip and drop, and the needle's motion in the receiving jaws recorded.
+ExecutionStatus runHandoff(ExecutionContext& ctx, const motion::HandoffPlan& plan, int receiving,
+                           bool last_handoff, RetreatPolicy retreat, ExecutionResult& result);
+
+// Runs a transfer trajectory of the holding arm with the hold watch on. The watch must have been
+// armed for the segment (beginSegment).
+ExecutionStatus runTransferTrajectory(ExecutionContext& ctx, const motion::JointTrajectory& t,
+                                      ExecutionResult& result);
+
+// Arms the hold watch on `holding_arm` at the start of a segment.
+void beginSegment(ExecutionContext& ctx, int holding_arm);
+
+// I or D when the hold watch stopped a motion (detail filled), kCompleted otherwise.
+ExecutionStatus watchStatus(ExecutionContext& ctx, ExecutionResult& result);
 
 // kDropped unless `arm` holds the needle.
 ExecutionStatus checkHeld(ExecutionContext& ctx, int arm, ExecutionResult& result);

@@ -122,6 +122,18 @@ std::string trialRecordJson(const TrialRecord& r, const std::string& experiment,
   j["wall_time"] = r.wall_time;
   j["planning_time"] = r.planning_time;
   j["replanning_time"] = r.replanning_time;
+  json releases = json::array();
+  for (const ReleaseMotion& m : r.releases) {
+    releases.push_back({{"handoff", m.handoff},
+                        {"arm", m.arm},
+                        {"injected", m.injected},
+                        {"angle", m.angle},
+                        {"normal", m.normal},
+                        {"radial", m.radial},
+                        {"tangent", m.tangent},
+                        {"displacement", m.displacement}});
+  }
+  j["releases"] = releases;
   // Replace invalid UTF-8 in the detail rather than failing the whole run.
   return j.dump(-1, ' ', false, json::error_handler_t::replace);
 }
@@ -152,6 +164,20 @@ TrialRecord parseTrialRecord(const std::string& line, std::string* experiment, s
     r.wall_time = numberOr(j, "wall_time", nan);
     r.planning_time = numberOr(j, "planning_time", nan);
     r.replanning_time = numberOr(j, "replanning_time", nan);
+    if (j.contains("releases")) {
+      for (const json& m : j.at("releases")) {
+        ReleaseMotion motion;
+        motion.handoff = m.at("handoff").get<int>();
+        motion.arm = m.at("arm").get<int>();
+        motion.injected = m.at("injected").get<bool>();
+        motion.angle = m.at("angle").get<double>();
+        motion.normal = m.at("normal").get<double>();
+        motion.radial = m.at("radial").get<double>();
+        motion.tangent = m.at("tangent").get<double>();
+        motion.displacement = m.at("displacement").get<double>();
+        r.releases.push_back(motion);
+      }
+    }
     if (experiment) *experiment = j.at("experiment").get<std::string>();
     if (label) *label = j.at("label").get<std::string>();
     return r;

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -260,8 +261,33 @@ void parseNeedle(const Section& s, NeedleConfig& c) {
   s.readDouble("arc_deg", c.arc_rad, Range::closed(90, 300), degToRad(1.0));
   s.readDouble("wire_diameter", c.wire_diameter, Range::closed(0.0002, 0.002));
   s.readInt("segments", c.segments, 4, 64);
-  s.readDouble("bend_stiffness", c.bend_stiffness, Range::positive());
-  s.readDouble("bend_damping", c.bend_damping, Range::nonNegative());
+  s.readDouble("youngs_modulus_gpa", c.youngs_modulus, Range::positive(), 1e9);
+}
+
+void parseGrasp(const Section& s, GraspConfig& c) {
+  s.readDouble("squeeze", c.squeeze, Range::closed(0.1, 50));
+  s.readDouble("friction", c.friction, Range::closed(0.05, 2));
+  s.readDouble("min_normal_force", c.min_normal_force, Range::positive());
+  s.readDouble("close_command", c.close_command, Range::closed(-0.7, 0));
+  s.readDouble("open_command", c.open_command, Range::closed(0.1, 1.396));
+  s.readDouble("close_time", c.close_time, Range::positive());
+  s.readDouble("open_time", c.open_time, Range::positive());
+  s.readDouble("slip_position", c.slip_position, Range::positive());
+  s.readDouble("slip_rotation", c.slip_rotation, Range::positive());
+  s.readDouble("drop_time", c.drop_time, Range::positive());
+}
+
+void parseCalibration(const Section& s, CalibrationConfig& c) {
+  s.readDouble("sigma_base_rotation", c.sigma_base_rotation, Range::closed(0, 0.2));
+  s.readDouble("sigma_base_translation", c.sigma_base_translation, Range::closed(0, 0.02));
+  std::vector<double> joints;
+  if (s.readNumberList("sigma_joint_offset", joints, Range::closed(0, 0.2), 1.0)) {
+    if (joints.size() != c.sigma_joint_offset.size()) {
+      s.fail("sigma_joint_offset",
+             "expected 6 numbers (one per arm joint), got " + std::to_string(joints.size()));
+    }
+    std::copy(joints.begin(), joints.end(), c.sigma_joint_offset.begin());
+  }
 }
 
 void parseGraspSet(const Section& s, GraspSetConfig& c) {
@@ -295,12 +321,24 @@ void parseExecutor(const Section& s, ExecutorConfig& c) {
   }
   s.readDouble("epsilon_position", c.epsilon_position, Range::positive());
   s.readDouble("epsilon_rotation", c.epsilon_rotation, Range::positive());
+  s.readDouble("same_rs_rotation", c.same_rs_rotation, Range::positive());
+  s.readDouble("same_rs_insertion", c.same_rs_insertion, Range::positive());
   s.readDouble("step_length", c.step_length, Range::positive());
   s.readDouble("step_rotation", c.step_rotation, Range::positive());
   s.readInt("max_iterations", c.max_iterations, 1, 1000);
 }
 
 void parsePerturbation(const Section& s, PerturbationConfig& c) {
+  std::string mode;
+  if (s.readString("mode", mode)) {
+    if (mode == "injected") {
+      c.mode = PerturbationMode::kInjected;
+    } else if (mode == "physical") {
+      c.mode = PerturbationMode::kPhysical;
+    } else {
+      s.fail("mode", "expected injected or physical, got '" + mode + "'");
+    }
+  }
   s.readBool("enabled", c.enabled);
   s.readDouble("magnitude", c.magnitude, Range::closed(0, 1.5));
   s.readDouble("jitter", c.jitter, Range::closed(0, 0.5));
@@ -323,7 +361,14 @@ void parseTolerance(const Section& s, ToleranceConfig& c) {
 // Keys of each section a condition may override.
 std::vector<std::string> sectionKeys(const std::string& section) {
   if (section == "needle") {
-    return {"radius", "arc_deg", "wire_diameter", "segments", "bend_stiffness", "bend_damping"};
+    return {"radius", "arc_deg", "wire_diameter", "segments", "youngs_modulus_gpa"};
+  }
+  if (section == "grasp") {
+    return {"squeeze",    "friction",  "min_normal_force", "close_command", "open_command",
+            "close_time", "open_time", "slip_position",    "slip_rotation", "drop_time"};
+  }
+  if (section == "calibration") {
+    return {"sigma_base_rotation", "sigma_base_translation", "sigma_joint_offset"};
   }
   if (section == "grasp_set") return {"depth_mm", "tilt_deg", "roll_deg", "arc_deg"};
   if (section == "planner") {
@@ -331,11 +376,17 @@ std::vector<std::string> sectionKeys(const std::string& section) {
             "max_iterations"};
   }
   if (section == "executor") {
-    return {"type",        "epsilon_position", "epsilon_rotation",
-            "step_length", "step_rotation",    "max_iterations"};
+    return {"type",
+            "epsilon_position",
+            "epsilon_rotation",
+            "same_rs_rotation",
+            "same_rs_insertion",
+            "step_length",
+            "step_rotation",
+            "max_iterations"};
   }
   if (section == "perturbation") {
-    return {"enabled", "magnitude", "jitter", "p_normal", "p_radial", "p_tangent"};
+    return {"mode", "enabled", "magnitude", "jitter", "p_normal", "p_radial", "p_tangent"};
   }
   if (section == "tracker") return {"sigma_rotation", "sigma_depth", "sigma_lateral"};
   if (section == "tolerance") return {"position", "rotation"};
@@ -378,9 +429,11 @@ void checkSections(const Section& parent, const ConditionSettings& c) {
 // Applies the sections present in `parent` (experiment level or one condition) onto `c`.
 void applySections(const Section& parent, ConditionSettings& c) {
   parseNeedle(subSection(parent, "needle"), c.needle);
+  parseGrasp(subSection(parent, "grasp"), c.grasp);
   parseGraspSet(subSection(parent, "grasp_set"), c.grasp_set);
   parsePlanner(subSection(parent, "planner"), c.planner);
   parseExecutor(subSection(parent, "executor"), c.executor);
+  parseCalibration(subSection(parent, "calibration"), c.calibration);
   parsePerturbation(subSection(parent, "perturbation"), c.perturbation);
   parseTracker(subSection(parent, "tracker"), c.tracker);
   parseTolerance(subSection(parent, "tolerance"), c.tolerance);
@@ -461,9 +514,10 @@ ExperimentConfig parseExperiment(const std::string& file, const YAML::Node& root
                            ": expected a mapping with 'name' and 'conditions', got " +
                            describe(root));
   }
-  const Section top(file, root, "",
-                    {"name", "title", "master_seed", "trials", "needle", "grasp_set", "planner",
-                     "executor", "perturbation", "tracker", "tolerance", "report", "conditions"});
+  const Section top(
+      file, root, "",
+      {"name", "title", "master_seed", "trials", "needle", "grasp", "grasp_set", "planner",
+       "executor", "calibration", "perturbation", "tracker", "tolerance", "report", "conditions"});
   ExperimentConfig config;
   config.source = file;
   top.require("name");
@@ -491,8 +545,8 @@ ExperimentConfig parseExperiment(const std::string& file, const YAML::Node& root
   }
   for (std::size_t k = 0; k < list.size(); ++k) {
     const Section cs(file, list[k], "conditions[" + std::to_string(k) + "]",
-                     {"label", "needle", "grasp_set", "planner", "executor", "perturbation",
-                      "tracker", "tolerance", "paper"});
+                     {"label", "needle", "grasp", "grasp_set", "planner", "executor", "calibration",
+                      "perturbation", "tracker", "tolerance", "paper"});
     ResolvedCondition c;
     c.index = static_cast<int>(k);
     cs.require("label");

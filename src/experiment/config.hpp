@@ -15,8 +15,18 @@
 //     arc_deg: deg (180) 90..300
 //     wire_diameter: m (0.0008) 0.0002..0.002
 //     segments: int (10) 4..64
-//     bend_stiffness: N·m/rad (0.05) > 0
-//     bend_damping: N·m·s/rad (2e-4) >= 0
+//     youngs_modulus_gpa: GPa (200) > 0    steel; the chain's joints get E*I/L (sim/physics.hpp)
+//   grasp:                              closure, hold and jaw (sim/physics.hpp for the sources)
+//     squeeze: N (10) 0.1..50           jaw force on the wire at 4 mm from the jaw tip
+//     friction: (0.5) 0.05..2           wire on the jaw insert
+//     min_normal_force: N (0.5) > 0     on each blade, for a closure to hold the wire
+//     close_command: rad (-0.2) -0.7..0 jaw target while squeezing
+//     open_command: rad (0.6) 0.1..1.396
+//     close_time: s (0.3) > 0           longest closure (it ends when the jaws stop)
+//     open_time: s (0.15) > 0
+//     slip_position: m (0.001) > 0      a grasp point moving more in the jaws is I
+//     slip_rotation: rad (0.1) > 0      a needle turning more in the jaws is I
+//     drop_time: s (0.02) > 0           held by no arm this long is D
 //   grasp_set:                          D_grasp, the discrete grid of grasps (lists non-empty)
 //     depth_mm: [mm] ([4]) each 0..5
 //     tilt_deg: [deg] ([-30, 0, 30]) each -90..90
@@ -33,10 +43,17 @@
 //     type: open_loop | lpc | global_replan (lpc)
 //     epsilon_position: m (0.001) > 0
 //     epsilon_rotation: rad (0.02) > 0
+//     same_rs_rotation: rad (0.02) > 0  SameRS tolerance of the revolute joints
+//     same_rs_insertion: m (0.001) > 0  SameRS tolerance of the insertion joint
 //     step_length: m (0.01) > 0
 //     step_rotation: rad (0.25) > 0
 //     max_iterations: int (50) 1..1000
+//   calibration:                        per-trial error of the true arms, from the trial's stream
+//     sigma_base_rotation: rad (0) 0..0.2     each arm's base: Gaussian angle, random axis
+//     sigma_base_translation: m (0) 0..0.02   each arm's base: Gaussian per axis
+//     sigma_joint_offset: [6 numbers] ([0,0,0,0,0,0])  per joint, rad (insertion: m), <= 0.2
 //   perturbation:
+//     mode: injected | physical (injected)  physical: nothing is injected, releases are logged
 //     enabled: bool (true)
 //     magnitude: rad (0.2) 0..1.5
 //     jitter: rad (0.01) 0..0.5         angle = sign * (magnitude + U(-jitter, jitter))
@@ -61,7 +78,8 @@
 //     control_condition: int            index into conditions (exclusive with control)
 //   conditions: list of 1..100 (required)
 //     - label: string (required)
-//       needle, grasp_set, planner, executor, perturbation, tracker, tolerance:
+//       needle, grasp, grasp_set, planner, executor, calibration, perturbation, tracker,
+//       tolerance:
 //             partial overrides of the experiment-level sections, same keys and checks
 //       paper:                          the paper's figures, for the side-by-side columns
 //         successes: int (required) 0..trials
@@ -83,9 +101,39 @@ struct NeedleConfig {
   double radius = 0.0125;                   // m
   double arc_rad = 3.14159265358979323846;  // rad (file: arc_deg)
   double wire_diameter = 0.0008;            // m
-  int segments = 10;                        // capsules of the elastic chain
-  double bend_stiffness = 0.05;             // N·m/rad per joint
-  double bend_damping = 2e-4;               // N·m·s/rad per joint
+  int segments = 10;                        // rigid segments of the elastic chain
+  double youngs_modulus = 200e9;            // Pa (file: youngs_modulus_gpa)
+  bool operator==(const NeedleConfig& o) const {
+    return radius == o.radius && arc_rad == o.arc_rad && wire_diameter == o.wire_diameter &&
+           segments == o.segments && youngs_modulus == o.youngs_modulus;
+  }
+};
+
+// Jaw physics (they change the compiled scene), the closure's commands and thresholds, and the
+// slip tolerance of the hold rules.
+struct GraspConfig {
+  double squeeze = 10.0;          // N
+  double friction = 0.5;          // Coulomb
+  double min_normal_force = 0.5;  // N
+  double close_command = -0.2;    // rad
+  double open_command = 0.6;      // rad
+  double close_time = 0.3;        // s
+  double open_time = 0.15;        // s
+  double slip_position = 0.001;   // m
+  double slip_rotation = 0.1;     // rad
+  double drop_time = 0.02;        // s
+};
+
+// Calibration and kinematic error of the true arms (drawn per trial and arm).
+struct CalibrationConfig {
+  double sigma_base_rotation = 0;              // rad
+  double sigma_base_translation = 0;           // m
+  std::array<double, 6> sigma_joint_offset{};  // rad (insertion: m)
+  bool any() const {
+    bool joints = false;
+    for (double s : sigma_joint_offset) joints = joints || s > 0;
+    return sigma_base_rotation > 0 || sigma_base_translation > 0 || joints;
+  }
 };
 
 constexpr double degToRad(double deg) { return deg * 3.14159265358979323846 / 180.0; }
@@ -119,14 +167,19 @@ const char* executorTypeName(ExecutorType type);  // "open_loop", "lpc", "global
 
 struct ExecutorConfig {
   ExecutorType type = ExecutorType::kLpc;
-  double epsilon_position = 0.001;  // m, "same pose" threshold of LPC
-  double epsilon_rotation = 0.02;   // rad
-  double step_length = 0.01;        // m, Cartesian progress per correction step
-  double step_rotation = 0.25;      // rad
+  double epsilon_position = 0.001;   // m, "same pose" threshold of LPC
+  double epsilon_rotation = 0.02;    // rad
+  double same_rs_rotation = 0.02;    // rad
+  double same_rs_insertion = 0.001;  // m
+  double step_length = 0.01;         // m, Cartesian progress per correction step
+  double step_rotation = 0.25;       // rad
   int max_iterations = 50;
 };
 
+enum class PerturbationMode { kInjected, kPhysical };
+
 struct PerturbationConfig {
+  PerturbationMode mode = PerturbationMode::kInjected;
   bool enabled = true;
   double magnitude = 0.2;   // rad
   double jitter = 0.01;     // rad, half-width of the uniform jitter
@@ -160,9 +213,11 @@ struct PaperFigures {
 // The sections of an experiment file a condition may override.
 struct ConditionSettings {
   NeedleConfig needle;
+  GraspConfig grasp;
   GraspSetConfig grasp_set;
   PlannerConfig planner;
   ExecutorConfig executor;
+  CalibrationConfig calibration;
   PerturbationConfig perturbation;
   TrackerConfig tracker;
   ToleranceConfig tolerance;

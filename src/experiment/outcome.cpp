@@ -1,6 +1,34 @@
 #include "experiment/outcome.hpp"
 
+#include <cstdio>
+
 namespace needlebench::experiment {
+
+Outcome classifyFinished(const FinalState& s, double tol_p, double tol_r, std::string* why) {
+  auto say = [why](const std::string& text) {
+    if (why) *why = text;
+  };
+  if (!s.goal_arm_holds && !s.other_arm_holds) {
+    say("needle dropped: no jaw holds it at the end");
+    return Outcome::kDropped;
+  }
+  if (!s.goal_arm_holds || s.other_arm_holds) {
+    say("goal arm does not hold the needle alone");
+    return Outcome::kOutOfTolerance;
+  }
+  if (s.needle_position_error > tol_p || s.needle_rotation_error > tol_r ||
+      s.grasp_position_error > tol_p || s.grasp_rotation_error > tol_r) {
+    char buf[200];
+    std::snprintf(buf, sizeof(buf),
+                  "needle %.2f mm / %.3f rad, grasp %.2f mm / %.3f rad from the goal",
+                  1e3 * s.needle_position_error, s.needle_rotation_error,
+                  1e3 * s.grasp_position_error, s.grasp_rotation_error);
+    say(buf);
+    return Outcome::kOutOfTolerance;
+  }
+  say("");
+  return Outcome::kSuccess;
+}
 
 char outcomeCode(Outcome outcome) {
   switch (outcome) {

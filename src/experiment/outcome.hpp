@@ -1,10 +1,12 @@
 // What one trial ends with. Produced by the trial (physics + algorithms), consumed by the batch
-// runner and the reports. Nothing here computes an outcome; it only names and records it.
+// runner and the reports. The rules here only classify measurements the trial made; they are
+// plain functions so that they can be tested without a simulation.
 #pragma once
 
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace needlebench::experiment {
 
@@ -19,10 +21,34 @@ enum class Outcome {
   kSimulationError,   // E: MuJoCo warning or instability, or planning produced no plan
 };
 
+// The runner's reading of a trial whose executor ran the plan to its end, from the final
+// physics state: S when the goal arm alone holds the needle and both the needle pose and the
+// held grasp are within the tolerances; D when no arm holds it; T otherwise.
+struct FinalState {
+  bool goal_arm_holds = false;
+  bool other_arm_holds = false;
+  double needle_position_error = 0, needle_rotation_error = 0;  // m, rad against the goal
+  double grasp_position_error = 0, grasp_rotation_error = 0;    // m, rad against the goal grasp
+};
+Outcome classifyFinished(const FinalState& state, double tolerance_position,
+                         double tolerance_rotation, std::string* why = nullptr);
+
 // One-letter code used in tables: "S", "F", "I", "M", "D", "T", "E".
 char outcomeCode(Outcome outcome);
 std::optional<Outcome> outcomeFromCode(char code);
 const char* outcomeName(Outcome outcome);
+
+// How the needle moved in the receiving jaws at one release (execution::ReleaseRecord): the
+// rotation angle, the shares of its axis on Z_p / R_p / T_p at the grasp point (squared unit-axis
+// components, summing to 1) and the grasp point's displacement.
+struct ReleaseMotion {
+  int handoff = 0;  // 1-based
+  int arm = 0;      // receiving arm, 0-based
+  bool injected = false;
+  double angle = 0;  // rad
+  double normal = 0, radial = 0, tangent = 0;
+  double displacement = 0;  // m
+};
 
 struct TrialRecord {
   int condition = 0;
@@ -41,6 +67,7 @@ struct TrialRecord {
   double wall_time = 0;        // s
   double planning_time = 0;    // s, initial plan
   double replanning_time = 0;  // s, corrections / global replanning
+  std::vector<ReleaseMotion> releases;
 };
 
 }  // namespace needlebench::experiment

@@ -16,8 +16,8 @@
 #include <stdexcept>
 #include <system_error>
 
-#include "util/error.hpp"
 #include "util/duration.hpp"
+#include "util/error.hpp"
 
 #ifndef NB_SOURCE_DIR
 #define NB_SOURCE_DIR "."
@@ -112,8 +112,20 @@ json conditionConfigJson(const ResolvedCondition& c) {
                  {"arc_rad", c.needle.arc_rad},
                  {"wire_diameter", c.needle.wire_diameter},
                  {"segments", c.needle.segments},
-                 {"bend_stiffness", c.needle.bend_stiffness},
-                 {"bend_damping", c.needle.bend_damping}};
+                 {"youngs_modulus", c.needle.youngs_modulus}};
+  j["grasp"] = {{"squeeze", c.grasp.squeeze},
+                {"friction", c.grasp.friction},
+                {"min_normal_force", c.grasp.min_normal_force},
+                {"close_command", c.grasp.close_command},
+                {"open_command", c.grasp.open_command},
+                {"close_time", c.grasp.close_time},
+                {"open_time", c.grasp.open_time},
+                {"slip_position", c.grasp.slip_position},
+                {"slip_rotation", c.grasp.slip_rotation},
+                {"drop_time", c.grasp.drop_time}};
+  j["calibration"] = {{"sigma_base_rotation", c.calibration.sigma_base_rotation},
+                      {"sigma_base_translation", c.calibration.sigma_base_translation},
+                      {"sigma_joint_offset", c.calibration.sigma_joint_offset}};
   j["grasp_set"] = {{"depths_m", c.grasp_set.depths_m},
                     {"tilts_rad", c.grasp_set.tilts_rad},
                     {"rolls_rad", c.grasp_set.rolls_rad},
@@ -126,13 +138,19 @@ json conditionConfigJson(const ResolvedCondition& c) {
   j["executor"] = {{"type", executorTypeName(c.executor.type)},
                    {"epsilon_position", c.executor.epsilon_position},
                    {"epsilon_rotation", c.executor.epsilon_rotation},
+                   {"same_rs_rotation", c.executor.same_rs_rotation},
+                   {"same_rs_insertion", c.executor.same_rs_insertion},
                    {"step_length", c.executor.step_length},
                    {"step_rotation", c.executor.step_rotation},
                    {"max_iterations", c.executor.max_iterations}};
   j["perturbation"] = {
-      {"enabled", c.perturbation.enabled},   {"magnitude", c.perturbation.magnitude},
-      {"jitter", c.perturbation.jitter},     {"p_normal", c.perturbation.p_normal},
-      {"p_radial", c.perturbation.p_radial}, {"p_tangent", c.perturbation.p_tangent}};
+      {"mode", c.perturbation.mode == PerturbationMode::kPhysical ? "physical" : "injected"},
+      {"enabled", c.perturbation.enabled},
+      {"magnitude", c.perturbation.magnitude},
+      {"jitter", c.perturbation.jitter},
+      {"p_normal", c.perturbation.p_normal},
+      {"p_radial", c.perturbation.p_radial},
+      {"p_tangent", c.perturbation.p_tangent}};
   j["tracker"] = {{"sigma_rotation", c.tracker.sigma_rotation},
                   {"sigma_depth", c.tracker.sigma_depth},
                   {"sigma_lateral", c.tracker.sigma_lateral}};

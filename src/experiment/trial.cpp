@@ -6,7 +6,8 @@
 #include "motion/handoff.hpp"
 #include "motion/scene_validity.hpp"
 #include "planning/planner.hpp"
-#include "sim/grasp_lock.hpp"
+#include "sim/grip.hpp"
+#include "uncertainty/calibration.hpp"
 #include "util/error.hpp"
 
 namespace needlebench::experiment {
@@ -18,10 +19,10 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-bool sameNeedle(const NeedleConfig& a, const NeedleConfig& b) {
-  return a.radius == b.radius && a.arc_rad == b.arc_rad && a.wire_diameter == b.wire_diameter &&
-         a.segments == b.segments && a.bend_stiffness == b.bend_stiffness &&
-         a.bend_damping == b.bend_damping;
+// Conditions with the same scene physics share one compiled scene and world per worker.
+bool sameScene(const ResolvedCondition& a, const NeedleConfig& needle, const GraspConfig& grasp) {
+  return a.needle == needle && a.grasp.squeeze == grasp.squeeze &&
+         a.grasp.friction == grasp.friction;
 }
 
 bool sameGrasps(const GraspSetConfig& a, const GraspSetConfig& b) {
@@ -53,6 +54,10 @@ Outcome outcomeOf(execution::ExecutionStatus s) {
   return Outcome::kSimulationError;
 }
 
+uncertainty::CalibrationSpec calibrationSpecFor(const CalibrationConfig& c) {
+  return {c.sigma_base_rotation, c.sigma_base_translation, c.sigma_joint_offset};
+}
+
 // Problems whose plan fails are redrawn (from the same stream) this many times.
 constexpr int kProblemAttempts = 5;
 
@@ -64,9 +69,20 @@ sim::SceneSpec sceneSpecFor(const ResolvedCondition& c) {
   spec.needle.shape.arc = c.needle.arc_rad;
   spec.needle.shape.wire_radius = 0.5 * c.needle.wire_diameter;
   spec.needle.shape.segments = c.needle.segments;
-  spec.needle.bend_stiffness = c.needle.bend_stiffness;
-  spec.needle.bend_damping = c.needle.bend_damping;
+  spec.needle.material.youngs_modulus = c.needle.youngs_modulus;
+  spec.grip.squeeze = c.grasp.squeeze;
+  spec.grip.friction = c.grasp.friction;
   return spec;
+}
+
+grasp::ClosureSettings closureSettingsFor(const GraspConfig& c) {
+  grasp::ClosureSettings s;
+  s.min_normal_force = c.min_normal_force;
+  s.close_command = c.close_command;
+  s.open_command = c.open_command;
+  s.close_time = c.close_time;
+  s.open_time = c.open_time;
+  return s;
 }
 
 execution::ExecutorParams executorParamsFor(const ExecutorConfig& c) {
@@ -84,6 +100,8 @@ execution::ExecutorParams executorParamsFor(const ExecutorConfig& c) {
   }
   p.epsilon_position = c.epsilon_position;
   p.epsilon_rotation = c.epsilon_rotation;
+  p.same_rs_rotation = c.same_rs_rotation;
+  p.same_rs_insertion = c.same_rs_insertion;
   p.step_length = c.step_length;
   p.step_rotation = c.step_rotation;
   p.max_iterations = c.max_iterations;
@@ -118,9 +136,11 @@ struct PhysicsTrialRunner::Setup : ConditionScene {
   explicit Setup(const ResolvedCondition& c)
       : ConditionScene(c),
         needle(c.needle),
+        grasp(c.grasp),
         grasp_config(c.grasp_set),
         world(std::make_unique<sim::World>(scene)) {}
   NeedleConfig needle;
+  GraspConfig grasp;
   GraspSetConfig grasp_config;
   std::unique_ptr<sim::World> world;
 };
@@ -130,7 +150,7 @@ PhysicsTrialRunner::~PhysicsTrialRunner() = default;
 
 PhysicsTrialRunner::Setup& PhysicsTrialRunner::setupFor(const ResolvedCondition& c) {
   for (auto& s : setups_) {
-    if (sameNeedle(s->needle, c.needle) && sameGrasps(s->grasp_config, c.grasp_set)) return *s;
+    if (sameScene(c, s->needle, s->grasp) && sameGrasps(s->grasp_config, c.grasp_set)) return *s;
   }
   setups_.push_back(std::make_unique<Setup>(c));
   return *setups_.back();
@@ -160,6 +180,7 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
   util::Rng planner_rng = util::makeStream(seed, "planner");
   util::Rng perturbation_rng = util::makeStream(seed, "perturbation");
   util::Rng tracker_rng = util::makeStream(seed, "tracker");
+  util::Rng calibration_rng = util::makeStream(seed, "calibration");
   const planning::PlannerConfig planner = plannerConfigFor(c.planner);
 
   // Problem and plan, as in the paper's Section VI.
@@ -187,8 +208,19 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
 
   execution::EventLog log;
   try {
+    // The true arms of this trial: calibration and joint-offset error (none by default).
+    const uncertainty::CalibrationSpec calibration = calibrationSpecFor(c.calibration);
+    for (int arm = 0; arm < sim::kArms; ++arm) {
+      const uncertainty::ArmCalibrationError e =
+          uncertainty::drawArmError(calibration, calibration_rng);
+      sim::ArmError error;
+      error.base = e.base;
+      for (int i = 0; i < robot::kArmJoints; ++i) error.joint_offset(i) = e.joint_offset[i];
+      world.setArmError(arm, error);
+    }
+    const grasp::ClosureSettings closure = closureSettingsFor(c.grasp);
     std::string why;
-    if (!motion::placeHeldNeedle(world, s.arms, s.grasps, problem.start.arm,
+    if (!motion::placeHeldNeedle(world, s.arms, s.grasps, closure, problem.start.arm,
                                  s.grasps[problem.start.grasp], problem.start.needle, &why)) {
       throw util::SimulationError("start state not placeable: " + why);
     }
@@ -196,16 +228,20 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
     const uncertainty::PerturbationSpec pert{c.perturbation.enabled,  c.perturbation.magnitude,
                                              c.perturbation.jitter,   c.perturbation.p_normal,
                                              c.perturbation.p_radial, c.perturbation.p_tangent};
-    execution::PerturbationInjector injector(pert, perturbation_rng);
+    const execution::PerturbationMode mode = c.perturbation.mode == PerturbationMode::kPhysical
+                                                 ? execution::PerturbationMode::kPhysical
+                                                 : execution::PerturbationMode::kInjected;
+    execution::PerturbationInjector injector(pert, mode, perturbation_rng);
     const uncertainty::TrackingNoiseSpec noise{c.tracker.sigma_rotation, c.tracker.sigma_depth,
                                                c.tracker.sigma_lateral};
     execution::NoisyTracker tracker(noise, sim::endoscopeCameraPose(s.scene->spec(), 0),
                                     tracker_rng);
-    const grasp::ClosureThresholds thresholds;
-    execution::ExecutionContext ctx{world,      s.arms,       s.grasps,
-                                    thresholds, *s.validity,  tracker,
-                                    injector,   log,          executorParamsFor(c.executor),
-                                    planner,    &planner_rng, {}};
+    execution::HoldWatch watch(
+        closure, {c.grasp.slip_position, c.grasp.slip_rotation, c.grasp.drop_time}, s.grasps);
+    execution::ExecutionContext ctx{
+        world,       s.arms,       s.grasps, closure, watch,
+        *s.validity, tracker,      injector, log,     executorParamsFor(c.executor),
+        planner,     &planner_rng, {}};
     if (observer) ctx.on_segment = observer->on_segment;
     auto executor = execution::makeExecutor(ctx.params.type);
     log.add(world, "plan: " + std::to_string(plan.path.states.size()) + " states, " +
@@ -217,8 +253,13 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
     rec.perturbations = injector.count();
     rec.outcome = outcomeOf(result.status);
     rec.detail = result.detail;
+    for (const execution::ReleaseRecord& r : result.releases) {
+      rec.releases.push_back({r.handoff, r.receiving_arm, r.injected, r.motion.angle,
+                              r.motion.normal, r.motion.radial, r.motion.tangent,
+                              r.motion.displacement});
+    }
 
-    // Final state against the goal: holding arm, grasp and needle pose.
+    // Final state against the goal (ground truth): who holds the needle, its pose, the grasp.
     const planning::HybridState& goal = problem.goal;
     const geometry::Pose needle = world.needlePose();
     const auto pose_err = geometry::poseError(needle, goal.needle);
@@ -229,22 +270,15 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
     rec.grasp_position_error = grasp_err.position;
     rec.grasp_rotation_error = grasp_err.rotation;
     if (rec.outcome == Outcome::kSuccess) {
-      const bool held_by_goal_arm = sim::lockedSegment(world, goal.arm).has_value() &&
-                                    !sim::lockedSegment(world, 1 - goal.arm).has_value();
-      const double tol_p = c.tolerance.position, tol_r = c.tolerance.rotation;
-      if (!held_by_goal_arm) {
-        rec.outcome = Outcome::kOutOfTolerance;
-        rec.detail = "goal arm does not hold the needle alone";
-      } else if (pose_err.position > tol_p || pose_err.rotation > tol_r ||
-                 grasp_err.position > tol_p || grasp_err.rotation > tol_r) {
-        rec.outcome = Outcome::kOutOfTolerance;
-        char buf[200];
-        std::snprintf(buf, sizeof(buf),
-                      "needle %.2f mm / %.3f rad, grasp %.2f mm / %.3f rad from the goal",
-                      1e3 * pose_err.position, pose_err.rotation, 1e3 * grasp_err.position,
-                      grasp_err.rotation);
-        rec.detail = buf;
-      }
+      FinalState final_state;
+      final_state.goal_arm_holds = sim::holdsNeedle(world, goal.arm, closure.min_normal_force);
+      final_state.other_arm_holds = sim::holdsNeedle(world, 1 - goal.arm, closure.min_normal_force);
+      final_state.needle_position_error = pose_err.position;
+      final_state.needle_rotation_error = pose_err.rotation;
+      final_state.grasp_position_error = grasp_err.position;
+      final_state.grasp_rotation_error = grasp_err.rotation;
+      rec.outcome =
+          classifyFinished(final_state, c.tolerance.position, c.tolerance.rotation, &rec.detail);
     }
   } catch (const util::SimulationError& e) {
     rec.outcome = Outcome::kSimulationError;

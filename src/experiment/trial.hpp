@@ -32,6 +32,7 @@ struct TrialObserver {
 };
 
 sim::SceneSpec sceneSpecFor(const ResolvedCondition& c);
+grasp::ClosureSettings closureSettingsFor(const GraspConfig& c);
 
 // What a condition's needle and grasp set make of the world, for planning and simulating: the
 // compiled scene, the arms, D_grasp and the planner's validity on that scene.

@@ -1,8 +1,9 @@
-// Closing the jaws on the needle through the physics, and classifying what the pads found.
+// Closing the jaws on the needle through the physics, and what the pads found.
 //
-// A closure is secure (both pads press on the wire with enough force, away from the jaw tip and
-// from the needle's ends: the grasp lock engages), insecure (pads on the wire but too near the
-// jaw tip or a needle end: held by friction only, no lock), or missed (a pad found no wire).
+// Nothing locks the needle: once the jaws close it is held by the pads' squeeze and friction
+// alone (sim/physics.hpp). A closure is "held" when both blades press on the wire with at least
+// min_normal_force, "missed" otherwise. Whether a held grasp is good enough shows later, in the
+// physics: it slips, pivots or drops (grasp/hold.hpp).
 #pragma once
 
 #include <string>
@@ -12,17 +13,16 @@
 
 namespace needlebench::grasp {
 
-struct ClosureThresholds {
-  double min_normal_force = 0.02;             // N, on each pad
-  double min_depth_from_jaw_tip = 0.001;      // m: a wire nearer the jaw tip is insecure
-  double min_distance_to_needle_end = 0.002;  // m of arc from the tip or base: insecure
-  double close_command = -0.2;  // rad jaw target while squeezing (the torque limit bounds force)
-  double open_command = 0.6;    // rad jaw opening for approach and release
-  double close_time = 0.25;     // s allowed for the jaws to close and the contacts to settle
-  double open_time = 0.15;      // s allowed for the jaws to open
+// The jaw commands and the thresholds that read a closure (YAML section `grasp`).
+struct ClosureSettings {
+  double min_normal_force = 0.5;  // N on each blade for the wire to count as held
+  double close_command = -0.2;    // rad jaw target while squeezing (the torque limit bounds force)
+  double open_command = 0.6;      // rad jaw opening for approach and release
+  double close_time = 0.3;        // s allowed for the jaws to close and the contacts to settle
+  double open_time = 0.15;        // s allowed for the jaws to open
 };
 
-enum class ClosureKind { kSecure, kInsecure, kMissed };
+enum class ClosureKind { kHeld, kMissed };
 const char* toString(ClosureKind kind);
 
 struct ClosureReport {
@@ -30,17 +30,18 @@ struct ClosureReport {
   int segment = -1;               // needle segment between the pads (most force)
   double depth_from_jaw_tip = 0;  // m, measured from the contacts
   double arc_angle = 0;           // rad, measured grasp point on the needle
-  double distance_to_end = 0;     // m of arc
-  double squeeze = 0;             // N, smaller of the two pads' total normal force
+  double distance_to_end = 0;     // m of arc to the nearer needle end
+  double squeeze = 0;             // N, smaller of the two blades' total normal force
+  double settle_time = 0;         // s the closure took
   std::string reason;
 };
 
-// Closes `arm`'s jaws (stepping the world), inspects the pad contacts and, when secure, locks
-// the grasp at the current relative pose.
+// Closes `arm`'s jaws, stepping the world until the jaws stop on the wire (or close fully) or
+// close_time runs out, and reads the pads' contacts.
 ClosureReport closeJaws(sim::World& world, int arm, const GraspSet& grasps,
-                        const ClosureThresholds& thresholds);
+                        const ClosureSettings& settings);
 
-// Releases the lock and opens the jaws (stepping the world).
-void openJaws(sim::World& world, int arm, const ClosureThresholds& thresholds);
+// Opens the jaws (stepping the world for open_time).
+void openJaws(sim::World& world, int arm, const ClosureSettings& settings);
 
 }  // namespace needlebench::grasp

@@ -1,8 +1,11 @@
 #include "motion/handoff.hpp"
 
+#include <algorithm>
 #include <cmath>
 
-#include "sim/grasp_lock.hpp"
+#include <mujoco/mujoco.h>
+
+#include "sim/grip.hpp"
 
 namespace needlebench::motion {
 
@@ -12,8 +15,8 @@ double touchingJawAngle(const grasp::GraspSet& grasps, double depth) {
 }
 
 bool placeHeldNeedle(sim::World& world, const ArmSetup& setup, const grasp::GraspSet& grasps,
-                     int arm, const grasp::Grasp& g, const geometry::Pose& needle,
-                     std::string* why) {
+                     const grasp::ClosureSettings& closure, int arm, const grasp::Grasp& g,
+                     const geometry::Pose& needle, std::string* why) {
   const int other = 1 - arm;
   world.reset();
   const auto ik = solveTip(setup, arm, needle * grasps.needleToTip(g),
@@ -25,46 +28,112 @@ bool placeHeldNeedle(sim::World& world, const ArmSetup& setup, const grasp::Gras
   world.setArmJoints(arm, ik.q);
   world.setArmJoints(other, setup.park[static_cast<std::size_t>(other)]);
   world.setJawAngle(arm, touchingJawAngle(grasps, g.depth));
-  world.setJawTarget(arm, touchingJawAngle(grasps, g.depth));
   world.setJawAngle(other, 0.0);
-  world.setNeedlePose(needle);
+  world.forward();
+  // The needle where the true jaws hold it with grasp g.
+  world.setNeedlePose(world.toolTipPose(arm) * grasps.needleToTip(g).inverse());
   world.straightenNeedle();
   world.forward();
-  // Lock the segment under the grasp point at the nominal relative pose.
-  const double step = grasps.shape().arc / grasps.shape().segments;
-  const int segment = std::min(grasps.shape().segments - 1, static_cast<int>(g.arc_angle / step));
-  sim::lockGrasp(world, arm, segment);
+  const grasp::ClosureReport report = grasp::closeJaws(world, arm, grasps, closure);
+  if (report.kind != grasp::ClosureKind::kHeld) {
+    if (why) *why = "start closure: " + report.reason;
+    return false;
+  }
   return true;
 }
 
-HandoffResult runHandoff(sim::World& world, const ArmSetup& setup, const HandoffPlan& plan,
-                         int receiving, const grasp::GraspSet& grasps,
-                         const grasp::ClosureThresholds& thresholds,
-                         const ReleaseHook& after_release) {
+HandoffResult runHandoff(sim::World& world, const ArmSetup& setup, HandoffPlan plan, int receiving,
+                         const grasp::GraspSet& grasps, const grasp::ClosureSettings& closure,
+                         const HandoffHooks& hooks) {
   HandoffResult result;
   const int giving = 1 - receiving;
-  world.setJawTarget(receiving, thresholds.open_command);
-  execute(world, plan.to_pregrasp, setup.limits);
-  execute(world, plan.approach, setup.limits);
-  result.closure = grasp::closeJaws(world, receiving, grasps, thresholds);
-  if (result.closure.kind != grasp::ClosureKind::kSecure) return result;
-  grasp::openJaws(world, giving, thresholds);
-  if (after_release) after_release(world, result.closure);
-  execute(world, plan.retreat, setup.limits);
+  auto watch = [&](int holding) -> StepMonitor {
+    if (!hooks.monitor) return {};
+    return [&hooks, holding](const sim::World& w) { return hooks.monitor(w, holding); };
+  };
+  world.setJawTarget(receiving, closure.open_command);
+  if (!execute(world, plan.to_pregrasp, setup.limits, watch(giving)) ||
+      !execute(world, plan.approach, setup.limits, watch(giving))) {
+    result.stopped = true;
+    return result;
+  }
+  result.closure = grasp::closeJaws(world, receiving, grasps, closure);
+  if (result.closure.kind != grasp::ClosureKind::kHeld) return result;
+  const geometry::Pose before = world.toolTipPose(receiving).inverse() * world.needlePose();
+  grasp::openJaws(world, giving, closure);
+  if (!execute(world, plan.retreat, setup.limits, watch(receiving))) {
+    result.stopped = true;
+    return result;
+  }
+  if (hooks.after_release) hooks.after_release(world, result.closure);
+  const geometry::Pose after = world.toolTipPose(receiving).inverse() * world.needlePose();
+  result.snap = grasp::splitRelativeMotion(before, after, grasps.shape(), result.closure.arc_angle);
+  if (hooks.before_park) hooks.before_park(world, plan);
   world.setJawTarget(giving, 0.0);
-  execute(world, plan.to_park, setup.limits);
+  if (!execute(world, plan.to_park, setup.limits, watch(receiving))) {
+    result.stopped = true;
+    return result;
+  }
   result.released = true;
   return result;
 }
 
-}  // namespace needlebench::motion
-
-namespace needlebench::motion {
-
-void perturbNeedle(sim::World& world, int holding_arm, const geometry::Pose& new_needle_pose) {
-  world.setNeedlePose(new_needle_pose);
-  world.forward();
-  sim::relockAtCurrentPose(world, holding_arm);
+AppliedPerturbation perturbNeedle(sim::World& world, int holding_arm,
+                                  const uncertainty::Perturbation& p) {
+  AppliedPerturbation applied;
+  applied.drawn = std::abs(p.angle);
+  // Pad normal (the jaws open along y7) and the wire's direction in the pad plane.
+  const geometry::Pose tip = world.toolTipPose(holding_arm);
+  const geometry::Vec3 normal = tip.linear().col(1);
+  const geometry::Pose needle = world.needlePose();
+  const geometry::Vec3 local = needle.inverse() * p.point;
+  const double phi = std::atan2(local.y(), local.x());
+  geometry::Vec3 wire = needle.linear() * geometry::Vec3(-std::sin(phi), std::cos(phi), 0.0);
+  wire = (wire - wire.dot(normal) * normal).normalized();
+  const geometry::Vec3 out_of_plane = wire.cross(normal);
+  const geometry::Vec3 omega = p.angle * p.world_axis;
+  const geometry::Vec3 held = omega - omega.dot(out_of_plane) * out_of_plane;
+  applied.dropped = std::abs(omega.dot(out_of_plane));
+  const double angle = held.norm();
+  if (angle == 0.0) return applied;
+  const geometry::Vec3 axis = held / angle;
+  const auto& blades = world.index().arm[static_cast<std::size_t>(holding_arm)].blade_geoms;
+  auto isInsert = [&](int geom) {
+    for (const auto& b : blades) {
+      if (std::find(b.begin(), b.end(), geom) != b.end()) return true;
+    }
+    return false;
+  };
+  // Returns the geom the needle overlaps at fraction s of the rotation (-1: none).
+  auto obstacle = [&](double s) {
+    world.setNeedlePose(geometry::rotateAboutWorldAxis(needle, p.point, axis, s * angle));
+    world.forward();
+    const mjData* d = world.data();
+    const auto& segment_of = world.index().geom_segment;
+    for (int i = 0; i < d->ncon; ++i) {
+      const mjContact& c = d->contact[i];
+      const bool g1 = segment_of[static_cast<std::size_t>(c.geom1)] >= 0;
+      const bool g2 = segment_of[static_cast<std::size_t>(c.geom2)] >= 0;
+      if (g1 == g2) continue;
+      const int other = g1 ? c.geom2 : c.geom1;
+      if (!isInsert(other) && c.dist < 0.0) return other;
+    }
+    return -1;
+  };
+  double free_fraction = 1.0;
+  const int hit = obstacle(1.0);
+  if (hit >= 0) {
+    applied.stopped_by = mj_id2name(world.model(), mjOBJ_GEOM, hit);
+    double lo = 0.0, hi = 1.0;
+    for (int k = 0; k < 10; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (obstacle(mid) >= 0 ? hi : lo) = mid;
+    }
+    free_fraction = lo;
+    obstacle(free_fraction);
+  }
+  applied.applied = free_fraction * angle;
+  return applied;
 }
 
 }  // namespace needlebench::motion

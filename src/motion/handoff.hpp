@@ -7,43 +7,68 @@
 
 #include "grasp/closure.hpp"
 #include "grasp/grasp_set.hpp"
+#include "grasp/hold.hpp"
 #include "motion/primitives.hpp"
 #include "sim/world.hpp"
+#include "uncertainty/perturbation.hpp"
 
 namespace needlebench::motion {
 
 // Jaw opening (rad) at which both blades touch a wire at `depth` from the jaw tip.
 double touchingJawAngle(const grasp::GraspSet& grasps, double depth);
 
-// Start state of a trial: the needle at world pose `needle`, held by `arm` with grasp `g`
-// (locked at the nominal relative pose), the other arm parked. Constructed, not executed: the
-// paper's trials also begin with the needle already in a gripper. Returns false (and leaves the
-// world unspecified) when the grasp is not reachable.
+// Start state of a trial: `arm` at the joints that put its (nominal) tip at needle * g, the
+// needle in its true jaws with grasp g, the jaws closed on it through the physics; the other arm
+// parked. The paper's trials also begin with the needle already in a gripper. With calibration
+// error the true needle is where the true jaws hold it, not at `needle`. Returns false (and
+// leaves the world unspecified) when the grasp is not reachable or the closure misses.
 bool placeHeldNeedle(sim::World& world, const ArmSetup& setup, const grasp::GraspSet& grasps,
-                     int arm, const grasp::Grasp& g, const geometry::Pose& needle,
-                     std::string* why = nullptr);
+                     const grasp::ClosureSettings& closure, int arm, const grasp::Grasp& g,
+                     const geometry::Pose& needle, std::string* why = nullptr);
 
-// Runs right after the giving jaws opened, with the receiving closure (the new grasp point).
-using ReleaseHook = std::function<void(sim::World&, const grasp::ClosureReport&)>;
+// What a handoff lets its caller do at its stages.
+struct HandoffHooks {
+  // After every physics step of a trajectory, told which arm holds the needle then (the giving
+  // arm until its jaws open, the receiving arm after); false stops the handoff.
+  std::function<bool(const sim::World&, int holding_arm)> monitor;
+  // Once the giving jaws have let go and backed off the wire (the retreat), before the park:
+  // the perturbation injection point. Injected there, the turned needle cannot land inside the
+  // giving jaws, which a snap at the very instant of opening would put it in.
+  std::function<void(sim::World&, const grasp::ClosureReport&)> after_release;
+  // Just before the park: may replace the planned park (e.g. checked against the observed
+  // needle).
+  std::function<void(sim::World&, HandoffPlan&)> before_park;
+};
 
 struct HandoffResult {
   grasp::ClosureReport closure;
-  bool released = false;  // the giving arm let go and parked
+  bool released = false;  // the giving arm let go, retreated and parked
+  bool stopped = false;   // the monitor stopped it
+  // How the needle moved in the receiving jaws across the release (the snap): from the closure
+  // to after the giving jaws opened, backed off and the release hook ran.
+  grasp::AxisSplit snap;
 };
 
-// Receiving arm: jaws open, to pre-grasp, approach, close (classified). When secure, the giving
-// arm opens (then `after_release` runs: the perturbation injection point), retreats and parks.
-HandoffResult runHandoff(sim::World& world, const ArmSetup& setup, const HandoffPlan& plan,
-                         int receiving, const grasp::GraspSet& grasps,
-                         const grasp::ClosureThresholds& thresholds,
-                         const ReleaseHook& after_release = {});
+// Receiving arm: jaws open, to pre-grasp, approach, close. When the closure holds, the giving
+// arm opens its jaws, backs off along them (the retreat) and parks.
+HandoffResult runHandoff(sim::World& world, const ArmSetup& setup, HandoffPlan plan, int receiving,
+                         const grasp::GraspSet& grasps, const grasp::ClosureSettings& closure,
+                         const HandoffHooks& hooks = {});
 
-}  // namespace needlebench::motion
-
-namespace needlebench::motion {
-
-// Applies a drawn perturbation physically: the needle snaps rigidly (its bend kept) about the
-// axis through the grasp point, and the holding arm's lock takes the new relative pose.
-void perturbNeedle(sim::World& world, int holding_arm, const geometry::Pose& new_needle_pose);
+// An injected perturbation (paper VI-A) applied to a needle held between flat pads. The jaws
+// admit the rotation's components about the pad normal (a pivot) and about the wire (a roll);
+// they cannot hold the wire turned out of the pad plane (the squeeze couple returns it in
+// milliseconds, measured in tests), so that component is not applied. A rotation that would
+// put the needle through anything but the holding jaws' inserts (the jaw's own clevis, the other
+// arm, the table) stops where it first touches, as a snapping needle does (bisection on the
+// angle). Returns what was applied.
+struct AppliedPerturbation {
+  double drawn = 0;        // rad, the drawn angle
+  double applied = 0;      // rad, the realised rotation (pivot and roll)
+  double dropped = 0;      // rad, the component about the axis out of the pad plane
+  std::string stopped_by;  // geom the needle would have gone through ("" when free)
+};
+AppliedPerturbation perturbNeedle(sim::World& world, int holding_arm,
+                                  const uncertainty::Perturbation& perturbation);
 
 }  // namespace needlebench::motion

@@ -15,6 +15,9 @@ Pose alongJaws(double distance) {
   return t;
 }
 
+constexpr double kInsertionSample = 0.0005;  // m
+constexpr double kRotationSample = 0.01;     // rad
+
 double maxJump(const robot::JointVector& a, const robot::JointVector& b) {
   return (a - b).cwiseAbs().maxCoeff();
 }
@@ -119,8 +122,14 @@ MotionPlan planJointMove(const ArmSetup& setup, int arm, const robot::JointVecto
     return plan;
   }
   if (context.checker) {
-    const double span = maxJump(from, to);
-    const int n = std::max(1, static_cast<int>(std::ceil(span / 0.02)));
+    // Samples close enough that nothing slips between two of them: 0.5 mm of insertion, 0.01 rad
+    // of any revolute joint (1-2 mm at the tool tip for the outer joints, far less for the wrist).
+    double samples = 1.0;
+    for (int i = 0; i < robot::kArmJoints; ++i) {
+      const double step = i == 2 ? kInsertionSample : kRotationSample;
+      samples = std::max(samples, std::abs(to(i) - from(i)) / step);
+    }
+    const int n = static_cast<int>(std::ceil(samples));
     for (int k = 1; k <= n; ++k) {
       context.scene.q[static_cast<std::size_t>(arm)] =
           from + (static_cast<double>(k) / n) * (to - from);
@@ -149,7 +158,9 @@ void planBackOff(const ArmSetup& setup, int giving, const robot::JointVector& q_
   ctx.scene.q[static_cast<std::size_t>(other)] = q_other;
   ctx.scene.jaw[static_cast<std::size_t>(giving)] = setup.jaw_open;
   ctx.scene.needle = needle;
-  ctx.scene.holding = {true, true};  // the receiver holds; the giver just let go
+  // The receiver holds; the giver's jaws are open and clear of the wire, and must stay so: its
+  // blades dragged along the needle would pull it out of the receiving jaws.
+  ctx.scene.gripping[static_cast<std::size_t>(other)] = true;
   const Pose tip =
       setup.base[static_cast<std::size_t>(giving)] * setup.kinematics.forward(q_giving);
   MotionPlan retreat = planCartesian(
@@ -169,7 +180,6 @@ void planBackOff(const ArmSetup& setup, int giving, const robot::JointVector& q_
     plan.detail = "retreat: " + retreat.detail;
     return;
   }
-  ctx.scene.holding[static_cast<std::size_t>(giving)] = false;
   const MotionPlan park = planJointMove(setup, giving, retreat.trajectory.q.back(),
                                         setup.park[static_cast<std::size_t>(giving)], ctx);
   if (!park.ok()) {
@@ -201,14 +211,14 @@ HandoffPlan planHandoff(const ArmSetup& setup, int receiving, const robot::Joint
   ctx.scene.q[static_cast<std::size_t>(giving)] = q_giving;
   ctx.scene.jaw[static_cast<std::size_t>(receiving)] = setup.jaw_open;
   ctx.scene.needle = needle;
-  ctx.scene.holding[static_cast<std::size_t>(giving)] = true;
+  ctx.scene.gripping[static_cast<std::size_t>(giving)] = true;
   const MotionPlan to_pre = planJointMove(setup, receiving, q_receiving, ik_pre.q, ctx);
   if (!to_pre.ok()) {
     plan.failure = to_pre.failure;
     plan.detail = "to pre-grasp: " + to_pre.detail;
     return plan;
   }
-  ctx.scene.grasping[static_cast<std::size_t>(receiving)] = true;
+  ctx.scene.gripping[static_cast<std::size_t>(receiving)] = true;
   const MotionPlan approach =
       planCartesian(setup, receiving, ik_pre.q, tip_pre, tip_grasp, Pose::Identity(), ctx);
   if (!approach.ok()) {

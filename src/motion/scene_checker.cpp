@@ -19,20 +19,19 @@ SceneChecker::SceneChecker(std::shared_ptr<const sim::SceneModel> scene, double 
     for (int g : idx.arm[static_cast<std::size_t>(arm)].geoms) {
       geom_owner_[static_cast<std::size_t>(g)] = arm;
     }
-    for (int g : idx.arm[static_cast<std::size_t>(arm)].pad_geom) {
-      geom_is_pad_[static_cast<std::size_t>(g)] = true;
+    for (const auto& blade : idx.arm[static_cast<std::size_t>(arm)].blade_geoms) {
+      for (int g : blade) geom_is_pad_[static_cast<std::size_t>(g)] = true;
     }
   }
-  for (int g : idx.segment_geom) geom_owner_[static_cast<std::size_t>(g)] = kOwnerNeedle;
+  for (int g : idx.needle_geoms) geom_owner_[static_cast<std::size_t>(g)] = kOwnerNeedle;
 }
 
-// Needle contacts with an arm that holds it, or with the pads of an arm grasping it, are meant
-// to be there.
+// Needle contacts with the jaw inserts of an arm gripping it are meant to be there.
 bool SceneChecker::meantToTouch(const SceneConfiguration& c, int needle_owner, int arm_owner,
                                 int arm_geom) const {
   if (needle_owner != kOwnerNeedle || arm_owner < 0 || arm_owner >= sim::kArms) return false;
   const auto a = static_cast<std::size_t>(arm_owner);
-  return c.holding[a] || (c.grasping[a] && geom_is_pad_[static_cast<std::size_t>(arm_geom)]);
+  return c.gripping[a] && geom_is_pad_[static_cast<std::size_t>(arm_geom)];
 }
 
 SceneChecker::~SceneChecker() {

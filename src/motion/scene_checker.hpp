@@ -18,12 +18,11 @@ struct SceneConfiguration {
   std::array<robot::JointVector, sim::kArms> q{};
   std::array<double, sim::kArms> jaw{0.0, 0.0};
   geometry::Pose needle = geometry::Pose::Identity();
-  // The needle is attached to an arm that holds it: none of that arm's geoms counts as colliding
-  // with the needle (as MoveIt treats an attached object and its gripper links). This matters
-  // under tracking noise, when the believed needle pose sits a millimetre inside the gripper.
-  std::array<bool, sim::kArms> holding{false, false};
-  // An arm closing on the needle: its jaw pads may touch it, nothing else of it may.
-  std::array<bool, sim::kArms> grasping{false, false};
+  // An arm holding the needle, closing on it or just letting go of it: its jaw inserts may touch
+  // the needle, nothing else of it may (contacts hold the needle, and a needle pressed against
+  // the holding arm's own wrist or shaft is pushed out of its jaws). The inserts' exemption also
+  // covers a believed needle pose that tracking noise puts a millimetre inside the jaws.
+  std::array<bool, sim::kArms> gripping{false, false};
 };
 
 class SceneChecker {

@@ -49,31 +49,18 @@ std::string num(double x) {
 Mat3 rotX(double a) { return Eigen::AngleAxisd(a, Vec3::UnitX()).toRotationMatrix(); }
 Mat3 rotZ(double a) { return Eigen::AngleAxisd(a, Vec3::UnitZ()).toRotationMatrix(); }
 
-// Per-joint physical parameters of the simulated arm: armature stands in for the motors'
-// reflected inertia and keeps the stiff position servo stable at dt = 0.5 ms.
-struct JointPhysics {
-  double armature;
-  double damping;
-  double kp;
-};
-constexpr JointPhysics kJointPhysics[robot::kArmJoints] = {
-    {0.02, 3.0, 100.0},   // outer_yaw
-    {0.02, 3.0, 100.0},   // outer_pitch
-    {0.3, 60.0, 3000.0},  // outer_insertion (kg, N*s/m, N/m)
-    {2e-4, 0.02, 0.5},    // outer_roll
-    {2e-4, 0.02, 0.5},    // outer_wrist_pitch
-    {2e-4, 0.02, 0.5},    // outer_wrist_yaw
-};
-constexpr double kLinkMass[robot::kArmJoints] = {0.3, 0.3, 0.1, 0.02, 0.005, 0.003};
-constexpr double kLinkInertia[robot::kArmJoints] = {3e-3, 3e-3, 1e-3, 1e-6, 1e-7, 1e-7};
-// Jaw servo: the torque limit bounds the squeeze to about 0.4 N at the middle of the jaw.
-constexpr double kJawKp = 0.05;
-constexpr double kJawTorqueLimit = 0.002;
-constexpr double kJawArmature = 1e-6;
-constexpr double kJawDamping = 5e-4;
 // The blades do not collide with each other, so their joint limit stops them just past closed
 // instead of letting them cross (the dVRK's negative jaw angles mean squeezing, not crossing).
 constexpr double kJawOvertravel = -0.03;
+// Capsules per needle segment: 4 put the chords within 0.01 mm and 2.3 deg of the arc.
+constexpr int kSubCapsules = 4;
+// Nominal grasp depth (m from the jaw tip) at which the squeeze is specified.
+constexpr double kNominalDepth = 0.004;
+
+// Torque limit of one blade's drive: the squeeze at the nominal depth.
+double bladeTorque(const SceneSpec& spec) {
+  return spec.grip.squeeze * (spec.jaw.length - kNominalDepth);
+}
 
 // Two blades pivoting on the yaw axis (z6 = -x7). Each joint value is half the opening angle, so
 // the dVRK jaw angle is psmN_jaw1 + psmN_jaw2. In the yaw-link frame the jaws extend along +y6
@@ -82,22 +69,62 @@ void writeJaws(std::ostringstream& x, const SceneSpec& spec, const std::string& 
                const std::string& indent, const std::string& coll) {
   const auto& jaw_limit = robot::largeNeedleDriver().jaw_limit;
   const JawGeometry& j = spec.jaw;
+  const GripPhysics& grip = spec.grip;
+  // Blade damping sets the opening/closing speed: torque limit / damping = half the jaw speed.
+  const double damping = bladeTorque(spec) / (0.5 * grip.jaw_speed);
   x << indent << "<geom name=\"" << p << "clevis\" type=\"sphere\" size=\"0.002\" "
     << "rgba=\"0.6 0.6 0.62 1\"" << coll << "/>\n";
+  const double pad_end = j.length - grip.nose_length;
+  const double nominal_lever = j.length - kNominalDepth;
+  const double face_angle = std::asin(spec.needle.shape.wire_radius / nominal_lever);
   for (int blade = 0; blade < 2; ++blade) {
     const std::string name = p + "jaw" + std::to_string(blade + 1);
     const double side = blade == 0 ? -1.0 : 1.0;  // blade 1 on -x6, blade 2 on +x6
     x << indent << "<body name=\"" << name << "_link\">\n";
     x << indent << "  <joint name=\"" << name << "\" type=\"hinge\" axis=\"0 0 " << num(-side)
       << "\" range=\"" << num(kJawOvertravel) << ' ' << num(0.5 * jaw_limit.upper)
-      << "\" limited=\"true\" armature=\"" << num(kJawArmature) << "\" damping=\""
-      << num(kJawDamping) << "\"/>\n";
+      << "\" limited=\"true\" armature=\"" << num(spec.arm.blade_armature) << "\" damping=\""
+      << num(damping) << "\"/>\n";
     x << indent << "  <inertial pos=\"0 " << num(0.5 * j.length)
       << " 0\" mass=\"0.001\" diaginertia=\"1e-8 1e-8 1e-8\"/>\n";
-    x << indent << "  <geom name=\"" << name << "_pad\" class=\"grip\" type=\"box\" pos=\""
-      << vec(Vec3(side * 0.5 * j.thickness, 0.5 * j.length, 0.0)) << "\" size=\""
-      << vec(Vec3(0.5 * j.thickness, 0.5 * j.length, 0.5 * j.width))
-      << "\" rgba=\"0.75 0.75 0.78 1\"" << coll << "/>\n";
+    // The blade, for the eye only; what touches the wire is its insert below.
+    x << indent << "  <geom name=\"" << name << "_blade\" type=\"box\" pos=\""
+      << vec(Vec3(side * 0.5 * j.thickness, 0.5 * pad_end, 0.0)) << "\" size=\""
+      << vec(Vec3(0.5 * j.thickness, 0.5 * pad_end, 0.5 * j.width))
+      << "\" rgba=\"0.75 0.75 0.78 1\" contype=\"0\" conaffinity=\"0\"/>\n";
+    // The gripping insert: two serration ridges along the jaw, at a quarter of the width either
+    // side of its centre line. A wire across them touches each once: two contact points whose
+    // spread resists pivoting as a uniformly loaded line across the whole width does
+    // (mu N w / 4, see GripPhysics). The insert faces are ground at half the jaw angle that holds
+    // the wire at the nominal depth, so they close parallel on the wire wherever it lies along
+    // the jaw and at whatever tilt (hinged jaws with flat faces would touch a tilted wire at one
+    // point only, and push any wire toward the tip).
+    const double r = grip.ridge_radius;
+    const Vec3 face_out(side * std::cos(face_angle), std::sin(face_angle), 0.0);
+    auto facePoint = [&](double y) {
+      return Vec3(side * (nominal_lever - y) * std::tan(face_angle), y, 0.0);
+    };
+    for (int ridge = 0; ridge < 2; ++ridge) {
+      const Vec3 across(0.0, 0.0, (ridge == 0 ? -0.25 : 0.25) * j.width);
+      x << indent << "  <geom name=\"" << name << "_ridge" << ridge
+        << "\" class=\"grip\" type=\"capsule\" size=\"" << num(r) << "\" fromto=\""
+        << vec(facePoint(j.pad_start) + r * face_out + across) << ' '
+        << vec(facePoint(pad_end) + r * face_out + across) << "\" rgba=\"0.55 0.55 0.58 1\"" << coll
+        << "/>\n";
+    }
+    // The nose: chamfered back from the insert's end by nose_chamfer, so a wire on it is pushed
+    // toward the tip. A box hinged at the insert's end edge, turned away from the gap.
+    const double c = grip.nose_chamfer - face_angle;  // relative to the blade's own axis
+    const Vec3 hinge = facePoint(pad_end);
+    const Vec3 along(side * std::sin(c), std::cos(c), 0.0);    // chamfer face direction
+    const Vec3 inward(side * std::cos(c), -std::sin(c), 0.0);  // into the blade material
+    const double nose_len = grip.nose_length / std::cos(c);
+    const Vec3 centre = hinge + 0.5 * nose_len * along + 0.5 * j.thickness * inward;
+    const Mat3 turn = rotZ(-side * c);
+    x << indent << "  <geom name=\"" << name << "_nose\" class=\"grip\" type=\"box\" pos=\""
+      << vec(centre) << "\" quat=\"" << quat(turn) << "\" size=\""
+      << vec(Vec3(0.5 * j.thickness, 0.5 * nose_len, 0.5 * j.width))
+      << "\" rgba=\"0.68 0.68 0.7 1\"" << coll << "/>\n";
     x << indent << "</body>\n";
   }
 }
@@ -127,13 +154,14 @@ void writeArm(std::ostringstream& x, const SceneSpec& spec, int arm) {
     x << indent << "<body name=\"" << p << kBodyNames[i] << "\" pos=\"" << vec(pos) << "\" quat=\""
       << quat(rotX(row.alpha) * rotZ(offset)) << "\">\n";
     const auto& lim = g.limits[static_cast<std::size_t>(i)];
-    const auto& jp = kJointPhysics[i];
+    const auto& jp = spec.arm.joint[i];
     x << indent << "  <joint name=\"" << p << g.joint_names[static_cast<std::size_t>(i)]
       << "\" type=\"" << (prismatic ? "slide" : "hinge") << "\" axis=\"0 0 1\" range=\""
       << num(lim.lower) << ' ' << num(lim.upper) << "\" limited=\"true\" armature=\""
       << num(jp.armature) << "\" damping=\"" << num(jp.damping) << "\"/>\n";
-    x << indent << "  <inertial pos=\"0 0 0\" mass=\"" << num(kLinkMass[i]) << "\" diaginertia=\""
-      << num(kLinkInertia[i]) << ' ' << num(kLinkInertia[i]) << ' ' << num(kLinkInertia[i])
+    const double inertia = spec.arm.link_inertia[i];
+    x << indent << "  <inertial pos=\"0 0 0\" mass=\"" << num(spec.arm.link_mass[i])
+      << "\" diaginertia=\"" << num(inertia) << ' ' << num(inertia) << ' ' << num(inertia)
       << "\"/>\n";
     if (i == 2) {
       // Instrument shaft (8 mm): its body frame origin is 0.4162 m behind the wrist.
@@ -173,12 +201,31 @@ void writeSegment(std::ostringstream& x, const SceneSpec& spec, int i, int paren
   if (parent >= 0) {
     const bool toward_tip = i > parent;
     x << indent << "  <joint name=\"needle_bend" << i << "\" type=\"ball\" pos=\""
-      << (toward_tip ? "0" : num(chord)) << " 0 0\" stiffness=\"" << num(n.bend_stiffness)
-      << "\" damping=\"" << num(n.bend_damping) << "\" armature=\"" << num(n.joint_armature)
-      << "\"/>\n";
+      << (toward_tip ? "0" : num(chord)) << " 0 0\" stiffness=\"" << num(jointStiffness(n))
+      << "\" damping=\"" << num(jointDamping(n, spec.timestep)) << "\" armature=\""
+      << num(jointArmature(n, spec.timestep)) << "\"/>\n";
   }
-  x << indent << "  <geom name=\"needle_geom" << i << "\" class=\"needle\" fromto=\"0 0 0 "
-    << num(chord) << " 0 0\"/>\n";
+  if (i == n.shape.segments - 1) {
+    // The point: a cone from the full wire to the tip (mesh "needle_point"), coloured so the
+    // needle's tip end is visibly distinct.
+    x << indent << "  <geom name=\"needle_geom" << i
+      << "\" class=\"needle\" type=\"mesh\" mesh=\"needle_point\" rgba=\"0.3 0.35 0.8 1\"/>\n";
+  } else {
+    // Sub-capsules along the arc: the contact surface follows the circle to within
+    // R (1 - cos(step / 2k)), while the segment stays one rigid body.
+    const Pose to_body = needleSegmentRestPose(n.shape, i).inverse();
+    const double step = n.shape.arc / static_cast<double>(n.shape.segments);
+    for (int j = 0; j < kSubCapsules; ++j) {
+      const Vec3 a =
+          to_body *
+          geometry::arcFrame(n.shape, step * (i + double(j) / kSubCapsules)).translation();
+      const Vec3 b =
+          to_body *
+          geometry::arcFrame(n.shape, step * (i + double(j + 1) / kSubCapsules)).translation();
+      x << indent << "  <geom name=\"needle_geom" << i << '_' << j
+        << "\" class=\"needle\" fromto=\"" << vec(a) << ' ' << vec(b) << "\"/>\n";
+    }
+  }
   const std::string inner = indent + "  ";
   if (parent < 0) {
     if (i + 1 < n.shape.segments) writeSegment(x, spec, i + 1, i, chord, inner);
@@ -191,11 +238,25 @@ void writeSegment(std::ostringstream& x, const SceneSpec& spec, int i, int paren
   x << indent << "</body>\n";
 }
 
+double chordLength(const geometry::NeedleShape& shape) {
+  return 2.0 * shape.radius * std::sin(0.5 * shape.arc / static_cast<double>(shape.segments));
+}
+
+// The needle point's cone along x: a base circle of the wire's radius at 0, the apex at `chord`.
+void writePointMesh(std::ostringstream& x, const geometry::NeedleShape& shape) {
+  constexpr int kSides = 12;
+  x << "    <mesh name=\"needle_point\" vertex=\"";
+  for (int k = 0; k < kSides; ++k) {
+    const double a = 2.0 * kPi * k / kSides;
+    x << vec(Vec3(0.0, shape.wire_radius * std::cos(a), shape.wire_radius * std::sin(a))) << ' ';
+  }
+  x << vec(Vec3(chordLength(shape), 0.0, 0.0)) << "\"/>\n";
+}
+
 void writeNeedle(std::ostringstream& x, const SceneSpec& spec) {
   const NeedleModel& n = spec.needle;
   const auto& shape = n.shape;
-  const double chord =
-      2.0 * shape.radius * std::sin(0.5 * shape.arc / static_cast<double>(shape.segments));
+  const double chord = chordLength(shape);
   // The needle frame starts at the workspace centre; trials place it where they need it.
   x << "    <body name=\"needle\" pos=\"" << vec(spec.workspace_centre) << "\">\n";
   x << "      <freejoint name=\"needle_free\"/>\n";
@@ -211,6 +272,22 @@ void writeNeedle(std::ostringstream& x, const SceneSpec& spec) {
 }
 
 }  // namespace
+
+double jointStiffness(const NeedleModel& needle) {
+  const double d = 2.0 * needle.shape.wire_radius;
+  const double second_moment = kPi * d * d * d * d / 64.0;
+  return needle.material.youngs_modulus * second_moment / chordLength(needle.shape);
+}
+
+double jointArmature(const NeedleModel& needle, double timestep) {
+  const double omega = needle.material.bending_omega_dt / timestep;
+  return jointStiffness(needle) / (omega * omega);
+}
+
+double jointDamping(const NeedleModel& needle, double timestep) {
+  return 2.0 * needle.material.bending_damping_ratio *
+         std::sqrt(jointStiffness(needle) * jointArmature(needle, timestep));
+}
 
 SceneSpec::SceneSpec() {
   // RCMs 8 cm to either side of and 12 cm above the workspace, shafts pointing at its centre.
@@ -245,33 +322,42 @@ geometry::Pose needleSegmentRestPose(const geometry::NeedleShape& shape, int seg
 
 std::string buildSceneXml(const SceneSpec& spec) {
   std::ostringstream x;
-  const auto& c = spec.contact;
+  const GripPhysics& grip = spec.grip;
   const auto& n = spec.needle;
   x << "<!-- needlebench dual-PSM scene. Generated by needlebench (sim::buildSceneXml); do not "
        "edit by hand. -->\n";
   x << "<mujoco model=\"needlebench_dual_psm\">\n";
   x << "  <compiler angle=\"radian\"/>\n";
   x << "  <option timestep=\"" << num(spec.timestep)
-    << "\" integrator=\"Euler\" cone=\"elliptic\" impratio=\"5\" gravity=\"0 0 -9.81\"/>\n";
+    << "\" integrator=\"Euler\" cone=\"elliptic\" impratio=\"" << num(grip.impratio)
+    << "\" gravity=\"0 0 -9.81\"/>\n";
   x << "  <size njmax=\"3000\" nconmax=\"600\"/>\n";
   x << "  <visual>\n    <global offwidth=\"1280\" offheight=\"1024\"/>\n"
        "    <quality shadowsize=\"2048\"/>\n    <map znear=\"0.01\" zfar=\"5\"/>\n"
        "    <headlight ambient=\"0.35 0.35 0.35\" diffuse=\"0.5 0.5 0.5\"/>\n  </visual>\n";
+  // Jaw inserts take priority in their contacts with the needle: those use the grip's friction,
+  // stiffness and condim (sim/physics.hpp). The needle's own values govern its other contacts.
+  const std::string grip_solver =
+      (grip.solref_damping > 0
+           ? "solref=\"" + num(-1.0 / (grip.solref_timeconst * grip.solref_timeconst)) + ' ' +
+                 num(-grip.solref_damping) + "\""
+           : "solref=\"" + num(grip.solref_timeconst) + " 1\"") +
+      " solimp=\"" + num(grip.solimp) + ' ' + num(grip.solimp) + " 0.001\"";
   x << "  <default>\n";
-  x << "    <default class=\"grip\">\n      <geom condim=\"4\" friction=\"" << num(c.friction)
-    << " 0.005 0.0001\" solref=\"" << num(c.solref_timeconst)
-    << " 1\" solimp=\"0.95 0.99 0.0001\"/>\n    </default>\n";
+  x << "    <default class=\"grip\">\n      <geom priority=\"1\" condim=\"4\" friction=\""
+    << num(grip.friction) << ' ' << num(grip.torsional_friction) << " 0\" " << grip_solver
+    << "/>\n    </default>\n";
   x << "    <default class=\"needle\">\n      <geom type=\"capsule\" size=\""
-    << num(n.shape.wire_radius) << "\" density=\"" << num(n.density)
-    << "\" condim=\"4\" friction=\"" << num(c.friction) << " 0.005 0.0001\" solref=\""
-    << num(c.solref_timeconst) << " 1\" solimp=\"0.95 0.99 0.0001\" contype=\"" << kBitNeedle
-    << "\" conaffinity=\"" << (kBitTable | kBitPsm1 | kBitPsm2)
+    << num(n.shape.wire_radius) << "\" density=\"" << num(n.material.density)
+    << "\" condim=\"3\" friction=\"" << num(grip.friction) << " 0 0\" " << grip_solver
+    << " contype=\"" << kBitNeedle << "\" conaffinity=\"" << (kBitTable | kBitPsm1 | kBitPsm2)
     << "\" rgba=\"0.85 0.85 0.9 1\"/>\n    </default>\n";
   x << "  </default>\n";
   x << "  <asset>\n    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" width=\"256\" "
        "height=\"256\" rgb1=\"0.55 0.35 0.35\" rgb2=\"0.5 0.32 0.32\"/>\n"
-       "    <material name=\"tissue\" texture=\"grid\" texrepeat=\"8 8\" reflectance=\"0\"/>\n"
-       "  </asset>\n";
+       "    <material name=\"tissue\" texture=\"grid\" texrepeat=\"8 8\" reflectance=\"0\"/>\n";
+  writePointMesh(x, n.shape);
+  x << "  </asset>\n";
   x << "  <worldbody>\n";
   x << "    <light name=\"top\" pos=\"0 0 0.5\" dir=\"0 0 -1\" directional=\"true\" "
        "diffuse=\"0.5 0.5 0.5\"/>\n";
@@ -288,17 +374,6 @@ std::string buildSceneXml(const SceneSpec& spec) {
   for (int arm = 0; arm < kArms; ++arm) writeArm(x, spec, arm);
   writeNeedle(x, spec);
   x << "  </worldbody>\n";
-  // Grasp locks: one weld per (arm, needle segment), inactive until a contact-qualified closure
-  // activates it at the current relative pose (sim::GraspLock).
-  x << "  <equality>\n";
-  for (int arm = 0; arm < kArms; ++arm) {
-    for (int i = 0; i < n.shape.segments; ++i) {
-      x << "    <weld name=\"psm" << arm + 1 << "_lock" << i << "\" body1=\"psm" << arm + 1
-        << "_tool_yaw_link\" body2=\"needle_seg" << i << "\" active=\"false\" solref=\""
-        << num(4.0 * spec.timestep) << " 1\"/>\n";
-    }
-  }
-  x << "  </equality>\n";
   x << "  <actuator>\n";
   const auto& g = robot::largeNeedleDriver();
   for (int arm = 0; arm < kArms; ++arm) {
@@ -306,13 +381,13 @@ std::string buildSceneXml(const SceneSpec& spec) {
     for (int i = 0; i < robot::kArmJoints; ++i) {
       const std::string joint = p + g.joint_names[static_cast<std::size_t>(i)];
       x << "    <position name=\"" << joint << "_servo\" joint=\"" << joint << "\" kp=\""
-        << num(kJointPhysics[i].kp) << "\"/>\n";
+        << num(spec.arm.joint[i].kp) << "\"/>\n";
     }
     for (int blade = 1; blade <= 2; ++blade) {
       const std::string joint = p + "jaw" + std::to_string(blade);
       x << "    <position name=\"" << joint << "_servo\" joint=\"" << joint << "\" kp=\""
-        << num(kJawKp) << "\" forcelimited=\"true\" forcerange=\"" << num(-kJawTorqueLimit) << ' '
-        << num(kJawTorqueLimit) << "\"/>\n";
+        << num(spec.arm.blade_kp) << "\" forcelimited=\"true\" forcerange=\""
+        << num(-bladeTorque(spec)) << ' ' << num(bladeTorque(spec)) << "\"/>\n";
     }
   }
   x << "  </actuator>\n";

@@ -8,29 +8,25 @@
 
 #include "geometry/needle_arc.hpp"
 #include "geometry/pose.hpp"
+#include "sim/physics.hpp"
 
 namespace needlebench::sim {
 
 constexpr int kArms = 2;
 
-// Elastic chain of capsules standing in for the steel needle. MuJoCo 2.2 springs are explicit,
-// so the steel value E*I/L (about 1.6 N*m/rad for 16 segments) would need omega*dt << 1 with
-// omega = sqrt(k/I) ~ 3e5 rad/s. We use a softer effective stiffness and joint armature to keep
-// omega*dt ~ 0.2 at dt = 0.5 ms; damping is near-critical. Measured consequences are in the
-// tests (tests/sim/needle_test.cpp) and README.
+// Elastic chain of capsules standing in for the steel needle; its last segment tapers to the
+// point. Material and stability choices: sim/physics.hpp.
 struct NeedleModel {
   geometry::NeedleShape shape;
-  double density = 7850.0;         // kg/m^3, steel
-  double bend_stiffness = 0.05;    // N*m/rad per joint (effective, see above)
-  double bend_damping = 2.0e-4;    // N*m*s/rad, ~critical with the armature below
-  double joint_armature = 2.0e-7;  // kg*m^2, stabilises the explicit spring
+  NeedleMaterial material;
 };
 
-// Contact parameters that hold a thin wire between the jaws (design card, measured values).
-struct GraspContact {
-  double solref_timeconst = 0.002;  // s, ~4 dt
-  double friction = 1.0;
-};
+// Bending stiffness per ball joint of the chain: E*I/L, I = pi d^4 / 64, L the segment chord
+// (N*m/rad). 1.02 N*m/rad for the default 0.8 mm wire in 10 segments.
+double jointStiffness(const NeedleModel& needle);
+// Armature (kg*m^2) and damping (N*m*s/rad) per joint that keep that stiffness stable at dt.
+double jointArmature(const NeedleModel& needle, double timestep);
+double jointDamping(const NeedleModel& needle, double timestep);
 
 // Large needle driver jaws, in the tool-tip frame: blades pivot on the yaw axis (x7) at the tip
 // origin, extend along +z7 and open in the y7 direction.
@@ -38,12 +34,14 @@ struct JawGeometry {
   double length = 0.0095;     // m, pivot to jaw tip
   double thickness = 0.0008;  // m, blade thickness (y7)
   double width = 0.0022;      // m, blade width (x7)
+  double pad_start = 0.0005;  // m from the pivot where the gripping insert begins
 };
 
 struct SceneSpec {
   JawGeometry jaw;
   NeedleModel needle;
-  GraspContact contact;
+  GripPhysics grip;
+  ArmPhysics arm;
   double timestep = 5.0e-4;  // s
   // World poses of the two RCMs (DH base frames). Defaults: either side of the workspace,
   // 12 cm above it, shafts tilted toward it as on a dVRK cart.

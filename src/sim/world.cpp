@@ -1,5 +1,6 @@
 #include "sim/world.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -61,14 +62,13 @@ SceneIndex buildIndex(const mjModel* m, int segments) {
       a.jaw_qpos[static_cast<std::size_t>(b)] = m->jnt_qposadr[j];
       a.jaw_dof[static_cast<std::size_t>(b)] = m->jnt_dofadr[j];
       a.jaw_actuator[static_cast<std::size_t>(b)] = requireId(m, mjOBJ_ACTUATOR, jaw + "_servo");
-      a.pad_geom[static_cast<std::size_t>(b)] = requireId(m, mjOBJ_GEOM, jaw + "_pad");
+      for (const char* part : {"_ridge0", "_ridge1", "_nose"}) {
+        a.blade_geoms[static_cast<std::size_t>(b)].push_back(requireId(m, mjOBJ_GEOM, jaw + part));
+      }
     }
     a.tip_site = requireId(m, mjOBJ_SITE, p + "tool_tip");
     a.rcm_body = requireId(m, mjOBJ_BODY, p + "rcm");
     a.yaw_body = requireId(m, mjOBJ_BODY, p + "tool_yaw_link");
-    for (int s = 0; s < segments; ++s) {
-      a.lock_eq.push_back(requireId(m, mjOBJ_EQUALITY, p + "lock" + std::to_string(s)));
-    }
     // An arm's geoms are those of bodies below its RCM body.
     for (int geom = 0; geom < m->ngeom; ++geom) {
       for (int b = m->geom_bodyid[geom]; b > 0; b = m->body_parentid[b]) {
@@ -85,8 +85,17 @@ SceneIndex buildIndex(const mjModel* m, int segments) {
   idx.needle_dof = m->jnt_dofadr[free];
   for (int s = 0; s < segments; ++s) {
     idx.segment_body.push_back(requireId(m, mjOBJ_BODY, "needle_seg" + std::to_string(s)));
-    idx.segment_geom.push_back(requireId(m, mjOBJ_GEOM, "needle_geom" + std::to_string(s)));
   }
+  idx.geom_segment.assign(static_cast<std::size_t>(m->ngeom), -1);
+  for (int geom = 0; geom < m->ngeom; ++geom) {
+    const auto it =
+        std::find(idx.segment_body.begin(), idx.segment_body.end(), m->geom_bodyid[geom]);
+    if (it == idx.segment_body.end() || m->geom_contype[geom] == 0) continue;
+    idx.geom_segment[static_cast<std::size_t>(geom)] =
+        static_cast<int>(it - idx.segment_body.begin());
+    idx.needle_geoms.push_back(geom);
+  }
+  if (idx.needle_geoms.empty()) throw util::InputError("scene model: the needle has no geoms");
   idx.table_geom = requireId(m, mjOBJ_GEOM, "table");
   idx.camera[0] = requireId(m, mjOBJ_CAMERA, "endo_left");
   idx.camera[1] = requireId(m, mjOBJ_CAMERA, "endo_right");
@@ -136,11 +145,6 @@ World::~World() {
 
 void World::reset() {
   mj_resetData(model_, data_);
-  for (int e = 0; e < model_->neq; ++e) model_->eq_active[e] = scene_->model()->eq_active[e];
-  for (int g = 0; g < model_->ngeom; ++g) {
-    model_->geom_contype[g] = scene_->model()->geom_contype[g];
-    model_->geom_conaffinity[g] = scene_->model()->geom_conaffinity[g];
-  }
   for (int arm = 0; arm < kArms; ++arm) {
     target_[static_cast<std::size_t>(arm)] = armJoints(arm);
     target_velocity_[static_cast<std::size_t>(arm)].setZero();
@@ -150,16 +154,32 @@ void World::reset() {
   mj_forward(model_, data_);
 }
 
+void World::setArmError(int arm, const ArmError& error) {
+  const auto a = static_cast<std::size_t>(arm);
+  // Keep the controller's view (readings, targets) where it was: only the truth moves.
+  const robot::JointVector readings = armJoints(arm);
+  error_[a] = error;
+  const int body = index().arm[a].rcm_body;
+  const mjModel* nominal = scene_->model();
+  const Pose base =
+      geometry::poseFromMujoco(nominal->body_pos + 3 * body, nominal->body_quat + 4 * body) *
+      error.base;
+  geometry::poseToMujoco(base, model_->body_pos + 3 * body, model_->body_quat + 4 * body);
+  setArmJoints(arm, readings);
+  mj_forward(model_, data_);
+}
+
 void World::applyControls() {
   for (int arm = 0; arm < kArms; ++arm) {
     const ArmIndex& a = index().arm[static_cast<std::size_t>(arm)];
     const auto& q = target_[static_cast<std::size_t>(arm)];
     const auto& qd = target_velocity_[static_cast<std::size_t>(arm)];
+    const auto& offset = error_[static_cast<std::size_t>(arm)].joint_offset;
     for (int i = 0; i < robot::kArmJoints; ++i) {
       const int act = a.actuator[static_cast<std::size_t>(i)];
       const int dof = a.dof[static_cast<std::size_t>(i)];
       const double kp = model_->actuator_gainprm[act * mjNGAIN];
-      data_->ctrl[act] = q(i) + model_->dof_damping[dof] / kp * qd(i);
+      data_->ctrl[act] = q(i) + offset(i) + model_->dof_damping[dof] / kp * qd(i);
       // Gravity and Coriolis compensation, as the dVRK controller does.
       data_->qfrc_applied[dof] = data_->qfrc_bias[dof];
     }
@@ -211,7 +231,7 @@ robot::JointVector World::armJoints(int arm) const {
   robot::JointVector q;
   for (int i = 0; i < robot::kArmJoints; ++i)
     q(i) = data_->qpos[a.qpos[static_cast<std::size_t>(i)]];
-  return q;
+  return q - error_[static_cast<std::size_t>(arm)].joint_offset;
 }
 
 robot::JointVector World::armVelocities(int arm) const {
@@ -224,8 +244,9 @@ robot::JointVector World::armVelocities(int arm) const {
 
 void World::setArmJoints(int arm, const robot::JointVector& q) {
   const ArmIndex& a = index().arm[static_cast<std::size_t>(arm)];
+  const auto& offset = error_[static_cast<std::size_t>(arm)].joint_offset;
   for (int i = 0; i < robot::kArmJoints; ++i) {
-    data_->qpos[a.qpos[static_cast<std::size_t>(i)]] = q(i);
+    data_->qpos[a.qpos[static_cast<std::size_t>(i)]] = q(i) + offset(i);
     data_->qvel[a.dof[static_cast<std::size_t>(i)]] = 0.0;
   }
   target_[static_cast<std::size_t>(arm)] = q;

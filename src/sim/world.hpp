@@ -25,12 +25,11 @@ struct ArmIndex {
   std::array<int, 2> jaw_qpos{};
   std::array<int, 2> jaw_dof{};
   std::array<int, 2> jaw_actuator{};
-  std::array<int, 2> pad_geom{};
+  std::array<std::vector<int>, 2> blade_geoms;  // each blade's insert halves and nose
   int tip_site = -1;
   int rcm_body = -1;
-  int yaw_body = -1;         // the distal wrist link the grasp lock welds to
-  std::vector<int> lock_eq;  // weld per needle segment
-  std::vector<int> geoms;    // every collision geom of the arm
+  int yaw_body = -1;       // the distal wrist link carrying the jaws
+  std::vector<int> geoms;  // every collision geom of the arm
 };
 
 struct SceneIndex {
@@ -39,7 +38,8 @@ struct SceneIndex {
   int needle_qpos = -1;  // free joint: 3 position + 4 quaternion
   int needle_dof = -1;
   std::vector<int> segment_body;
-  std::vector<int> segment_geom;
+  std::vector<int> needle_geoms;  // every collision geom of the needle
+  std::vector<int> geom_segment;  // per geom: the needle segment it belongs to, or -1
   int table_geom = -1;
   std::array<int, 2> camera{};  // endo_left, endo_right
 };
@@ -65,6 +65,14 @@ class SceneModel {
   SceneIndex index_;
 };
 
+// How a true arm differs from the nominal one the planner and executors use (camera-robot
+// calibration and joint offsets): world_T_rcm_true = world_T_rcm_nominal * base, and the
+// controller reads q_true - joint_offset, so it servos q_true to target + joint_offset.
+struct ArmError {
+  geometry::Pose base = geometry::Pose::Identity();
+  robot::JointVector joint_offset = robot::JointVector::Zero();
+};
+
 // Mutable simulation state of one worker.
 class World {
  public:
@@ -73,8 +81,12 @@ class World {
   World(const World&) = delete;
   World& operator=(const World&) = delete;
 
-  // Restores the initial state (qpos0, no locks, servo targets at qpos0).
+  // Restores the initial state (qpos0, servo targets at qpos0). Arm errors stay as set.
   void reset();
+
+  // The true arm's deviation from the nominal one (see ArmError); identity/zero by default.
+  void setArmError(int arm, const ArmError& error);
+  const ArmError& armError(int arm) const { return error_[static_cast<std::size_t>(arm)]; }
 
   // Advances n physics steps with gravity compensation of the arms. Throws util::SimulationError
   // on any MuJoCo warning (instability, contact buffer full, bad qacc) or a non-finite state.
@@ -83,8 +95,9 @@ class World {
   double timestep() const { return model_->opt.timestep; }
   long stepCount() const { return steps_; }
 
-  // Arm state and servo targets. setArmJoints teleports (scene setup only); trials move the arms
-  // through setServoTarget and step().
+  // Arm state and servo targets, as the robot's controller sees them: joint readings (true joint
+  // values minus the arm's joint offsets). setArmJoints teleports (scene setup only); trials move
+  // the arms through setServoTarget and step().
   robot::JointVector armJoints(int arm) const;
   robot::JointVector armVelocities(int arm) const;
   void setArmJoints(int arm, const robot::JointVector& q);
@@ -97,6 +110,7 @@ class World {
   void setJawTarget(int arm, double angle);
   double jawTarget(int arm) const { return jaw_target_[static_cast<std::size_t>(arm)]; }
 
+  // True poses (ground truth from the physics, calibration error included).
   geometry::Pose rcmPose(int arm) const;      // world_T_base (DH base frame)
   geometry::Pose toolTipPose(int arm) const;  // world_T_tip from the site
   geometry::Pose yawLinkPose(int arm) const;
@@ -135,6 +149,7 @@ class World {
   std::array<robot::JointVector, kArms> target_{};
   std::array<robot::JointVector, kArms> target_velocity_{};
   std::array<double, kArms> jaw_target_{};
+  std::array<ArmError, kArms> error_{};
   long steps_ = 0;
   StepObserver observer_;
 };

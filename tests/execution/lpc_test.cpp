@@ -27,11 +27,22 @@ class OffsetTracker : public NeedleTracker {
 struct Bench : SceneBench {
   OffsetTracker tracker;
   util::Rng rng{1};
-  PerturbationInjector injector{uncertainty::PerturbationSpec{}, rng};
+  PerturbationInjector injector{uncertainty::PerturbationSpec{}, PerturbationMode::kInjected, rng};
   EventLog log;
-  ExecutionContext ctx{world,   setup,    grasps, thresholds,       validity,
-                       tracker, injector, log,    ExecutorParams{}, planning::PlannerConfig{},
-                       nullptr, {}};
+  HoldWatch watch{closure, grasp::SlipTolerance{}, grasps};
+  ExecutionContext ctx{world,
+                       setup,
+                       grasps,
+                       closure,
+                       watch,
+                       validity,
+                       tracker,
+                       injector,
+                       log,
+                       ExecutorParams{},
+                       planning::PlannerConfig{},
+                       nullptr,
+                       {}};
 
   Segment handoffSegment(const planning::HybridState& s, const planning::HybridState& t) {
     planning::HybridPath path;
@@ -53,7 +64,9 @@ TEST(CorrectTransfer, BlockedStepTowardNonGoalSucceedsTowardGoalFails) {
     planning::HybridState target = s;
     target.needle.translation().z() -= 0.08;
     ExecutionResult result;
+    beginSegment(b.ctx, s.arm);
     const bool ok = correctTransfer(b.ctx, target, is_goal, result);
+    EXPECT_EQ(b.watch.verdict(), grasp::HoldVerdict::kHolding);
     EXPECT_EQ(ok, !is_goal);
     EXPECT_GT(result.corrections, 0) << "it should make progress before the step is invalid";
     EXPECT_LT(b.world.needlePose().translation().z(), s.needle.translation().z() - 0.005);
@@ -68,7 +81,9 @@ TEST(CorrectTransfer, ReachesAReachableTargetWithinEpsilon) {
   target.needle.translation() += Vec3(0.004, -0.003, 0.002);
   ExecutionResult result;
   ASSERT_TRUE(b.validity.transferValid(s, target.needle));
+  beginSegment(b.ctx, s.arm);
   EXPECT_TRUE(correctTransfer(b.ctx, target, true, result));
+  EXPECT_EQ(b.watch.verdict(), grasp::HoldVerdict::kHolding);
   const auto err = geometry::poseError(b.world.needlePose(), target.needle);
   EXPECT_LT(err.position, b.ctx.params.epsilon_position);
   EXPECT_LT(err.rotation, b.ctx.params.epsilon_rotation);
@@ -99,9 +114,11 @@ TEST(CorrectHandoff, LargerPerturbationReplansTheHandoffAtTheObservedPose) {
   ASSERT_EQ(c, HandoffCorrection::kReplanned) << result.detail;
   // The new grasp pose is the target grasp at the observed (shifted) needle pose.
   const Pose tip = b.setup.base[t.arm] * b.setup.kinematics.forward(new_path.approach.q.back());
-  const Pose expected_tip = geometry::makePose(s.needle.translation() + b.tracker.offset,
-                                               Eigen::Matrix3d(s.needle.linear())) *
-                            b.validity.graspTransform(t.grasp);
+  // The physics held needle (what the tracker reports, shifted).
+  const Pose held = b.world.needlePose();
+  const Pose expected_tip =
+      geometry::makePose(held.translation() + b.tracker.offset, Eigen::Matrix3d(held.linear())) *
+      b.validity.graspTransform(t.grasp);
   EXPECT_LT(geometry::poseError(tip, expected_tip).position, 1e-6);
 }
 
@@ -120,6 +137,21 @@ TEST(CorrectHandoff, UnreplannableHandoffFallsBackToOriginalGraspPathWithNewRele
   EXPECT_EQ(new_path.approach.q.back(), original.handoff.approach.q.back());
   EXPECT_FALSE(new_path.retreat.empty());
   EXPECT_FALSE(new_path.to_park.empty());
+}
+
+// SameRS compares each joint in its own unit: the insertion joint in metres, the rest in radians.
+TEST(CorrectHandoff, SameRobotStateUsesEachJointsOwnUnit) {
+  ExecutorParams p;  // 0.02 rad, 0.001 m
+  robot::JointVector a = robot::JointVector::Zero();
+  robot::JointVector b = a;
+  b(2) = 0.0015;  // 1.5 mm of insertion: beyond 1 mm, although far below 0.02 "rad"
+  EXPECT_FALSE(sameRobotState(a, b, p));
+  b(2) = 0.0005;
+  EXPECT_TRUE(sameRobotState(a, b, p));
+  b(4) = 0.019;
+  EXPECT_TRUE(sameRobotState(a, b, p));
+  b(4) = 0.021;
+  EXPECT_FALSE(sameRobotState(a, b, p));
 }
 
 }  // namespace

@@ -20,7 +20,7 @@ struct SceneBench {
                          scene->spec().jaw.length};
   motion::SceneValidity validity{scene, setup, grasps, motion::ValidityOptions{}};
   sim::World world{scene};
-  grasp::ClosureThresholds thresholds;
+  grasp::ClosureSettings closure;
 
   // A valid held state (from the problem generator) and a valid handoff of it to the other arm.
   std::pair<planning::HybridState, planning::HybridState> handoffSituation(std::uint64_t seed) {
@@ -38,9 +38,12 @@ struct SceneBench {
     return {};
   }
 
-  // The needle held at state s.
+  // The needle held at state s (the jaws closed on it through the physics).
   void place(const planning::HybridState& s) {
-    ASSERT_TRUE(motion::placeHeldNeedle(world, setup, grasps, s.arm, grasps[s.grasp], s.needle));
+    std::string why;
+    ASSERT_TRUE(motion::placeHeldNeedle(world, setup, grasps, closure, s.arm, grasps[s.grasp],
+                                        s.needle, &why))
+        << why;
   }
 };
 

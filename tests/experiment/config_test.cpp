@@ -125,6 +125,56 @@ conditions:
   EXPECT_EQ(b.paper->failures[2], 0);
 }
 
+TEST_F(ConfigTest, GraspCalibrationAndPhysicalModeSections) {
+  const ExperimentConfig c = loadExperiment(write("g.yaml", R"(name: g
+needle: {youngs_modulus_gpa: 10}
+grasp: {squeeze: 12.5, friction: 0.3, min_normal_force: 0.2, slip_position: 0.002,
+        slip_rotation: 0.05, drop_time: 0.05, close_time: 0.4}
+calibration: {sigma_base_rotation: 0.01, sigma_base_translation: 0.001,
+              sigma_joint_offset: [0.01, 0.01, 0.0005, 0.02, 0.02, 0.02]}
+executor: {same_rs_rotation: 0.03, same_rs_insertion: 0.002}
+conditions:
+  - label: physical
+    perturbation: {mode: physical}
+  - label: injected
+)"));
+  const ResolvedCondition& a = c.conditions[0];
+  EXPECT_DOUBLE_EQ(a.needle.youngs_modulus, 10e9);
+  EXPECT_DOUBLE_EQ(a.grasp.squeeze, 12.5);
+  EXPECT_DOUBLE_EQ(a.grasp.friction, 0.3);
+  EXPECT_DOUBLE_EQ(a.grasp.min_normal_force, 0.2);
+  EXPECT_DOUBLE_EQ(a.grasp.slip_position, 0.002);
+  EXPECT_DOUBLE_EQ(a.grasp.slip_rotation, 0.05);
+  EXPECT_DOUBLE_EQ(a.grasp.drop_time, 0.05);
+  EXPECT_DOUBLE_EQ(a.grasp.close_time, 0.4);
+  EXPECT_DOUBLE_EQ(a.grasp.open_time, 0.15);  // default
+  EXPECT_DOUBLE_EQ(a.calibration.sigma_base_rotation, 0.01);
+  EXPECT_DOUBLE_EQ(a.calibration.sigma_joint_offset[2], 0.0005);
+  EXPECT_TRUE(a.calibration.any());
+  EXPECT_DOUBLE_EQ(a.executor.same_rs_rotation, 0.03);
+  EXPECT_DOUBLE_EQ(a.executor.same_rs_insertion, 0.002);
+  EXPECT_EQ(a.perturbation.mode, PerturbationMode::kPhysical);
+  EXPECT_EQ(c.conditions[1].perturbation.mode, PerturbationMode::kInjected);
+  EXPECT_FALSE(ResolvedCondition{}.calibration.any());
+}
+
+TEST_F(ConfigTest, NewSectionsAreCheckedStrictly) {
+  std::string m = errorOf("name: t\ngrasp: {squeeze: 80}\nconditions:\n  - label: a\n");
+  EXPECT_NE(m.find(":2:18: key 'grasp.squeeze': must be in [0.1, 50], got 80"), std::string::npos)
+      << m;
+  m = errorOf("name: t\ncalibration: {sigma_joint_offset: [0, 0, 0]}\nconditions:\n  - label: a\n");
+  EXPECT_NE(m.find("key 'calibration.sigma_joint_offset': expected 6 numbers"), std::string::npos)
+      << m;
+  m = errorOf("name: t\nconditions:\n  - label: a\n    perturbation: {mode: snap}\n");
+  EXPECT_NE(m.find("key 'conditions[0].perturbation.mode': expected injected or physical"),
+            std::string::npos)
+      << m;
+  m = errorOf("name: t\nneedle: {bend_stiffness: 1}\nconditions:\n  - label: a\n");
+  EXPECT_NE(m.find("key 'needle.bend_stiffness': unknown key"), std::string::npos) << m;
+  m = errorOf("name: t\ngrasp: {slip_rotation: 0}\nconditions:\n  - label: a\n");
+  EXPECT_NE(m.find("key 'grasp.slip_rotation': must be > 0"), std::string::npos) << m;
+}
+
 TEST_F(ConfigTest, UnknownNestedKeyNamesFileLineColumnAndKey) {
   const std::string path = write("u.yaml", R"(name: t
 conditions:

@@ -1,5 +1,6 @@
-// Grasping, transfer and handoff in the physics: slip of a secure grasp, missed and insecure
-// closures, and a batch of scripted handoffs. Counts are exact for the fixed seed.
+// Handoffs in the physics: a closure beside the wire misses, and a batch of scripted handoffs
+// ends held at the planned grasps. Counts are exact for the fixed seed. (Holding, slip and
+// capacity: tests/grasp.)
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,7 +8,7 @@
 
 #include "grasp/closure.hpp"
 #include "motion/handoff.hpp"
-#include "sim/grasp_lock.hpp"
+#include "sim/grip.hpp"
 
 namespace needlebench::motion {
 namespace {
@@ -15,7 +16,6 @@ namespace {
 using geometry::Pose;
 using geometry::Vec3;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kHandoffs = 100;
 
 struct Fixture {
@@ -24,7 +24,7 @@ struct Fixture {
   ArmSetup setup = makeArmSetup(scene->spec());
   grasp::GraspSet grasps{grasp::GraspSetSpec::paperDefault(), scene->spec().needle.shape,
                          scene->spec().jaw.length};
-  grasp::ClosureThresholds thresholds;
+  grasp::ClosureSettings closure;
   SceneChecker checker{scene};
   sim::World world{scene};
 };
@@ -52,11 +52,13 @@ std::optional<Scripted> findHandoff(Fixture& f, int arm, std::mt19937_64& rng) {
     s.hold = pick(rng);
     s.take = pick(rng);
     if (std::abs(f.grasps[s.hold].arc_angle - f.grasps[s.take].arc_angle) < 0.6) continue;
-    if (!placeHeldNeedle(f.world, f.setup, f.grasps, arm, f.grasps[s.hold], s.needle)) continue;
+    if (!placeHeldNeedle(f.world, f.setup, f.grasps, f.closure, arm, f.grasps[s.hold], s.needle)) {
+      continue;
+    }
     SceneConfiguration c;
     c.q = {f.world.armJoints(0), f.world.armJoints(1)};
     c.needle = s.needle;
-    c.holding[static_cast<std::size_t>(arm)] = true;
+    c.gripping[static_cast<std::size_t>(arm)] = true;
     if (!f.checker.collisionFree(c)) continue;
     s.plan = planHandoff(f.setup, 1 - arm, f.world.armJoints(1 - arm), f.world.armJoints(arm),
                          s.needle, f.grasps.needleToTip(f.grasps[s.take]), &f.checker);
@@ -65,91 +67,32 @@ std::optional<Scripted> findHandoff(Fixture& f, int arm, std::mt19937_64& rng) {
   return std::nullopt;
 }
 
-TEST(Grasp, SecureGraspCarriesNeedleThroughTransferAndWristRoll) {
-  Fixture f;
-  std::mt19937_64 rng(11);
-  // A transfer of 5 cm along x with the needle held by PSM1.
-  std::uniform_int_distribution<int> pick(0, f.grasps.size() - 1);
-  bool ran = false;
-  for (int attempt = 0; attempt < 3000 && !ran; ++attempt) {
-    const int g = pick(rng);
-    Pose from = randomNeedlePose(rng, 0.005);
-    from.translation() = Vec3(-0.025, 0.0, 0.0);
-    Pose to = from;
-    to.translation().x() += 0.05;
-    if (!placeHeldNeedle(f.world, f.setup, f.grasps, 0, f.grasps[g], from)) continue;
-    CheckContext ctx;
-    ctx.checker = &f.checker;
-    ctx.scene.q = {f.world.armJoints(0), f.world.armJoints(1)};
-    ctx.scene.needle = from;
-    ctx.scene.holding = {true, false};
-    ctx.needle_follows_frame = true;
-    const Pose tip_T_needle = f.grasps.needleToTip(f.grasps[g]).inverse();
-    const MotionPlan transfer =
-        planCartesian(f.setup, 0, f.world.armJoints(0), from, to, tip_T_needle, ctx);
-    if (!transfer.ok()) continue;
-    robot::JointVector roll = transfer.trajectory.q.back();
-    roll(3) += 0.5 * kPi;
-    if (!f.setup.kinematics.withinLimits(roll)) continue;
-    ran = true;
-    const int seg = *sim::lockedSegment(f.world, 0);
-    const Pose rel0 = f.world.yawLinkPose(0).inverse() * f.world.segmentPose(seg);
-    ASSERT_TRUE(execute(f.world, transfer.trajectory, f.setup.limits));
-    const double moved = (f.world.needlePose().translation() - from.translation()).norm();
-    EXPECT_NEAR(moved, 0.05, 1e-3);
-    ASSERT_TRUE(execute(f.world,
-                        timeJointMove(0, transfer.trajectory.q.back(), roll, f.setup.limits),
-                        f.setup.limits));
-    const Pose rel1 = f.world.yawLinkPose(0).inverse() * f.world.segmentPose(seg);
-    const auto slip = geometry::poseError(rel0, rel1);
-    std::printf("slip after 5 cm transfer + 90 deg roll: %.4f mm, %.5f rad\n", 1e3 * slip.position,
-                slip.rotation);
-    EXPECT_LT(slip.position, 0.5e-3);
-  }
-  EXPECT_TRUE(ran) << "no reachable 5 cm transfer found";
-}
-
-TEST(Grasp, ClosingBesideTheWireIsMissedAndDoesNotCarry) {
+TEST(Grasp, ClosingShortOfTheWireIsMissedAndDoesNotCarry) {
   Fixture f;
   std::mt19937_64 rng(5);
   auto s = findHandoff(f, 0, rng);
   ASSERT_TRUE(s.has_value());
-  // Shift the receiving grasp 3 mm along the jaw opening direction: the wire is outside the jaws.
+  // Stop the receiving jaws 6 mm short along their axis: the wire lies 2 mm beyond their tip.
   Pose beside = f.grasps.needleToTip(f.grasps[s->take]);
-  beside = beside * geometry::makePose(Vec3(0.0, 0.003, 0.0), geometry::Mat3::Identity());
+  beside = beside * geometry::makePose(Vec3(0.0, 0.0, -0.006), geometry::Mat3::Identity());
   const HandoffPlan plan = planHandoff(f.setup, 1, f.world.armJoints(1), f.world.armJoints(0),
                                        s->needle, beside, nullptr);
   ASSERT_TRUE(plan.ok()) << plan.detail;
-  const HandoffResult r = runHandoff(f.world, f.setup, plan, 1, f.grasps, f.thresholds);
+  const HandoffResult r = runHandoff(f.world, f.setup, plan, 1, f.grasps, f.closure);
   EXPECT_EQ(r.closure.kind, grasp::ClosureKind::kMissed) << r.closure.reason;
-  EXPECT_FALSE(sim::lockedSegment(f.world, 1).has_value());
+  EXPECT_FALSE(sim::holdsNeedle(f.world, 1, f.closure.min_normal_force));
   EXPECT_FALSE(r.released);
   // Not carried: when PSM1 lets go too, nothing holds the needle: it drops away from PSM2's
   // jaws (freely, or onto a link below, but not with them).
   const Pose before = f.world.toolTipPose(1).inverse() * f.world.needlePose();
-  grasp::openJaws(f.world, 0, f.thresholds);
+  grasp::openJaws(f.world, 0, f.closure);
   f.world.step(static_cast<int>(0.3 / f.world.timestep()));
   const Pose after = f.world.toolTipPose(1).inverse() * f.world.needlePose();
-  EXPECT_FALSE(sim::lockedSegment(f.world, 1).has_value());
+  EXPECT_FALSE(sim::holdsNeedle(f.world, 1, f.closure.min_normal_force));
   EXPECT_GT((after.translation() - before.translation()).norm(), 0.003);
 }
 
-TEST(Grasp, ClosingAtTheJawTipIsInsecure) {
-  Fixture f;
-  std::mt19937_64 rng(9);
-  auto s = findHandoff(f, 0, rng);
-  ASSERT_TRUE(s.has_value());
-  grasp::Grasp tip_grasp = f.grasps[s->take];
-  tip_grasp.depth = 0.0003;  // the wire just inside the jaw tip
-  const HandoffPlan plan = planHandoff(f.setup, 1, f.world.armJoints(1), f.world.armJoints(0),
-                                       s->needle, f.grasps.needleToTip(tip_grasp), nullptr);
-  ASSERT_TRUE(plan.ok()) << plan.detail;
-  const HandoffResult r = runHandoff(f.world, f.setup, plan, 1, f.grasps, f.thresholds);
-  EXPECT_EQ(r.closure.kind, grasp::ClosureKind::kInsecure) << r.closure.reason;
-  EXPECT_FALSE(sim::lockedSegment(f.world, 1).has_value());
-}
-
-TEST(Handoff, HundredScriptedHandoffsEndSecureAtThePlannedGrasp) {
+TEST(Handoff, HundredScriptedHandoffsEndHeldAtThePlannedGrasp) {
   Fixture f;
   std::mt19937_64 rng(2020);
   int good = 0, total = 0;
@@ -160,15 +103,15 @@ TEST(Handoff, HundredScriptedHandoffsEndSecureAtThePlannedGrasp) {
     const int giver = i % 2;
     auto s = findHandoff(f, giver, rng);
     ASSERT_TRUE(s.has_value());
-    const HandoffResult r =
-        runHandoff(f.world, f.setup, s->plan, 1 - giver, f.grasps, f.thresholds);
+    const HandoffResult r = runHandoff(f.world, f.setup, s->plan, 1 - giver, f.grasps, f.closure);
     ++total;
     sim_time += f.world.time();
     steps += f.world.stepCount();
     const Pose planned = f.grasps.needleToTip(f.grasps[s->take]);
     const Pose actual = f.world.needlePose().inverse() * f.world.toolTipPose(1 - giver);
     const auto err = geometry::poseError(planned, actual);
-    const bool ok = r.closure.kind == grasp::ClosureKind::kSecure && r.released &&
+    const bool ok = r.closure.kind == grasp::ClosureKind::kHeld && r.released &&
+                    sim::holdsNeedle(f.world, 1 - giver, f.closure.min_normal_force) &&
                     err.position < 1e-3 && err.rotation < 0.05;
     if (ok) {
       ++good;
@@ -179,8 +122,8 @@ TEST(Handoff, HundredScriptedHandoffsEndSecureAtThePlannedGrasp) {
     }
   }
   std::printf(
-      "scripted handoffs: %d/%d secure at the planned grasp (%.1f s simulated, %ld steps)\n%s",
-      good, total, sim_time, steps, failures.c_str());
+      "scripted handoffs: %d/%d held at the planned grasp (%.1f s simulated, %ld steps)\n%s", good,
+      total, sim_time, steps, failures.c_str());
   EXPECT_GE(good, 98);
 }
 

@@ -1,12 +1,11 @@
-// The elastic needle: rest shape, bending under a clamp mismatch, spring-back, and the grasp
-// lock's hold. Measured quantities with tolerances.
+// The elastic needle: rest shape, the stiffness of a steel wire measured by bending it, its
+// settling after a release, and the true arm under calibration error. Measured quantities with
+// tolerances.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "grasp/grasp_set.hpp"
 #include "robot/psm_kinematics.hpp"
-#include "sim/grasp_lock.hpp"
 #include "sim/world.hpp"
 
 namespace needlebench::sim {
@@ -20,41 +19,6 @@ std::shared_ptr<const SceneModel> defaultScene() {
   return scene;
 }
 
-// Places the first `arms` arms' tips at grasps of the needle (held at the workspace centre, plane
-// horizontal) with IK solutions, the two grasp points at least 90 degrees apart.
-struct TwoArmHold {
-  int segment[2] = {-1, -1};
-};
-
-TwoArmHold holdWithArms(World& world, int arms) {
-  const auto& spec = world.scene().spec();
-  const grasp::GraspSet grasps(grasp::GraspSetSpec::paperDefault(), spec.needle.shape,
-                               spec.jaw.length);
-  const robot::PsmKinematics kin;
-  const Pose needle = geometry::makePose(spec.workspace_centre, geometry::Mat3::Identity());
-  world.setNeedlePose(needle);
-  TwoArmHold hold;
-  double used_angle = -10.0;
-  for (int arm = 0; arm < arms; ++arm) {
-    for (const auto& g : grasps.all()) {
-      if (std::abs(g.arc_angle - used_angle) < 1.5) continue;
-      // Prefer grasps near the arm's own side of the needle.
-      const Pose tip = needle * grasps.needleToTip(g);
-      const auto ik = kin.inverse(world.rcmPose(arm).inverse() * tip, robot::JointVector::Zero());
-      if (!ik.ok() || ik.q(2) < 0.05) continue;
-      world.setArmJoints(arm, ik.q);
-      world.setJawAngle(arm, 0.15);
-      world.forward();
-      const double step = spec.needle.shape.arc / spec.needle.shape.segments;
-      hold.segment[arm] =
-          std::min(spec.needle.shape.segments - 1, static_cast<int>(g.arc_angle / step));
-      used_angle = g.arc_angle;
-      break;
-    }
-  }
-  return hold;
-}
-
 TEST(Needle, RestShapeDoesNotDriftInTenSeconds) {
   World world(defaultScene());
   world.model()->opt.gravity[2] = 0.0;  // free-floating: only the bending springs act
@@ -65,56 +29,107 @@ TEST(Needle, RestShapeDoesNotDriftInTenSeconds) {
   EXPECT_LT(world.needleShapeError(), 1e-6);
 }
 
-TEST(Needle, HeldByBothArmsWithMismatchBendsThenSpringsBack) {
-  World world(defaultScene());
-  const TwoArmHold hold = holdWithArms(world, 2);
-  ASSERT_GE(hold.segment[0], 0);
-  ASSERT_GE(hold.segment[1], 0);
-  lockGrasp(world, 0, hold.segment[0]);
-  lockGrasp(world, 1, hold.segment[1]);
-  world.step(1000);
-  const double held_error = world.needleShapeError();
-  EXPECT_LT(held_error, 2e-4) << "consistent holds should keep the rest shape (gravity sag only)";
-
-  // Roll the second arm's wrist by 0.05 rad: the two clamps now disagree and the needle bends.
-  robot::JointVector q = world.servoTarget(1);
-  q(3) += 0.05;
-  world.setServoTarget(1, q);
-  world.step(2000);
-  const double bent_error = world.needleShapeError();
-  EXPECT_GT(bent_error, held_error + 2e-4) << "a 0.05 rad mismatch must bend the needle";
-
-  // Let go with the second arm: the needle springs back toward its rest shape.
-  releaseGrasp(world, 1);
-  world.setJawTarget(1, 0.6);
-  world.step(1000);
-  const double released_error = world.needleShapeError();
-  EXPECT_LT(released_error, 0.25 * bent_error);
-  std::printf("shape error: held %.3f mm, bent %.3f mm, released %.3f mm\n", 1e3 * held_error,
-              1e3 * bent_error, 1e3 * released_error);
+// Equal and opposite couples on the two end segments bend every joint of the chain by tau/k; the
+// end-to-end rotation measures the stiffness per joint against steel's E*I/L (within 5 %), about
+// the needle's normal (in-plane bending), its radial axis and its tangent at the ends.
+TEST(Needle, BendsWithTheStiffnessOfSteelWire) {
+  const NeedleModel& needle = defaultScene()->spec().needle;
+  const double k = jointStiffness(needle);
+  const double d = 2.0 * needle.shape.wire_radius;
+  const double chord =
+      2.0 * needle.shape.radius * std::sin(0.5 * needle.shape.arc / needle.shape.segments);
+  const double steel = 200e9 * 3.14159265358979323846 * std::pow(d, 4) / 64.0 / chord;
+  std::printf("joint stiffness %.3f N*m/rad (steel E*I/L %.3f; G*J/L would be %.3f)\n", k, steel,
+              0.8 * steel);
+  EXPECT_NEAR(k, steel, 1e-9);
+  const int last = needle.shape.segments - 1;
+  const int joints = needle.shape.segments - 1;
+  const double tau = 0.002;  // N*m
+  for (int axis = 0; axis < 3; ++axis) {
+    World world(defaultScene());
+    world.model()->opt.gravity[2] = 0.0;
+    world.setNeedlePose(geometry::makePose(Vec3(0, 0, 0.02), geometry::Mat3::Identity()));
+    world.forward();
+    const Pose rel0 = world.segmentPose(0).inverse() * world.segmentPose(last);
+    // The couple about a fixed world axis; at 0.002 N*m the chain turns by ~18 mrad in all.
+    const Vec3 a = Vec3::Unit(axis);
+    mjData* data = world.data();
+    const int b0 = world.index().segment_body[0];
+    const int b1 = world.index().segment_body[static_cast<std::size_t>(last)];
+    for (int j = 0; j < 3; ++j) {
+      data->xfrc_applied[6 * b0 + 3 + j] = -tau * a(j);
+      data->xfrc_applied[6 * b1 + 3 + j] = tau * a(j);
+    }
+    world.step(static_cast<int>(0.5 / world.timestep()));
+    const Pose rel1 = world.segmentPose(0).inverse() * world.segmentPose(last);
+    const double turned = geometry::rotationAngle(rel0.linear().transpose() * rel1.linear());
+    const double measured = joints * tau / turned;
+    std::printf(
+        "couple about world axis %d: chain turned %.5f rad, stiffness per joint %.3f "
+        "N*m/rad\n",
+        axis, turned, measured);
+    EXPECT_NEAR(measured / k, 1.0, 0.05);
+  }
 }
 
-TEST(GraspLock, HoldsTheNeedleAtTheRelativePoseItLockedAt) {
+// Bent and let go, the chain returns to its rest shape within 50 ms (the bending modes ring at
+// omega = 0.5 / dt and are critically damped): stable at steel's stiffness.
+TEST(Needle, SpringsBackFromABendAndSettles) {
   World world(defaultScene());
-  const TwoArmHold hold = holdWithArms(world, 1);  // the other arm stays retracted
-  ASSERT_GE(hold.segment[0], 0);
-  lockGrasp(world, 0, hold.segment[0]);
-  ASSERT_EQ(lockedSegment(world, 0), hold.segment[0]);
-  const Pose rel0 = world.yawLinkPose(0).inverse() * world.segmentPose(hold.segment[0]);
-  // Swing the holding arm's wrist and yaw.
-  robot::JointVector q = world.servoTarget(0);
-  for (int k = 0; k < 2000; ++k) {
-    q(0) += 2e-5;
-    q(3) += 2e-4;
-    world.setServoTarget(0, q);
-    world.step();
-  }
-  const Pose rel1 = world.yawLinkPose(0).inverse() * world.segmentPose(hold.segment[0]);
-  const auto err = geometry::poseError(rel0, rel1);
-  EXPECT_LT(err.position, 1e-4);
-  EXPECT_LT(err.rotation, 0.01);
-  releaseGrasp(world, 0);
-  EXPECT_FALSE(lockedSegment(world, 0).has_value());
+  world.model()->opt.gravity[2] = 0.0;
+  world.setNeedlePose(geometry::makePose(Vec3(0, 0, 0.02), geometry::Mat3::Identity()));
+  // Bend the first joint by 0.05 rad.
+  const int joint = mj_name2id(world.model(), mjOBJ_JOINT, "needle_bend1");
+  ASSERT_GE(joint, 0);
+  const int adr = world.model()->jnt_qposadr[joint];
+  const Eigen::Quaterniond bend(Eigen::AngleAxisd(0.05, Vec3::UnitZ()));
+  world.data()->qpos[adr] = bend.w();
+  world.data()->qpos[adr + 1] = bend.x();
+  world.data()->qpos[adr + 2] = bend.y();
+  world.data()->qpos[adr + 3] = bend.z();
+  world.forward();
+  const double bent = world.needleShapeError();
+  world.step(100);
+  const double settled = world.needleShapeError();
+  std::printf("bent 0.05 rad at one joint: shape error %.3f mm, after 50 ms %.5f mm\n", 1e3 * bent,
+              1e3 * settled);
+  EXPECT_GT(bent, 1e-4);
+  EXPECT_LT(settled, 0.01 * bent);
+}
+
+// The controller sees readings (true joints minus offsets) and the nominal base; the physics moves
+// the true arm: its tool tip is where the erroneous base and the offset joints put it.
+TEST(ArmError, MovesTheTrueArmNotItsReadings) {
+  World world(defaultScene());
+  const robot::PsmKinematics kin;
+  robot::JointVector q;
+  q << 0.1, -0.2, 0.12, 0.3, 0.1, -0.1;
+  world.setArmJoints(0, q);
+  world.forward();
+  const Pose nominal_tip = world.scene().spec().rcm[0] * kin.forward(q);
+  EXPECT_LT(geometry::poseError(world.toolTipPose(0), nominal_tip).position, 1e-9);
+  ArmError e;
+  e.base = geometry::makePose(Vec3(0.001, -0.002, 0.0005),
+                              geometry::rotationAboutAxis(Vec3(0.3, 1.0, 0.2), 0.01));
+  e.joint_offset << 0.01, -0.005, 0.002, 0.02, 0.0, -0.01;
+  world.setArmError(0, e);
+  // Readings unchanged; the truth moved.
+  EXPECT_LT((world.armJoints(0) - q).cwiseAbs().maxCoeff(), 1e-12);
+  const Pose true_tip = world.scene().spec().rcm[0] * e.base * kin.forward(q + e.joint_offset);
+  EXPECT_LT(geometry::poseError(world.toolTipPose(0), true_tip).position, 1e-9);
+  EXPECT_LT(geometry::poseError(world.toolTipPose(0), true_tip).rotation, 1e-9);
+  // Servoing to the same target keeps the readings there (the controller closes on readings).
+  world.setServoTarget(0, q);
+  world.step(400);
+  EXPECT_LT((world.armJoints(0) - q).cwiseAbs().maxCoeff(), 2e-4);
+  const double moved = (world.toolTipPose(0).translation() - nominal_tip.translation()).norm();
+  std::printf("true tool tip %.2f mm from where the nominal kinematics put it\n", 1e3 * moved);
+  EXPECT_GT(moved, 1e-3);
+  // reset() keeps the error: it belongs to the trial's world, not to its state.
+  world.reset();
+  world.setArmJoints(0, q);
+  world.forward();
+  EXPECT_LT(geometry::poseError(world.toolTipPose(0), true_tip).position, 1e-9);
 }
 
 }  // namespace
