@@ -26,9 +26,11 @@ bool originalGraspPathValid(ExecutionContext& ctx, const Segment& original, cons
   c.q[static_cast<std::size_t>(giving)] = obs.q;
   c.needle = obs.needle;
   c.jaw[static_cast<std::size_t>(receiving)] = ctx.setup.jaw_open;
-  c.gripping[static_cast<std::size_t>(giving)] = true;
+  c.touch[static_cast<std::size_t>(giving)] = motion::NeedleTouch::kHand;
   for (const auto* traj : {&original.handoff.to_pregrasp, &original.handoff.approach}) {
-    c.gripping[static_cast<std::size_t>(receiving)] = traj == &original.handoff.approach;
+    c.touch[static_cast<std::size_t>(receiving)] = traj == &original.handoff.approach
+                                                       ? motion::NeedleTouch::kJawInserts
+                                                       : motion::NeedleTouch::kNone;
     for (const auto& q : traj->q) {
       c.q[static_cast<std::size_t>(receiving)] = q;
       if (!ctx.validity.checker().collisionFree(c)) return false;
@@ -77,7 +79,7 @@ bool correctTransfer(ExecutionContext& ctx, const HybridState& target, bool targ
     motion::CheckContext check;
     check.checker = &ctx.validity.checker();
     check.scene.q[static_cast<std::size_t>(otherArm(arm))] = ctx.world.armJoints(otherArm(arm));
-    check.scene.gripping[static_cast<std::size_t>(arm)] = true;
+    check.scene.touch[static_cast<std::size_t>(arm)] = motion::NeedleTouch::kHand;
     check.needle_follows_frame = true;
     const auto t0 = std::chrono::steady_clock::now();
     const motion::MotionPlan step =

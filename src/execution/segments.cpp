@@ -49,7 +49,7 @@ bool buildSegments(const HybridPath& plan, ExecutionContext& ctx, robot::JointVe
       check.checker = &ctx.validity.checker();
       check.scene.q[static_cast<std::size_t>(otherArm(s.arm))] =
           ctx.setup.park[static_cast<std::size_t>(otherArm(s.arm))];
-      check.scene.gripping[static_cast<std::size_t>(s.arm)] = true;
+      check.scene.touch[static_cast<std::size_t>(s.arm)] = motion::NeedleTouch::kHand;
       check.needle_follows_frame = true;
       seg.transfer = motion::planCartesian(ctx.setup, s.arm, q_holding, s.needle, t.needle,
                                            ctx.validity.graspTransform(s.grasp).inverse(), check);
@@ -111,7 +111,7 @@ ParkCheck recheckPark(ExecutionContext& ctx, int giving, motion::HandoffPlan& pl
   check.checker = &ctx.validity.checker();
   check.scene.q[static_cast<std::size_t>(receiving)] = obs.q;
   check.scene.needle = obs.needle;
-  check.scene.gripping[static_cast<std::size_t>(receiving)] = true;
+  check.scene.touch[static_cast<std::size_t>(receiving)] = motion::NeedleTouch::kHand;
   bool clear = true;
   for (const auto& q : plan.to_park.q) {
     check.scene.q[static_cast<std::size_t>(giving)] = q;

@@ -122,6 +122,7 @@ std::string trialRecordJson(const TrialRecord& r, const std::string& experiment,
   j["wall_time"] = r.wall_time;
   j["planning_time"] = r.planning_time;
   j["replanning_time"] = r.replanning_time;
+  j["calibration_tip_error"] = r.calibration_tip_error;
   json releases = json::array();
   for (const ReleaseMotion& m : r.releases) {
     releases.push_back({{"handoff", m.handoff},
@@ -164,6 +165,7 @@ TrialRecord parseTrialRecord(const std::string& line, std::string* experiment, s
     r.wall_time = numberOr(j, "wall_time", nan);
     r.planning_time = numberOr(j, "planning_time", nan);
     r.replanning_time = numberOr(j, "replanning_time", nan);
+    r.calibration_tip_error = numberOr(j, "calibration_tip_error", 0.0);
     if (j.contains("releases")) {
       for (const json& m : j.at("releases")) {
         ReleaseMotion motion;

@@ -67,6 +67,9 @@ struct TrialRecord {
   double wall_time = 0;        // s
   double planning_time = 0;    // s, initial plan
   double replanning_time = 0;  // s, corrections / global replanning
+  // m: how far the true tool tips start from where the nominal kinematics put them (larger of
+  // the two arms): what the calibration error of the trial amounts to.
+  double calibration_tip_error = 0;
   std::vector<ReleaseMotion> releases;
 };
 

@@ -175,6 +175,78 @@ json optionalNumber(const std::optional<double>& value) {
   return value ? json(*value) : json(nullptr);
 }
 
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
+}
+
+ReleaseStats releaseStats(const std::vector<ReleaseMotion>& releases, int injected) {
+  ReleaseStats st;
+  st.n = static_cast<int>(releases.size());
+  st.injected = injected;
+  if (releases.empty()) return st;
+  std::vector<double> angles, displacements;
+  double weight = 0.0;
+  for (const ReleaseMotion& r : releases) {
+    angles.push_back(r.angle);
+    displacements.push_back(r.displacement);
+    st.normal += r.angle * r.normal;
+    st.radial += r.angle * r.radial;
+    st.tangent += r.angle * r.tangent;
+    weight += r.angle;
+  }
+  if (weight > 0.0) {
+    st.normal /= weight;
+    st.radial /= weight;
+    st.tangent /= weight;
+  }
+  st.median = quantile(angles, 0.5);
+  st.p90 = quantile(angles, 0.9);
+  st.max = quantile(angles, 1.0);
+  st.median_displacement = quantile(displacements, 0.5);
+  return st;
+}
+
+json releaseJson(const ReleaseStats& r) {
+  return {{"n", r.n},
+          {"injected", r.injected},
+          {"median_angle", r.median},
+          {"p90_angle", r.p90},
+          {"max_angle", r.max},
+          {"share_normal", r.normal},
+          {"share_radial", r.radial},
+          {"share_tangent", r.tangent},
+          {"median_displacement", r.median_displacement}};
+}
+
+// The snap table, for the conditions with physical releases ("" when none has any).
+std::string releaseTable(const ExperimentSummary& s) {
+  bool any = false;
+  for (const ConditionSummary& c : s.conditions) any = any || c.releases.n > 0;
+  if (!any) return "";
+  std::ostringstream out;
+  char buf[256];
+  out << "\nNeedle motion in the receiving jaws at each release without an injected "
+         "perturbation (the physical snap):\n\n"
+      << "| " << markdownCell(s.column)
+      << " | Calibration tip error (mm) | Releases | Median (rad) | p90 (rad) | Max (rad) | "
+         "Axis shares Z_p / R_p / T_p | Median displacement (mm) |\n"
+         "|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const ConditionSummary& c : s.conditions) {
+    if (c.releases.n == 0) continue;
+    const ReleaseStats& r = c.releases;
+    std::snprintf(buf, sizeof buf,
+                  " | %.2f | %d | %.4f | %.4f | %.4f | %.2f / %.2f / %.2f | %.3f |\n",
+                  1e3 * c.means.calibration_tip_error, r.n, r.median, r.p90, r.max, r.normal,
+                  r.radial, r.tangent, 1e3 * r.median_displacement);
+    out << "| " << markdownCell(c.label) << buf;
+  }
+  out << "\nAxis shares: squared components of each release's rotation axis in the needle's "
+         "frame at the receiving grasp point, averaged with the rotation angles as weights.\n";
+  return out.str();
+}
+
 }  // namespace
 
 std::string utcNow() {
@@ -264,6 +336,7 @@ ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<Tr
   }
   // Count each (condition, trial) once.
   std::set<std::pair<int, int>> seen;
+  std::vector<std::vector<ReleaseMotion>> physical(s.conditions.size());
   for (const TrialRecord& r : records) {
     if (r.condition < 0 || r.condition >= static_cast<int>(s.conditions.size())) continue;
     if (r.trial < 0 || r.trial >= config.trials) continue;
@@ -290,6 +363,17 @@ ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<Tr
     m.wall_time += r.wall_time;
     m.planning_time += r.planning_time;
     m.replanning_time += r.replanning_time;
+    m.calibration_tip_error += r.calibration_tip_error;
+    for (const ReleaseMotion& release : r.releases) {
+      if (release.injected) {
+        ++c.releases.injected;
+      } else {
+        physical[static_cast<std::size_t>(r.condition)].push_back(release);
+      }
+    }
+  }
+  for (std::size_t k = 0; k < s.conditions.size(); ++k) {
+    s.conditions[k].releases = releaseStats(physical[k], s.conditions[k].releases.injected);
   }
   s.complete = true;
   for (ConditionSummary& c : s.conditions) {
@@ -299,9 +383,10 @@ ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<Tr
     if (c.n > 0) {
       const double n = static_cast<double>(c.n);
       TrialMeans& m = c.means;
-      for (double* v : {&m.final_position_error, &m.final_rotation_error, &m.grasp_position_error,
-                        &m.grasp_rotation_error, &m.handoffs, &m.perturbations, &m.corrections,
-                        &m.sim_time, &m.wall_time, &m.planning_time, &m.replanning_time}) {
+      for (double* v :
+           {&m.final_position_error, &m.final_rotation_error, &m.grasp_position_error,
+            &m.grasp_rotation_error, &m.handoffs, &m.perturbations, &m.corrections, &m.sim_time,
+            &m.wall_time, &m.planning_time, &m.replanning_time, &m.calibration_tip_error}) {
         *v /= n;
       }
     }
@@ -426,8 +511,9 @@ std::string markdownSummary(const ExperimentSummary& s) {
     out << "Paper: the published successes and rate of the same condition (failure classes as "
            "the paper reports them).\n";
   }
-  out << "Failures: F correction failed, I insecure grasp, M missed grasp, D dropped, T out of "
-         "tolerance, E simulation error.\n";
+  out << "Failures: F correction failed, I insecure grasp (the grasp slipped), M missed grasp, "
+         "D dropped, T out of tolerance, E simulation error.\n";
+  out << releaseTable(s);
   const Metadata& m = s.metadata;
   out << "Run: git " << m.git_revision << ", MuJoCo " << m.mujoco_version << ", OMPL "
       << m.ompl_version << ", " << m.compiler << ", " << m.jobs << " job"
@@ -532,7 +618,9 @@ std::string jsonSummary(const ExperimentSummary& s) {
                     {"sim_time", m.sim_time},
                     {"wall_time", m.wall_time},
                     {"planning_time", m.planning_time},
-                    {"replanning_time", m.replanning_time}};
+                    {"replanning_time", m.replanning_time},
+                    {"calibration_tip_error", m.calibration_tip_error}};
+    row["releases"] = releaseJson(c.releases);
     row["config"] = conditionConfigJson(c.config);
     conditions.push_back(std::move(row));
   }

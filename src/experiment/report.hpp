@@ -48,6 +48,18 @@ struct TrialMeans {
   double wall_time = 0;
   double planning_time = 0;
   double replanning_time = 0;
+  double calibration_tip_error = 0;
+};
+
+// The needle's motion in the receiving jaws at the releases of a condition's trials where no
+// perturbation was injected: the physical snap. Angles in rad, displacement in m; the axis
+// shares are angle-weighted means of the per-release shares (sum 1).
+struct ReleaseStats {
+  int n = 0;         // physical releases
+  int injected = 0;  // releases with an injected perturbation (not in the statistics)
+  double median = 0, p90 = 0, max = 0;
+  double normal = 0, radial = 0, tangent = 0;
+  double median_displacement = 0;
 };
 
 struct ConditionSummary {
@@ -64,6 +76,7 @@ struct ConditionSummary {
   std::optional<PaperFigures> paper;
   std::optional<double> paper_change_pp;  // the paper's rate against the paper's control
   TrialMeans means;
+  ReleaseStats releases;
   ResolvedCondition config;
 };
 

@@ -224,6 +224,13 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
                                  s.grasps[problem.start.grasp], problem.start.needle, &why)) {
       throw util::SimulationError("start state not placeable: " + why);
     }
+    for (int arm = 0; arm < sim::kArms; ++arm) {
+      const geometry::Pose believed = s.arms.base[static_cast<std::size_t>(arm)] *
+                                      s.arms.kinematics.forward(world.armJoints(arm));
+      rec.calibration_tip_error =
+          std::max(rec.calibration_tip_error,
+                   (world.toolTipPose(arm).translation() - believed.translation()).norm());
+    }
     world.setStepObserver(observer ? observer->on_step : nullptr);
     const uncertainty::PerturbationSpec pert{c.perturbation.enabled,  c.perturbation.magnitude,
                                              c.perturbation.jitter,   c.perturbation.p_normal,

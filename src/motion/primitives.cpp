@@ -158,16 +158,20 @@ void planBackOff(const ArmSetup& setup, int giving, const robot::JointVector& q_
   ctx.scene.q[static_cast<std::size_t>(other)] = q_other;
   ctx.scene.jaw[static_cast<std::size_t>(giving)] = setup.jaw_open;
   ctx.scene.needle = needle;
-  // The receiver holds; the giver's jaws are open and clear of the wire, and must stay so: its
-  // blades dragged along the needle would pull it out of the receiving jaws.
-  ctx.scene.gripping[static_cast<std::size_t>(other)] = true;
+  // The receiver holds the needle. Backing off along its own jaws, the giver's hand moves straight
+  // away from the wire it just let go of (which a believed needle pose off by the calibration
+  // error may place inside it); any other way out must keep all of it clear of the needle:
+  // blades dragged across it would pull it out of the receiving jaws.
+  ctx.scene.touch[static_cast<std::size_t>(other)] = NeedleTouch::kHand;
+  ctx.scene.touch[static_cast<std::size_t>(giving)] = NeedleTouch::kHand;
   const Pose tip =
       setup.base[static_cast<std::size_t>(giving)] * setup.kinematics.forward(q_giving);
   MotionPlan retreat = planCartesian(
       setup, giving, q_giving, tip, tip * alongJaws(-setup.pregrasp_offset), Pose::Identity(), ctx);
+  ctx.scene.touch[static_cast<std::size_t>(giving)] = NeedleTouch::kNone;
   if (!retreat.ok()) {
     // Backing off along the jaws can run into a wrist limit after a perturbation; pulling the
-    // instrument back along its shaft (insertion only) always keeps the wrist as it is.
+    // instrument back along its shaft (insertion only) keeps the wrist as it is.
     robot::JointVector back = q_giving;
     back(2) -= setup.pregrasp_offset;
     if (back(2) >= setup.min_insertion) {
@@ -211,14 +215,14 @@ HandoffPlan planHandoff(const ArmSetup& setup, int receiving, const robot::Joint
   ctx.scene.q[static_cast<std::size_t>(giving)] = q_giving;
   ctx.scene.jaw[static_cast<std::size_t>(receiving)] = setup.jaw_open;
   ctx.scene.needle = needle;
-  ctx.scene.gripping[static_cast<std::size_t>(giving)] = true;
+  ctx.scene.touch[static_cast<std::size_t>(giving)] = NeedleTouch::kHand;
   const MotionPlan to_pre = planJointMove(setup, receiving, q_receiving, ik_pre.q, ctx);
   if (!to_pre.ok()) {
     plan.failure = to_pre.failure;
     plan.detail = "to pre-grasp: " + to_pre.detail;
     return plan;
   }
-  ctx.scene.gripping[static_cast<std::size_t>(receiving)] = true;
+  ctx.scene.touch[static_cast<std::size_t>(receiving)] = NeedleTouch::kJawInserts;
   const MotionPlan approach =
       planCartesian(setup, receiving, ik_pre.q, tip_pre, tip_grasp, Pose::Identity(), ctx);
   if (!approach.ok()) {

@@ -14,24 +14,39 @@ SceneChecker::SceneChecker(std::shared_ptr<const sim::SceneModel> scene, double 
   data_ = mj_makeData(model_);
   const auto& idx = scene_->index();
   geom_owner_.assign(static_cast<std::size_t>(model_->ngeom), kOwnerWorld);
-  geom_is_pad_.assign(static_cast<std::size_t>(model_->ngeom), false);
+  geom_is_insert_.assign(static_cast<std::size_t>(model_->ngeom), false);
+  geom_is_hand_.assign(static_cast<std::size_t>(model_->ngeom), false);
   for (int arm = 0; arm < sim::kArms; ++arm) {
     for (int g : idx.arm[static_cast<std::size_t>(arm)].geoms) {
       geom_owner_[static_cast<std::size_t>(g)] = arm;
     }
     for (const auto& blade : idx.arm[static_cast<std::size_t>(arm)].blade_geoms) {
-      for (int g : blade) geom_is_pad_[static_cast<std::size_t>(g)] = true;
+      for (int g : blade) geom_is_insert_[static_cast<std::size_t>(g)] = true;
+    }
+    const std::string prefix = "psm" + std::to_string(arm + 1) + "_";
+    for (const char* part : {"clevis", "wrist"}) {
+      const int g = mj_name2id(model_, mjOBJ_GEOM, (prefix + part).c_str());
+      if (g >= 0) geom_is_hand_[static_cast<std::size_t>(g)] = true;
     }
   }
   for (int g : idx.needle_geoms) geom_owner_[static_cast<std::size_t>(g)] = kOwnerNeedle;
 }
 
-// Needle contacts with the jaw inserts of an arm gripping it are meant to be there.
+// Needle contacts with an arm's touch links are meant to be there.
 bool SceneChecker::meantToTouch(const SceneConfiguration& c, int needle_owner, int arm_owner,
                                 int arm_geom) const {
   if (needle_owner != kOwnerNeedle || arm_owner < 0 || arm_owner >= sim::kArms) return false;
   const auto a = static_cast<std::size_t>(arm_owner);
-  return c.gripping[a] && geom_is_pad_[static_cast<std::size_t>(arm_geom)];
+  const auto g = static_cast<std::size_t>(arm_geom);
+  switch (c.touch[a]) {
+    case NeedleTouch::kNone:
+      return false;
+    case NeedleTouch::kJawInserts:
+      return geom_is_insert_[g];
+    case NeedleTouch::kHand:
+      return geom_is_insert_[g] || geom_is_hand_[g];
+  }
+  return false;
 }
 
 SceneChecker::~SceneChecker() {

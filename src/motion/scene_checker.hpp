@@ -14,15 +14,22 @@
 
 namespace needlebench::motion {
 
+// The links of an arm allowed to touch the needle. Contacts hold the needle, so a needle pressed
+// against any other part of an arm (its shaft, the other arm) is a collision.
+enum class NeedleTouch {
+  kNone,        // nothing of the arm
+  kJawInserts,  // closing on it or letting go of it: the jaw inserts only
+  // Holding it: the inserts, the clevis and the wrist link. A believed needle pose off by the
+  // calibration error or tracking noise overlaps these by a few millimetres.
+  kHand,
+};
+
 struct SceneConfiguration {
   std::array<robot::JointVector, sim::kArms> q{};
   std::array<double, sim::kArms> jaw{0.0, 0.0};
   geometry::Pose needle = geometry::Pose::Identity();
-  // An arm holding the needle, closing on it or just letting go of it: its jaw inserts may touch
-  // the needle, nothing else of it may (contacts hold the needle, and a needle pressed against
-  // the holding arm's own wrist or shaft is pushed out of its jaws). The inserts' exemption also
-  // covers a believed needle pose that tracking noise puts a millimetre inside the jaws.
-  std::array<bool, sim::kArms> gripping{false, false};
+  // Which links of each arm may touch the needle (MoveIt's touch links of an attached object).
+  std::array<NeedleTouch, sim::kArms> touch{NeedleTouch::kNone, NeedleTouch::kNone};
 };
 
 class SceneChecker {
@@ -44,8 +51,9 @@ class SceneChecker {
   std::shared_ptr<const sim::SceneModel> scene_;
   mjModel* model_ = nullptr;
   mjData* data_ = nullptr;
-  std::vector<int> geom_owner_;  // -1 world/table, 0/1 arm, 2 needle
-  std::vector<bool> geom_is_pad_;
+  std::vector<int> geom_owner_;       // -1 world/table, 0/1 arm, 2 needle
+  std::vector<bool> geom_is_insert_;  // jaw ridges and noses
+  std::vector<bool> geom_is_hand_;    // clevis and wrist link
   double clearance_;
   long checks_ = 0;
 };

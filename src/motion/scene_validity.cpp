@@ -55,7 +55,7 @@ std::string SceneValidity::whyInvalid(const planning::HybridState& s) const {
   c.q[static_cast<std::size_t>(s.arm)] = ik.q;
   c.q[static_cast<std::size_t>(1 - s.arm)] = setup_.park[static_cast<std::size_t>(1 - s.arm)];
   c.needle = s.needle;
-  c.gripping[static_cast<std::size_t>(s.arm)] = true;
+  c.touch[static_cast<std::size_t>(s.arm)] = NeedleTouch::kHand;
   std::string what;
   if (!checker_->collisionFree(c, &what)) return "collision " + what;
   return "";
@@ -70,7 +70,7 @@ bool SceneValidity::transferValid(const planning::HybridState& from,
   ctx.checker = checker_.get();
   ctx.scene.q[static_cast<std::size_t>(1 - from.arm)] =
       setup_.park[static_cast<std::size_t>(1 - from.arm)];
-  ctx.scene.gripping[static_cast<std::size_t>(from.arm)] = true;
+  ctx.scene.touch[static_cast<std::size_t>(from.arm)] = NeedleTouch::kHand;
   ctx.needle_follows_frame = true;
   const geometry::Pose tip_T_needle = graspTransform(from.grasp).inverse();
   const MotionPlan plan = planCartesian(setup_, from.arm, ik.q, from.needle, to, tip_T_needle, ctx,
@@ -103,8 +103,8 @@ bool SceneValidity::handoffValid(const planning::HybridState& from, int arm, int
   at_grasp.q[static_cast<std::size_t>(arm)] = receiving.q;
   at_grasp.jaw[static_cast<std::size_t>(arm)] = setup_.jaw_open;  // as at the approach's end
   at_grasp.needle = from.needle;
-  at_grasp.gripping[static_cast<std::size_t>(from.arm)] = true;
-  at_grasp.gripping[static_cast<std::size_t>(arm)] = true;
+  at_grasp.touch[static_cast<std::size_t>(from.arm)] = NeedleTouch::kHand;
+  at_grasp.touch[static_cast<std::size_t>(arm)] = NeedleTouch::kJawInserts;
   if (!checker_->collisionFree(at_grasp)) return false;
   const HandoffPlan plan =
       planHandoff(setup_, arm, setup_.park[static_cast<std::size_t>(arm)], giving.q, from.needle,

@@ -253,5 +253,36 @@ TEST(Metadata, CollectFillsVersions) {
   EXPECT_FALSE(m.git_revision.empty());
 }
 
+// Releases without an injected perturbation make the snap statistics; injected ones are only
+// counted. Shares are angle-weighted.
+TEST(ReleaseStats, PhysicalReleasesOnlyWithAngleWeightedShares) {
+  ExperimentConfig c = tableTwoConfig();
+  std::vector<TrialRecord> records = recordsOf(0, "SSF");
+  records[0].releases = {{1, 1, false, 0.01, 1, 0, 0, 0.0001}, {2, 0, true, 0.2, 0, 1, 0, 0.001}};
+  records[1].releases = {{1, 0, false, 0.03, 0, 0, 1, 0.0003}};
+  records[2].releases = {{1, 1, false, 0.02, 0.5, 0.5, 0, 0.0002}};
+  const ExperimentSummary s = summarize(c, records, Metadata{});
+  const ReleaseStats& r = s.conditions[0].releases;
+  EXPECT_EQ(r.n, 3);
+  EXPECT_EQ(r.injected, 1);
+  EXPECT_DOUBLE_EQ(r.median, 0.02);
+  EXPECT_DOUBLE_EQ(r.max, 0.03);
+  EXPECT_NEAR(r.normal, (0.01 + 0.01) / 0.06, 1e-12);
+  EXPECT_NEAR(r.radial, 0.01 / 0.06, 1e-12);
+  EXPECT_NEAR(r.tangent, 0.03 / 0.06, 1e-12);
+  EXPECT_NEAR(r.median_displacement, 0.0002, 1e-15);
+  EXPECT_EQ(s.conditions[1].releases.n, 0);
+  const std::string md = markdownSummary(s);
+  EXPECT_NE(md.find("| 0.01 | 0.00 | 3 | 0.0200 | 0.0300 | 0.0300 | 0.33 / 0.17 / 0.50 | 0.200 |"),
+            std::string::npos)
+      << md;
+  const auto j = nlohmann::json::parse(jsonSummary(s));
+  EXPECT_EQ(j["conditions"][0]["releases"]["n"], 3);
+  EXPECT_EQ(j["conditions"][0]["releases"]["injected"], 1);
+  // A summary without any physical release has no snap table.
+  EXPECT_EQ(markdownSummary(summarize(c, recordsOf(0, "SS"), Metadata{})).find("physical snap"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace needlebench::experiment

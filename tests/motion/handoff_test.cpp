@@ -58,7 +58,7 @@ std::optional<Scripted> findHandoff(Fixture& f, int arm, std::mt19937_64& rng) {
     SceneConfiguration c;
     c.q = {f.world.armJoints(0), f.world.armJoints(1)};
     c.needle = s.needle;
-    c.gripping[static_cast<std::size_t>(arm)] = true;
+    c.touch[static_cast<std::size_t>(arm)] = NeedleTouch::kHand;
     if (!f.checker.collisionFree(c)) continue;
     s.plan = planHandoff(f.setup, 1 - arm, f.world.armJoints(1 - arm), f.world.armJoints(arm),
                          s.needle, f.grasps.needleToTip(f.grasps[s.take]), &f.checker);
