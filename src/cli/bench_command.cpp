@@ -45,6 +45,7 @@ struct BenchOptions {
   std::string file = std::string(NB_SOURCE_DIR) + "/experiments/smoke.yaml";
   int trials = 3;             // per condition: ~1 minute for the smoke experiment on two cores
   int planning_problems = 0;  // > 0: the planning benchmark instead
+  std::vector<std::string> settings;  // --set SECTION.KEY=VALUE
 };
 
 // A fresh directory under the system temp dir, removed with its contents at scope exit.
@@ -85,11 +86,17 @@ double cpuSeconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-// The default scene with the needle held by one arm (the start state of a drawn problem), the
-// other arm parked: the load of a transfer segment without its motion.
-StepRate measureStepRate(double seconds) {
+// This thread's CPU seconds: a step cost that other processes on the machine do not inflate.
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// The condition's scene with the needle held by one arm (the start state of a drawn problem), the
+// other arm parked: the load of a transfer segment without its motion. Costs in thread CPU time.
+StepRate measureStepRate(const experiment::ResolvedCondition& c, double seconds) {
   const auto t0 = Clock::now();
-  const experiment::ResolvedCondition c;
   const experiment::ConditionScene setup(c);
   const auto& scene = setup.scene;
   const motion::ArmSetup& arms = setup.arms;
@@ -107,7 +114,7 @@ StepRate measureStepRate(double seconds) {
                                grasps[problem->start.grasp], problem->start.needle, &why)) {
     throw std::runtime_error("bench: start state not placeable: " + why);
   }
-  world.step(400);  // settle the grip (0.2 s) so contacts are steady
+  world.step(static_cast<int>(0.2 / world.timestep()));  // settle the grip: steady contacts
 
   StepRate r;
   r.setup_s = setup_s;
@@ -122,16 +129,16 @@ StepRate measureStepRate(double seconds) {
   long world_steps = 0;
   const auto start = Clock::now();
   while (since(start) < seconds) {
-    auto t = Clock::now();
+    double t = threadCpuSeconds();
     world.step(kChunk);
-    world_wall += since(t);
+    world_wall += threadCpuSeconds() - t;
     world_steps += kChunk;
-    t = Clock::now();
+    t = threadCpuSeconds();
     for (int i = 0; i < kChunk; ++i) {
       mj_step(m, d);
       contacts += d->ncon;
     }
-    r.wall += since(t);
+    r.wall += threadCpuSeconds() - t;
     r.steps += kChunk;
   }
   r.mj_step_s = r.wall / static_cast<double>(r.steps);
@@ -260,6 +267,7 @@ void benchCommand(const BenchOptions& o) {
   }
   experiment::ExperimentConfig config = experiments.front();
   experiment::applyTrialsOverride(config, o.trials);
+  for (const auto& s : o.settings) experiment::applySetting(config, s);
   const int total = config.trials * static_cast<int>(config.conditions.size());
   // Other processes skew every figure here, the parallel efficiency most: say how busy we were.
   double load[1] = {0.0};
@@ -267,13 +275,13 @@ void benchCommand(const BenchOptions& o) {
   std::fprintf(stderr, "needlebench bench: mj_step for %.1f s, then %d trials of %s twice...\n",
                o.seconds, total, config.name.c_str());
 
-  const StepRate step = measureStepRate(o.seconds);
+  const StepRate step = measureStepRate(config.conditions.front(), o.seconds);
   const TimedBatch one = timeBatch(config, 1);
   const TimedBatch two = timeBatch(config, 2);
 
   // Where the single-threaded wall time went. No observer runs in these trials, so wall time is
   // planning + physics + everything else (IK, collision checks, setup, bookkeeping).
-  const double dt = sim::SceneSpec{}.timestep;
+  const double dt = config.conditions.front().simulation.timestep;
   double wall = 0, planning = 0, replanning = 0, steps = 0;
   for (const auto& r : one.batch.records) {
     wall += r.wall_time;
@@ -298,12 +306,12 @@ void benchCommand(const BenchOptions& o) {
               have_load ? fmt("%.2f", load[0]).c_str() : "unknown");
   std::printf("| %-34s | %s |\n|%s|%s|\n", "measure", "value", std::string(36, '-').c_str(),
               std::string(60, '-').c_str());
-  row("mj_step, held needle (dt 0.5 ms)",
-      fmt("%.0f steps/s (%.1f us/step, %.1f contacts), %.1fx real time", 1.0 / step.mj_step_s,
-          1e6 * step.mj_step_s, step.contacts, dt / step.mj_step_s) +
+  row(fmt("mj_step, held needle (dt %.2f ms)", 1e3 * dt).c_str(),
+      fmt("%.1f us/step CPU (%.0f steps/s, %.1f contacts), %.1fx real time", 1e6 * step.mj_step_s,
+          1.0 / step.mj_step_s, step.contacts, dt / step.mj_step_s) +
           (step.still_held ? "" : "; grip lost during the run"));
   row("World::step (controls + checks)",
-      fmt("%.0f steps/s (%.1f us/step)", 1.0 / step.world_step_s, 1e6 * step.world_step_s));
+      fmt("%.1f us/step CPU (%.0f steps/s)", 1e6 * step.world_step_s, 1.0 / step.world_step_s));
   row("scene setup (compile + validity)", fmt("%.0f ms", 1e3 * step.setup_s));
   row(("trials, jobs=1 (" + config.name + ")").c_str(), batchRow(one));
   row("trials, jobs=2", batchRow(two));
@@ -320,6 +328,9 @@ void benchCommand(const BenchOptions& o) {
   row("  outside mj_step and planning", fmt("%.1f s (%.0f%%)", other, other * pct));
   row("  of which World::step overhead",
       fmt("%.1f s (%.0f%%)", world_physics - physics, (world_physics - physics) * pct));
+  row("trial cost / (steps x bare step)",
+      fmt("%.2f (CPU %.1f s over %.0f steps at %.1f us)", physics > 0 ? one.cpu / physics : 0.0,
+          one.cpu, steps, 1e6 * step.mj_step_s));
   std::printf(
       "\nThe per-step cost is measured with the needle locked in one gripper; closures, with "
       "jaw\ncontacts, cost more, so the mj_step share is an estimate. Planning includes redrawn "
@@ -339,6 +350,7 @@ void addBenchCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--trials", o->trials, "Trials per condition (jobs=1 and jobs=2 each run them)")
       ->capture_default_str();
+  cmd->add_option("--set", o->settings, "SECTION.KEY=VALUE, as for run");
   cmd->add_option("--planning", o->planning_problems,
                   "Instead: plan this many random problems on the real scene and report times");
   cmd->callback([o] { benchCommand(*o); });

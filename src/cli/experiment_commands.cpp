@@ -50,12 +50,16 @@ class InterruptWatch {
 
 struct RunOptions {
   std::string file;
+  std::vector<std::string> settings;  // --set SECTION.KEY=VALUE
   std::string out = "out/run";
   experiment::BatchOptions batch;  // the command line fills it directly
 };
 
 void runCommand(RunOptions o) {
   auto experiments = experiment::loadExperimentList(o.file);
+  for (auto& e : experiments) {
+    for (const auto& s : o.settings) experiment::applySetting(e, s);
+  }
   o.batch.out_dir = o.out;
   const experiment::BatchOptions& batch = o.batch;
   std::atomic<bool> stop{false};
@@ -83,6 +87,7 @@ struct TrialOptions {
   int condition = 0;
   int trial = 0;
   std::optional<std::uint64_t> seed;
+  std::vector<std::string> settings;
   std::string frames_dir;
   double frames_every_ms = 100.0;
   std::string camera = "endo_left";
@@ -108,6 +113,7 @@ void trialCommand(const TrialOptions& o) {
   if (o.trial < 0) throw util::InputError("--trial must be >= 0");
   experiment::ExperimentConfig cfg = *config;
   experiment::applyOverrides(cfg, std::nullopt, o.seed);
+  for (const auto& s : o.settings) experiment::applySetting(cfg, s);
   const auto& condition = cfg.conditions[static_cast<std::size_t>(o.condition)];
   const std::uint64_t seed = experiment::seedOf(cfg, o.condition, o.trial);
   experiment::PhysicsTrialRunner runner;
@@ -163,6 +169,8 @@ void addRunCommand(CLI::App& app) {
   cmd->add_flag("--resume", o->batch.resume, "Continue an interrupted run in --out");
   cmd->add_flag("--quiet,-q", o->batch.quiet, "No progress line");
   cmd->add_option("--condition", o->batch.only_conditions, "Only these condition indices");
+  cmd->add_option("--set", o->settings,
+                  "SECTION.KEY=VALUE for every condition, e.g. simulation.timestep=0.001");
   cmd->callback([o] { runCommand(*o); });
 }
 
@@ -178,6 +186,7 @@ void addTrialCommand(CLI::App& app) {
   cmd->add_option("--frames-every", o->frames_every_ms, "Milliseconds of simulated time per frame")
       ->capture_default_str();
   cmd->add_option("--camera", o->camera, "Camera for frames")->capture_default_str();
+  cmd->add_option("--set", o->settings, "SECTION.KEY=VALUE, as for run");
   cmd->callback([o] { trialCommand(*o); });
 }
 

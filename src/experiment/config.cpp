@@ -277,6 +277,21 @@ void parseGrasp(const Section& s, GraspConfig& c) {
   s.readDouble("drop_time", c.drop_time, Range::positive());
 }
 
+void parseSimulation(const Section& s, SimulationConfig& c) {
+  s.readDouble("timestep", c.timestep, Range::closed(0.0001, 0.002));
+  s.readInt("solver_iterations", c.solver_iterations, 1, 1000);
+  s.readDouble("solver_tolerance", c.solver_tolerance, Range::positive());
+}
+
+void parseMotion(const Section& s, MotionConfig& c) {
+  s.readDouble("linear_speed", c.linear_speed, Range::closed(0.001, 0.2));
+  s.readDouble("angular_speed", c.angular_speed, Range::closed(0.01, 5));
+  s.readDouble("outer_joint_speed", c.outer_joint_speed, Range::closed(0.01, 5));
+  s.readDouble("insertion_speed", c.insertion_speed, Range::closed(0.001, 0.5));
+  s.readDouble("wrist_joint_speed", c.wrist_joint_speed, Range::closed(0.01, 10));
+  s.readDouble("settle_time", c.settle_time, Range::closed(0, 1));
+}
+
 void parseCalibration(const Section& s, CalibrationConfig& c) {
   s.readDouble("sigma_base_rotation", c.sigma_base_rotation, Range::closed(0, 0.2));
   s.readDouble("sigma_base_translation", c.sigma_base_translation, Range::closed(0, 0.02));
@@ -367,6 +382,11 @@ std::vector<std::string> sectionKeys(const std::string& section) {
     return {"squeeze",    "friction",  "min_normal_force", "close_command", "open_command",
             "close_time", "open_time", "slip_position",    "slip_rotation", "drop_time"};
   }
+  if (section == "simulation") return {"timestep", "solver_iterations", "solver_tolerance"};
+  if (section == "motion") {
+    return {"linear_speed",    "angular_speed",     "outer_joint_speed",
+            "insertion_speed", "wrist_joint_speed", "settle_time"};
+  }
   if (section == "calibration") {
     return {"sigma_base_rotation", "sigma_base_translation", "sigma_joint_offset"};
   }
@@ -433,6 +453,8 @@ void applySections(const Section& parent, ConditionSettings& c) {
   parseGraspSet(subSection(parent, "grasp_set"), c.grasp_set);
   parsePlanner(subSection(parent, "planner"), c.planner);
   parseExecutor(subSection(parent, "executor"), c.executor);
+  parseSimulation(subSection(parent, "simulation"), c.simulation);
+  parseMotion(subSection(parent, "motion"), c.motion);
   parseCalibration(subSection(parent, "calibration"), c.calibration);
   parsePerturbation(subSection(parent, "perturbation"), c.perturbation);
   parseTracker(subSection(parent, "tracker"), c.tracker);
@@ -616,6 +638,33 @@ std::vector<ExperimentConfig> loadExperimentList(const std::string& path) {
     list.push_back(std::move(config));
   }
   return list;
+}
+
+void applySetting(ExperimentConfig& config, const std::string& assignment) {
+  const std::string where = "--set " + assignment;
+  const auto eq = assignment.find('=');
+  const auto dot = assignment.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq || dot == 0 ||
+      dot + 1 == eq) {
+    throw util::InputError(where + ": expected SECTION.KEY=VALUE, e.g. simulation.timestep=0.001");
+  }
+  const std::string section = assignment.substr(0, dot);
+  const std::string key = assignment.substr(dot + 1, eq - dot - 1);
+  YAML::Node value;
+  try {
+    value = YAML::Load(assignment.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw util::InputError(where + ": YAML syntax error in the value: " + e.msg);
+  }
+  YAML::Node root;
+  root[section][key] = value;
+  const std::vector<std::string> overridable = {
+      "needle", "grasp",       "grasp_set",    "planner", "executor", "simulation",
+      "motion", "calibration", "perturbation", "tracker", "tolerance"};
+  for (ResolvedCondition& c : config.conditions) {
+    const Section parent(where, root, "", overridable);
+    applySections(parent, c);
+  }
 }
 
 void applyTrialsOverride(ExperimentConfig& config, int trials) {

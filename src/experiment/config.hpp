@@ -48,6 +48,17 @@
 //     step_length: m (0.01) > 0
 //     step_rotation: rad (0.25) > 0
 //     max_iterations: int (50) 1..1000
+//   simulation:                         the physics engine (changing it changes the physics)
+//     timestep: s (0.0005) 0.0001..0.002
+//     solver_iterations: int (100) 1..1000
+//     solver_tolerance: (1e-8) > 0
+//   motion:                             speeds the arms move at (dVRK-realistic defaults)
+//     linear_speed: m/s (0.02) 0.001..0.2      tool tip (or needle, in transfers)
+//     angular_speed: rad/s (0.5) 0.01..5
+//     outer_joint_speed: rad/s (1.0) 0.01..5   outer yaw and pitch in joint moves
+//     insertion_speed: m/s (0.08) 0.001..0.5
+//     wrist_joint_speed: rad/s (3.0) 0.01..10
+//     settle_time: s (0.05) 0..1               held at the end of each trajectory
 //   calibration:                        per-trial error of the true arms, from the trial's stream
 //     sigma_base_rotation: rad (0) 0..0.2     each arm's base: Gaussian angle, random axis
 //     sigma_base_translation: m (0) 0..0.02   each arm's base: Gaussian per axis
@@ -78,8 +89,8 @@
 //     control_condition: int            index into conditions (exclusive with control)
 //   conditions: list of 1..100 (required)
 //     - label: string (required)
-//       needle, grasp, grasp_set, planner, executor, calibration, perturbation, tracker,
-//       tolerance:
+//       needle, grasp, grasp_set, planner, executor, simulation, motion, calibration,
+//       perturbation, tracker, tolerance:
 //             partial overrides of the experiment-level sections, same keys and checks
 //       paper:                          the paper's figures, for the side-by-side columns
 //         successes: int (required) 0..trials
@@ -122,6 +133,30 @@ struct GraspConfig {
   double slip_position = 0.001;   // m
   double slip_rotation = 0.1;     // rad
   double drop_time = 0.02;        // s
+};
+
+struct SimulationConfig {
+  double timestep = 5e-4;  // s
+  int solver_iterations = 100;
+  double solver_tolerance = 1e-8;
+  bool operator==(const SimulationConfig& o) const {
+    return timestep == o.timestep && solver_iterations == o.solver_iterations &&
+           solver_tolerance == o.solver_tolerance;
+  }
+};
+
+struct MotionConfig {
+  double linear_speed = 0.02;      // m/s
+  double angular_speed = 0.5;      // rad/s
+  double outer_joint_speed = 1.0;  // rad/s
+  double insertion_speed = 0.08;   // m/s
+  double wrist_joint_speed = 3.0;  // rad/s
+  double settle_time = 0.05;       // s
+  bool operator==(const MotionConfig& o) const {
+    return linear_speed == o.linear_speed && angular_speed == o.angular_speed &&
+           outer_joint_speed == o.outer_joint_speed && insertion_speed == o.insertion_speed &&
+           wrist_joint_speed == o.wrist_joint_speed && settle_time == o.settle_time;
+  }
 };
 
 // Calibration and kinematic error of the true arms (drawn per trial and arm).
@@ -217,6 +252,8 @@ struct ConditionSettings {
   GraspSetConfig grasp_set;
   PlannerConfig planner;
   ExecutorConfig executor;
+  SimulationConfig simulation;
+  MotionConfig motion;
   CalibrationConfig calibration;
   PerturbationConfig perturbation;
   TrackerConfig tracker;
@@ -266,6 +303,11 @@ ExperimentConfig loadExperiment(const std::string& path);
 // Loads a list file (`include: [...]`, relative paths) or a plain experiment file (a list of one).
 // Experiment names must be unique within the list.
 std::vector<ExperimentConfig> loadExperimentList(const std::string& path);
+
+// `--set SECTION.KEY=VALUE`: one key of an overridable section (needle, grasp, simulation,
+// motion, ...) set in every condition, VALUE read as YAML (a number, a list, a word) and checked
+// exactly as the same key in a file. Throws util::InputError naming the assignment.
+void applySetting(ExperimentConfig& config, const std::string& assignment);
 
 // Command-line overrides (--trials N, --seed S). Throw util::InputError when out of range.
 void applyTrialsOverride(ExperimentConfig& config, int trials);

@@ -123,6 +123,15 @@ json conditionConfigJson(const ResolvedCondition& c) {
                 {"slip_position", c.grasp.slip_position},
                 {"slip_rotation", c.grasp.slip_rotation},
                 {"drop_time", c.grasp.drop_time}};
+  j["simulation"] = {{"timestep", c.simulation.timestep},
+                     {"solver_iterations", c.simulation.solver_iterations},
+                     {"solver_tolerance", c.simulation.solver_tolerance}};
+  j["motion"] = {{"linear_speed", c.motion.linear_speed},
+                 {"angular_speed", c.motion.angular_speed},
+                 {"outer_joint_speed", c.motion.outer_joint_speed},
+                 {"insertion_speed", c.motion.insertion_speed},
+                 {"wrist_joint_speed", c.motion.wrist_joint_speed},
+                 {"settle_time", c.motion.settle_time}};
   j["calibration"] = {{"sigma_base_rotation", c.calibration.sigma_base_rotation},
                       {"sigma_base_translation", c.calibration.sigma_base_translation},
                       {"sigma_joint_offset", c.calibration.sigma_joint_offset}};

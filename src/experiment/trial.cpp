@@ -19,10 +19,12 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Conditions with the same scene physics share one compiled scene and world per worker.
-bool sameScene(const ResolvedCondition& a, const NeedleConfig& needle, const GraspConfig& grasp) {
-  return a.needle == needle && a.grasp.squeeze == grasp.squeeze &&
-         a.grasp.friction == grasp.friction;
+// Conditions with the same scene physics and arm motion share one compiled scene, arm setup and
+// world per worker.
+bool sameSetup(const ResolvedCondition& a, const ResolvedCondition& b) {
+  return a.needle == b.needle && a.grasp.squeeze == b.grasp.squeeze &&
+         a.grasp.friction == b.grasp.friction && a.simulation == b.simulation &&
+         a.motion == b.motion;
 }
 
 bool sameGrasps(const GraspSetConfig& a, const GraspSetConfig& b) {
@@ -72,7 +74,21 @@ sim::SceneSpec sceneSpecFor(const ResolvedCondition& c) {
   spec.needle.material.youngs_modulus = c.needle.youngs_modulus;
   spec.grip.squeeze = c.grasp.squeeze;
   spec.grip.friction = c.grasp.friction;
+  spec.timestep = c.simulation.timestep;
+  spec.solver_iterations = c.simulation.solver_iterations;
+  spec.solver_tolerance = c.simulation.solver_tolerance;
   return spec;
+}
+
+motion::MotionLimits motionLimitsFor(const MotionConfig& c) {
+  motion::MotionLimits m;
+  m.linear_speed = c.linear_speed;
+  m.angular_speed = c.angular_speed;
+  m.outer_joint_speed = c.outer_joint_speed;
+  m.insertion_speed = c.insertion_speed;
+  m.wrist_joint_speed = c.wrist_joint_speed;
+  m.settle_time = c.settle_time;
+  return m;
 }
 
 grasp::ClosureSettings closureSettingsFor(const GraspConfig& c) {
@@ -121,7 +137,7 @@ planning::PlannerConfig plannerConfigFor(const PlannerConfig& c) {
 
 ConditionScene::ConditionScene(const ResolvedCondition& c)
     : scene(std::make_shared<const sim::SceneModel>(sceneSpecFor(c))),
-      arms(motion::makeArmSetup(scene->spec())),
+      arms(motion::makeArmSetup(scene->spec(), motionLimitsFor(c.motion))),
       grasps(grasp::GraspSetSpec{c.grasp_set.arc_positions_rad, c.grasp_set.depths_m,
                                  c.grasp_set.tilts_rad, c.grasp_set.rolls_rad},
              scene->spec().needle.shape, scene->spec().jaw.length) {
@@ -131,17 +147,11 @@ ConditionScene::ConditionScene(const ResolvedCondition& c)
   validity = std::make_unique<motion::SceneValidity>(scene, arms, grasps, options);
 }
 
-// A worker's world for one needle model and grasp set.
+// A worker's world for the scene, arms and grasp set of the conditions that share them.
 struct PhysicsTrialRunner::Setup : ConditionScene {
   explicit Setup(const ResolvedCondition& c)
-      : ConditionScene(c),
-        needle(c.needle),
-        grasp(c.grasp),
-        grasp_config(c.grasp_set),
-        world(std::make_unique<sim::World>(scene)) {}
-  NeedleConfig needle;
-  GraspConfig grasp;
-  GraspSetConfig grasp_config;
+      : ConditionScene(c), made_for(c), world(std::make_unique<sim::World>(scene)) {}
+  ResolvedCondition made_for;  // the condition it was built for (sameSetup decides sharing)
   std::unique_ptr<sim::World> world;
 };
 
@@ -150,7 +160,7 @@ PhysicsTrialRunner::~PhysicsTrialRunner() = default;
 
 PhysicsTrialRunner::Setup& PhysicsTrialRunner::setupFor(const ResolvedCondition& c) {
   for (auto& s : setups_) {
-    if (sameScene(c, s->needle, s->grasp) && sameGrasps(s->grasp_config, c.grasp_set)) return *s;
+    if (sameSetup(c, s->made_for) && sameGrasps(s->made_for.grasp_set, c.grasp_set)) return *s;
   }
   setups_.push_back(std::make_unique<Setup>(c));
   return *setups_.back();

@@ -45,8 +45,9 @@ const char* toString(MotionFailure f) {
   return "unknown";
 }
 
-ArmSetup makeArmSetup(const sim::SceneSpec& spec) {
+ArmSetup makeArmSetup(const sim::SceneSpec& spec, MotionLimits limits) {
   ArmSetup setup;
+  setup.limits = limits;
   setup.base = spec.rcm;
   for (int arm = 0; arm < sim::kArms; ++arm) {
     // Park: shaft toward the workspace centre, tip 7 cm from the RCM, wrist straight.

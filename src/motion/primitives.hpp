@@ -28,7 +28,7 @@ struct ArmSetup {
   double jaw_open = 0.6;        // rad, jaws while approaching
   MotionLimits limits;
 };
-ArmSetup makeArmSetup(const sim::SceneSpec& spec);
+ArmSetup makeArmSetup(const sim::SceneSpec& spec, MotionLimits limits = MotionLimits());
 
 enum class MotionFailure { kNone, kUnreachable, kJointLimits, kDiscontinuous, kCollision };
 const char* toString(MotionFailure f);

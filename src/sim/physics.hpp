@@ -51,10 +51,10 @@ struct GripPhysics {
   // Contact softness. MuJoCo's penetration under a steady force F is r = F (1-d) / (d m k), with
   // d the impedance (solimp), m the effective mass at the contact (the needle's, ~1e-5 kg) and
   // k = 1/timeconst^2. A wire of 15 mg squeezed with 10 N needs d close to 1 and the shortest
-  // stable time constant (2 dt, MuJoCo's guidance) to stay within 0.1 mm.
-  double solref_timeconst = 1.0e-3;  // s, 2 * timestep
-  double solref_damping = 0;         // 1/s; > 0: direct stiffness 1/timeconst^2 and this damping
-  double solimp = 0.9999;            // impedance (dmin = dmax: no softening at first touch)
+  // stable time constant (2 dt, MuJoCo's guidance) to stay within 0.1 mm: 0.005 mm at
+  // dt = 0.5 ms, 0.015 mm at 1 ms (measured).
+  double solref_steps = 2.0;  // time constant in timesteps
+  double solimp = 0.9999;     // impedance (dmin = dmax: no softening at first touch)
   // Friction is as stiff as the normal direction times this ratio (elliptic cones): a high ratio
   // keeps a held wire from creeping under a load below its friction capacity.
   double impratio = 300.0;  // measured: 100 creeps 3x more, 1000 stalls the line search

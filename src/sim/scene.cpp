@@ -328,7 +328,8 @@ std::string buildSceneXml(const SceneSpec& spec) {
        "edit by hand. -->\n";
   x << "<mujoco model=\"needlebench_dual_psm\">\n";
   x << "  <compiler angle=\"radian\"/>\n";
-  x << "  <option timestep=\"" << num(spec.timestep)
+  x << "  <option timestep=\"" << num(spec.timestep) << "\" iterations=\"" << spec.solver_iterations
+    << "\" tolerance=\"" << num(spec.solver_tolerance)
     << "\" integrator=\"Euler\" cone=\"elliptic\" impratio=\"" << num(grip.impratio)
     << "\" gravity=\"0 0 -9.81\"/>\n";
   x << "  <size njmax=\"3000\" nconmax=\"600\"/>\n";
@@ -337,12 +338,9 @@ std::string buildSceneXml(const SceneSpec& spec) {
        "    <headlight ambient=\"0.35 0.35 0.35\" diffuse=\"0.5 0.5 0.5\"/>\n  </visual>\n";
   // Jaw inserts take priority in their contacts with the needle: those use the grip's friction,
   // stiffness and condim (sim/physics.hpp). The needle's own values govern its other contacts.
-  const std::string grip_solver =
-      (grip.solref_damping > 0
-           ? "solref=\"" + num(-1.0 / (grip.solref_timeconst * grip.solref_timeconst)) + ' ' +
-                 num(-grip.solref_damping) + "\""
-           : "solref=\"" + num(grip.solref_timeconst) + " 1\"") +
-      " solimp=\"" + num(grip.solimp) + ' ' + num(grip.solimp) + " 0.001\"";
+  const std::string grip_solver = "solref=\"" + num(grip.solref_steps * spec.timestep) +
+                                  " 1\" solimp=\"" + num(grip.solimp) + ' ' + num(grip.solimp) +
+                                  " 0.001\"";
   x << "  <default>\n";
   x << "    <default class=\"grip\">\n      <geom priority=\"1\" condim=\"4\" friction=\""
     << num(grip.friction) << ' ' << num(grip.torsional_friction) << " 0\" " << grip_solver

@@ -42,7 +42,9 @@ struct SceneSpec {
   NeedleModel needle;
   GripPhysics grip;
   ArmPhysics arm;
-  double timestep = 5.0e-4;  // s
+  double timestep = 5.0e-4;        // s
+  int solver_iterations = 100;     // MuJoCo's Newton solver: at most this many iterations
+  double solver_tolerance = 1e-8;  // and its tolerance (MuJoCo's defaults)
   // World poses of the two RCMs (DH base frames). Defaults: either side of the workspace,
   // 12 cm above it, shafts tilted toward it as on a dVRK cart.
   std::array<geometry::Pose, kArms> rcm;
