@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -89,12 +90,13 @@ struct Range {
 };
 
 // One YAML mapping of the file: rejects duplicate and unknown keys on construction, then reads
-// typed, range-checked values. An absent section (undefined node) reads as empty.
+// typed, range-checked values. An absent section (undefined node) reads as empty. `key_suffix`
+// follows every key in messages: "[2]" names the list element a grid value came from.
 class Section {
  public:
   Section(const std::string& file, const YAML::Node& node, std::string path,
-          const std::vector<std::string>& allowed)
-      : file_(file), node_(node), path_(std::move(path)) {
+          const std::vector<std::string>& allowed, std::string key_suffix = "")
+      : file_(file), node_(node), path_(std::move(path)), key_suffix_(std::move(key_suffix)) {
     if (!node_.IsDefined()) return;
     if (!node_.IsMap()) {
       failAt(file_, node_.Mark(), path_.empty() ? "(document)" : path_,
@@ -124,7 +126,7 @@ class Section {
     return node_.IsDefined() ? node_[key] : YAML::Node(YAML::NodeType::Undefined);
   }
   std::string keyPath(const std::string& key) const {
-    return path_.empty() ? key : path_ + "." + key;
+    return (path_.empty() ? key : path_ + "." + key) + key_suffix_;
   }
   const std::string& path() const { return path_; }
   YAML::Mark mark() const { return node_.IsDefined() ? node_.Mark() : YAML::Mark::null_mark(); }
@@ -253,6 +255,7 @@ class Section {
   std::string file_;
   YAML::Node node_;
   std::string path_;
+  std::string key_suffix_;
 };
 
 void parseNeedle(const Section& s, NeedleConfig& c) {
@@ -320,6 +323,13 @@ void parseTolerance(const Section& s, ToleranceConfig& c) {
   s.readDouble("rotation", c.rotation, Range::positive());
 }
 
+// The sections a condition (or a grid key) may override, in the order they are applied.
+const std::vector<std::string>& overridableSections() {
+  static const std::vector<std::string> names{"needle",       "grasp_set", "planner",  "executor",
+                                              "perturbation", "tracker",   "tolerance"};
+  return names;
+}
+
 // Keys of each section a condition may override.
 std::vector<std::string> sectionKeys(const std::string& section) {
   if (section == "needle") {
@@ -375,15 +385,23 @@ void checkSections(const Section& parent, const ConditionSettings& c) {
   }
 }
 
-// Applies the sections present in `parent` (experiment level or one condition) onto `c`.
+// Reads the keys present in `s`, the section named `name`, into its part of `c`.
+void applySection(const std::string& name, const Section& s, ConditionSettings& c) {
+  if (name == "needle") parseNeedle(s, c.needle);
+  if (name == "grasp_set") parseGraspSet(s, c.grasp_set);
+  if (name == "planner") parsePlanner(s, c.planner);
+  if (name == "executor") parseExecutor(s, c.executor);
+  if (name == "perturbation") parsePerturbation(s, c.perturbation);
+  if (name == "tracker") parseTracker(s, c.tracker);
+  if (name == "tolerance") parseTolerance(s, c.tolerance);
+}
+
+// Applies the sections present in `parent` (experiment level, one condition or one grid cell)
+// onto `c`.
 void applySections(const Section& parent, ConditionSettings& c) {
-  parseNeedle(subSection(parent, "needle"), c.needle);
-  parseGraspSet(subSection(parent, "grasp_set"), c.grasp_set);
-  parsePlanner(subSection(parent, "planner"), c.planner);
-  parseExecutor(subSection(parent, "executor"), c.executor);
-  parsePerturbation(subSection(parent, "perturbation"), c.perturbation);
-  parseTracker(subSection(parent, "tracker"), c.tracker);
-  parseTolerance(subSection(parent, "tolerance"), c.tolerance);
+  for (const std::string& name : overridableSections()) {
+    applySection(name, subSection(parent, name), c);
+  }
   checkSections(parent, c);
 }
 
@@ -443,44 +461,186 @@ bool validName(const std::string& name) {
   return true;
 }
 
-YAML::Node loadYaml(const std::string& path) {
-  std::ifstream in(path);
+std::string readText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw util::InputError(path + ": cannot open");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+YAML::Node parseYaml(const std::string& source, const std::string& text) {
   try {
-    return YAML::Load(in);
+    return YAML::Load(text);
   } catch (const YAML::ParserException& e) {
-    throw util::InputError(location(path, e.mark) + ": YAML syntax error: " + e.msg);
+    throw util::InputError(location(source, e.mark) + ": YAML syntax error: " + e.msg);
   } catch (const YAML::Exception& e) {
-    throw util::InputError(location(path, e.mark) + ": YAML error: " + e.msg);
+    throw util::InputError(location(source, e.mark) + ": YAML error: " + e.msg);
   }
 }
 
-ExperimentConfig parseExperiment(const std::string& file, const YAML::Node& root) {
-  if (!root.IsMap()) {
-    throw util::InputError(location(file, root.Mark()) +
-                           ": expected a mapping with 'name' and 'conditions', got " +
-                           describe(root));
-  }
-  const Section top(file, root, "",
-                    {"name", "title", "master_seed", "trials", "needle", "grasp_set", "planner",
-                     "executor", "perturbation", "tracker", "tolerance", "report", "conditions"});
-  ExperimentConfig config;
-  config.source = file;
-  top.require("name");
-  top.readString("name", config.name);
-  if (!validName(config.name)) {
-    top.fail("name", "'" + config.name +
-                         "' is not a valid directory name (letters, digits, '_', '-', '.')");
-  }
-  config.title = config.name;
-  top.readString("title", config.title);
-  top.readUint64("master_seed", config.master_seed);
-  top.readInt("trials", config.trials, 1, kMaxTrials);
+std::string joined(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& item : items) out += (out.empty() ? "" : ", ") + item;
+  return out;
+}
 
-  ConditionSettings base;
-  applySections(top, base);
+// A key of `grid:` ("section.key") and its list of values.
+struct GridKey {
+  std::string section;
+  std::string key;
+  YAML::Node values;  // a non-empty sequence
 
-  top.require("conditions");
+  std::string name() const { return section + "." + key; }
+};
+
+// A grid value as a label shows it: "0.2", "lpc", "[3, 4]".
+std::string valueText(const YAML::Node& value) {
+  YAML::Emitter out;
+  out << YAML::Flow << value;
+  return out.c_str();
+}
+
+// Reads `grid:` and checks every value as the same key written in a condition; a bad value is
+// named by its list index and points at its own line and column.
+std::vector<GridKey> readGridKeys(const Section& top, const ConditionSettings& base) {
+  const std::string& file = top.file();
+  const YAML::Node grid = top.get("grid");
+  if (!grid.IsMap() || grid.size() == 0) {
+    top.fail("grid", "expected a mapping of section.key: [value, ...], got " + describe(grid));
+  }
+  std::vector<GridKey> keys;
+  std::set<std::string> seen;
+  double cells = 1;
+  std::string shape;
+  for (const auto& entry : grid) {
+    const YAML::Node& name = entry.first;
+    if (!name.IsScalar()) failAt(file, name.Mark(), "grid", "expected a key name");
+    const std::string path = "grid." + name.Scalar();
+    if (!seen.insert(name.Scalar()).second) failAt(file, name.Mark(), path, "duplicate key");
+    const std::size_t dot = name.Scalar().find('.');
+    GridKey k;
+    k.section = name.Scalar().substr(0, dot);
+    k.key = dot == std::string::npos ? "" : name.Scalar().substr(dot + 1);
+    const std::vector<std::string>& sections = overridableSections();
+    if (std::find(sections.begin(), sections.end(), k.section) == sections.end()) {
+      failAt(file, name.Mark(), path,
+             "expected section.key with a section a condition may override (one of: " +
+                 joined(sections) + ")");
+    }
+    const std::vector<std::string> allowed = sectionKeys(k.section);
+    if (std::find(allowed.begin(), allowed.end(), k.key) == allowed.end()) {
+      std::vector<std::string> expected;
+      for (const std::string& key : allowed) expected.push_back(k.section + "." + key);
+      failAt(file, name.Mark(), path, "unknown key (expected one of: " + joined(expected) + ")");
+    }
+    k.values = entry.second;
+    if (!k.values.IsSequence() || k.values.size() == 0) {
+      failAt(file, k.values.Mark(), path,
+             "expected a non-empty list of values, got " + describe(k.values));
+    }
+    const YAML::Node& values = k.values;
+    for (std::size_t j = 0; j < values.size(); ++j) {
+      YAML::Node one(YAML::NodeType::Map);
+      one[k.key] = values[j];  // shares the node, so messages keep its line and column
+      ConditionSettings scratch = base;
+      applySection(k.section,
+                   Section(file, one, "grid." + k.section, allowed, "[" + std::to_string(j) + "]"),
+                   scratch);
+    }
+    cells *= static_cast<double>(k.values.size());
+    shape += (shape.empty() ? "" : " x ") + std::to_string(k.values.size());
+    keys.push_back(std::move(k));
+  }
+  if (cells > kMaxConditions) {
+    top.fail("grid", "has " + shape + " = " + formatNumber(cells) + " cells, more than the " +
+                         std::to_string(kMaxConditions) + " conditions an experiment may hold");
+  }
+  return keys;
+}
+
+// The conditions of a grid, first key varying slowest: each cell is a YAML override node
+// {section: {key: value, ...}, ...} applied like a condition's sections.
+std::vector<ResolvedCondition> expandGrid(const Section& top, const std::vector<GridKey>& keys,
+                                          const ConditionSettings& base) {
+  std::size_t cells = 1;
+  for (const GridKey& k : keys) cells *= k.values.size();
+  std::vector<ResolvedCondition> conditions;
+  for (std::size_t cell = 0; cell < cells; ++cell) {
+    std::vector<std::size_t> index(keys.size());
+    std::size_t rest = cell;
+    for (std::size_t a = keys.size(); a-- > 0;) {
+      index[a] = rest % keys[a].values.size();
+      rest /= keys[a].values.size();
+    }
+    YAML::Node overrides(YAML::NodeType::Map);
+    ResolvedCondition c;
+    c.index = static_cast<int>(cell);
+    for (std::size_t a = 0; a < keys.size(); ++a) {
+      const YAML::Node value = keys[a].values[index[a]];
+      overrides[keys[a].section][keys[a].key] = value;
+      c.label += (a == 0 ? "" : ", ") + keys[a].name() + "=" + valueText(value);
+    }
+    ConditionSettings& settings = c;
+    settings = base;
+    applySections(Section(top.file(), overrides, "grid", overridableSections()), settings);
+    conditions.push_back(std::move(c));
+  }
+  return conditions;
+}
+
+// A value of `at:` names a grid value when it reads the same, or as the same number.
+bool sameGridValue(const YAML::Node& a, const YAML::Node& b) {
+  const std::string ta = valueText(a);
+  const std::string tb = valueText(b);
+  if (ta == tb) return true;
+  if (!a.IsScalar() || !b.IsScalar() || isQuoted(a) || isQuoted(b)) return false;
+  char* end_a = nullptr;
+  char* end_b = nullptr;
+  const double va = std::strtod(ta.c_str(), &end_a);
+  const double vb = std::strtod(tb.c_str(), &end_b);
+  return !ta.empty() && !tb.empty() && *end_a == '\0' && *end_b == '\0' && va == vb;
+}
+
+// `paper_points:` attaches the paper's figures to cells of the grid.
+void readPaperPoints(const Section& top, const std::vector<GridKey>& keys,
+                     ExperimentConfig& config) {
+  const YAML::Node list = top.get("paper_points");
+  if (!list.IsSequence()) {
+    top.fail("paper_points",
+             "expected a list of {at, successes, trials, failures}, got " + describe(list));
+  }
+  std::vector<std::string> names;
+  for (const GridKey& k : keys) names.push_back(k.name());
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const Section point(top.file(), list[i], "paper_points[" + std::to_string(i) + "]",
+                        {"at", "successes", "trials", "failures"});
+    point.require("at");
+    const Section at(top.file(), point.get("at"), point.keyPath("at"), names);
+    std::size_t cell = 0;
+    for (std::size_t a = 0; a < keys.size(); ++a) {
+      at.require(names[a]);
+      const YAML::Node value = at.get(names[a]);
+      std::size_t j = 0;
+      while (j < keys[a].values.size() && !sameGridValue(value, keys[a].values[j])) ++j;
+      if (j == keys[a].values.size()) {
+        std::vector<std::string> values;
+        for (const YAML::Node& v : keys[a].values) values.push_back(valueText(v));
+        at.fail(names[a], "'" + valueText(value) + "' is not one of the grid's values (" +
+                              joined(values) + ")");
+      }
+      cell = cell * keys[a].values.size() + j;
+    }
+    ResolvedCondition& c = config.conditions[cell];
+    if (c.paper) point.fail("at", "a second paper point for the cell '" + c.label + "'");
+    c.paper = parsePaper(point, config.trials);
+  }
+}
+
+// The hand-written `conditions:` list.
+std::vector<ResolvedCondition> readConditions(const Section& top, const ConditionSettings& base,
+                                              int trials) {
+  const std::string& file = top.file();
   const YAML::Node list = top.get("conditions");
   if (!list.IsSequence()) {
     top.fail("conditions", "expected a list of conditions, got " + describe(list));
@@ -489,6 +649,7 @@ ExperimentConfig parseExperiment(const std::string& file, const YAML::Node& root
     top.fail("conditions", "must hold 1 to " + std::to_string(kMaxConditions) +
                                " conditions, got " + std::to_string(list.size()));
   }
+  std::vector<ResolvedCondition> conditions;
   for (std::size_t k = 0; k < list.size(); ++k) {
     const Section cs(file, list[k], "conditions[" + std::to_string(k) + "]",
                      {"label", "needle", "grasp_set", "planner", "executor", "perturbation",
@@ -504,9 +665,59 @@ ExperimentConfig parseExperiment(const std::string& file, const YAML::Node& root
     if (cs.has("paper")) {
       c.paper = parsePaper(
           Section(file, cs.get("paper"), cs.keyPath("paper"), {"successes", "trials", "failures"}),
-          config.trials);
+          trials);
     }
-    config.conditions.push_back(std::move(c));
+    conditions.push_back(std::move(c));
+  }
+  return conditions;
+}
+
+ExperimentConfig parseExperiment(const std::string& file, const std::string& text,
+                                 const YAML::Node& root) {
+  if (!root.IsMap()) {
+    throw util::InputError(location(file, root.Mark()) +
+                           ": expected a mapping with 'name' and 'conditions', got " +
+                           describe(root));
+  }
+  const Section top(
+      file, root, "",
+      {"name", "title", "master_seed", "trials", "needle", "grasp_set", "planner", "executor",
+       "perturbation", "tracker", "tolerance", "report", "conditions", "grid", "paper_points"});
+  ExperimentConfig config;
+  config.source = file;
+  config.source_text = text;
+  top.require("name");
+  top.readString("name", config.name);
+  if (!validName(config.name)) {
+    top.fail("name", "'" + config.name +
+                         "' is not a valid directory name (letters, digits, '_', '-', '.')");
+  }
+  config.title = config.name;
+  top.readString("title", config.title);
+  top.readUint64("master_seed", config.master_seed);
+  top.readInt("trials", config.trials, 1, kMaxTrials);
+
+  ConditionSettings base;
+  applySections(top, base);
+
+  if (top.has("grid")) {
+    if (top.has("conditions")) {
+      top.fail("conditions", "give either 'conditions' or 'grid', not both");
+    }
+    const std::vector<GridKey> keys = readGridKeys(top, base);
+    config.conditions = expandGrid(top, keys, base);
+    for (const GridKey& k : keys) {
+      GridAxis axis{k.name(), {}};
+      for (const YAML::Node& v : k.values) axis.values.push_back(valueText(v));
+      config.grid.push_back(std::move(axis));
+    }
+    if (top.has("paper_points")) readPaperPoints(top, keys, config);
+  } else {
+    if (top.has("paper_points")) {
+      top.fail("paper_points", "belongs to a 'grid' (a condition has its own 'paper')");
+    }
+    if (!top.has("conditions")) top.fail("conditions", "required key missing (or give 'grid')");
+    config.conditions = readConditions(top, base, config.trials);
   }
 
   const Section report(file, top.get("report"), "report",
@@ -525,17 +736,28 @@ ExperimentConfig parseExperiment(const std::string& file, const YAML::Node& root
 }  // namespace
 
 ExperimentConfig loadExperiment(const std::string& path) {
-  const YAML::Node root = loadYaml(path);
+  const std::string text = readText(path);
+  const YAML::Node root = parseYaml(path, text);
   if (root.IsMap() && root["include"].IsDefined()) {
     throw util::InputError(location(path, root["include"].Mark()) +
                            ": key 'include': this is a list file; load it as a list");
   }
-  return parseExperiment(path, root);
+  return parseExperiment(path, text, root);
+}
+
+ExperimentConfig parseExperimentText(const std::string& source, const std::string& text) {
+  const YAML::Node root = parseYaml(source, text);
+  if (root.IsMap() && root["include"].IsDefined()) {
+    throw util::InputError(location(source, root["include"].Mark()) +
+                           ": key 'include': this is a list file, not an experiment");
+  }
+  return parseExperiment(source, text, root);
 }
 
 std::vector<ExperimentConfig> loadExperimentList(const std::string& path) {
-  const YAML::Node root = loadYaml(path);
-  if (!(root.IsMap() && root["include"].IsDefined())) return {parseExperiment(path, root)};
+  const std::string text = readText(path);
+  const YAML::Node root = parseYaml(path, text);
+  if (!(root.IsMap() && root["include"].IsDefined())) return {parseExperiment(path, text, root)};
   const Section top(path, root, "", {"include"});
   const YAML::Node include = top.get("include");
   if (!include.IsSequence() || include.size() == 0) {
@@ -549,12 +771,13 @@ std::vector<ExperimentConfig> loadExperimentList(const std::string& path) {
     if (!include[i].IsScalar()) {
       failAt(path, include[i].Mark(), key, "expected a file name, got " + describe(include[i]));
     }
-    const std::filesystem::path file = dir / include[i].Scalar();
-    const YAML::Node sub = loadYaml(file.string());
+    const std::string file = (dir / include[i].Scalar()).string();
+    const std::string sub_text = readText(file);
+    const YAML::Node sub = parseYaml(file, sub_text);
     if (sub.IsMap() && sub["include"].IsDefined()) {
-      failAt(path, include[i].Mark(), key, "'" + file.string() + "' is itself a list file");
+      failAt(path, include[i].Mark(), key, "'" + file + "' is itself a list file");
     }
-    ExperimentConfig config = parseExperiment(file.string(), sub);
+    ExperimentConfig config = parseExperiment(file, sub_text, sub);
     if (!names.insert(config.name).second) {
       failAt(path, include[i].Mark(), key,
              "experiment name '" + config.name + "' appears twice in the list");

@@ -59,7 +59,7 @@
 //       experiment: string (optional)   if that experiment's results are in the same run
 //       condition: int >= 0 (0)         directory, its measured row is used instead
 //     control_condition: int            index into conditions (exclusive with control)
-//   conditions: list of 1..100 (required)
+//   conditions: list of 1..100 (required unless grid is given)
 //     - label: string (required)
 //       needle, grasp_set, planner, executor, perturbation, tracker, tolerance:
 //             partial overrides of the experiment-level sections, same keys and checks
@@ -67,6 +67,15 @@
 //         successes: int (required) 0..trials
 //         trials: int >= 1 (the experiment's trials)
 //         failures: {F, I, M, D, T, E: int >= 0} sum <= trials - successes
+//   grid:                               instead of conditions (not with it): the Cartesian
+//     section.key: [value, ...]         product of the lists, first key varying slowest, at most
+//                                       100 cells. section.key is a key a condition may
+//                                       override (e.g. perturbation.magnitude); each value is
+//                                       checked as that key written in a condition. Cell labels
+//                                       read "perturbation.magnitude=0.2, tracker.sigma_depth=0".
+//   paper_points:                       with grid only: the paper's figures at some cells
+//     - at: {section.key: value, ...}   one value of every grid key (required)
+//       successes, trials, failures:    as a condition's paper
 //
 // A list file holds only `include: [file, ...]` (paths relative to the list file).
 #pragma once
@@ -190,14 +199,24 @@ struct ReportConfig {
   std::optional<int> control_condition;
 };
 
+// One axis of a `grid:`: the overridden key and its values as written in the file.
+struct GridAxis {
+  std::string key;  // section.key, e.g. "perturbation.magnitude"
+  std::vector<std::string> values;
+};
+
 struct ExperimentConfig {
-  std::string source;  // the file it came from
+  std::string source;       // the file it came from
+  std::string source_text;  // its content, so that a shard manifest can carry it
   std::string name;
   std::string title;
   std::uint64_t master_seed = 2020;
   int trials = 20;
   ReportConfig report;
   std::vector<ResolvedCondition> conditions;
+  // Set when the conditions were generated from `grid:`; condition k is the cell whose index
+  // along axis a is (k / product of the later axes' sizes) % grid[a].values.size().
+  std::vector<GridAxis> grid;
 };
 
 inline constexpr int kMaxTrials = 100000;
@@ -207,6 +226,10 @@ inline constexpr int kMaxConditions = 100;
 // an unknown key, wrong type or out-of-range value, "FILE:LINE:COL: YAML syntax error: ..." on
 // malformed YAML and "FILE: cannot open" on a missing file.
 ExperimentConfig loadExperiment(const std::string& path);
+
+// Loads an experiment from `text`, read from `source` earlier (a shard manifest carries both);
+// `source` names it in errors and summaries.
+ExperimentConfig parseExperimentText(const std::string& source, const std::string& text);
 
 // Loads a list file (`include: [...]`, relative paths) or a plain experiment file (a list of one).
 // Experiment names must be unique within the list.
