@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 
+#include "run_fixture.hpp"
 #include "util/error.hpp"
 #include "util/seed.hpp"
 
@@ -20,87 +21,6 @@ namespace needlebench::experiment {
 namespace {
 
 namespace fs = std::filesystem;
-
-// A trial whose outcome and numbers depend only on the seed, like the real one should. It sleeps
-// a seed-dependent moment so that, with several jobs, trials finish out of order.
-class FakeRunner : public TrialRunner {
- public:
-  explicit FakeRunner(int throw_on_trial = -1, std::atomic<bool>* stop = nullptr,
-                      std::atomic<int>* counter = nullptr, int stop_after = 0)
-      : throw_on_trial_(throw_on_trial), stop_(stop), counter_(counter), stop_after_(stop_after) {}
-
-  TrialRecord run(const ResolvedCondition& condition, int trial_index,
-                  std::uint64_t seed) override {
-    if (counter_ != nullptr && stop_ != nullptr && ++*counter_ >= stop_after_) *stop_ = true;
-    if (trial_index == throw_on_trial_) throw util::SimulationError("mjWARN_BADQACC at t=0.25");
-    util::Rng rng(seed);
-    std::this_thread::sleep_for(std::chrono::microseconds(rng() % 500));
-    TrialRecord r;
-    // Success probability depends on the condition: 0.9, 0.6, ...
-    const double p = 0.9 - 0.3 * condition.index;
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    if (u(rng) < p) {
-      r.outcome = Outcome::kSuccess;
-    } else {
-      const Outcome failures[] = {Outcome::kCorrectionFailed, Outcome::kInsecureGrasp,
-                                  Outcome::kMissedGrasp, Outcome::kDropped};
-      r.outcome = failures[rng() % 4];
-      r.detail = "failed at handoff " + std::to_string(rng() % 3);
-    }
-    r.final_position_error = u(rng) * 1e-3;
-    r.final_rotation_error = u(rng) * 0.1;
-    r.handoffs = static_cast<int>(rng() % 4);
-    r.perturbations = r.handoffs > 0 ? r.handoffs - 1 : 0;
-    r.corrections = r.perturbations;
-    r.sim_time = 10 * u(rng);
-    r.planning_time = u(rng);
-    return r;
-  }
-
- private:
-  int throw_on_trial_;
-  std::atomic<bool>* stop_;
-  std::atomic<int>* counter_;
-  int stop_after_;
-};
-
-TrialRunnerFactory fakeFactory(int throw_on_trial = -1) {
-  return [throw_on_trial] { return std::make_unique<FakeRunner>(throw_on_trial); };
-}
-
-ExperimentConfig testConfig(int trials = 9) {
-  ExperimentConfig c;
-  c.name = "fake_exp";
-  c.title = "Fake";
-  c.source = "memory";
-  c.master_seed = 42;
-  c.trials = trials;
-  c.report.column = "Level";
-  c.report.control = ControlConfig{"Paper control", 2, 10, std::nullopt, 0};
-  for (int k = 0; k < 3; ++k) {
-    ResolvedCondition rc;
-    rc.index = k;
-    rc.label = "level " + std::to_string(k);
-    c.conditions.push_back(rc);
-  }
-  return c;
-}
-
-// Everything but the wall time.
-void expectSameRecords(const std::vector<TrialRecord>& a, const std::vector<TrialRecord>& b) {
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].condition, b[i].condition) << i;
-    EXPECT_EQ(a[i].trial, b[i].trial) << i;
-    EXPECT_EQ(a[i].seed, b[i].seed) << i;
-    EXPECT_EQ(a[i].outcome, b[i].outcome) << i;
-    EXPECT_EQ(a[i].detail, b[i].detail) << i;
-    EXPECT_EQ(a[i].final_position_error, b[i].final_position_error) << i;
-    EXPECT_EQ(a[i].final_rotation_error, b[i].final_rotation_error) << i;
-    EXPECT_EQ(a[i].handoffs, b[i].handoffs) << i;
-    EXPECT_EQ(a[i].sim_time, b[i].sim_time) << i;
-  }
-}
 
 // The summary tables without the parts that legitimately differ between runs.
 std::string tablesOf(const ExperimentConfig& config, const std::vector<TrialRecord>& records) {
@@ -111,33 +31,7 @@ std::string tablesOf(const ExperimentConfig& config, const std::vector<TrialReco
   return markdownSummary(s) + csvSummary(s);
 }
 
-std::vector<std::string> linesOf(const fs::path& file) {
-  std::ifstream in(file);
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
-
-class BatchTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("nb_batch_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  BatchOptions options(const std::string& sub, int jobs = 1) {
-    BatchOptions o;
-    o.jobs = jobs;
-    o.out_dir = (dir_ / sub).string();
-    o.quiet = true;
-    return o;
-  }
-
-  fs::path dir_;
-};
+using BatchTest = RunDirTest;
 
 TEST_F(BatchTest, SeedsFollowTrialSeed) {
   const ExperimentConfig config = testConfig(4);
