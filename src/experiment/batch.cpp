@@ -299,14 +299,19 @@ BatchResult runBatch(const ExperimentConfig& config_in, const TrialRunnerFactory
   std::vector<std::pair<int, int>> work;
   int selected_total = 0;
   int selected_done = 0;
-  for (std::size_t k = 0; k < config.conditions.size(); ++k) {
-    if (!selected[k]) continue;
+  const int conditions = static_cast<int>(config.conditions.size());
+  for (int k = 0; k < conditions; ++k) {
+    if (!selected[static_cast<std::size_t>(k)]) continue;
     for (int i = 0; i < config.trials; ++i) {
+      if (options.shard &&
+          shardOfTrial(k, i, conditions, options.shard->count) != options.shard->index) {
+        continue;
+      }
       ++selected_total;
-      if (done.count({static_cast<int>(k), i})) {
+      if (done.count({k, i})) {
         ++selected_done;
       } else {
-        work.emplace_back(static_cast<int>(k), i);
+        work.emplace_back(k, i);
       }
     }
   }
@@ -386,27 +391,110 @@ BatchResult runBatch(const ExperimentConfig& config_in, const TrialRunnerFactory
   return result;
 }
 
+ExperimentSummary writeBatchSummaries(const BatchResult& batch, Metadata metadata,
+                                      const std::filesystem::path& run_dir,
+                                      const std::vector<ExperimentSummary>& earlier) {
+  metadata.master_seed = batch.config.master_seed;
+  metadata.trials = batch.config.trials;
+  metadata.wall_time = batch.wall_time;
+  if (metadata.date.empty()) metadata.date = utcNow();
+  ExperimentSummary summary =
+      summarize(batch.config, batch.records, metadata, makeControlLookup(run_dir, earlier));
+  writeSummaries(batch.dir, summary);
+  return summary;
+}
+
+namespace {
+
+int workerCount(const BatchOptions& options) {
+  return options.jobs == 0 ? static_cast<int>(std::thread::hardware_concurrency()) : options.jobs;
+}
+
+// Checks run_dir against the shard about to run, or an unsharded run against a shard's
+// directory, before anything is written; then writes run_dir/shard.json (wall times carried over
+// from the run being resumed).
+std::optional<ShardManifest> prepareShardRun(const std::filesystem::path& run_dir,
+                                             const std::vector<ExperimentConfig>& experiments,
+                                             const BatchOptions& options,
+                                             const Metadata& metadata) {
+  const std::string path = shardManifestPath(run_dir).string();
+  const std::optional<ShardManifest> recorded = readShardManifest(run_dir);
+  if (!options.shard) {
+    if (recorded) {
+      throw util::InputError(path + ": this directory holds shard " + shardText(recorded->shard) +
+                             ": pass --shard " + shardText(recorded->shard) +
+                             " (and --resume to continue it), or choose another --out");
+    }
+    return std::nullopt;
+  }
+  std::vector<ExperimentConfig> effective = experiments;
+  for (ExperimentConfig& config : effective) {
+    applyOverrides(config, options.trials_override, options.seed_override);
+  }
+  ShardManifest manifest =
+      makeShardManifest(*options.shard, effective, metadata, workerCount(options));
+  // As with trials.jsonl, a directory without trials holds no earlier run.
+  bool any_trials = false;
+  std::string unsharded_log;
+  for (const ExperimentConfig& config : effective) {
+    const std::filesystem::path log = run_dir / config.name / "trials.jsonl";
+    std::error_code ec;
+    if (std::filesystem::exists(log, ec) && std::filesystem::file_size(log, ec) > 0) {
+      any_trials = true;
+      if (unsharded_log.empty()) unsharded_log = log.string();
+    }
+  }
+  if (recorded && (options.resume || any_trials)) {
+    if (!options.resume) {
+      throw util::InputError(path + " already holds shard " + shardText(recorded->shard) +
+                             " of an earlier run: pass --resume to continue it, or choose "
+                             "another --out");
+    }
+    if (!(recorded->shard == manifest.shard)) {
+      throw util::InputError(path + ": this directory holds shard " + shardText(recorded->shard) +
+                             ", not " + shardText(manifest.shard) + ": choose another --out");
+    }
+    const std::string difference =
+        manifestDifference(manifest, "this run", *recorded, path, /*compare_trials=*/false);
+    if (!difference.empty()) {
+      throw util::InputError(path + ": another run's shard: " + difference +
+                             "; choose another --out");
+    }
+    for (std::size_t i = 0; i < manifest.experiments.size(); ++i) {
+      manifest.experiments[i].wall_time = recorded->experiments[i].wall_time;
+    }
+  } else if (!recorded && any_trials) {
+    throw util::InputError(unsharded_log +
+                           " holds trials of an unsharded run: choose another "
+                           "--out for shard " +
+                           shardText(manifest.shard));
+  }
+  writeShardManifest(run_dir, manifest);
+  return manifest;
+}
+
+}  // namespace
+
 RunResult runExperiments(const std::vector<ExperimentConfig>& experiments,
                          const TrialRunnerFactory& factory, const BatchOptions& options,
                          const Metadata& metadata, std::atomic<bool>* stop) {
   RunResult run;
   const std::filesystem::path out(options.out_dir);
-  for (const ExperimentConfig& config : experiments) {
+  if (options.out_dir.empty()) throw util::InputError("no output directory given");
+  std::optional<ShardManifest> manifest = prepareShardRun(out, experiments, options, metadata);
+  for (std::size_t e = 0; e < experiments.size(); ++e) {
     if (stop != nullptr && stop->load()) {
       run.stopped = true;
       break;
     }
-    BatchResult batch = runBatch(config, factory, options, stop);
+    BatchResult batch = runBatch(experiments[e], factory, options, stop);
+    if (manifest) {
+      manifest->experiments[e].wall_time += batch.wall_time;
+      writeShardManifest(out, *manifest);
+    }
     Metadata m = metadata;
-    m.master_seed = batch.config.master_seed;
-    m.trials = batch.config.trials;
-    m.jobs =
-        options.jobs == 0 ? static_cast<int>(std::thread::hardware_concurrency()) : options.jobs;
-    m.wall_time = batch.wall_time;
-    if (m.date.empty()) m.date = utcNow();
-    ExperimentSummary summary =
-        summarize(batch.config, batch.records, m, makeControlLookup(out, run.summaries));
-    writeSummaries(batch.dir, summary);
+    m.jobs = workerCount(options);
+    ExperimentSummary summary = writeBatchSummaries(batch, m, out, run.summaries);
     run.stopped = run.stopped || batch.stopped;
     run.summaries.push_back(std::move(summary));
     run.batches.push_back(std::move(batch));

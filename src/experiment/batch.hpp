@@ -28,6 +28,7 @@
 #include "experiment/config.hpp"
 #include "experiment/outcome.hpp"
 #include "experiment/report.hpp"
+#include "experiment/shard.hpp"
 
 namespace needlebench::experiment {
 
@@ -54,6 +55,9 @@ struct BatchOptions {
   // Empty = all; 0-based indices. runExperiments applies it to every experiment of the list, so
   // it is meant for single-experiment files.
   std::vector<int> only_conditions;
+  // Only the trials of this shard (experiment/shard.hpp); runExperiments also writes and checks
+  // OUT/shard.json.
+  std::optional<ShardSpec> shard;
 };
 
 struct BatchResult {
@@ -108,8 +112,21 @@ struct RunResult {
   std::vector<ExperimentSummary> summaries;
   bool stopped = false;
 };
+//
+// With options.shard, OUT/shard.json is written before the first trial (and its wall times
+// updated after each experiment); a directory holding another shard or run, or an unsharded run's
+// trials, is refused (util::InputError) before anything is written. Without options.shard, a
+// shard's directory is refused.
 RunResult runExperiments(const std::vector<ExperimentConfig>& experiments,
                          const TrialRunnerFactory& factory, const BatchOptions& options,
                          const Metadata& metadata, std::atomic<bool>* stop = nullptr);
+
+// What runExperiments does with each finished (or stopped) batch: summarises batch.records with
+// `metadata` (master seed, trials and wall time taken from the batch, the date filled if empty),
+// looking measured controls up among `earlier` and in run_dir, and writes batch.dir/summary.*.
+// needlebench merge writes through it too, so that its summaries equal an unsharded run's.
+ExperimentSummary writeBatchSummaries(const BatchResult& batch, Metadata metadata,
+                                      const std::filesystem::path& run_dir,
+                                      const std::vector<ExperimentSummary>& earlier);
 
 }  // namespace needlebench::experiment

@@ -1,0 +1,96 @@
+// Sharding: one experiment's trials split over N independent runs of needlebench (other cores,
+// other hosts, Slurm array tasks), whose directories `needlebench merge` joins into exactly what
+// one unsharded run writes (experiment/merge.hpp).
+//
+// The split. Trial i of condition k, in an experiment of C conditions, runs in shard
+//   (i * C + k + floor(i * g / N)) mod N,   g = gcd(C, N).
+// Without the floor term this is round robin over (trial, condition) in trial-major order:
+// balanced overall, but when g > 1 each condition would only visit N / g of the shards. The shift
+// by one shard every N / g trials makes every block of N consecutive trials of a condition visit
+// every shard once. So each shard holds floor or ceil(T / N) trials of each condition and floor
+// or ceil(C * T / N) trials in all, and the assignment does not depend on T (a sharded run can
+// grow with --trials and --resume). A trial keeps its unsharded seed, trialSeed(master, k, i).
+// A list file is split the same way, experiment by experiment.
+//
+// A shard's run directory OUT holds what any run writes (OUT/<experiment>/trials.jsonl, partial
+// summaries) plus the manifest OUT/shard.json, which lets merge and --resume check that shards
+// belong together:
+//   {"format": "needlebench-shard-1", "shard": {"index": K, "count": N},
+//    "git_revision": ..., "mujoco_version": ..., "ompl_version": ..., "compiler": ...,
+//    "jobs": J, "experiments": [{"name": ..., "source": ..., "source_text": <the file's
+//    content>, "master_seed": ..., "trials": ..., "conditions": ..., "wall_time": s}, ...]}
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "experiment/config.hpp"
+#include "experiment/report.hpp"
+
+namespace needlebench::experiment {
+
+struct ShardSpec {
+  int index = 0;  // K, 0 <= K < count
+  int count = 1;  // N
+};
+
+inline bool operator==(const ShardSpec& a, const ShardSpec& b) {
+  return a.index == b.index && a.count == b.count;
+}
+
+inline constexpr int kMaxShards = 100000;
+
+// Parses "K/N" (decimal, 0 <= K < N <= kMaxShards). Throws util::InputError
+// "--shard 'TEXT': ..." otherwise.
+ShardSpec parseShardSpec(const std::string& text);
+std::string shardText(const ShardSpec& shard);  // "K/N"
+
+// The shard (0 .. shards-1) that runs trial `trial` of condition `condition` of an experiment
+// with `conditions` conditions.
+int shardOfTrial(int condition, int trial, int conditions, int shards);
+
+// One experiment of a shard's run, with --trials and --seed applied.
+struct ShardExperiment {
+  std::string name;
+  std::string source;
+  std::string source_text;
+  std::uint64_t master_seed = 0;
+  int trials = 0;
+  int conditions = 0;
+  double wall_time = 0;  // s, summed over this shard's runs (resumes included)
+};
+
+struct ShardManifest {
+  ShardSpec shard;
+  std::string git_revision;
+  std::string mujoco_version;
+  std::string ompl_version;
+  std::string compiler;
+  int jobs = 1;
+  std::vector<ShardExperiment> experiments;
+};
+
+// The manifest of `shard` for experiments whose overrides are already applied.
+ShardManifest makeShardManifest(const ShardSpec& shard,
+                                const std::vector<ExperimentConfig>& experiments,
+                                const Metadata& metadata, int jobs);
+
+std::filesystem::path shardManifestPath(
+    const std::filesystem::path& run_dir);  // run_dir/shard.json
+void writeShardManifest(const std::filesystem::path& run_dir, const ShardManifest& manifest);
+// Absent: nullopt. Unreadable or malformed: util::InputError naming the file.
+std::optional<ShardManifest> readShardManifest(const std::filesystem::path& run_dir);
+
+// The first way in which run `a` (called `a_name` in the text) differs from run `b`: shard
+// count, experiments, their sources and contents, master seeds, trials (if `compare_trials`),
+// code revision and library versions. Shard index, jobs and wall times do not count. Empty when
+// they are runs of the same thing. E.g. "master seed of 'smoke': 7 in B, 2020 in A (a different
+// --seed)".
+std::string manifestDifference(const ShardManifest& a, const std::string& a_name,
+                               const ShardManifest& b, const std::string& b_name,
+                               bool compare_trials);
+
+}  // namespace needlebench::experiment

@@ -1,0 +1,280 @@
+#include "experiment/shard.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "experiment/batch.hpp"
+#include "run_fixture.hpp"
+#include "util/error.hpp"
+#include "util/seed.hpp"
+
+namespace needlebench::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(ShardSplit, EveryTrialInOneShardBalancedPerConditionAndOverall) {
+  for (int conditions = 1; conditions <= 7; ++conditions) {
+    for (int shards = 1; shards <= 9; ++shards) {
+      for (int trials : {1, 5, 12, 23}) {
+        std::vector<std::vector<int>> count(shards, std::vector<int>(conditions, 0));
+        for (int k = 0; k < conditions; ++k) {
+          for (int i = 0; i < trials; ++i) {
+            const int s = shardOfTrial(k, i, conditions, shards);
+            ASSERT_GE(s, 0);
+            ASSERT_LT(s, shards);
+            ++count[s][k];
+          }
+        }
+        const std::string where = std::to_string(conditions) + " conditions, " +
+                                  std::to_string(shards) + " shards, " + std::to_string(trials) +
+                                  " trials";
+        std::vector<int> totals(shards, 0);
+        for (int k = 0; k < conditions; ++k) {
+          int lo = trials;
+          int hi = 0;
+          for (int s = 0; s < shards; ++s) {
+            lo = std::min(lo, count[s][k]);
+            hi = std::max(hi, count[s][k]);
+            totals[s] += count[s][k];
+          }
+          EXPECT_LE(hi - lo, 1) << "condition " << k << ", " << where;
+        }
+        const auto [lo, hi] = std::minmax_element(totals.begin(), totals.end());
+        EXPECT_LE(*hi - *lo, 1) << where;
+      }
+    }
+  }
+}
+
+// The split is part of the on-disk format (resumed shards rely on it), so it is pinned here.
+TEST(ShardSplit, AssignmentIsFixed) {
+  auto table = [](int conditions, int shards, int trials) {
+    std::string out;
+    for (int i = 0; i < trials; ++i) {
+      if (i > 0) out += ' ';
+      for (int k = 0; k < conditions; ++k) {
+        out += std::to_string(shardOfTrial(k, i, conditions, shards));
+      }
+    }
+    return out;
+  };
+  // Plain round robin over (trial, condition) would give "012 012 012 012" and "01 23 01 23":
+  // each condition in one or two shards only.
+  EXPECT_EQ(table(3, 3, 4), "012 120 201 012");
+  EXPECT_EQ(table(2, 4, 6), "01 23 12 30 23 01");
+  EXPECT_EQ(table(3, 4, 4), "012 301 230 123");
+  EXPECT_EQ(table(1, 1, 3), "0 0 0");
+}
+
+TEST(ShardSpec, ParsesKOfNStrictly) {
+  const ShardSpec a = parseShardSpec("0/1");
+  EXPECT_EQ(a.index, 0);
+  EXPECT_EQ(a.count, 1);
+  const ShardSpec b = parseShardSpec("3/4");
+  EXPECT_EQ(b.index, 3);
+  EXPECT_EQ(b.count, 4);
+  EXPECT_EQ(shardText(b), "3/4");
+  for (const char* bad : {"4/4", "5/4", "-1/4", "1/0", "1/-2", "x", "", "1", "1/", "/4", "1/4/5",
+                          " 1/4", "1/4 ", "+1/4", "1.0/4", "99999999999999999999/3", "0/100001"}) {
+    const std::string message = inputErrorOf([&] { parseShardSpec(bad); });
+    EXPECT_EQ(message.rfind("--shard '" + std::string(bad) + "': ", 0), 0u) << message;
+  }
+  EXPECT_NE(inputErrorOf([] { parseShardSpec("4/4"); }).find("K must be in [0, N-1] = [0, 3]"),
+            std::string::npos);
+}
+
+using ShardedBatch = RunDirTest;
+
+TEST_F(ShardedBatch, ShardsAreDisjointKeepTheirSeedsAndJoinToTheUnshardedRun) {
+  const ExperimentConfig config = testConfig(10);
+  const BatchResult whole = runBatch(config, fakeFactory(), options("whole", 2));
+  std::vector<TrialRecord> joined;
+  for (int k = 0; k < 4; ++k) {
+    BatchOptions o = options("shard" + std::to_string(k), 2);
+    o.shard = ShardSpec{k, 4};
+    const BatchResult part = runBatch(config, fakeFactory(), o);
+    EXPECT_EQ(part.ran, static_cast<int>(part.records.size()));
+    EXPECT_GE(part.ran, 7);  // 30 trials over 4 shards
+    EXPECT_LE(part.ran, 8);
+    for (const TrialRecord& r : part.records) {
+      EXPECT_EQ(shardOfTrial(r.condition, r.trial, 3, 4), k);
+      EXPECT_EQ(r.seed, util::trialSeed(42, r.condition, r.trial));
+    }
+    joined.insert(joined.end(), part.records.begin(), part.records.end());
+  }
+  std::sort(joined.begin(), joined.end(), [](const TrialRecord& a, const TrialRecord& b) {
+    return std::make_pair(a.condition, a.trial) < std::make_pair(b.condition, b.trial);
+  });
+  expectSameRecords(whole.records, joined);  // same size: disjoint; same trials: complete
+}
+
+class ShardRun : public RunDirTest {
+ protected:
+  void SetUp() override {
+    RunDirTest::SetUp();
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "exp.yaml") << "name: exp\nmaster_seed: 42\ntrials: 6\n"
+                                        "grid: {perturbation.magnitude: [0.1, 0.2, 0.3]}\n";
+    experiments_ = loadExperimentList((dir_ / "exp.yaml").string());
+    metadata_.git_revision = "abc";
+    metadata_.date = "2020-01-01T00:00:00Z";
+  }
+  RunResult run(const BatchOptions& o, std::atomic<bool>* stop = nullptr) {
+    return runExperiments(experiments_, fakeFactory(), o, metadata_, stop);
+  }
+  BatchOptions shard(const std::string& sub, int index, int count) const {
+    BatchOptions o = options(sub, 2);
+    o.shard = ShardSpec{index, count};
+    return o;
+  }
+
+  std::vector<ExperimentConfig> experiments_;
+  Metadata metadata_;
+};
+
+TEST_F(ShardRun, WritesAManifestThatReadsBack) {
+  BatchOptions o = shard("s", 1, 3);
+  o.seed_override = 7;
+  const RunResult r = run(o);
+  EXPECT_FALSE(r.stopped);
+  const std::optional<ShardManifest> m = readShardManifest(dir_ / "s");
+  ASSERT_TRUE(m.has_value());
+  EXPECT_EQ(m->shard.index, 1);
+  EXPECT_EQ(m->shard.count, 3);
+  EXPECT_EQ(m->git_revision, "abc");
+  EXPECT_EQ(m->jobs, 2);
+  ASSERT_EQ(m->experiments.size(), 1u);
+  EXPECT_EQ(m->experiments[0].name, "exp");
+  EXPECT_EQ(m->experiments[0].source, (dir_ / "exp.yaml").string());
+  EXPECT_EQ(m->experiments[0].source_text, experiments_[0].source_text);
+  EXPECT_EQ(m->experiments[0].master_seed, 7u);  // --seed applied
+  EXPECT_EQ(m->experiments[0].trials, 6);
+  EXPECT_EQ(m->experiments[0].conditions, 3);
+  EXPECT_GT(m->experiments[0].wall_time, 0);
+  EXPECT_EQ(r.batches[0].records.size(), 6u);  // 18 trials over 3 shards
+  EXPECT_FALSE(readShardManifest(dir_ / "nothing_here").has_value());
+  fs::create_directories(dir_ / "bad");
+  std::ofstream(dir_ / "bad" / "shard.json") << "{\"format\": 3}";
+  EXPECT_NE(inputErrorOf([&] {
+              readShardManifest(dir_ / "bad");
+            }).find("bad/shard.json: not a shard manifest"),
+            std::string::npos);
+}
+
+TEST_F(ShardRun, RefusesAnotherRunsDirectoryWithoutTouchingIt) {
+  run(shard("s", 1, 3));
+  const std::string manifest = textOf(dir_ / "s" / "shard.json");
+  const std::string log = textOf(dir_ / "s" / "exp" / "trials.jsonl");
+
+  BatchOptions again = shard("s", 1, 3);
+  EXPECT_NE(inputErrorOf([&] {
+              run(again);
+            }).find("shard.json already holds shard 1/3 of an earlier run: pass --resume"),
+            std::string::npos);
+  again.resume = true;
+  again.seed_override = 9;
+  EXPECT_NE(inputErrorOf([&] {
+              run(again);
+            }).find("another run's shard: master seed of 'exp': 9 in this run, 42 in"),
+            std::string::npos);
+  BatchOptions other = shard("s", 2, 3);
+  other.resume = true;
+  EXPECT_NE(inputErrorOf([&] { run(other); }).find("holds shard 1/3, not 2/3"), std::string::npos);
+  BatchOptions unsharded = options("s", 2);
+  unsharded.resume = true;
+  EXPECT_NE(inputErrorOf([&] { run(unsharded); }).find("holds shard 1/3: pass --shard 1/3"),
+            std::string::npos);
+  Metadata newer = metadata_;
+  newer.git_revision = "def";
+  BatchOptions resume = shard("s", 1, 3);
+  resume.resume = true;
+  EXPECT_NE(inputErrorOf([&] {
+              runExperiments(experiments_, fakeFactory(), resume, newer);
+            }).find("git revision: def in this run, abc in"),
+            std::string::npos);
+  EXPECT_EQ(textOf(dir_ / "s" / "shard.json"), manifest);
+  EXPECT_EQ(textOf(dir_ / "s" / "exp" / "trials.jsonl"), log);
+
+  // A shard into an unsharded run's directory.
+  run(options("whole", 2));
+  BatchOptions into_whole = shard("whole", 0, 3);
+  into_whole.resume = true;
+  EXPECT_NE(inputErrorOf([&] { run(into_whole); }).find("holds trials of an unsharded run"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_ / "whole" / "shard.json"));
+}
+
+TEST_F(ShardRun, StoppedShardResumesToTheSameRecords) {
+  const RunResult full = run(shard("full", 2, 3));
+  std::atomic<bool> stop{false};
+  std::atomic<int> counter{0};
+  TrialRunnerFactory stopping = [&] {
+    return std::make_unique<FakeRunner>(-1, &stop, &counter, 2);
+  };
+  const RunResult first =
+      runExperiments(experiments_, stopping, shard("s", 2, 3), metadata_, &stop);
+  EXPECT_TRUE(first.stopped);
+  const double first_wall = readShardManifest(dir_ / "s")->experiments[0].wall_time;
+  EXPECT_GT(first_wall, 0);
+  BatchOptions resume = shard("s", 2, 3);
+  resume.resume = true;
+  const RunResult rest = run(resume);
+  EXPECT_FALSE(rest.stopped);
+  EXPECT_GT(rest.batches[0].resumed, 0);
+  expectSameRecords(full.batches[0].records, rest.batches[0].records);
+  EXPECT_GT(readShardManifest(dir_ / "s")->experiments[0].wall_time, first_wall);  // summed
+}
+
+TEST(ManifestDifference, NamesTheFirstDifference) {
+  ShardManifest a;
+  a.shard = {0, 4};
+  a.git_revision = "abc";
+  a.experiments.push_back({"smoke", "experiments/smoke.yaml", "name: smoke\n", 2020, 6, 3, 1.0});
+  ShardManifest b = a;
+  b.shard.index = 3;
+  b.jobs = 8;
+  b.experiments[0].wall_time = 5;
+  EXPECT_EQ(manifestDifference(b, "B", a, "A", true), "");  // index, jobs, wall time: same run
+
+  ShardManifest seed = b;
+  seed.experiments[0].master_seed = 7;
+  EXPECT_EQ(manifestDifference(seed, "B", a, "A", true),
+            "master seed of 'smoke': 7 in B, 2020 in A (a different --seed)");
+  ShardManifest file = b;
+  file.experiments[0].source_text = "name: smoke\ntrials: 6\n";
+  EXPECT_EQ(manifestDifference(file, "B", a, "A", true),
+            "experiment 'smoke': the content of experiments/smoke.yaml in B differs from that of "
+            "experiments/smoke.yaml in A (a different experiment file)");
+  ShardManifest trials = b;
+  trials.experiments[0].trials = 10;
+  EXPECT_EQ(manifestDifference(trials, "B", a, "A", false), "");
+  EXPECT_EQ(manifestDifference(trials, "B", a, "A", true),
+            "trials per condition of 'smoke': 10 in B, 6 in A (a different --trials)");
+  ShardManifest count = b;
+  count.shard.count = 5;
+  EXPECT_NE(manifestDifference(count, "B", a, "A", true).find("shard count: 5 in B, 4 in A"),
+            std::string::npos);
+  ShardManifest revision = b;
+  revision.git_revision = "def-dirty";
+  EXPECT_EQ(manifestDifference(revision, "B", a, "A", true),
+            "git revision: def-dirty in B, abc in A (a different code revision)");
+  ShardManifest list = b;
+  list.experiments.push_back(list.experiments[0]);
+  list.experiments[1].name = "other";
+  EXPECT_EQ(manifestDifference(list, "B", a, "A", true),
+            "experiments: [smoke, other] in B, [smoke] in A (a different experiment file)");
+  ShardManifest path = b;
+  path.experiments[0].source = "/abs/smoke.yaml";
+  EXPECT_NE(manifestDifference(path, "B", a, "A", true).find("path of 'smoke'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace needlebench::experiment
