@@ -16,6 +16,7 @@ struct Interrupted : std::runtime_error {
 void addModelCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addRunCommand(CLI::App& app);
+void addMergeCommand(CLI::App& app);
 void addTrialCommand(CLI::App& app);
 void addPlanCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);

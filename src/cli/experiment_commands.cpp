@@ -1,4 +1,5 @@
-// `needlebench run` (batch Monte Carlo) and `needlebench trial` (one trial, with its event log).
+// `needlebench run` (batch Monte Carlo, whole or one shard), `needlebench merge` (shards into one
+// run directory) and `needlebench trial` (one trial, with its event log).
 #include <pthread.h>
 #include <signal.h>
 
@@ -12,6 +13,7 @@
 #include "cli/frame_recorder.hpp"
 #include "experiment/batch.hpp"
 #include "experiment/config.hpp"
+#include "experiment/merge.hpp"
 #include "experiment/report.hpp"
 #include "experiment/trial.hpp"
 #include "util/error.hpp"
@@ -51,10 +53,12 @@ class InterruptWatch {
 struct RunOptions {
   std::string file;
   std::string out = "out/run";
-  experiment::BatchOptions batch;  // the command line fills it directly
+  std::optional<std::string> shard;  // "K/N"
+  experiment::BatchOptions batch;    // the command line fills the rest directly
 };
 
 void runCommand(RunOptions o) {
+  if (o.shard) o.batch.shard = experiment::parseShardSpec(*o.shard);
   auto experiments = experiment::loadExperimentList(o.file);
   o.batch.out_dir = o.out;
   const experiment::BatchOptions& batch = o.batch;
@@ -75,6 +79,21 @@ void runCommand(RunOptions o) {
     std::cerr << "needlebench: stopped; run again with --resume to finish\n";
     throw Interrupted();
   }
+}
+
+struct MergeOptions {
+  std::string out;
+  std::vector<std::string> shard_dirs;
+};
+
+void mergeCommand(const MergeOptions& o) {
+  const std::vector<std::filesystem::path> dirs(o.shard_dirs.begin(), o.shard_dirs.end());
+  const experiment::MergeResult result = experiment::mergeShards(o.out, dirs);
+  for (const auto& summary : result.summaries) {
+    std::cout << experiment::markdownSummary(summary) << "\n";
+  }
+  std::cout << "Merged " << result.shards << " shards (" << result.trials << " trials) into "
+            << o.out << " (README.md, <experiment>/summary.{md,csv,json}, trials.jsonl)\n";
 }
 
 struct TrialOptions {
@@ -163,7 +182,19 @@ void addRunCommand(CLI::App& app) {
   cmd->add_flag("--resume", o->batch.resume, "Continue an interrupted run in --out");
   cmd->add_flag("--quiet,-q", o->batch.quiet, "No progress line");
   cmd->add_option("--condition", o->batch.only_conditions, "Only these condition indices");
+  cmd->add_option("--shard", o->shard,
+                  "Only shard K of N (K/N, 0 <= K < N); join the shards with needlebench merge");
   cmd->callback([o] { runCommand(*o); });
+}
+
+void addMergeCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "merge", "Join shard directories (run --shard K/N --out DIR) into one run directory");
+  auto o = std::make_shared<MergeOptions>();
+  cmd->add_option("out", o->out, "Merged run directory (written whole, never partially)")
+      ->required();
+  cmd->add_option("shard_dirs", o->shard_dirs, "Every shard's --out directory")->required();
+  cmd->callback([o] { mergeCommand(*o); });
 }
 
 void addTrialCommand(CLI::App& app) {

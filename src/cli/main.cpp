@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   needlebench::cli::addModelCommand(app);
   needlebench::cli::addRenderCommand(app);
   needlebench::cli::addRunCommand(app);
+  needlebench::cli::addMergeCommand(app);
   needlebench::cli::addTrialCommand(app);
   needlebench::cli::addPlanCommand(app);
   needlebench::cli::addBenchCommand(app);

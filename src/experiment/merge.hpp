@@ -1,0 +1,34 @@
+// needlebench merge: joins shard directories (needlebench run --shard K/N, experiment/shard.hpp)
+// into one run directory holding what an unsharded run of the same file writes: for every
+// experiment, trials.jsonl with the same records (sorted by condition and trial, as the runner
+// sorts them), summary.{md,csv,json} and OUT/README.md written through the runner's own code
+// (writeBatchSummaries, writeRunReadme), so that they are byte-identical but for timing: the
+// date, the jobs (the shards' sum) and the wall time (the longest shard's).
+//
+// Refused with util::InputError (exit 2) before OUT is touched: a directory without a shard
+// manifest; shards of different runs (experiment files, paths, master seeds, trials, shard
+// counts, code revisions or library versions); a shard given twice or a trial present in two
+// shards; a trial in the wrong shard; missing trials (listed compactly); an OUT that exists, is
+// not empty and was not written by merge, or that contains a shard directory.
+//
+// OUT is built in a temporary sibling directory and renamed into place (swapped atomically with
+// an earlier merge's OUT), so OUT is never a partial result. OUT/merge.json records the shards.
+#pragma once
+
+#include <filesystem>
+#include <vector>
+
+#include "experiment/report.hpp"
+
+namespace needlebench::experiment {
+
+struct MergeResult {
+  std::vector<ExperimentSummary> summaries;  // in the order of the experiment list
+  int shards = 0;
+  int trials = 0;  // records written, all experiments
+};
+
+MergeResult mergeShards(const std::filesystem::path& out,
+                        const std::vector<std::filesystem::path>& shard_dirs);
+
+}  // namespace needlebench::experiment
