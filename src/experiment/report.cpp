@@ -16,8 +16,8 @@
 #include <stdexcept>
 #include <system_error>
 
-#include "util/error.hpp"
 #include "util/duration.hpp"
+#include "util/error.hpp"
 
 #ifndef NB_SOURCE_DIR
 #define NB_SOURCE_DIR "."
@@ -233,6 +233,7 @@ ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<Tr
   s.trials = config.trials;
   s.change_column =
       config.report.control.has_value() || config.report.control_condition.has_value();
+  s.grid = config.grid;
   s.metadata = metadata;
 
   for (const ResolvedCondition& rc : config.conditions) {
@@ -465,6 +466,15 @@ std::string jsonSummary(const ExperimentSummary& s) {
                      {"trials", s.trials},
                      {"complete", s.complete},
                      {"change_column", s.change_column}};
+  // Only for grids, so that other experiments' summaries keep their shape. Condition k is the
+  // cell whose index along axis a is (k / product of the later axes' sizes) % size of a.
+  if (!s.grid.empty()) {
+    json grid = json::array();
+    for (const GridAxis& axis : s.grid) {
+      grid.push_back({{"key", axis.key}, {"values", axis.values}});
+    }
+    j["experiment"]["grid"] = std::move(grid);
+  }
   j["metadata"] = metadataJson(s.metadata);
   if (s.control) {
     const ControlSummary& c = *s.control;

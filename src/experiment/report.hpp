@@ -92,6 +92,7 @@ struct ExperimentSummary {
   bool change_column = false;  // the configuration names a control (report.control[_condition])
   std::optional<ControlSummary> control;
   std::vector<ConditionSummary> conditions;
+  std::vector<GridAxis> grid;  // the experiment's grid axes, if its conditions came from one
   Metadata metadata;
 };
 

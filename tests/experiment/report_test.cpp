@@ -221,6 +221,14 @@ TEST(Writers, JsonHoldsEverything) {
   EXPECT_EQ(c["paper"]["successes"], 13);
   EXPECT_EQ(c["config"]["executor"]["type"], "lpc");
   EXPECT_TRUE(c["config"]["tracker"].contains("sigma_rotation"));
+  EXPECT_FALSE(j["experiment"].contains("grid"));  // hand-written conditions
+
+  ExperimentConfig grid = tableTwoConfig();
+  grid.grid = {{"tracker.sigma_rotation", {"0.01", "0.03", "0.07"}}};
+  const nlohmann::json g = nlohmann::json::parse(jsonSummary(summarize(grid, {}, m)));
+  ASSERT_EQ(g["experiment"]["grid"].size(), 1u);
+  EXPECT_EQ(g["experiment"]["grid"][0]["key"], "tracker.sigma_rotation");
+  EXPECT_EQ(g["experiment"]["grid"][0]["values"][2], "0.07");
 }
 
 TEST(Writers, AtomicWriteReplacesWithoutLeftovers) {
