@@ -563,6 +563,33 @@ TEST(ShippedExperiments, PaperFiguresAndParameters) {
   }
   EXPECT_EQ(e3p.conditions[2].paper->failures[2], 14);  // 5 (1 F, 14 M)
 
+  // The success surfaces: 6 x 5 grids, the component not varied held as in Experiment III.
+  for (const char* file : {"surface_perturbation_depth", "surface_perturbation_orientation"}) {
+    SCOPED_TRACE(file);
+    const bool depth = std::string(file).find("depth") != std::string::npos;
+    const ExperimentConfig s =
+        loadExperiment((sourceDir() / "experiments" / (std::string(file) + ".yaml")).string());
+    ASSERT_EQ(s.conditions.size(), 30u);
+    EXPECT_GE(s.trials, 50);
+    ASSERT_EQ(s.grid.size(), 2u);
+    EXPECT_EQ(s.grid[0].key, "perturbation.magnitude");
+    EXPECT_EQ(s.grid[1].key, depth ? "tracker.sigma_depth" : "tracker.sigma_rotation");
+    const double noise_mm[] = {0, 0.5, 1, 2, 3};
+    const double noise_rad[] = {0, 0.01, 0.03, 0.05, 0.07};
+    int papers = 0;
+    for (const ResolvedCondition& c : s.conditions) {
+      EXPECT_EQ(c.executor.type, ExecutorType::kLpc);
+      EXPECT_NEAR(c.perturbation.magnitude, 0.1 * (c.index / 5 + 1), 1e-12);
+      const std::size_t column = static_cast<std::size_t>(c.index % 5);
+      EXPECT_DOUBLE_EQ(c.tracker.sigma_depth, depth ? noise_mm[column] * 1e-3 : 0.0001);
+      EXPECT_DOUBLE_EQ(c.tracker.sigma_rotation, depth ? 0.001 : noise_rad[column]);
+      papers += c.paper.has_value() ? 1 : 0;
+    }
+    EXPECT_EQ(papers, 7);
+    EXPECT_EQ(s.conditions[5].paper->successes, 18);              // Table I, 0.2 rad
+    EXPECT_EQ(s.conditions[9].paper->successes, depth ? 5 : 12);  // 3 mm / 0.07 rad
+  }
+
   const ExperimentConfig smoke = loadExperiment((sourceDir() / "experiments/smoke.yaml").string());
   ASSERT_EQ(smoke.conditions.size(), 3u);
   EXPECT_EQ(smoke.trials, 6);
