@@ -85,8 +85,14 @@ foreach(dir ${NB_TEST_DIRS})
       add_executable(test_${module} ${module_tests})
       target_compile_options(test_${module} PRIVATE ${NB_WARNINGS})
       target_link_libraries(test_${module} PRIVATE needlebench_lib GTest::gtest GTest::gtest_main)
-      gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60
-        PROPERTIES LABELS ${module} ENVIRONMENT "NB_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+      set(module_properties LABELS ${module} ENVIRONMENT "NB_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+      if(module STREQUAL "regression")
+        # The unsharded smoke run is the integration fixture's (tests/integration/tests.cmake),
+        # shared with the sharding tests instead of run again (without ctest, the test runs it).
+        list(APPEND module_properties FIXTURES_REQUIRED nb_smoke_reference
+             ENVIRONMENT_MODIFICATION "NB_SMOKE_REFERENCE=set:${CMAKE_BINARY_DIR}/it_sharding/reference")
+      endif()
+      gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 60 PROPERTIES ${module_properties})
     endif()
   endif()
 endforeach()

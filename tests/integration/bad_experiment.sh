@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Writes a bad experiment file into DIR and checks that `needlebench run` rejects it with exit
-# status 2 and one stderr line naming the file (malformed) or the key (unknown_key).
-# Usage: bad_experiment.sh malformed|unknown_key DIR NEEDLEBENCH
+# status 2 and one stderr line naming the file (malformed) or the key (unknown_key, grid_value).
+# Usage: bad_experiment.sh malformed|unknown_key|grid_value DIR NEEDLEBENCH
 set -eu
 kind="$1"
 dir="$2"
@@ -19,6 +19,12 @@ case "$kind" in
     yaml="$dir/it_unknown_key.yaml"
     printf 'name: it_unknown_key\ntrials: 2\nbogus_key: 3\nconditions:\n  - label: a\n' >"$yaml"
     needle="bogus_key"
+    ;;
+  grid_value)
+    yaml="$dir/it_grid_value.yaml"
+    # The second value of a grid key out of range: named by its index, at its own line:column.
+    printf 'name: it_grid_value\ngrid:\n  perturbation.magnitude: [0.1, 2]\n' >"$yaml"
+    needle="it_grid_value.yaml:3:33: key 'grid.perturbation.magnitude[1]': must be in [0, 1.5]"
     ;;
   *)
     echo "unknown kind '$kind'" >&2

@@ -48,9 +48,47 @@ add_test(NAME it_trial_frames
                  ${NB_EXE} trial -f ${CMAKE_SOURCE_DIR}/experiments/smoke.yaml --condition 0
                  --trial 0 --frames ${CMAKE_BINARY_DIR}/it_frames --frames-every 500)
 
+# (d) Sharding (tests/integration/sharding.sh): the smoke experiment unsharded (shared with
+# test_regression), in 4 shards through scripts/parallel (GNU parallel) and merged, compared
+# trial for trial and summary for summary; merge's refusals; a shard interrupted and resumed;
+# a sharded grid and its heat map. Bad --shard and grid values are bad input.
+find_program(NB_GNU_PARALLEL parallel)
+if(NOT NB_GNU_PARALLEL)
+  message(WARNING "GNU parallel not found (scripts/setup installs it): the sharding tests will fail")
+endif()
+set(NB_SHARDING ${NB_BASH} ${NB_IT_DIR}/sharding.sh)
+set(NB_SHARDING_ARGS ${CMAKE_BINARY_DIR}/it_sharding ${NB_EXE} ${CMAKE_SOURCE_DIR})
+add_test(NAME it_smoke_reference COMMAND ${NB_SHARDING} reference ${NB_SHARDING_ARGS})
+add_test(NAME it_shard_parallel_merge COMMAND ${NB_SHARDING} parallel ${NB_SHARDING_ARGS})
+add_test(NAME it_merge_refusals COMMAND ${NB_SHARDING} refusals ${NB_SHARDING_ARGS})
+add_test(NAME it_shard_killed_resumed COMMAND ${NB_SHARDING} killed ${NB_SHARDING_ARGS})
+add_test(NAME it_plot_grid COMMAND ${NB_SHARDING} plot_grid ${NB_SHARDING_ARGS})
+set_tests_properties(it_smoke_reference PROPERTIES FIXTURES_SETUP nb_smoke_reference)
+set_tests_properties(it_shard_parallel_merge PROPERTIES
+                     FIXTURES_REQUIRED nb_smoke_reference FIXTURES_SETUP nb_smoke_shards)
+set_tests_properties(it_merge_refusals PROPERTIES FIXTURES_REQUIRED nb_smoke_shards)
+set_tests_properties(it_shard_killed_resumed PROPERTIES
+                     FIXTURES_REQUIRED "nb_smoke_reference;nb_smoke_shards")
+add_test(NAME it_bad_shard
+         COMMAND ${NB_EXPECT} -m "--shard '4/4': K must be in [0, N-1]" 2
+                 ${NB_EXE} run ${CMAKE_SOURCE_DIR}/experiments/smoke.yaml --shard 4/4
+                 --out ${CMAKE_BINARY_DIR}/it_bad_shard)
+add_test(NAME it_malformed_shard
+         COMMAND ${NB_EXPECT} -m "--shard '1:4': expected K/N" 2
+                 ${NB_EXE} run ${CMAKE_SOURCE_DIR}/experiments/smoke.yaml --shard 1:4
+                 --out ${CMAKE_BINARY_DIR}/it_bad_shard)
+add_test(NAME it_bad_grid_value
+         COMMAND ${NB_BASH} ${NB_IT_DIR}/bad_experiment.sh grid_value ${CMAKE_BINARY_DIR}
+                 ${NB_EXE})
+
 set(NB_IT_TESTS it_render_frame it_bad_camera it_missing_model it_malformed_yaml it_unknown_key
-    it_plan_without_seed it_model_write it_plan_json it_trial_frames)
+    it_plan_without_seed it_model_write it_plan_json it_trial_frames it_smoke_reference
+    it_shard_parallel_merge it_merge_refusals it_shard_killed_resumed it_plot_grid it_bad_shard
+    it_malformed_shard it_bad_grid_value)
 if(NB_MUJOCO_COMPILE)
   list(APPEND NB_IT_TESTS it_model_mujoco_compile)
 endif()
 set_tests_properties(${NB_IT_TESTS} PROPERTIES LABELS integration TIMEOUT 300)
+# Whole smoke runs: room for a loaded machine (about 1 min each at 2 jobs on an idle one).
+set_tests_properties(it_smoke_reference it_shard_parallel_merge it_shard_killed_resumed
+                     PROPERTIES TIMEOUT 900)

@@ -74,12 +74,24 @@ void expectSameRecords(const std::vector<TrialRecord>& a, const std::vector<Tria
   }
 }
 
-// ctest runs each test in its own process, so each test computes its reference run itself;
-// the checks that share one are grouped in one test.
+// The reference run (jobs 2). ctest runs each test in its own process; rather than have each
+// compute it, they read the unsharded CLI run of the fixture it_smoke_reference, which the
+// sharding tests compare against too (NB_SMOKE_REFERENCE names its directory). Run alone, a
+// test computes it. The checks that share one are grouped in one test.
 class Smoke : public ::testing::Test {
  protected:
   void SetUp() override {
-    reference_ = std::make_unique<BatchResult>(runSmoke(2, freshDir("jobs2")));
+    const char* shared = std::getenv("NB_SMOKE_REFERENCE");
+    if (shared == nullptr) {
+      reference_ = std::make_unique<BatchResult>(runSmoke(2, freshDir("jobs2")));
+      return;
+    }
+    reference_ = std::make_unique<BatchResult>();
+    reference_->config = smoke();
+    reference_->records = readTrials(fs::path(shared) / "smoke" / "trials.jsonl", smoke());
+    ASSERT_EQ(reference_->records.size(),
+              reference_->config.conditions.size() * static_cast<std::size_t>(smoke().trials))
+        << "incomplete reference run in " << shared;
   }
   std::unique_ptr<BatchResult> reference_;
 };

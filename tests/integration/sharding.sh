@@ -1,0 +1,113 @@
+#!/usr/bin/env bash
+# Sharded runs of experiments/smoke.yaml through the CLI and scripts/parallel, in WORK:
+#   reference  one unsharded run (--jobs 2) into WORK/reference (shared with test_regression)
+#   parallel   4 shards through scripts/parallel (GNU parallel), merged into WORK/merged; equal to
+#              the reference trial for trial and in every summary, timing aside
+#   refusals   merge refuses, with exit status 2 and one line: a shard of another seed, of another
+#              file, a missing trial, a duplicated trial, a shard not given
+#   killed     shard 1/4 interrupted (SIGINT, exit 130) and resumed ends as the uninterrupted one,
+#              and merged with the other three equals the reference
+#   plot_grid  a 2 x 2 grid in 2 shards, merged and drawn by scripts/plot as a heat map
+# Usage: sharding.sh KIND WORK NEEDLEBENCH SOURCE_DIR
+set -euo pipefail
+kind=$1
+work=$2
+nb=$3
+src=$4
+here="$(cd "$(dirname "$0")" && pwd)"
+smoke=$src/experiments/smoke.yaml
+compare=(python3 "$here/compare_runs.py")
+expect=(bash "$here/expect_exit.sh")
+export NEEDLEBENCH=$nb
+mkdir -p "$work"
+
+lines() { if [ -f "$1" ]; then wc -l <"$1"; else echo 0; fi; }
+
+case "$kind" in
+  reference)
+    rm -rf "$work/reference"
+    start=$SECONDS
+    "$nb" run "$smoke" --jobs 2 --quiet --out "$work/reference" >/dev/null
+    echo "unsharded smoke run (--jobs 2): $((SECONDS - start)) s"
+    grep -q '"complete": true' "$work/reference/smoke/summary.json"
+    ;;
+  parallel)
+    rm -rf "$work/merged" "$work/merged.shards"
+    start=$SECONDS
+    "$src/scripts/parallel" "$smoke" "$work/merged" 4 >"$work/parallel.log"
+    echo "4 shards through scripts/parallel, merged: $((SECONDS - start)) s"
+    cat "$work/merged.shards/joblog"
+    "${compare[@]}" "$work/reference" "$work/merged"
+    ;;
+  refusals)
+    shards=$work/merged.shards
+    rm -rf "$work/refused" "$work/seed7" "$work/edited" "$work/missing" "$work/duplicated"
+    # Real shards of other runs; --condition 0 keeps them to two open-loop trials.
+    "$nb" run "$smoke" --shard 0/4 --seed 7 --condition 0 --quiet --out "$work/seed7" >/dev/null
+    sed 's/^title: .*/title: "edited"/' "$smoke" >"$work/smoke_edited.yaml"
+    "$nb" run "$work/smoke_edited.yaml" --shard 0/4 --condition 0 --quiet --out "$work/edited" \
+      >/dev/null
+    # A shard missing its last trial; a shard holding one of shard 0's trials too.
+    cp -r "$shards/2" "$work/missing"
+    sed -i '$d' "$work/missing/smoke/trials.jsonl"
+    cp -r "$shards/1" "$work/duplicated"
+    head -n 1 "$shards/0/smoke/trials.jsonl" >>"$work/duplicated/smoke/trials.jsonl"
+
+    "${expect[@]}" -m "master seed of 'smoke': 2020 in $shards/1, 7 in $work/seed7" 2 \
+      "$nb" merge "$work/refused" "$work/seed7" "$shards/1" "$shards/2" "$shards/3"
+    "${expect[@]}" -m "(a different experiment file)" 2 \
+      "$nb" merge "$work/refused" "$work/edited" "$shards/1" "$shards/2" "$shards/3"
+    "${expect[@]}" -m "missing 1 of 18 trials of experiment 'smoke' (shards 2/4 unfinished" 2 \
+      "$nb" merge "$work/refused" "$shards/0" "$shards/1" "$work/missing" "$shards/3"
+    "${expect[@]}" -m "1 duplicated trials of experiment 'smoke': condition" 2 \
+      "$nb" merge "$work/refused" "$shards/0" "$work/duplicated" "$shards/2" "$shards/3"
+    "${expect[@]}" -m "(shards 3/4 not given)" 2 \
+      "$nb" merge "$work/refused" "$shards/0" "$shards/1" "$shards/2"
+    if [ -e "$work/refused" ]; then
+      echo "FAIL: a refused merge wrote $work/refused" >&2
+      exit 1
+    fi
+    echo "merge refused all five with exit status 2 and one line, writing nothing"
+    ;;
+  killed)
+    shards=$work/merged.shards
+    dir=$work/killed
+    rm -rf "$dir" "$work/merged_resumed"
+    "$nb" run "$smoke" --shard 1/4 --jobs 2 --quiet --out "$dir" >/dev/null 2>"$work/killed.err" &
+    pid=$!
+    for _ in $(seq 600); do
+      [ "$(lines "$dir/smoke/trials.jsonl")" -ge 1 ] && break
+      sleep 0.2
+    done
+    kill -INT "$pid"
+    status=0
+    wait "$pid" || status=$?
+    done_before=$(lines "$dir/smoke/trials.jsonl")
+    total=$(lines "$shards/1/smoke/trials.jsonl")
+    echo "interrupted after $done_before of $total trials, exit status $status"
+    if [ "$status" -ne 130 ] || [ "$done_before" -ge "$total" ]; then
+      echo "FAIL: expected exit status 130 with trials left" >&2
+      cat "$work/killed.err" >&2
+      exit 1
+    fi
+    "$nb" run "$smoke" --shard 1/4 --jobs 2 --quiet --out "$dir" --resume >/dev/null
+    "${compare[@]}" --trials-only smoke "$shards/1" "$dir"
+    "$nb" merge "$work/merged_resumed" "$shards/0" "$dir" "$shards/2" "$shards/3" >/dev/null
+    "${compare[@]}" "$work/reference" "$work/merged_resumed"
+    ;;
+  plot_grid)
+    rm -rf "$work/grid" "$work/grid.shards"
+    "$src/scripts/parallel" "$here/tiny_grid.yaml" "$work/grid" 2 >/dev/null
+    out=$("$src/scripts/plot" "$work/grid")
+    echo "$out"
+    png=$work/grid/plots/tiny_grid.png
+    if ! echo "$out" | grep -qF "$png" || [ ! -s "$png" ]; then
+      echo "FAIL: no heat map $png" >&2
+      exit 1
+    fi
+    ;;
+  *)
+    echo "unknown kind '$kind'" >&2
+    exit 64
+    ;;
+esac
