@@ -6,6 +6,7 @@
 //   OUT/<experiment name>/summary.md     the experiment's table (also .csv, .json)
 //   OUT/README.md                        every experiment's table
 //   OUT/plots/*.png                      scripts/plot OUT
+//   OUT/shard.json                       with BatchOptions::shard (experiment/shard.hpp)
 //
 // A line of trials.jsonl holds every TrialRecord field plus the experiment name, the condition's
 // label and the outcome code and name:
