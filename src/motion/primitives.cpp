@@ -15,8 +15,8 @@ Pose alongJaws(double distance) {
   return t;
 }
 
-constexpr double kInsertionSample = 0.0005;  // m
-constexpr double kRotationSample = 0.01;     // rad
+constexpr double kInsertionSample = 0.001;  // m
+constexpr double kRotationSample = 0.02;    // rad
 
 double maxJump(const robot::JointVector& a, const robot::JointVector& b) {
   return (a - b).cwiseAbs().maxCoeff();
@@ -123,8 +123,9 @@ MotionPlan planJointMove(const ArmSetup& setup, int arm, const robot::JointVecto
     return plan;
   }
   if (context.checker) {
-    // Samples close enough that nothing slips between two of them: 0.5 mm of insertion, 0.01 rad
-    // of any revolute joint (1-2 mm at the tool tip for the outer joints, far less for the wrist).
+    // Samples every 1 mm of insertion and 0.02 rad of any revolute joint (about 3 mm at the tool
+    // tip for the outer joints, far less for the wrist): a jaw cannot sweep through the wire
+    // between two of them (one sample per 2 cm of insertion did let sweeps through).
     double samples = 1.0;
     for (int i = 0; i < robot::kArmJoints; ++i) {
       const double step = i == 2 ? kInsertionSample : kRotationSample;
