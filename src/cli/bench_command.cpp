@@ -332,8 +332,8 @@ void benchCommand(const BenchOptions& o) {
       fmt("%.2f (CPU %.1f s over %.0f steps at %.1f us)", physics > 0 ? one.cpu / physics : 0.0,
           one.cpu, steps, 1e6 * step.mj_step_s));
   std::printf(
-      "\nThe per-step cost is measured with the needle locked in one gripper; closures, with "
-      "jaw\ncontacts, cost more, so the mj_step share is an estimate. Planning includes redrawn "
+      "\nThe per-step cost is measured with the needle held in one gripper; handoffs, with both "
+      "\njaws on it, cost more, so the mj_step share is an estimate. Planning includes redrawn "
       "problems.\nWith fewer free cores than jobs (see 'cores busy' and the load average), the "
       "efficiency\nmeasures the machine's load, not needlebench.\n");
 }

@@ -29,7 +29,8 @@ ExecutionStatus runPlannedSegment(ExecutionContext& ctx, const HybridPath& plan,
   } else {
     ctx.log.add(ctx.world, "segment " + std::to_string(k) + ": handoff to PSM" +
                                std::to_string(target.arm + 1) + " as planned");
-    st = runHandoff(ctx, segments[k].handoff, target.arm, isLastHandoff(plan, k), retreat, result);
+    st = runHandoff(ctx, segments[k].handoff, target.arm, isLastHandoff(plan, k),
+                    k + 1 == segments.size(), retreat, result);
   }
   return st == ExecutionStatus::kCompleted ? checkHeld(ctx, target.arm, result) : st;
 }
@@ -102,8 +103,9 @@ class LpcExecutor : public Executor {
         return fail(result, ExecutionStatus::kCorrectionFailed,
                     "CorrectHandoff failed: " + result.detail);
       }
-      const ExecutionStatus st = runHandoff(ctx, new_path, target.arm, isLastHandoff(plan, k),
-                                            RetreatPolicy::kCheckObservedNeedle, result);
+      const ExecutionStatus st =
+          runHandoff(ctx, new_path, target.arm, isLastHandoff(plan, k), target_is_goal,
+                     RetreatPolicy::kCheckObservedNeedle, result);
       if (st != ExecutionStatus::kCompleted) return fail(result, st, result.detail);
       // Lines 12-16: move the needle, now held as planned, back to the target pose.
       beginSegment(ctx, target.arm);

@@ -79,6 +79,7 @@ bool correctTransfer(ExecutionContext& ctx, const HybridState& target, bool targ
     motion::CheckContext check;
     check.checker = &ctx.validity.checker();
     check.scene.q[static_cast<std::size_t>(otherArm(arm))] = ctx.world.armJoints(otherArm(arm));
+    check.scene.jaw[static_cast<std::size_t>(otherArm(arm))] = ctx.world.jawAngle(otherArm(arm));
     check.scene.touch[static_cast<std::size_t>(arm)] = motion::NeedleTouch::kHand;
     check.needle_follows_frame = true;
     const auto t0 = std::chrono::steady_clock::now();

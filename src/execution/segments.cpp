@@ -135,11 +135,13 @@ ParkCheck recheckPark(ExecutionContext& ctx, int giving, motion::HandoffPlan& pl
 }
 
 ExecutionStatus runHandoff(ExecutionContext& ctx, const motion::HandoffPlan& plan, int receiving,
-                           bool last_handoff, RetreatPolicy retreat, ExecutionResult& result) {
+                           bool last_handoff, bool last_segment, RetreatPolicy retreat,
+                           ExecutionResult& result) {
   const int giving = otherArm(receiving);
   beginSegment(ctx, giving);
   const bool injects = !last_handoff && ctx.perturbation.injects();
   motion::HandoffHooks hooks;
+  hooks.park_giver = !last_segment;
   hooks.monitor = [&](const sim::World& w, int holding) { return ctx.watch.check(w, holding); };
   hooks.after_release = [&](sim::World& w, const grasp::ClosureReport& closure) {
     ctx.perturbation.onRelease(w, receiving, ctx.grasps, closure.arc_angle, last_handoff, ctx.log);

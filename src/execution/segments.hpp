@@ -49,9 +49,11 @@ enum class ParkCheck { kClear, kReplanned, kNoClearPark };
 ParkCheck recheckPark(ExecutionContext& ctx, int giving, motion::HandoffPlan& plan);
 
 // Runs a handoff plan in the physics, with the perturbation injected at the release, the grasps
-// watched for slip and drop, and the needle's motion in the receiving jaws recorded.
+// watched for slip and drop, and the needle's motion in the receiving jaws recorded. After the
+// plan's last segment (`last_segment`) the giving arm stays backed off instead of parking.
 ExecutionStatus runHandoff(ExecutionContext& ctx, const motion::HandoffPlan& plan, int receiving,
-                           bool last_handoff, RetreatPolicy retreat, ExecutionResult& result);
+                           bool last_handoff, bool last_segment, RetreatPolicy retreat,
+                           ExecutionResult& result);
 
 // Runs a transfer trajectory of the holding arm with the hold watch on. The watch must have been
 // armed for the segment (beginSegment).

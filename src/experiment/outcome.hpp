@@ -14,7 +14,7 @@ namespace needlebench::experiment {
 enum class Outcome {
   kSuccess,
   kCorrectionFailed,  // F: the executor's correction (LPC / replanning) reported failure
-  kInsecureGrasp,     // I: a closure held the wire by friction only (too near a jaw or needle end)
+  kInsecureGrasp,     // I: a grasp slipped in the jaws beyond the tolerance during a segment
   kMissedGrasp,       // M: a closure found no wire between the pads
   kDropped,           // D: the needle left the grippers
   kOutOfTolerance,    // T: finished, but the needle pose or grasp is outside the tolerances

@@ -68,6 +68,10 @@ HandoffResult runHandoff(sim::World& world, const ArmSetup& setup, HandoffPlan p
   if (hooks.after_release) hooks.after_release(world, result.closure);
   const geometry::Pose after = world.toolTipPose(receiving).inverse() * world.needlePose();
   result.snap = grasp::splitRelativeMotion(before, after, grasps.shape(), result.closure.arc_angle);
+  if (!hooks.park_giver) {
+    result.released = true;
+    return result;
+  }
   if (hooks.before_park) hooks.before_park(world, plan);
   world.setJawTarget(giving, 0.0);
   if (!execute(world, plan.to_park, setup.limits, watch(receiving))) {

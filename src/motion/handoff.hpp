@@ -38,6 +38,9 @@ struct HandoffHooks {
   // Just before the park: may replace the planned park (e.g. checked against the observed
   // needle).
   std::function<void(sim::World&, HandoffPlan&)> before_park;
+  // False when nothing follows the handoff: the giving arm stays backed off, open, instead of
+  // spending simulated time on a park that changes nothing.
+  bool park_giver = true;
 };
 
 struct HandoffResult {

@@ -8,11 +8,11 @@ constexpr int kOwnerNeedle = 2;
 
 SceneChecker::SceneChecker(std::shared_ptr<const sim::SceneModel> scene, double clearance)
     : scene_(std::move(scene)), clearance_(clearance) {
-  model_ = mj_copyModel(nullptr, scene_->model());
+  model_ = mj_copyModel(nullptr, scene_->checkModel());
   // Contacts are generated up to the margin, so pairs within the clearance are seen.
   for (int g = 0; g < model_->ngeom; ++g) model_->geom_margin[g] = clearance_;
   data_ = mj_makeData(model_);
-  const auto& idx = scene_->index();
+  const auto& idx = scene_->checkIndex();
   geom_owner_.assign(static_cast<std::size_t>(model_->ngeom), kOwnerWorld);
   geom_is_insert_.assign(static_cast<std::size_t>(model_->ngeom), false);
   geom_is_hand_.assign(static_cast<std::size_t>(model_->ngeom), false);
@@ -56,7 +56,7 @@ SceneChecker::~SceneChecker() {
 
 bool SceneChecker::collisionFree(const SceneConfiguration& c, std::string* what) {
   ++checks_;
-  const auto& idx = scene_->index();
+  const auto& idx = scene_->checkIndex();
   mju_copy(data_->qpos, model_->qpos0, model_->nq);  // needle in its rest shape
   for (int arm = 0; arm < sim::kArms; ++arm) {
     const auto& a = idx.arm[static_cast<std::size_t>(arm)];

@@ -16,10 +16,16 @@ using geometry::Vec3;
 constexpr double kPi = 3.14159265358979323846;
 
 // Collision bits: an arm collides with the table, the needle and the other arm, never itself.
+// In the physics the needle has two collision geometries: the wire (sub-capsules and the point,
+// bit kBitWire) that only the jaw inserts touch (kBitInsert), and a coarse hull (one capsule per
+// segment, kBitNeedle) for everything else: far fewer pairs to test, and none of them decides
+// how the jaws hold the wire.
 constexpr int kBitTable = 1;
 constexpr int kBitPsm1 = 2;
 constexpr int kBitNeedle = 4;
 constexpr int kBitPsm2 = 8;
+constexpr int kBitWire = 16;
+constexpr int kBitInsert = 32;
 
 int armBit(int arm) { return arm == 0 ? kBitPsm1 : kBitPsm2; }
 int otherArmBit(int arm) { return arm == 0 ? kBitPsm2 : kBitPsm1; }
@@ -65,8 +71,14 @@ double bladeTorque(const SceneSpec& spec) {
 // Two blades pivoting on the yaw axis (z6 = -x7). Each joint value is half the opening angle, so
 // the dVRK jaw angle is psmN_jaw1 + psmN_jaw2. In the yaw-link frame the jaws extend along +y6
 // (= z7) and open along x6 (= -y7).
+std::string collision(int contype, int conaffinity) {
+  return " contype=\"" + std::to_string(contype) + "\" conaffinity=\"" +
+         std::to_string(conaffinity) + "\"";
+}
+
 void writeJaws(std::ostringstream& x, const SceneSpec& spec, const std::string& p,
-               const std::string& indent, const std::string& coll) {
+               const std::string& indent, const std::string& coll,
+               const std::string& insert_coll) {
   const auto& jaw_limit = robot::largeNeedleDriver().jaw_limit;
   const JawGeometry& j = spec.jaw;
   const GripPhysics& grip = spec.grip;
@@ -109,7 +121,8 @@ void writeJaws(std::ostringstream& x, const SceneSpec& spec, const std::string& 
       x << indent << "  <geom name=\"" << name << "_ridge" << ridge
         << "\" class=\"grip\" type=\"capsule\" size=\"" << num(r) << "\" fromto=\""
         << vec(facePoint(j.pad_start) + r * face_out + across) << ' '
-        << vec(facePoint(pad_end) + r * face_out + across) << "\" rgba=\"0.55 0.55 0.58 1\"" << coll
+        << vec(facePoint(pad_end) + r * face_out + across) << "\" rgba=\"0.55 0.55 0.58 1\""
+        << insert_coll
         << "/>\n";
     }
     // The nose: chamfered back from the insert's end by nose_chamfer, so a wire on it is pushed
@@ -124,19 +137,23 @@ void writeJaws(std::ostringstream& x, const SceneSpec& spec, const std::string& 
     x << indent << "  <geom name=\"" << name << "_nose\" class=\"grip\" type=\"box\" pos=\""
       << vec(centre) << "\" quat=\"" << quat(turn) << "\" size=\""
       << vec(Vec3(0.5 * j.thickness, 0.5 * nose_len, 0.5 * j.width))
-      << "\" rgba=\"0.68 0.68 0.7 1\"" << coll << "/>\n";
+      << "\" rgba=\"0.68 0.68 0.7 1\"" << insert_coll << "/>\n";
     x << indent << "</body>\n";
   }
 }
 
-void writeArm(std::ostringstream& x, const SceneSpec& spec, int arm) {
+void writeArm(std::ostringstream& x, const SceneSpec& spec, int arm, NeedleGeometry geometry) {
   const auto& g = robot::largeNeedleDriver();
   const std::string p = "psm" + std::to_string(arm + 1) + "_";
   const Pose& base = spec.rcm[static_cast<std::size_t>(arm)];
   const int self = armBit(arm);
   const int affinity = kBitTable | kBitNeedle | otherArmBit(arm);
-  const std::string coll =
-      " contype=\"" + std::to_string(self) + "\" conaffinity=\"" + std::to_string(affinity) + "\"";
+  const std::string coll = collision(self, affinity);
+  // The inserts touch the wire, the table and the other arm, not the needle's coarse hull.
+  const std::string insert_coll =
+      geometry == NeedleGeometry::kContact
+          ? collision(self | kBitInsert, kBitTable | otherArmBit(arm) | kBitWire)
+          : coll;
   x << "    <body name=\"" << p << "rcm\" pos=\"" << vec(base.translation()) << "\" quat=\""
     << quat(base.linear()) << "\">\n";
   x << "      <geom type=\"sphere\" size=\"0.003\" rgba=\"1 0.4 0.1 0.6\" contype=\"0\" "
@@ -172,7 +189,7 @@ void writeArm(std::ostringstream& x, const SceneSpec& spec, int arm) {
         << "fromto=\"0 0 0 " << num(g.pitch_to_yaw()) << " 0 0\" rgba=\"0.6 0.6 0.62 1\"" << coll
         << "/>\n";
     } else if (i == 5) {
-      writeJaws(x, spec, p, indent + "  ", coll);
+      writeJaws(x, spec, p, indent + "  ", coll, insert_coll);
       // The tool-tip site: DH row 7, a fixed frame on the yaw link.
       const auto& tip = g.dh[6];
       x << indent << "  <site name=\"" << p << "tool_tip\" pos=\"0 0 0\" quat=\""
@@ -191,8 +208,8 @@ void writeArm(std::ostringstream& x, const SceneSpec& spec, int arm) {
 // Writes segment i (and, recursively, the rest of its branch) as a child of segment `parent`
 // (-1: the needle frame body). The ball joint sits at the point shared with the parent: the
 // segment's start when the branch runs toward the tip, its end when it runs toward the base.
-void writeSegment(std::ostringstream& x, const SceneSpec& spec, int i, int parent, double chord,
-                  const std::string& indent) {
+void writeSegment(std::ostringstream& x, const SceneSpec& spec, NeedleGeometry geometry, int i,
+                  int parent, double chord, const std::string& indent) {
   const NeedleModel& n = spec.needle;
   const Pose parent_pose = parent < 0 ? Pose::Identity() : needleSegmentRestPose(n.shape, parent);
   const Pose local = parent_pose.inverse() * needleSegmentRestPose(n.shape, i);
@@ -205,16 +222,22 @@ void writeSegment(std::ostringstream& x, const SceneSpec& spec, int i, int paren
       << "\" damping=\"" << num(jointDamping(n, spec.timestep)) << "\" armature=\""
       << num(jointArmature(n, spec.timestep)) << "\"/>\n";
   }
-  if (i == n.shape.segments - 1) {
+  // The coarse hull: the chord, thickened by the arc's sagitta over the segment so that it
+  // contains the wire. The whole needle for collision checks; in the physics, beside the wire.
+  const double step = n.shape.arc / static_cast<double>(n.shape.segments);
+  const double sagitta = n.shape.radius * (1.0 - std::cos(0.5 * step));
+  x << indent << "  <geom name=\"needle_hull" << i << "\" class=\""
+    << (geometry == NeedleGeometry::kCoarse ? "needle" : "needle_hull") << "\" size=\""
+    << num(n.shape.wire_radius + sagitta) << "\" fromto=\"0 0 0 " << num(chord) << " 0 0\"/>\n";
+  if (geometry == NeedleGeometry::kContact && i == n.shape.segments - 1) {
     // The point: a cone from the full wire to the tip (mesh "needle_point"), coloured so the
     // needle's tip end is visibly distinct.
     x << indent << "  <geom name=\"needle_geom" << i
       << "\" class=\"needle\" type=\"mesh\" mesh=\"needle_point\" rgba=\"0.3 0.35 0.8 1\"/>\n";
-  } else {
+  } else if (geometry == NeedleGeometry::kContact) {
     // Sub-capsules along the arc: the contact surface follows the circle to within
     // R (1 - cos(step / 2k)), while the segment stays one rigid body.
     const Pose to_body = needleSegmentRestPose(n.shape, i).inverse();
-    const double step = n.shape.arc / static_cast<double>(n.shape.segments);
     for (int j = 0; j < kSubCapsules; ++j) {
       const Vec3 a =
           to_body *
@@ -228,12 +251,12 @@ void writeSegment(std::ostringstream& x, const SceneSpec& spec, int i, int paren
   }
   const std::string inner = indent + "  ";
   if (parent < 0) {
-    if (i + 1 < n.shape.segments) writeSegment(x, spec, i + 1, i, chord, inner);
-    if (i - 1 >= 0) writeSegment(x, spec, i - 1, i, chord, inner);
+    if (i + 1 < n.shape.segments) writeSegment(x, spec, geometry, i + 1, i, chord, inner);
+    if (i - 1 >= 0) writeSegment(x, spec, geometry, i - 1, i, chord, inner);
   } else if (i > parent && i + 1 < n.shape.segments) {
-    writeSegment(x, spec, i + 1, i, chord, inner);
+    writeSegment(x, spec, geometry, i + 1, i, chord, inner);
   } else if (i < parent && i - 1 >= 0) {
-    writeSegment(x, spec, i - 1, i, chord, inner);
+    writeSegment(x, spec, geometry, i - 1, i, chord, inner);
   }
   x << indent << "</body>\n";
 }
@@ -253,7 +276,7 @@ void writePointMesh(std::ostringstream& x, const geometry::NeedleShape& shape) {
   x << vec(Vec3(chordLength(shape), 0.0, 0.0)) << "\"/>\n";
 }
 
-void writeNeedle(std::ostringstream& x, const SceneSpec& spec) {
+void writeNeedle(std::ostringstream& x, const SceneSpec& spec, NeedleGeometry geometry) {
   const NeedleModel& n = spec.needle;
   const auto& shape = n.shape;
   const double chord = chordLength(shape);
@@ -267,7 +290,7 @@ void writeNeedle(std::ostringstream& x, const SceneSpec& spec) {
   // The chain branches from the middle segment (welded to the frame body) toward both ends:
   // half the depth of a chain rooted at one end, which MuJoCo's factorisation rewards.
   const int middle = shape.segments / 2;
-  writeSegment(x, spec, middle, -1, chord, "      ");
+  writeSegment(x, spec, geometry, middle, -1, chord, "      ");
   x << "    </body>\n";
 }
 
@@ -320,7 +343,7 @@ geometry::Pose needleSegmentRestPose(const geometry::NeedleShape& shape, int seg
   return geometry::makePose(start.translation(), Mat3(middle.linear()));
 }
 
-std::string buildSceneXml(const SceneSpec& spec) {
+std::string buildSceneXml(const SceneSpec& spec, NeedleGeometry needle_geometry) {
   std::ostringstream x;
   const GripPhysics& grip = spec.grip;
   const auto& n = spec.needle;
@@ -345,11 +368,20 @@ std::string buildSceneXml(const SceneSpec& spec) {
   x << "    <default class=\"grip\">\n      <geom priority=\"1\" condim=\"4\" friction=\""
     << num(grip.friction) << ' ' << num(grip.torsional_friction) << " 0\" " << grip_solver
     << "/>\n    </default>\n";
+  // The needle's geoms: with the coarse geometry alone (collision checks) they collide with
+  // everything; in the physics the wire meets the inserts only and the hull (massless, unseen)
+  // the rest, the table included.
+  const bool contact = needle_geometry == NeedleGeometry::kContact;
   x << "    <default class=\"needle\">\n      <geom type=\"capsule\" size=\""
     << num(n.shape.wire_radius) << "\" density=\"" << num(n.material.density)
     << "\" condim=\"3\" friction=\"" << num(grip.friction) << " 0 0\" " << grip_solver
-    << " contype=\"" << kBitNeedle << "\" conaffinity=\"" << (kBitTable | kBitPsm1 | kBitPsm2)
-    << "\" rgba=\"0.85 0.85 0.9 1\"/>\n    </default>\n";
+    << (contact ? collision(kBitWire, kBitInsert)
+                : collision(kBitNeedle, kBitTable | kBitPsm1 | kBitPsm2))
+    << " rgba=\"0.85 0.85 0.9 1\"/>\n    </default>\n";
+  x << "    <default class=\"needle_hull\">\n      <geom type=\"capsule\" density=\"0\" "
+       "condim=\"3\" friction=\""
+    << num(grip.friction) << " 0 0\" " << grip_solver << collision(kBitNeedle, kBitTable)
+    << " group=\"3\" rgba=\"0.85 0.85 0.9 0.3\"/>\n    </default>\n";
   x << "  </default>\n";
   x << "  <asset>\n    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" width=\"256\" "
        "height=\"256\" rgb1=\"0.55 0.35 0.35\" rgb2=\"0.5 0.32 0.32\"/>\n"
@@ -369,8 +401,8 @@ std::string buildSceneXml(const SceneSpec& spec) {
       << vec(cam.translation()) << "\" xyaxes=\"" << vec(cam.linear().col(0)) << ' '
       << vec(cam.linear().col(1)) << "\" fovy=\"" << num(spec.endoscope_fovy_deg) << "\"/>\n";
   }
-  for (int arm = 0; arm < kArms; ++arm) writeArm(x, spec, arm);
-  writeNeedle(x, spec);
+  for (int arm = 0; arm < kArms; ++arm) writeArm(x, spec, arm, needle_geometry);
+  writeNeedle(x, spec, needle_geometry);
   x << "  </worldbody>\n";
   x << "  <actuator>\n";
   const auto& g = robot::largeNeedleDriver();

@@ -63,7 +63,13 @@ geometry::Pose endoscopeCameraPose(const SceneSpec& spec, int side /*0 left, 1 r
 // i * arc / segments, x along its chord.
 geometry::Pose needleSegmentRestPose(const geometry::NeedleShape& shape, int segment);
 
+// How the needle's collision geometry is written. Contact: the physics' own (sub-capsules along
+// the arc, a cone at the point). Coarse: one capsule per segment around its chord, thick enough
+// to contain the arc; a quarter of the geoms, for collision checks of candidate configurations,
+// where the clearance margin dwarfs the difference.
+enum class NeedleGeometry { kContact, kCoarse };
+
 // MJCF text of the complete scene.
-std::string buildSceneXml(const SceneSpec& spec);
+std::string buildSceneXml(const SceneSpec& spec, NeedleGeometry needle = NeedleGeometry::kContact);
 
 }  // namespace needlebench::sim

@@ -105,13 +105,18 @@ SceneIndex buildIndex(const mjModel* m, int segments) {
 }  // namespace
 
 SceneModel::SceneModel(const SceneSpec& spec)
-    : SceneModel(compileXml(buildSceneXml(spec), "generated scene"), spec) {}
+    : SceneModel(compileXml(buildSceneXml(spec), "generated scene"),
+                 compileXml(buildSceneXml(spec, NeedleGeometry::kCoarse), "generated scene"),
+                 spec) {}
 
-SceneModel::SceneModel(mjModel* model, const SceneSpec& spec) : model_(model), spec_(spec) {
+SceneModel::SceneModel(mjModel* model, mjModel* check_model, const SceneSpec& spec)
+    : model_(model), check_model_(check_model), spec_(spec) {
   try {
     index_ = buildIndex(model_, spec_.needle.shape.segments);
+    check_index_ = buildIndex(check_model_, spec_.needle.shape.segments);
   } catch (...) {
     mj_deleteModel(model_);
+    mj_deleteModel(check_model_);
     throw;
   }
 }
@@ -124,13 +129,18 @@ std::shared_ptr<const SceneModel> SceneModel::fromFile(const std::string& path,
   text << in.rdbuf();
   mjModel* model = compileXml(text.str(), path);
   try {
-    return std::shared_ptr<const SceneModel>(new SceneModel(model, spec));
+    // A hand-edited scene has one geometry: collision checks use a copy of it.
+    return std::shared_ptr<const SceneModel>(
+        new SceneModel(model, mj_copyModel(nullptr, model), spec));
   } catch (const util::InputError& e) {
     throw util::InputError(path + ": " + e.what());
   }
 }
 
-SceneModel::~SceneModel() { mj_deleteModel(model_); }
+SceneModel::~SceneModel() {
+  mj_deleteModel(model_);
+  mj_deleteModel(check_model_);
+}
 
 World::World(std::shared_ptr<const SceneModel> scene) : scene_(std::move(scene)) {
   model_ = mj_copyModel(nullptr, scene_->model());

@@ -1,6 +1,6 @@
-// The MuJoCo world of one worker: its own mjModel copy (grasp locks live in mjModel in 2.2) and
-// mjData, with named access to the arms, jaws and needle. Mirrors MuJoCo's split: SceneModel is
-// compiled once and only read; World is the mutable per-trial state.
+// The MuJoCo world of one worker: its own mjModel copy (a trial's calibration error moves the
+// true arms' bases in it) and mjData, with named access to the arms, jaws and needle. Mirrors
+// MuJoCo's split: SceneModel is compiled once and only read; World is the mutable per-trial state.
 #pragma once
 
 #include <array>
@@ -44,7 +44,9 @@ struct SceneIndex {
   std::array<int, 2> camera{};  // endo_left, endo_right
 };
 
-// A compiled scene, immutable after construction; shared by all workers of a run.
+// A compiled scene, immutable after construction; shared by all workers of a run. It holds the
+// physics model and a twin for collision checks of candidate configurations (same bodies and
+// joints, the coarse needle geometry: sim::NeedleGeometry).
 class SceneModel {
  public:
   explicit SceneModel(const SceneSpec& spec);
@@ -57,12 +59,16 @@ class SceneModel {
   const mjModel* model() const { return model_; }
   const SceneSpec& spec() const { return spec_; }
   const SceneIndex& index() const { return index_; }
+  const mjModel* checkModel() const { return check_model_; }
+  const SceneIndex& checkIndex() const { return check_index_; }
 
  private:
-  SceneModel(mjModel* model, const SceneSpec& spec);
+  SceneModel(mjModel* model, mjModel* check_model, const SceneSpec& spec);
   mjModel* model_ = nullptr;
+  mjModel* check_model_ = nullptr;
   SceneSpec spec_;
   SceneIndex index_;
+  SceneIndex check_index_;
 };
 
 // How a true arm differs from the nominal one the planner and executors use (camera-robot
