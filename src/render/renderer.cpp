@@ -13,7 +13,7 @@
 namespace needlebench::render {
 
 Renderer::Renderer(const mjModel* m, int width, int height, const RenderOptions& options)
-    : width_(width), height_(height) {
+    : width_(width), height_(height), read_depth_(options.read_depth) {
   if (width <= 0 || height <= 0) {
     throw util::InputError("render size " + std::to_string(width) + "x" + std::to_string(height) +
                            ": width and height must be positive");
@@ -35,17 +35,19 @@ Renderer::Renderer(const mjModel* m, int width, int height, const RenderOptions&
   mjv_defaultOption(&option_);
   mjr_defaultContext(&context_);
   mjv_makeScene(m, &scene_, options.max_geoms);
-  if (options.multisamples >= 0 && options.multisamples != m->vis.quality.offsamples) {
-    // mjr_makeContext reads the sample count from the model; give it a copy that differs only
-    // there (the context keeps nothing of the model but uploaded assets).
-    mjModel* copy = mj_copyModel(nullptr, m);
-    copy->vis.quality.offsamples = options.multisamples;
-    mjr_makeContext(copy, &context_, mjFONTSCALE_100);
-    mj_deleteModel(copy);
-  } else {
-    mjr_makeContext(m, &context_, mjFONTSCALE_100);
-  }
+  // mjr_makeContext reads the offscreen buffer's size and samples and the shadow map's size
+  // from the model; give it a copy that differs only there (the context keeps nothing of the
+  // model but uploaded assets). A buffer of exactly the frame's size: software GL clears all of
+  // it every frame, and the model's 1280x1024 costs a few ms more than 640x480.
+  mjModel* copy = mj_copyModel(nullptr, m);
+  copy->vis.global.offwidth = width;
+  copy->vis.global.offheight = height;
+  if (options.multisamples >= 0) copy->vis.quality.offsamples = options.multisamples;
+  if (options.shadow_size > 0) copy->vis.quality.shadowsize = options.shadow_size;
+  mjr_makeContext(copy, &context_, mjFONTSCALE_100);
+  mj_deleteModel(copy);
   if (options.shadow_clip > 0.0) context_.shadowClip = static_cast<float>(options.shadow_clip);
+  scene_.flags[mjRND_SHADOW] = options.shadows ? 1 : 0;
   if (options.hide_markers) {
     option_.geomgroup[2] = 0;
     option_.sitegroup[2] = 0;
@@ -68,47 +70,97 @@ Frame Renderer::render(const mjModel* m, mjData* d, const std::string& camera) {
 }
 
 Frame Renderer::render(const mjModel* m, mjData* d, int camera_id) {
+  return render(m, d, camera_id, cv::Rect(0, 0, width_, height_));
+}
+
+Frame Renderer::render(const mjModel* m, mjData* d, int camera_id, const cv::Rect& window) {
   if (camera_id < 0 || camera_id >= m->ncam) {
     throw util::InputError("camera id " + std::to_string(camera_id) +
                            " out of range (cameras: " + cameraNames(m) + ")");
   }
+  if (window.width <= 0 || window.height <= 0 ||
+      (window & cv::Rect(0, 0, width_, height_)) != window) {
+    throw std::invalid_argument("Renderer::render: window outside the " + std::to_string(width_) +
+                                "x" + std::to_string(height_) + " image");
+  }
   camera_.type = mjCAMERA_FIXED;
   camera_.fixedcamid = camera_id;
   mjv_updateScene(m, d, &option_, nullptr, &camera_, mjCAT_ALL, &scene_);
+  applySurfaceFinishes();
   appendOverlay();
+  if (window != cv::Rect(0, 0, width_, height_)) {
+    // The window's part of the full image's frustum (MuJoCo's is centred, bottom = -top; the
+    // left and right planes follow the viewport's aspect about frustum_center).
+    for (mjvGLCamera& c : scene_.camera) {
+      const double top = c.frustum_top;
+      const double per_pixel = 2.0 * top / height_;
+      const double left = -top * width_ / height_;
+      c.frustum_center = static_cast<float>(left + (window.x + 0.5 * window.width) * per_pixel);
+      c.frustum_top = static_cast<float>(top - window.y * per_pixel);
+      c.frustum_bottom = static_cast<float>(top - (window.y + window.height) * per_pixel);
+    }
+  }
 
-  const mjrRect viewport{0, 0, width_, height_};
+  const int w = window.width;
+  const int h = window.height;
+  const mjrRect viewport{0, 0, w, h};
   mjr_setBuffer(mjFB_OFFSCREEN, &context_);
   mjr_render(viewport, &scene_, &context_);
 
-  const auto pixels = static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_);
+  const auto pixels = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
   std::vector<unsigned char> rgb(3 * pixels);
-  std::vector<float> depth(pixels);
-  mjr_readPixels(rgb.data(), depth.data(), viewport, &context_);
+  std::vector<float> depth(read_depth_ ? pixels : 0);
+  mjr_readPixels(rgb.data(), read_depth_ ? depth.data() : nullptr, viewport, &context_);
 
   // The clip planes mjv_updateScene gave GL: znear, zfar times the model extent.
   const double znear = scene_.camera[0].frustum_near;
   const double zfar = scene_.camera[0].frustum_far;
 
   Frame frame;
-  frame.width = width_;
-  frame.height = height_;
-  frame.rgb.create(height_, width_, CV_8UC3);
-  frame.depth.create(height_, width_, CV_32F);
-  for (int row = 0; row < height_; ++row) {
+  frame.width = w;
+  frame.height = h;
+  frame.window = window;
+  frame.rgb.create(h, w, CV_8UC3);
+  if (read_depth_) frame.depth.create(h, w, CV_32F);
+  for (int row = 0; row < h; ++row) {
     // GL rows run bottom-up.
-    const auto src = static_cast<std::size_t>(height_ - 1 - row) * static_cast<std::size_t>(width_);
+    const auto src = static_cast<std::size_t>(h - 1 - row) * static_cast<std::size_t>(w);
     std::copy(rgb.begin() + static_cast<std::ptrdiff_t>(3 * src),
-              rgb.begin() + static_cast<std::ptrdiff_t>(3 * (src + width_)),
+              rgb.begin() + static_cast<std::ptrdiff_t>(3 * (src + w)),
               frame.rgb.ptr<unsigned char>(row));
+    if (!read_depth_) continue;
     auto* out = frame.depth.ptr<float>(row);
-    for (int col = 0; col < width_; ++col) {
+    for (int col = 0; col < w; ++col) {
       const double value = depth[src + static_cast<std::size_t>(col)];
       out[col] = value >= 1.0 ? std::numeric_limits<float>::infinity()
                               : static_cast<float>(linearDepth(value, znear, zfar));
     }
   }
   return frame;
+}
+
+void Renderer::setSurfaceFinish(int geom, const SurfaceFinish& finish) {
+  for (auto& [id, f] : finishes_) {
+    if (id == geom) {
+      f = finish;
+      return;
+    }
+  }
+  finishes_.emplace_back(geom, finish);
+}
+
+void Renderer::applySurfaceFinishes() {
+  if (finishes_.empty()) return;
+  for (int i = 0; i < scene_.ngeom; ++i) {
+    mjvGeom& g = scene_.geoms[i];
+    if (g.objtype != mjOBJ_GEOM) continue;
+    for (const auto& [id, f] : finishes_) {
+      if (g.objid == id) {
+        g.specular = f.specular;
+        g.shininess = f.shininess;
+      }
+    }
+  }
 }
 
 void Renderer::addOverlayCapsule(const OverlayCapsule& capsule) { overlay_.push_back(capsule); }

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <mujoco/mujoco.h>
@@ -16,10 +17,14 @@
 namespace needlebench::render {
 
 struct Frame {
-  int width = 0;
+  int width = 0;  // of this image (the window's size)
   int height = 0;
+  // Where the image lies in the renderer's full width x height image (all of it, unless
+  // rendered through a window).
+  cv::Rect window;
   cv::Mat rgb;    // CV_8UC3, R G B order, row 0 is the top of the image
   cv::Mat depth;  // CV_32F, metres along the optical axis; +inf where nothing is within zfar
+                  // (empty when RenderOptions::read_depth is off)
 };
 
 // Extra geometry drawn on top of the model (not part of the physics), e.g. a "ghost" needle
@@ -47,6 +52,21 @@ struct RenderOptions {
   // Hide geom and site group 2 (the scene's debug markers: RCM spheres, tool-tip and needle
   // centre sites).
   bool hide_markers = true;
+  // Read back the depth buffer into Frame::depth; without it Frame::depth is empty (a tracker
+  // that only looks at colour saves the readback and linearisation).
+  bool read_depth = true;
+  // Shadows (MuJoCo's shadow-map pass per light). In software GL the pass costs about as much
+  // as a 640x480 frame (measured ~11 ms of ~18 ms at the model's 2048 shadow map, ~6 ms at 1024).
+  bool shadows = true;
+  int shadow_size =
+      0;  // texels per side of the shadow map; 0 keeps the model's <quality shadowsize>
+};
+
+// Surface of a geom as the renderer lights it (MuJoCo's mjvGeom coefficients, each in [0, 1]).
+// A geom without a material gets specular 0.5, shininess 0.5.
+struct SurfaceFinish {
+  float specular = 0.5f;
+  float shininess = 0.5f;
 };
 
 class Renderer {
@@ -64,6 +84,9 @@ class Renderer {
   // drawn too.
   Frame render(const mjModel* m, mjData* d, const std::string& camera);
   Frame render(const mjModel* m, mjData* d, int camera_id);
+  // Only `window` (inside the full image) of the same view, at the same pixel scale: the pixels
+  // of the full frame's crop, at a fraction of the cost (a tracker's region of interest).
+  Frame render(const mjModel* m, mjData* d, int camera_id, const cv::Rect& window);
 
   // Overlays persist across render() calls until clearOverlay().
   void addOverlayCapsule(const OverlayCapsule& capsule);
@@ -74,19 +97,27 @@ class Renderer {
                       const std::array<float, 4>& rgba = {0.6f, 0.9f, 1.0f, 0.4f});
   void clearOverlay() { overlay_.clear(); }
 
+  // Draws model geom `geom` with this finish instead of its material's (e.g. a polished steel
+  // needle's highlights); persists across render() calls.
+  void setSurfaceFinish(int geom, const SurfaceFinish& finish);
+  void clearSurfaceFinishes() { finishes_.clear(); }
+
   int width() const { return width_; }
   int height() const { return height_; }
   mjvOption& option() { return option_; }  // e.g. to show site groups or contact points
 
  private:
   void appendOverlay();
+  void applySurfaceFinishes();
   int width_;
   int height_;
+  bool read_depth_;
   mjvScene scene_;
   mjvCamera camera_;
   mjvOption option_;
   mjrContext context_;
   std::vector<OverlayCapsule> overlay_;
+  std::vector<std::pair<int, SurfaceFinish>> finishes_;
 };
 
 // Linear depth (m along the optical axis) from a GL depth-buffer value in [0, 1] of a standard

@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "geometry/needle_arc.hpp"
 #include "render/camera.hpp"
@@ -188,6 +189,57 @@ TEST(Renderer, GhostNeedleIsDrawnWhereTheNeedleWouldBe) {
   b.renderer.clearOverlay();
   const Frame cleared = b.render();
   EXPECT_EQ(colourDistance(plain.rgb, cleared.rgb, col, row), 0.0);
+}
+
+// Share of pixels whose grey level differs by more than 24 between two frames.
+double differingShare(const cv::Mat& a, const cv::Mat& b) {
+  cv::Mat diff, grey;
+  cv::absdiff(a, b, diff);
+  cv::cvtColor(diff, grey, cv::COLOR_RGB2GRAY);
+  return static_cast<double>(cv::countNonZero(grey > 24)) / static_cast<double>(grey.total());
+}
+
+TEST(Renderer, AWindowRendersTheFullFramesPixels) {
+  Bench b;
+  const Frame full = b.render();
+  const cv::Rect window(107, 76, 95, 69);
+  const Frame part = b.renderer.render(b.world.model(), b.world.data(), b.camera, window);
+  ASSERT_EQ(part.rgb.cols, window.width);
+  ASSERT_EQ(part.rgb.rows, window.height);
+  EXPECT_EQ(part.window, window);
+  EXPECT_EQ(full.window, cv::Rect(0, 0, kWidth, kHeight));
+  // The same rays through the same pixels; rasterisation may round a rare edge pixel apart.
+  EXPECT_LT(differingShare(part.rgb, full.rgb(window)), 0.002);
+  // ...and not just any crop: one pixel off differs along the needle's and tiles' edges.
+  EXPECT_GT(differingShare(part.rgb, full.rgb(window + cv::Point(1, 0))), 0.005);
+  EXPECT_THROW(
+      b.renderer.render(b.world.model(), b.world.data(), b.camera, cv::Rect(300, 0, 50, 10)),
+      std::invalid_argument);
+}
+
+TEST(Renderer, SurfaceFinishAndDepthReadbackAreOptions) {
+  Bench b;
+  RenderOptions colour_only;
+  colour_only.read_depth = false;
+  colour_only.shadows = false;
+  Renderer r(b.world.model(), kWidth, kHeight, colour_only);
+  const Frame plain = r.render(b.world.model(), b.world.data(), b.camera);
+  EXPECT_TRUE(plain.depth.empty());
+  EXPECT_EQ(plain.rgb.type(), CV_8UC3);
+  // A polished needle: highlights brighten some of its pixels, nothing else changes.
+  const mjModel* m = b.world.model();
+  for (int g = 0; g < m->ngeom; ++g) {
+    for (const int body : b.world.index().segment_body) {
+      if (m->geom_bodyid[g] == body) r.setSurfaceFinish(g, {1.0f, 0.9f});
+    }
+  }
+  const Frame shiny = r.render(b.world.model(), b.world.data(), b.camera);
+  cv::Mat brighter;
+  cv::subtract(shiny.rgb, plain.rgb, brighter);
+  EXPECT_GT(cv::countNonZero(brighter.reshape(1)), 0);
+  r.clearSurfaceFinishes();
+  const Frame again = r.render(b.world.model(), b.world.data(), b.camera);
+  EXPECT_EQ(cv::norm(again.rgb, plain.rgb, cv::NORM_INF), 0.0);
 }
 
 TEST(Renderer, UnknownCameraIsAnInputErrorListingCameras) {
