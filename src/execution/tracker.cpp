@@ -2,6 +2,12 @@
 
 namespace needlebench::execution {
 
+NeedleObservation NeedleTracker::track(const sim::World& world, const TrackingHint& /*hint*/) {
+  NeedleObservation o;
+  o.needle = observe(world);
+  return o;
+}
+
 NoisyTracker::NoisyTracker(const uncertainty::TrackingNoiseSpec& noise,
                            const geometry::Pose& world_T_camera, util::Rng& rng)
     : noise_(noise), camera_(world_T_camera), rng_(rng) {

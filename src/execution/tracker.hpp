@@ -1,6 +1,9 @@
 // The needle tracker the executors observe the needle through (the paper's UpdateNeedlePose).
 #pragma once
 
+#include <optional>
+#include <string>
+
 #include "geometry/pose.hpp"
 #include "sim/world.hpp"
 #include "uncertainty/tracking_noise.hpp"
@@ -8,11 +11,33 @@
 
 namespace needlebench::execution {
 
+// One observation of the needle as a tracker reports it.
+struct NeedleObservation {
+  geometry::Pose needle = geometry::Pose::Identity();  // reported world_T_needle
+  double confidence = 1.0;                             // in [0, 1]
+  // No usable estimate (needle out of view, mostly hidden, poor fit): `needle` is the tracker's
+  // best guess and must not be acted on; `why` says what went wrong.
+  bool lost = false;
+  std::string why;
+};
+
+// What the caller knows that can help a tracker find the needle.
+struct TrackingHint {
+  // A guess of world_T_needle, e.g. the holding tool tip composed with the planned grasp.
+  std::optional<geometry::Pose> prior;
+  // The arm holding the needle (-1: unknown): a tracker may carry its last estimate along with
+  // that arm's tool tip since then.
+  int holding_arm = -1;
+};
+
 class NeedleTracker {
  public:
   virtual ~NeedleTracker() = default;
   // The reported world_T_needle. Never changes the simulated needle.
   virtual geometry::Pose observe(const sim::World& world) = 0;
+  // The reported pose with its confidence and whether the track is lost. By default observe()
+  // with full confidence, never lost (a tracker that always sees the needle).
+  virtual NeedleObservation track(const sim::World& world, const TrackingHint& hint = {});
 };
 
 // Truth from the simulation plus noise redrawn at each observation, expressed along the axes of

@@ -1,0 +1,37 @@
+// Observing through a tracker that can lose the needle: when the track is lost, wait a little
+// (the world keeps stepping, e.g. an instrument moves out of the way or the needle settles) and
+// look again, at most a given number of times; then give up with the tracker's reason, which
+// the executor reports as a failed correction (F).
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "execution/executor.hpp"
+#include "execution/tracker.hpp"
+
+namespace needlebench::execution {
+
+struct RetryPolicy {
+  int retries = 3;       // re-observations after the first lost one
+  int wait_steps = 100;  // physics steps between observations
+};
+
+struct RetriedObservation {
+  NeedleObservation observation;  // the last one; observation.lost: every attempt was lost
+  int attempts = 1;               // observations made
+};
+
+// Advances the world by the given number of physics steps (e.g. sim::World::step).
+using WaitSteps = std::function<void(int steps)>;
+
+// Observes; while lost and retries remain, logs the loss (when `log` is given), waits and
+// observes again. The hint is passed on unchanged.
+RetriedObservation observeWithRetries(NeedleTracker& tracker, const sim::World& world,
+                                      const TrackingHint& hint, const RetryPolicy& policy,
+                                      const WaitSteps& wait, EventLog* log = nullptr);
+
+// "needle tracking lost after 4 observations: <the tracker's reason>", for the failure detail.
+std::string lostTrackReason(const RetriedObservation& retried);
+
+}  // namespace needlebench::execution

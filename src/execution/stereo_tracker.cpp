@@ -1,0 +1,276 @@
+#include "execution/stereo_tracker.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "render/camera.hpp"
+#include "render/instrument_mask.hpp"
+#include "util/checks.hpp"
+#include "util/timing.hpp"
+
+namespace needlebench::execution {
+namespace {
+
+using geometry::Pose;
+using geometry::Vec3;
+
+// left_true_T_left_believed. Always seven draws (see the header).
+Pose drawHandEyeError(double sigma_rotation, double sigma_translation, util::Rng& rng) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const double ax = normal(rng), ay = normal(rng), az = normal(rng);
+  const double angle = normal(rng);
+  const double tx = normal(rng), ty = normal(rng), tz = normal(rng);
+  Pose error = Pose::Identity();
+  const Vec3 axis(ax, ay, az);
+  if (sigma_rotation > 0.0 && axis.squaredNorm() > 0.0) {
+    error.linear() = geometry::rotationAboutAxis(axis, sigma_rotation * angle);
+  }
+  if (sigma_translation > 0.0) error.translation() = sigma_translation * Vec3(tx, ty, tz);
+  return error;
+}
+
+// Bounding box of the seeds' projected arcs, grown by `margin` px, within the image.
+cv::Rect seedWindow(const render::PinholeCamera& camera, const geometry::NeedleShape& shape,
+                    const std::vector<Pose>& seeds, int margin) {
+  double x0 = camera.width, y0 = camera.height, x1 = 0.0, y1 = 0.0;
+  for (const Pose& seed : seeds) {
+    for (int i = 0; i <= 12; ++i) {
+      const Vec3 point = geometry::arcFrame(shape, shape.arc * i / 12).translation();
+      const auto uv = camera.project(seed * point);
+      if (!uv) continue;
+      x0 = std::min(x0, uv->x());
+      y0 = std::min(y0, uv->y());
+      x1 = std::max(x1, uv->x());
+      y1 = std::max(y1, uv->y());
+    }
+  }
+  const cv::Rect image(0, 0, camera.width, camera.height);
+  if (x1 < x0 || y1 < y0) return image;
+  const cv::Rect box(cv::Point(static_cast<int>(std::floor(x0)) - margin,
+                               static_cast<int>(std::floor(y0)) - margin),
+                     cv::Point(static_cast<int>(std::ceil(x1)) + margin + 1,
+                               static_cast<int>(std::ceil(y1)) + margin + 1));
+  const cv::Rect window = box & image;
+  return window.area() > 0 ? window : image;
+}
+
+}  // namespace
+
+void StereoTrackerSettings::validate() const {
+  if (width <= 0 || height <= 0) {
+    throw std::invalid_argument("StereoTrackerSettings: resolution must be positive, got " +
+                                std::to_string(width) + "x" + std::to_string(height));
+  }
+  effects.validate();
+  util::requireNonNegative(hand_eye_sigma_rotation,
+                           "StereoTrackerSettings.hand_eye_sigma_rotation");
+  util::requireNonNegative(hand_eye_sigma_translation,
+                           "StereoTrackerSettings.hand_eye_sigma_translation");
+  if (fit.particles < 1 || fit.filter_rounds < 1 || fit.lm_iterations < 1) {
+    throw std::invalid_argument(
+        "StereoTrackerSettings.fit: particles, filter_rounds and lm_iterations must be >= 1");
+  }
+}
+
+StereoTracker::StereoTracker(const StereoTrackerSettings& settings,
+                             const geometry::NeedleShape& shape, util::Rng& rng)
+    : settings_(settings), shape_(shape), rng_(rng) {
+  settings_.validate();
+  hand_eye_error_ = drawHandEyeError(settings_.hand_eye_sigma_rotation,
+                                     settings_.hand_eye_sigma_translation, rng_);
+  fit_seed_ = rng_();
+}
+
+StereoTracker::StereoTracker(const StereoTrackerSettings& settings,
+                             const geometry::NeedleShape& shape, util::Rng& rng,
+                             std::shared_ptr<render::RenderRig> rig)
+    : StereoTracker(settings, shape, rng) {
+  if (rig) rig_ = std::move(rig);
+}
+
+render::Renderer& StereoTracker::prepareRenderer(const sim::World& world) {
+  if (!rig_) rig_ = std::make_shared<render::RenderRig>();
+  render::RenderOptions options;
+  options.multisamples = settings_.multisamples;
+  options.read_depth = false;
+  options.shadows = settings_.shadows;
+  const mjModel* m = world.model();
+  render::Renderer& renderer =
+      rig_->prepare(m, world.data(), settings_.width, settings_.height, options);
+  // Another tracker may have shared the rig: this one's finishes, every time.
+  renderer.clearSurfaceFinishes();
+  if (settings_.needle_finish) {
+    for (int g = 0; g < m->ngeom; ++g) {
+      for (const int body : world.index().segment_body) {
+        if (m->geom_bodyid[g] == body) renderer.setSurfaceFinish(g, *settings_.needle_finish);
+      }
+    }
+  }
+  if (model_ != m) {
+    model_ = m;
+    camera_ids_ = {world.index().camera[0], world.index().camera[1]};
+    const sim::SceneSpec& spec = world.scene().spec();
+    nominal_depth_ = (spec.workspace_centre - spec.endoscope_position).norm();
+    instrument_geoms_ = render::distalInstrumentGeoms(m, world.index());
+    fit_settings_ = settings_.fit;
+    if (fit_settings_.chords == 0) fit_settings_.chords = render::needlePieces(m, world.index());
+  }
+  return renderer;
+}
+
+Pose StereoTracker::observe(const sim::World& world) { return track(world).needle; }
+
+NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHint& hint) {
+  const auto t0 = util::WallClock::now();
+  render::Renderer& renderer = prepareRenderer(world);
+  const mjModel* m = world.model();
+  mjData* scratch = rig_->scratch();
+  colours_ = render::needleColours(m, world.index());
+
+  // The fit works in the left camera's frame; the stereo pair's relative pose is calibrated
+  // exactly, the pair's pose in the robot frame (hand-eye) is not.
+  StereoObservationDetail& d = detail_;
+  d.render_s = d.vision_s = d.vision_cpu_s = 0.0;
+  std::array<render::PinholeCamera, 2> in_fit_frame;
+  for (std::size_t v = 0; v < 2; ++v) {
+    in_fit_frame[v] = render::PinholeCamera::fromMujoco(m, scratch, camera_ids_[v], settings_.width,
+                                                        settings_.height);
+  }
+  const Pose world_T_true_left = in_fit_frame[0].world_T_camera;
+  const Pose left_T_right = world_T_true_left.inverse() * in_fit_frame[1].world_T_camera;
+  const Pose world_T_left = world_T_true_left * hand_eye_error_;
+  in_fit_frame[0].world_T_camera = Pose::Identity();
+  in_fit_frame[1].world_T_camera = left_T_right;
+  for (std::size_t v = 0; v < 2; ++v) {
+    d.believed_cameras[v] = in_fit_frame[v];
+    d.believed_cameras[v].world_T_camera = world_T_left * in_fit_frame[v].world_T_camera;
+  }
+
+  // Seeds, in the left camera frame.
+  std::vector<Pose> seeds;
+  const Pose left_T_world = world_T_left.inverse();
+  if (hint.prior) seeds.push_back(left_T_world * *hint.prior);
+  if (last_world_ && hint.holding_arm >= 0 && hint.holding_arm == last_arm_) {
+    seeds.push_back(left_T_world * world.toolTipPose(hint.holding_arm) * last_tip_T_needle_);
+  }
+  if (last_world_) seeds.push_back(left_T_world * *last_world_);
+
+  // Look where the seeds say first; the whole image when that fails or there are none.
+  const cv::Rect full(0, 0, settings_.width, settings_.height);
+  std::array<cv::Rect, 2> windows{full, full};
+  if (!seeds.empty() && settings_.window_margin_px >= 0) {
+    for (std::size_t v = 0; v < 2; ++v) {
+      windows[v] = seedWindow(in_fit_frame[v], shape_, seeds, settings_.window_margin_px);
+    }
+  }
+  const std::optional<Pose> prior =
+      hint.prior ? std::optional<Pose>(left_T_world * *hint.prior) : std::nullopt;
+  NeedleObservation o = lookAndFit(world, renderer, windows, in_fit_frame, seeds, prior, t0);
+  if (o.lost && (windows[0] != full || windows[1] != full)) {
+    o = lookAndFit(world, renderer, {full, full}, in_fit_frame, seeds, prior,
+                   util::WallClock::now());
+  }
+  if (d.fit.evaluations > 0) {
+    o.needle = world_T_left * d.fit.pose;
+  } else {
+    // Nothing to fit: the best guess there is.
+    o.needle = last_world_ ? *last_world_ : (hint.prior ? *hint.prior : Pose::Identity());
+  }
+  if (!o.lost) {
+    last_world_ = o.needle;
+    last_arm_ = hint.holding_arm;
+    if (hint.holding_arm >= 0) {
+      last_tip_T_needle_ = world.toolTipPose(hint.holding_arm).inverse() * o.needle;
+    }
+  }
+  return o;
+}
+
+NeedleObservation StereoTracker::lookAndFit(const sim::World& world, render::Renderer& renderer,
+                                            const std::array<cv::Rect, 2>& windows,
+                                            const std::array<render::PinholeCamera, 2>& cameras,
+                                            const std::vector<Pose>& seeds,
+                                            const std::optional<Pose>& prior,
+                                            util::WallClock::time_point t0) {
+  const mjModel* m = world.model();
+  mjData* scratch = rig_->scratch();
+  StereoObservationDetail& d = detail_;
+  for (std::size_t v = 0; v < 2; ++v) {
+    render::Frame frame = renderer.render(m, scratch, camera_ids_[v], windows[v]);
+    render::applyImageEffects(frame.rgb, settings_.effects, rng_);
+    // The full image with only the window rendered (black beyond it), for overlays.
+    d.frames[v].width = settings_.width;
+    d.frames[v].height = settings_.height;
+    d.frames[v].window = windows[v];
+    d.frames[v].rgb = cv::Mat::zeros(settings_.height, settings_.width, CV_8UC3);
+    frame.rgb.copyTo(d.frames[v].rgb(windows[v]));
+    d.frames[v].depth = cv::Mat();
+  }
+  d.windows = windows;
+  d.render_s += util::secondsSince(t0);
+  const auto t1 = util::WallClock::now();
+  const double cpu1 = util::threadCpuSeconds();
+
+  // Expected wire width, for telling wire from wider bright things: at the first seed's depth,
+  // or the workspace centre's.
+  const double depth = seeds.empty() ? nominal_depth_ : -(seeds.front().translation().z());
+  render::SegmentationSettings segmentation = settings_.segmentation;
+  segmentation.wire_width_px = cameras[0].focalPixels() * 2.0 * shape_.wire_radius / depth;
+
+  std::vector<render::ViewEvidence> views;
+  const int margin = static_cast<int>(std::ceil(settings_.fit.truncation_px)) + 2;
+  for (std::size_t v = 0; v < 2; ++v) {
+    cv::Mat excluded;
+    if (settings_.instrument_margin_px >= 0) {
+      excluded = render::instrumentMask(m, scratch, instrument_geoms_, d.believed_cameras[v],
+                                        settings_.instrument_margin_px);
+    }
+    d.excluded[v] = excluded;
+    const render::NeedleMasks in_window =
+        render::segmentNeedle(d.frames[v].rgb(windows[v]), colours_, segmentation,
+                              excluded.empty() ? cv::Mat() : excluded(windows[v]));
+    render::NeedleMasks& masks = d.masks[v];
+    masks.wire = cv::Mat::zeros(settings_.height, settings_.width, CV_8U);
+    masks.tip = cv::Mat::zeros(settings_.height, settings_.width, CV_8U);
+    in_window.wire.copyTo(masks.wire(windows[v]));
+    in_window.tip.copyTo(masks.tip(windows[v]));
+    masks.wire_pixels = in_window.wire_pixels;
+    masks.tip_pixels = in_window.tip_pixels;
+    views.push_back(render::makeViewEvidence(masks, cameras[v], excluded, margin,
+                                             settings_.fit.samples_per_view));
+  }
+
+  NeedleObservation o;
+  d.fit = render::NeedleFit{};
+  if (d.masks[0].wire_pixels == 0 || d.masks[1].wire_pixels == 0) {
+    const bool left = d.masks[0].wire_pixels == 0, right = d.masks[1].wire_pixels == 0;
+    o.confidence = 0.0;
+    o.lost = true;
+    o.why = std::string("needle not seen in ") + (left ? "endo_left" : "") +
+            (left && right ? " and " : "") + (right ? "endo_right" : "");
+    d.vision_s += util::secondsSince(t1);
+    d.vision_cpu_s += util::threadCpuSeconds() - cpu1;
+    return o;
+  }
+  util::Rng fit_rng(fit_seed_);
+  d.fit = render::fitNeedle(views, shape_, seeds, fit_settings_, fit_rng, prior);
+  d.views = views;
+  o.confidence = d.fit.confidence;
+  o.lost = d.fit.lost;
+  if (o.lost) {
+    char why[160];
+    std::snprintf(why, sizeof(why),
+                  "poor fit: confidence %.2f (%.0f%% of the arc on the masks, %.0f%% of the "
+                  "masks explained)",
+                  d.fit.confidence, 100.0 * d.fit.support, 100.0 * d.fit.explained);
+    o.why = why;
+  }
+  d.vision_s += util::secondsSince(t1);
+  d.vision_cpu_s += util::threadCpuSeconds() - cpu1;
+  return o;
+}
+
+}  // namespace needlebench::execution
