@@ -28,6 +28,10 @@ const char* executorTypeName(ExecutorType type) {
   return "lpc";
 }
 
+const char* trackerTypeName(TrackerType type) {
+  return type == TrackerType::kStereo ? "stereo" : "gaussian";
+}
+
 namespace {
 
 std::string formatNumber(double value) {
@@ -309,10 +313,62 @@ void parsePerturbation(const Section& s, PerturbationConfig& c) {
   s.readDouble("p_tangent", c.p_tangent, Range::closed(0, 1));
 }
 
+// Keys only one of the two trackers reads.
+std::vector<std::string> gaussianTrackerKeys() {
+  return {"sigma_rotation", "sigma_depth", "sigma_lateral"};
+}
+std::vector<std::string> stereoTrackerKeys() {
+  return {"width",
+          "height",
+          "image_noise",
+          "blur",
+          "specular",
+          "shininess",
+          "hand_eye_rotation",
+          "hand_eye_translation",
+          "mask_instruments",
+          "particles",
+          "lost_below",
+          "retries",
+          "retry_wait"};
+}
+
 void parseTracker(const Section& s, TrackerConfig& c) {
+  std::string type;
+  if (s.readString("type", type)) {
+    if (type == "gaussian") {
+      c.type = TrackerType::kGaussian;
+    } else if (type == "stereo") {
+      c.type = TrackerType::kStereo;
+    } else {
+      s.fail("type", "expected one of gaussian, stereo, got '" + type + "'");
+    }
+    // Keys of the other tracker beside an explicit type are a mistake; inherited ones are not.
+    const std::vector<std::string> foreign =
+        c.type == TrackerType::kStereo ? gaussianTrackerKeys() : stereoTrackerKeys();
+    for (const std::string& key : foreign) {
+      if (s.has(key)) {
+        s.fail(key, std::string("not a key of the ") + trackerTypeName(c.type) + " tracker");
+      }
+    }
+  }
   s.readDouble("sigma_rotation", c.sigma_rotation, Range::closed(0, 0.5));
   s.readDouble("sigma_depth", c.sigma_depth, Range::closed(0, 0.02));
   s.readDouble("sigma_lateral", c.sigma_lateral, Range::closed(0, 0.02));
+  s.readInt("width", c.width, 64, 1280);
+  s.readInt("height", c.height, 48, 1024);
+  s.readDouble("image_noise", c.image_noise, Range::closed(0, 64));
+  s.readDouble("blur", c.blur, Range::closed(0, 10));
+  double specular = 0.0;
+  if (s.readDouble("specular", specular, Range::closed(0, 1))) c.specular = specular;
+  s.readDouble("shininess", c.shininess, Range::closed(0, 1));
+  s.readDouble("hand_eye_rotation", c.hand_eye_rotation, Range::closed(0, 0.2));
+  s.readDouble("hand_eye_translation", c.hand_eye_translation, Range::closed(0, 0.02));
+  s.readBool("mask_instruments", c.mask_instruments);
+  s.readInt("particles", c.particles, 1, 4096);
+  s.readDouble("lost_below", c.lost_below, Range::closed(0, 1));
+  s.readInt("retries", c.retries, 0, 100);
+  s.readDouble("retry_wait", c.retry_wait, Range::closed(0, 10));
 }
 
 void parseTolerance(const Section& s, ToleranceConfig& c) {
@@ -337,7 +393,12 @@ std::vector<std::string> sectionKeys(const std::string& section) {
   if (section == "perturbation") {
     return {"enabled", "magnitude", "jitter", "p_normal", "p_radial", "p_tangent"};
   }
-  if (section == "tracker") return {"sigma_rotation", "sigma_depth", "sigma_lateral"};
+  if (section == "tracker") {
+    std::vector<std::string> keys{"type"};
+    for (const auto& k : gaussianTrackerKeys()) keys.push_back(k);
+    for (const auto& k : stereoTrackerKeys()) keys.push_back(k);
+    return keys;
+  }
   if (section == "tolerance") return {"position", "rotation"};
   return {};
 }

@@ -44,9 +44,21 @@
 //     p_radial: (0.25) 0..1             axis R_p
 //     p_tangent: (0.25) 0..1            axis T_p; the three must sum to 1
 //   tracker:
-//     sigma_rotation: rad (0) 0..0.5
-//     sigma_depth: m (0) 0..0.02        along the camera's depth axis
-//     sigma_lateral: m (0) 0..0.02      perpendicular to it
+//     type: gaussian | stereo (gaussian)
+//     sigma_rotation: rad (0) 0..0.5    gaussian only
+//     sigma_depth: m (0) 0..0.02        gaussian only, along the camera's depth axis
+//     sigma_lateral: m (0) 0..0.02      gaussian only, perpendicular to it
+//     width: px (640) 64..1280, height: px (480) 48..1024      stereo only, from here on
+//     image_noise: grey levels (0) 0..64
+//     blur: px (0) 0..10
+//     specular: (unset: the scene's) 0..1, shininess: (0.8) 0..1
+//     hand_eye_rotation: rad (0) 0..0.2, hand_eye_translation: m (0) 0..0.02
+//     mask_instruments: bool (true)
+//     particles: int (24) 1..4096
+//     lost_below: (0.5) 0..1
+//     retries: int (3) 0..100, retry_wait: s (0.05) 0..10
+//     A key of the other type in the same mapping as `type` is an error; inherited ones are
+//     ignored.
 //   tolerance:
 //     position: m (0.002) > 0
 //     rotation: rad (0.1) > 0
@@ -135,10 +147,32 @@ struct PerturbationConfig {
   double p_tangent = 0.25;  // axis T_p
 };
 
+enum class TrackerType { kGaussian, kStereo };
+const char* trackerTypeName(TrackerType type);  // "gaussian", "stereo"
+
 struct TrackerConfig {
+  // gaussian: the truth plus noise (the paper's tracker); stereo: renders the endoscope pair and
+  // fits the needle to the images (execution::StereoTracker).
+  TrackerType type = TrackerType::kGaussian;
+  // type gaussian only.
   double sigma_rotation = 0;  // rad, Gaussian angle about a random axis
   double sigma_depth = 0;     // m, along the camera's depth axis
   double sigma_lateral = 0;   // m, each of the two axes perpendicular to it
+  // type stereo only.
+  int width = 640;  // px, each view
+  int height = 480;
+  double image_noise = 0;  // grey levels (of 255), Gaussian per pixel and channel
+  double blur = 0;         // px, sigma of a Gaussian blur
+  // The needle's specular coefficient when rendered (polished steel); unset: the scene's.
+  std::optional<double> specular;
+  double shininess = 0.8;           // with specular
+  double hand_eye_rotation = 0;     // rad, sigma of the camera-to-robot rotation error
+  double hand_eye_translation = 0;  // m, sigma per axis of its translation error
+  bool mask_instruments = true;     // blank the tools' wrists and jaws (from kinematics)
+  int particles = 24;               // particle filter size
+  double lost_below = 0.5;          // confidence under which the track is lost
+  int retries = 3;                  // re-observations of a lost track before failing (F)
+  double retry_wait = 0.05;         // s of simulated time between them
 };
 
 struct ToleranceConfig {

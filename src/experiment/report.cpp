@@ -16,8 +16,8 @@
 #include <stdexcept>
 #include <system_error>
 
-#include "util/error.hpp"
 #include "util/duration.hpp"
+#include "util/error.hpp"
 
 #ifndef NB_SOURCE_DIR
 #define NB_SOURCE_DIR "."
@@ -133,9 +133,28 @@ json conditionConfigJson(const ResolvedCondition& c) {
       {"enabled", c.perturbation.enabled},   {"magnitude", c.perturbation.magnitude},
       {"jitter", c.perturbation.jitter},     {"p_normal", c.perturbation.p_normal},
       {"p_radial", c.perturbation.p_radial}, {"p_tangent", c.perturbation.p_tangent}};
-  j["tracker"] = {{"sigma_rotation", c.tracker.sigma_rotation},
-                  {"sigma_depth", c.tracker.sigma_depth},
-                  {"sigma_lateral", c.tracker.sigma_lateral}};
+  const TrackerConfig& t = c.tracker;
+  if (t.type == TrackerType::kStereo) {
+    j["tracker"] = {{"type", trackerTypeName(t.type)},
+                    {"width", t.width},
+                    {"height", t.height},
+                    {"image_noise", t.image_noise},
+                    {"blur", t.blur},
+                    {"specular", t.specular ? json(*t.specular) : json(nullptr)},
+                    {"shininess", t.shininess},
+                    {"hand_eye_rotation", t.hand_eye_rotation},
+                    {"hand_eye_translation", t.hand_eye_translation},
+                    {"mask_instruments", t.mask_instruments},
+                    {"particles", t.particles},
+                    {"lost_below", t.lost_below},
+                    {"retries", t.retries},
+                    {"retry_wait", t.retry_wait}};
+  } else {
+    j["tracker"] = {{"type", trackerTypeName(t.type)},
+                    {"sigma_rotation", t.sigma_rotation},
+                    {"sigma_depth", t.sigma_depth},
+                    {"sigma_lateral", t.sigma_lateral}};
+  }
   j["tolerance"] = {{"position", c.tolerance.position}, {"rotation", c.tolerance.rotation}};
   return j;
 }

@@ -29,6 +29,8 @@ struct TrialObserver {
   std::function<void(const sim::World&)> on_step;
   std::function<void(const planning::HybridPath&, const sim::SceneSpec&)> on_plan;
   std::function<void(int state_index, const planning::HybridState& target)> on_segment;
+  // Each observation the executor makes through the tracker (e.g. to draw its estimate).
+  std::function<void(const execution::NeedleObservation&)> on_observation;
 };
 
 sim::SceneSpec sceneSpecFor(const ResolvedCondition& c);

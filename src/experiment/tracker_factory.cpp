@@ -1,0 +1,44 @@
+#include "experiment/tracker_factory.hpp"
+
+#include <cmath>
+
+namespace needlebench::experiment {
+
+execution::StereoTrackerSettings stereoTrackerSettingsFor(const TrackerConfig& config) {
+  execution::StereoTrackerSettings s;
+  s.width = config.width;
+  s.height = config.height;
+  s.effects.noise_sigma = config.image_noise;
+  s.effects.blur_sigma_px = config.blur;
+  if (config.specular) {
+    s.needle_finish = render::SurfaceFinish{static_cast<float>(*config.specular),
+                                            static_cast<float>(config.shininess)};
+  }
+  s.hand_eye_sigma_rotation = config.hand_eye_rotation;
+  s.hand_eye_sigma_translation = config.hand_eye_translation;
+  if (!config.mask_instruments) s.instrument_margin_px = -1;
+  s.fit.particles = config.particles;
+  s.fit.lost_below = config.lost_below;
+  return s;
+}
+
+std::unique_ptr<execution::NeedleTracker> makeTracker(const TrackerConfig& config,
+                                                      const sim::SceneSpec& scene, util::Rng& rng,
+                                                      std::shared_ptr<render::RenderRig> rig) {
+  if (config.type == TrackerType::kStereo) {
+    return std::make_unique<execution::StereoTracker>(stereoTrackerSettingsFor(config),
+                                                      scene.needle.shape, rng, std::move(rig));
+  }
+  const uncertainty::TrackingNoiseSpec noise{config.sigma_rotation, config.sigma_depth,
+                                             config.sigma_lateral};
+  return std::make_unique<execution::NoisyTracker>(noise, sim::endoscopeCameraPose(scene, 0), rng);
+}
+
+execution::RetryPolicy retryPolicyFor(const TrackerConfig& config, double timestep) {
+  execution::RetryPolicy p;
+  p.retries = config.retries;
+  p.wait_steps = static_cast<int>(std::lround(config.retry_wait / timestep));
+  return p;
+}
+
+}  // namespace needlebench::experiment

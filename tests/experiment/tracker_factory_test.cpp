@@ -1,0 +1,58 @@
+// The factory: the Gaussian tracker by default, the stereo one with its settings mapped.
+#include "experiment/tracker_factory.hpp"
+
+#include <gtest/gtest.h>
+
+#include "execution/stereo_tracker.hpp"
+
+namespace needlebench::experiment {
+namespace {
+
+TEST(TrackerFactory, MapsTheStereoSettings) {
+  TrackerConfig s;
+  s.type = TrackerType::kStereo;
+  s.width = 320;
+  s.image_noise = 4.0;
+  s.blur = 0.8;
+  s.specular = 0.9;
+  s.shininess = 0.7;
+  s.hand_eye_rotation = 0.005;
+  s.mask_instruments = false;
+  s.particles = 64;
+  s.lost_below = 0.4;
+  s.retries = 2;
+  s.retry_wait = 0.1;
+  const execution::StereoTrackerSettings t = stereoTrackerSettingsFor(s);
+  EXPECT_EQ(t.width, 320);
+  EXPECT_DOUBLE_EQ(t.effects.noise_sigma, 4.0);
+  EXPECT_DOUBLE_EQ(t.effects.blur_sigma_px, 0.8);
+  ASSERT_TRUE(t.needle_finish.has_value());
+  EXPECT_FLOAT_EQ(t.needle_finish->specular, 0.9f);
+  EXPECT_FLOAT_EQ(t.needle_finish->shininess, 0.7f);
+  EXPECT_DOUBLE_EQ(t.hand_eye_sigma_rotation, 0.005);
+  EXPECT_LT(t.instrument_margin_px, 0);
+  EXPECT_EQ(t.fit.particles, 64);
+  EXPECT_DOUBLE_EQ(t.fit.lost_below, 0.4);
+  const execution::RetryPolicy p = retryPolicyFor(s, 5e-4);
+  EXPECT_EQ(p.retries, 2);
+  EXPECT_EQ(p.wait_steps, 200);
+}
+
+TEST(TrackerFactory, MakesTheTrackerTheConfigurationNames) {
+  sim::SceneSpec scene;
+  TrackerConfig config;
+  config.sigma_depth = 0.002;
+  util::Rng rng(3), stereo_rng(3);
+  const auto gaussian = makeTracker(config, scene, rng);
+  ASSERT_NE(dynamic_cast<execution::NoisyTracker*>(gaussian.get()), nullptr);
+  config.type = TrackerType::kStereo;
+  const auto stereo = makeTracker(config, scene, stereo_rng);
+  ASSERT_NE(dynamic_cast<execution::StereoTracker*>(stereo.get()), nullptr);
+  // No GL until the first observation: making one is cheap and needs no context.
+  EXPECT_TRUE(dynamic_cast<execution::StereoTracker*>(stereo.get())
+                  ->handEyeError()
+                  .isApprox(geometry::Pose::Identity(), 0.0));
+}
+
+}  // namespace
+}  // namespace needlebench::experiment
