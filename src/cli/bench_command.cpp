@@ -18,6 +18,7 @@
 #include <mujoco/mujoco.h>
 
 #include "cli/commands.hpp"
+#include "cli/tracker_bench.hpp"
 #include "experiment/batch.hpp"
 #include "experiment/config.hpp"
 #include "experiment/trial.hpp"
@@ -43,8 +44,9 @@ double since(Clock::time_point t0) {
 struct BenchOptions {
   double seconds = 3.0;
   std::string file = std::string(NB_SOURCE_DIR) + "/experiments/smoke.yaml";
-  int trials = 3;             // per condition: ~1 minute for the smoke experiment on two cores
-  int planning_problems = 0;  // > 0: the planning benchmark instead
+  int trials = 3;               // per condition: ~1 minute for the smoke experiment on two cores
+  int planning_problems = 0;    // > 0: the planning benchmark instead
+  TrackerBenchOptions tracker;  // tracker.poses > 0 (--tracker N): the tracker benchmark instead
 };
 
 // A fresh directory under the system temp dir, removed with its contents at scope exit.
@@ -246,6 +248,12 @@ void benchPlanning(int problems) {
 }
 
 void benchCommand(const BenchOptions& o) {
+  if (o.tracker.poses > 0) {
+    TrackerBenchOptions tracker = o.tracker;
+    tracker.file = o.file;
+    benchTracker(tracker);
+    return;
+  }
   if (o.planning_problems > 0) {
     benchPlanning(o.planning_problems);
     return;
@@ -340,6 +348,17 @@ void addBenchCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--planning", o->planning_problems,
                   "Instead: plan this many random problems on the real scene and report times");
+  o->tracker.poses = 0;
+  cmd->add_option("--tracker", o->tracker.poses,
+                  "Instead: the stereo needle tracker on this many random held-needle poses "
+                  "(accuracy against the truth, lost rate, cost per observation)");
+  cmd->add_option("--condition", o->tracker.condition,
+                  "With --tracker: the tracker settings of this condition of --experiment");
+  cmd->add_option("--tracker-prior-error", o->tracker.prior_error,
+                  "With --tracker: the prior's error, a perturbation about the grasp point (rad)")
+      ->capture_default_str();
+  cmd->add_option("--tracker-dump", o->tracker.dump_dir,
+                  "With --tracker: write the first observations' frames, masks and contours here");
   cmd->callback([o] { benchCommand(*o); });
 }
 

@@ -10,6 +10,7 @@
 
 #include "render/camera.hpp"
 #include "render/image_io.hpp"
+#include "render/needle_overlay.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
 #include "util/error.hpp"
@@ -55,6 +56,7 @@ experiment::TrialObserver FrameRecorder::observer() {
   o.on_segment = [this](int state_index, const planning::HybridState& target) {
     onSegment(state_index, target);
   };
+  o.on_observation = [this](const execution::NeedleObservation& obs) { onObservation(obs); };
   return o;
 }
 
@@ -87,6 +89,7 @@ void FrameRecorder::onPlan(const planning::HybridPath& path, const sim::SceneSpe
   last_state_ = std::max(0, static_cast<int>(path.states.size()) - 1);
   state_ = 0;
   ghost_.clear();
+  estimate_.reset();
 }
 
 void FrameRecorder::onSegment(int state_index, const planning::HybridState& target) {
@@ -95,6 +98,10 @@ void FrameRecorder::onSegment(int state_index, const planning::HybridState& targ
   for (int i = 0; i < shape_.segments; ++i) {
     ghost_.push_back(target.needle * sim::needleSegmentRestPose(shape_, i));
   }
+}
+
+void FrameRecorder::onObservation(const execution::NeedleObservation& observation) {
+  estimate_ = observation;
 }
 
 void FrameRecorder::ensureRenderer(const mjModel* m) {
@@ -130,6 +137,14 @@ void FrameRecorder::onStep(const sim::World& world) {
     renderer_->addGhostNeedle(ghost_, shape_.wire_radius, chord);
   }
   render::Frame frame = renderer_->render(m, scratch_, camera_id_);
+  if (estimate_) {
+    // Where the tracker believes the needle is, through the true camera: magenta, red when the
+    // track is lost.
+    const render::PinholeCamera camera =
+        render::PinholeCamera::fromMujoco(m, scratch_, camera_id_, frame.width, frame.height);
+    render::drawNeedleContour(frame.rgb, camera, shape_, estimate_->needle,
+                              estimate_->lost ? cv::Scalar(255, 60, 60) : cv::Scalar(255, 0, 255));
+  }
   char caption[64];
   std::snprintf(caption, sizeof(caption), "state %d/%d  t=%.2f s", state_, last_state_, t);
   render::drawText(frame.rgb, caption, cv::Point(8, 20));

@@ -1,0 +1,368 @@
+// `needlebench bench --tracker N`: the stereo tracker against the truth. Each pose is the start
+// state of a random problem (planning::generateProblem on the default condition's scene): the
+// needle placed in the holding jaws, the other arm parked, nothing stepped. It is observed
+// twice: so, and with both arms drawn back out of the view (the same needle unoccluded). The
+// tracker is seeded as an executor would seed it after a perturbed handoff: from the holding
+// jaw and the planned grasp, i.e. the truth turned about the grasp point by the perturbation
+// (paper VI-A) of `prior_error` rad. Cost is per observation, render and fit.
+#include "cli/tracker_bench.hpp"
+
+#include <stdlib.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "execution/stereo_tracker.hpp"
+#include "experiment/config.hpp"
+#include "experiment/tracker_factory.hpp"
+#include "experiment/trial.hpp"
+#include "geometry/needle_arc.hpp"
+#include "motion/handoff.hpp"
+#include "planning/planner.hpp"
+#include "render/image_io.hpp"
+#include "render/needle_fit.hpp"
+#include "render/needle_overlay.hpp"
+#include "render/needle_segmentation.hpp"
+#include "render/offscreen_context.hpp"
+#include "render/render_rig.hpp"
+#include "render/renderer.hpp"
+#include "uncertainty/perturbation.hpp"
+#include "util/error.hpp"
+#include "util/seed.hpp"
+#include "util/timing.hpp"
+
+namespace needlebench::cli {
+namespace {
+
+using geometry::Pose;
+using geometry::Vec3;
+
+struct Sample {
+  double depth = 0.0;    // m, |error along endo_left's viewing axis|
+  double lateral = 0.0;  // m, error across it
+  double rotation = 0.0;
+  bool lost = false;
+  double visible = 0.0;  // of the arc, in the view that sees less (see visibleFraction)
+  double wall_s = 0.0;
+  double cpu_s = 0.0;
+  double render_s = 0.0;
+  double vision_s = 0.0;
+  double vision_cpu_s = 0.0;
+};
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
+}
+
+// Fraction of the arc (points of the true pose) that the cameras see: inside the image, not
+// behind anything (the truth renderer's depth) and clear of the tracker's instrument mask; the
+// smaller of the two views.
+double visibleFraction(render::Renderer& truth_renderer, sim::World& world,
+                       const execution::StereoObservationDetail& d,
+                       const geometry::NeedleShape& shape, const Pose& truth) {
+  const render::NeedleModelPoints model = render::sampleNeedle(shape, 48, 0);
+  double worst = 1.0;
+  for (std::size_t v = 0; v < 2; ++v) {
+    const int camera = world.index().camera[v];
+    const render::Frame frame = truth_renderer.render(world.model(), world.data(), camera);
+    const render::PinholeCamera cam = render::PinholeCamera::fromMujoco(
+        world.model(), world.data(), camera, frame.width, frame.height);
+    int visible = 0;
+    for (const Vec3& p : model.wire) {
+      const Vec3 x = truth * p;
+      const auto uv = cam.project(x);
+      if (!uv || !cam.inImage(*uv)) continue;
+      const int col = static_cast<int>(uv->x()), row = static_cast<int>(uv->y());
+      // The wire's near surface is a wire radius in front of its axis.
+      if (frame.depth.at<float>(row, col) < cam.depth(x) - shape.wire_radius - 0.0005) continue;
+      const cv::Mat& ex = d.excluded[v];
+      if (!ex.empty() && ex.at<unsigned char>(row, col) != 0) continue;
+      ++visible;
+    }
+    worst = std::min(worst, static_cast<double>(visible) / static_cast<double>(model.wire.size()));
+  }
+  return worst;
+}
+
+// Bounding box of the needle's projection, grown by `margin` px and clipped to the image.
+cv::Rect needleBox(const render::PinholeCamera& camera, const geometry::NeedleShape& shape,
+                   const Pose& needle, int margin) {
+  std::vector<cv::Point> points;
+  for (const Vec3& p : render::sampleNeedle(shape, 24, 0).wire) {
+    const auto uv = camera.project(needle * p);
+    if (uv) points.emplace_back(static_cast<int>(uv->x()), static_cast<int>(uv->y()));
+  }
+  cv::Rect box =
+      points.empty() ? cv::Rect(0, 0, camera.width, camera.height) : cv::boundingRect(points);
+  box -= cv::Point(margin, margin);
+  box += cv::Size(2 * margin, 2 * margin);
+  box &= cv::Rect(0, 0, camera.width, camera.height);
+  return box.area() > 0 ? box : cv::Rect(0, 0, camera.width, camera.height);
+}
+
+// Per view: the frame with the prior (orange), the truth (green) and the estimate (magenta),
+// and the masks (wire white, tip blue, instruments grey); each cropped around the needle and
+// enlarged 3x, side by side.
+void dumpObservation(const std::string& dir, int index, const execution::StereoObservationDetail& d,
+                     const geometry::NeedleShape& shape, const Pose& truth, const Pose& estimate,
+                     const Pose& prior) {
+  constexpr int kZoom = 3;
+  std::vector<cv::Mat> tiles;
+  for (std::size_t v = 0; v < 2; ++v) {
+    const render::PinholeCamera& cam = d.believed_cameras[v];
+    const cv::Rect box = needleBox(cam, shape, truth, 25);
+    cv::Mat frame, masks(d.masks[v].wire.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+    cv::resize(d.frames[v].rgb(box), frame, cv::Size(), kZoom, kZoom, cv::INTER_NEAREST);
+    if (!d.excluded[v].empty()) masks.setTo(cv::Scalar(70, 70, 70), d.excluded[v]);
+    masks.setTo(cv::Scalar(255, 255, 255), d.masks[v].wire);
+    masks.setTo(cv::Scalar(60, 90, 255), d.masks[v].tip);
+    cv::resize(masks(box), masks, cv::Size(), kZoom, kZoom, cv::INTER_NEAREST);
+    // The crop as a camera of its own: shift the principal point by scaling the whole image.
+    render::PinholeCamera zoomed = cam;
+    zoomed.width = kZoom * cam.width;
+    zoomed.height = kZoom * cam.height;
+    for (cv::Mat* tile : {&frame, &masks}) {
+      cv::Mat full(zoomed.height, zoomed.width, CV_8UC3, cv::Scalar(0, 0, 0));
+      const cv::Rect at(kZoom * box.x, kZoom * box.y, tile->cols, tile->rows);
+      tile->copyTo(full(at));
+      render::drawNeedleContour(full, zoomed, shape, prior, cv::Scalar(255, 160, 0), 1);
+      render::drawNeedleContour(full, zoomed, shape, truth, cv::Scalar(0, 255, 0), 1);
+      render::drawNeedleContour(full, zoomed, shape, estimate, cv::Scalar(255, 0, 255), 1);
+      tiles.push_back(full(at).clone());
+    }
+  }
+  int height = 0;
+  for (const cv::Mat& t : tiles) height = std::max(height, t.rows);
+  for (cv::Mat& t : tiles) {
+    cv::copyMakeBorder(t, t, 0, height - t.rows, 0, 4, cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0));
+  }
+  cv::Mat sheet;
+  cv::hconcat(tiles, sheet);
+  char name[64];
+  std::snprintf(name, sizeof(name), "pose_%03d.png", index);
+  render::writePng((std::filesystem::path(dir) / name).string(), sheet);
+}
+
+experiment::TrackerConfig trackerConfigOf(const TrackerBenchOptions& o) {
+  experiment::TrackerConfig config;
+  config.type = experiment::TrackerType::kStereo;
+  if (!o.condition) return config;
+  const auto experiments = experiment::loadExperimentList(o.file);
+  if (experiments.size() != 1) {
+    throw util::InputError(o.file + ": bench needs a single experiment, not a list file");
+  }
+  const auto& conditions = experiments.front().conditions;
+  if (*o.condition < 0 || *o.condition >= static_cast<int>(conditions.size())) {
+    throw util::InputError(o.file + ": --condition " + std::to_string(*o.condition) +
+                           " out of range (the experiment has " +
+                           std::to_string(conditions.size()) + " conditions)");
+  }
+  config = conditions[static_cast<std::size_t>(*o.condition)].tracker;
+  if (config.type != experiment::TrackerType::kStereo) {
+    throw util::InputError(o.file + ": condition " + std::to_string(*o.condition) +
+                           " has a gaussian tracker; bench --tracker measures the stereo one");
+  }
+  return config;
+}
+
+}  // namespace
+
+void benchTracker(const TrackerBenchOptions& o) {
+  if (o.poses < 1) throw util::InputError("--tracker must be >= 1");
+  if (!(o.prior_error >= 0.0) || !std::isfinite(o.prior_error)) {
+    throw util::InputError("--tracker-prior-error must be >= 0");
+  }
+  const experiment::TrackerConfig tracker_config = trackerConfigOf(o);
+  if (!o.dump_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.dump_dir, ec);
+    if (ec || !std::filesystem::is_directory(o.dump_dir)) {
+      throw util::InputError(o.dump_dir + ": cannot create directory");
+    }
+  }
+  const experiment::ResolvedCondition condition;
+  const experiment::ConditionScene setup(condition);
+  const planning::PlannerConfig planner = experiment::plannerConfigFor(condition.planner);
+  const geometry::NeedleShape& shape = setup.scene->spec().needle.shape;
+  sim::World world(setup.scene);
+  // The upcoming scene paints its tip segment blue itself; until then, paint this copy.
+  render::paintNeedleTip(world.model(), world.index());
+
+  // The truth's own view (depth), for how much of the needle each observation could see. Its
+  // context is made first; the tracker makes its own current whenever it renders.
+  render::OffscreenContext truth_gl;
+  render::RenderOptions truth_options;
+  truth_options.multisamples = 0;
+  truth_options.shadows = false;
+  render::Renderer truth_renderer(world.model(), tracker_config.width, tracker_config.height,
+                                  truth_options);
+
+  // One rig (GL context, renderer) for all; a tracker per pose, seeded as a trial's, so that
+  // each pose gets its own calibration error.
+  const auto rig = std::make_shared<render::RenderRig>();
+  const execution::StereoTrackerSettings settings =
+      experiment::stereoTrackerSettingsFor(tracker_config);
+  std::fprintf(stderr, "needlebench bench: stereo tracker on %d random held-needle poses...\n",
+               o.poses);
+  const uncertainty::PerturbationSpec prior_spec{true, o.prior_error, 0.01, 0.5, 0.25, 0.25};
+
+  // Each pose twice: as held (the holding jaws and instruments in view) and with both arms
+  // retracted out of the view (the unoccluded needle at the same pose).
+  std::vector<Sample> held, clear;
+  int placed = 0;
+  double first_s = 0.0;
+  const auto observe = [&](const Pose& truth, const execution::TrackingHint& hint,
+                           std::vector<Sample>& out, const Pose& prior, std::uint64_t seed) {
+    util::Rng tracker_rng = util::makeStream(seed, "tracker");
+    execution::StereoTracker tracker(settings, shape, tracker_rng, rig);
+    const double cpu0 = util::processCpuSeconds();
+    const auto t0 = util::WallClock::now();
+    const execution::NeedleObservation obs = tracker.track(world, hint);
+    const double wall = util::secondsSince(t0);
+    const double cpu = util::processCpuSeconds() - cpu0;
+    if (first_s == 0.0) {
+      // The first observation makes the GL context and uploads the scene: not a steady cost.
+      first_s = wall;
+      return;
+    }
+    const execution::StereoObservationDetail& d = tracker.lastDetail();
+    Sample s;
+    const Vec3 axis = -d.believed_cameras[0].world_T_camera.linear().col(2);
+    const Vec3 error = obs.needle.translation() - truth.translation();
+    s.depth = std::abs(error.dot(axis));
+    s.lateral = (error - error.dot(axis) * axis).norm();
+    s.rotation = geometry::poseError(obs.needle, truth).rotation;
+    s.lost = obs.lost;
+    truth_gl.makeCurrent();
+    s.visible = visibleFraction(truth_renderer, world, d, shape, truth);
+    s.wall_s = wall;
+    s.cpu_s = cpu;
+    s.render_s = d.render_s;
+    s.vision_s = d.vision_s;
+    s.vision_cpu_s = d.vision_cpu_s;
+    out.push_back(s);
+    const int index = static_cast<int>(held.size() + clear.size()) - 1;
+    if (!o.dump_dir.empty() && index < o.dump) {
+      dumpObservation(o.dump_dir, index, d, shape, truth, obs.needle, prior);
+    }
+  };
+  for (int i = 0; i < o.poses; ++i) {
+    const std::uint64_t seed = util::trialSeed(1, 0, i);
+    util::Rng problem_rng = util::makeStream(seed, "problem");
+    util::Rng prior_rng = util::makeStream(seed, "perturbation");
+    const auto problem = planning::generateProblem(*setup.validity, planner, problem_rng);
+    if (!problem) continue;
+    const grasp::Grasp& g = setup.grasps[problem->start.grasp];
+    if (!motion::placeHeldNeedle(world, setup.arms, setup.grasps, problem->start.arm, g,
+                                 problem->start.needle)) {
+      continue;
+    }
+    ++placed;
+    const Pose truth = world.needlePose();
+    const Pose grasp_frame = truth * geometry::arcFrame(shape, g.arc_angle);
+    const Pose prior = uncertainty::applyPerturbation(
+        truth, uncertainty::drawPerturbation(prior_spec, grasp_frame, prior_rng));
+    execution::TrackingHint hint;
+    hint.prior = prior;
+    hint.holding_arm = problem->start.arm;
+    observe(truth, hint, held, prior, seed);
+    // Insertion 0 (qpos0) draws both tools back to their RCMs, above the view.
+    for (int arm = 0; arm < sim::kArms; ++arm) {
+      world.setArmJoints(arm, robot::JointVector::Zero());
+    }
+    world.forward();
+    hint.holding_arm = -1;
+    observe(truth, hint, clear, prior, seed);
+  }
+  if (held.empty() || clear.empty()) throw std::runtime_error("bench: no pose could be placed");
+
+  const char* threads = std::getenv("LP_NUM_THREADS");
+  double load[1] = {0.0};
+  const bool have_load = getloadavg(load, 1) == 1;
+  std::printf(
+      "stereo tracker: %d random held-needle poses (of %d drawn), each observed held and with "
+      "the arms retracted; %dx%d; prior: the truth turned %.2f rad about the grasp point\n",
+      placed, o.poses, tracker_config.width, tracker_config.height, o.prior_error);
+  std::printf("  image noise %.1f, blur %.1f px, hand-eye %.4f rad / %.4f m, particles %d\n",
+              tracker_config.image_noise, tracker_config.blur, tracker_config.hand_eye_rotation,
+              tracker_config.hand_eye_translation, tracker_config.particles);
+  std::printf(
+      "  %u hardware threads, LP_NUM_THREADS=%s, load average %s; the first "
+      "observation (%.0f ms, GL setup) is not counted\n\n",
+      std::thread::hardware_concurrency(), threads != nullptr ? threads : "(unset)",
+      have_load ? std::to_string(load[0]).substr(0, 4).c_str() : "unknown", 1e3 * first_s);
+  std::printf("| %-34s | %5s | %-15s | %-15s | %-17s | %-6s |\n", "error, median / p95", "n",
+              "depth mm", "lateral mm", "rotation rad", "lost");
+  std::printf("|%s|%s|%s|%s|%s|%s|\n", std::string(36, '-').c_str(), std::string(7, '-').c_str(),
+              std::string(17, '-').c_str(), std::string(17, '-').c_str(),
+              std::string(19, '-').c_str(), std::string(8, '-').c_str());
+  const auto line = [](const char* name, const std::vector<Sample>& all, double min_visible,
+                       double max_visible) {
+    std::vector<double> depth, lateral, rotation;
+    int n = 0, lost = 0;
+    for (const Sample& s : all) {
+      if (s.visible < min_visible || s.visible >= max_visible) continue;
+      ++n;
+      lost += s.lost;
+      if (s.lost) continue;
+      depth.push_back(s.depth);
+      lateral.push_back(s.lateral);
+      rotation.push_back(s.rotation);
+    }
+    std::printf("| %-34s | %5d | %6.2f / %6.2f | %6.2f / %6.2f | %7.4f / %7.4f | %5.1f%% |\n", name,
+                n, 1e3 * quantile(depth, 0.5), 1e3 * quantile(depth, 0.95),
+                1e3 * quantile(lateral, 0.5), 1e3 * quantile(lateral, 0.95),
+                quantile(rotation, 0.5), quantile(rotation, 0.95), 100.0 * lost / std::max(1, n));
+  };
+  line("arms retracted (unoccluded)", clear, 0.0, 2.0);
+  line("held, all", held, 0.0, 2.0);
+  line("held, >= 75 % of the arc visible", held, 0.75, 2.0);
+  line("held, 50-75 % visible", held, 0.5, 0.75);
+  line("held, < 50 % visible", held, 0.0, 0.5);
+  std::printf(
+      "  (errors of the tracked observations; 'lost' of all; visible: of the arc in the\n"
+      "  view that sees less, not behind anything nor in the instrument mask)\n");
+  int flipped = 0;
+  for (const auto* set : {&held, &clear}) {
+    for (const Sample& s : *set) flipped += !s.lost && s.rotation > 1.5;
+  }
+  std::printf("  tracked but turned end for end (rotation error > 1.5 rad): %d\n", flipped);
+  std::vector<Sample> all = held;
+  all.insert(all.end(), clear.begin(), clear.end());
+  const auto column = [&](auto field) {
+    std::vector<double> v;
+    for (const Sample& s : all) v.push_back(field(s));
+    return v;
+  };
+  const auto wall = column([](const Sample& s) { return s.wall_s; });
+  const auto cpu = column([](const Sample& s) { return s.cpu_s; });
+  const auto render_s = column([](const Sample& s) { return s.render_s; });
+  const auto vision_s = column([](const Sample& s) { return s.vision_s; });
+  const auto vision_cpu_s = column([](const Sample& s) { return s.vision_cpu_s; });
+  std::printf(
+      "  per observation (%zu): wall median %.1f ms, p95 %.1f ms; CPU (all threads) median "
+      "%.1f ms, p95 %.1f ms\n",
+      all.size(), 1e3 * quantile(wall, 0.5), 1e3 * quantile(wall, 0.95), 1e3 * quantile(cpu, 0.5),
+      1e3 * quantile(cpu, 0.95));
+  std::printf(
+      "    render + image effects: wall median %.1f ms; vision + fit: wall median %.1f ms, CPU "
+      "median %.1f ms, p95 %.1f ms\n",
+      1e3 * quantile(render_s, 0.5), 1e3 * quantile(vision_s, 0.5),
+      1e3 * quantile(vision_cpu_s, 0.5), 1e3 * quantile(vision_cpu_s, 0.95));
+  if (!o.dump_dir.empty()) {
+    std::printf("  the first %d observations' frames and masks in %s\n", o.dump,
+                o.dump_dir.c_str());
+  }
+}
+
+}  // namespace needlebench::cli

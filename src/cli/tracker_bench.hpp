@@ -1,0 +1,23 @@
+// `needlebench bench --tracker N`: accuracy and cost of the stereo needle tracker over N random
+// held-needle poses from the problem generator.
+#pragma once
+
+#include <optional>
+#include <string>
+
+namespace needlebench::cli {
+
+struct TrackerBenchOptions {
+  int poses = 1000;
+  // Tracker settings from condition `condition` of this experiment file (its tracker section,
+  // stereo or not); without a condition, the stereo tracker's defaults.
+  std::string file;
+  std::optional<int> condition;
+  double prior_error = 0.2;  // rad, the prior's perturbation about the grasp point
+  std::string dump_dir;      // when set: the first `dump` observations' frames, masks, overlays
+  int dump = 8;
+};
+
+void benchTracker(const TrackerBenchOptions& options);
+
+}  // namespace needlebench::cli
