@@ -57,6 +57,23 @@ cv::Rect seedWindow(const render::PinholeCamera& camera, const geometry::NeedleS
   return window.area() > 0 ? window : image;
 }
 
+// Whether the needle may lie beyond the windows: nothing seen in one of them, or wire pixels at
+// a window edge that is not the image's. Otherwise a lost track stays lost in the whole image.
+bool maySpillOver(const StereoObservationDetail& d, const cv::Rect& image) {
+  constexpr int kEdge = 2;
+  for (std::size_t v = 0; v < 2; ++v) {
+    const cv::Rect& w = d.windows[v];
+    if (d.masks[v].wire_pixels == 0) return true;
+    const cv::Rect inner(w.x + (w.x > 0 ? kEdge : 0), w.y + (w.y > 0 ? kEdge : 0),
+                         w.width - (w.x > 0 ? kEdge : 0) - (w.br().x < image.width ? kEdge : 0),
+                         w.height - (w.y > 0 ? kEdge : 0) - (w.br().y < image.height ? kEdge : 0));
+    if (cv::countNonZero(d.masks[v].wire(w)) != cv::countNonZero(d.masks[v].wire(inner))) {
+      return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 void StereoTrackerSettings::validate() const {
@@ -158,7 +175,8 @@ NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHi
   }
   if (last_world_) seeds.push_back(left_T_world * *last_world_);
 
-  // Look where the seeds say first; the whole image when that fails or there are none.
+  // Look where the seeds say first; the whole image when there are none, or when the track is
+  // lost and the needle may reach beyond the windows.
   const cv::Rect full(0, 0, settings_.width, settings_.height);
   std::array<cv::Rect, 2> windows{full, full};
   if (!seeds.empty() && settings_.window_margin_px >= 0) {
@@ -169,7 +187,7 @@ NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHi
   const std::optional<Pose> prior =
       hint.prior ? std::optional<Pose>(left_T_world * *hint.prior) : std::nullopt;
   NeedleObservation o = lookAndFit(world, renderer, windows, in_fit_frame, seeds, prior, t0);
-  if (o.lost && (windows[0] != full || windows[1] != full)) {
+  if (o.lost && (windows[0] != full || windows[1] != full) && maySpillOver(d, full)) {
     o = lookAndFit(world, renderer, {full, full}, in_fit_frame, seeds, prior,
                    util::WallClock::now());
   }
