@@ -306,15 +306,16 @@ void benchTracker(const TrackerBenchOptions& o) {
   std::printf("|%s|%s|%s|%s|%s|%s|\n", std::string(36, '-').c_str(), std::string(7, '-').c_str(),
               std::string(17, '-').c_str(), std::string(17, '-').c_str(),
               std::string(19, '-').c_str(), std::string(8, '-').c_str());
+  // Errors of the tracked observations (of the lost ones when `of_lost`).
   const auto line = [](const char* name, const std::vector<Sample>& all, double min_visible,
-                       double max_visible) {
+                       double max_visible, bool of_lost = false) {
     std::vector<double> depth, lateral, rotation;
     int n = 0, lost = 0;
     for (const Sample& s : all) {
       if (s.visible < min_visible || s.visible >= max_visible) continue;
       ++n;
       lost += s.lost;
-      if (s.lost) continue;
+      if (s.lost != of_lost) continue;
       depth.push_back(s.depth);
       lateral.push_back(s.lateral);
       rotation.push_back(s.rotation);
@@ -329,9 +330,11 @@ void benchTracker(const TrackerBenchOptions& o) {
   line("held, >= 75 % of the arc visible", held, 0.75, 2.0);
   line("held, 50-75 % visible", held, 0.5, 0.75);
   line("held, < 50 % visible", held, 0.0, 0.5);
+  line("held, the lost ones' estimates", held, 0.0, 2.0, true);
   std::printf(
-      "  (errors of the tracked observations; 'lost' of all; visible: of the arc in the\n"
-      "  view that sees less, not behind anything nor in the instrument mask)\n");
+      "  (errors of the tracked observations, last row of the lost ones; 'lost' of all;\n"
+      "  visible: of the arc in the view that sees less, not behind anything nor in the\n"
+      "  instrument mask)\n");
   int flipped = 0;
   for (const auto* set : {&held, &clear}) {
     for (const Sample& s : *set) flipped += !s.lost && s.rotation > 1.5;
