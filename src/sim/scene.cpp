@@ -77,8 +77,7 @@ std::string collision(int contype, int conaffinity) {
 }
 
 void writeJaws(std::ostringstream& x, const SceneSpec& spec, const std::string& p,
-               const std::string& indent, const std::string& coll,
-               const std::string& insert_coll) {
+               const std::string& indent, const std::string& coll, const std::string& insert_coll) {
   const auto& jaw_limit = robot::largeNeedleDriver().jaw_limit;
   const JawGeometry& j = spec.jaw;
   const GripPhysics& grip = spec.grip;
@@ -122,8 +121,7 @@ void writeJaws(std::ostringstream& x, const SceneSpec& spec, const std::string& 
         << "\" class=\"grip\" type=\"capsule\" size=\"" << num(r) << "\" fromto=\""
         << vec(facePoint(j.pad_start) + r * face_out + across) << ' '
         << vec(facePoint(pad_end) + r * face_out + across) << "\" rgba=\"0.55 0.55 0.58 1\""
-        << insert_coll
-        << "/>\n";
+        << insert_coll << "/>\n";
     }
     // The nose: chamfered back from the insert's end by nose_chamfer, so a wire on it is pushed
     // toward the tip. A box hinged at the insert's end edge, turned away from the gap.
@@ -229,24 +227,21 @@ void writeSegment(std::ostringstream& x, const SceneSpec& spec, NeedleGeometry g
   x << indent << "  <geom name=\"needle_hull" << i << "\" class=\""
     << (geometry == NeedleGeometry::kCoarse ? "needle" : "needle_hull") << "\" size=\""
     << num(n.shape.wire_radius + sagitta) << "\" fromto=\"0 0 0 " << num(chord) << " 0 0\"/>\n";
-  if (geometry == NeedleGeometry::kContact && i == n.shape.segments - 1) {
-    // The point: a cone from the full wire to the tip (mesh "needle_point"), coloured so the
-    // needle's tip end is visibly distinct.
-    x << indent << "  <geom name=\"needle_geom" << i
-      << "\" class=\"needle\" type=\"mesh\" mesh=\"needle_point\" rgba=\"0.3 0.35 0.8 1\"/>\n";
-  } else if (geometry == NeedleGeometry::kContact) {
-    // Sub-capsules along the arc: the contact surface follows the circle to within
-    // R (1 - cos(step / 2k)), while the segment stays one rigid body.
+  if (geometry == NeedleGeometry::kContact) {
     const Pose to_body = needleSegmentRestPose(n.shape, i).inverse();
-    for (int j = 0; j < kSubCapsules; ++j) {
-      const Vec3 a =
-          to_body *
-          geometry::arcFrame(n.shape, step * (i + double(j) / kSubCapsules)).translation();
-      const Vec3 b =
-          to_body *
-          geometry::arcFrame(n.shape, step * (i + double(j + 1) / kSubCapsules)).translation();
-      x << indent << "  <geom name=\"needle_geom" << i << '_' << j
-        << "\" class=\"needle\" fromto=\"" << vec(a) << ' ' << vec(b) << "\"/>\n";
+    int j = 0;
+    for (const NeedlePiece& piece : needleContactPieces(n.shape)) {
+      if (piece.segment != i) continue;
+      if (piece.radius_to == 0.0) {
+        // The point: a cone from the full wire to the tip (mesh "needle_point"), coloured so
+        // that the needle's tip end is visibly distinct.
+        x << indent << "  <geom name=\"needle_geom" << i
+          << "\" class=\"needle\" type=\"mesh\" mesh=\"needle_point\" rgba=\"0.3 0.35 0.8 1\"/>\n";
+      } else {
+        x << indent << "  <geom name=\"needle_geom" << i << '_' << j++
+          << "\" class=\"needle\" fromto=\"" << vec(to_body * piece.from) << ' '
+          << vec(to_body * piece.to) << "\"/>\n";
+      }
     }
   }
   const std::string inner = indent + "  ";
@@ -341,6 +336,24 @@ geometry::Pose needleSegmentRestPose(const geometry::NeedleShape& shape, int seg
   const Pose start = geometry::arcFrame(shape, phi);
   const Pose middle = geometry::arcFrame(shape, phi + 0.5 * step);  // chord direction
   return geometry::makePose(start.translation(), Mat3(middle.linear()));
+}
+
+std::vector<NeedlePiece> needleContactPieces(const geometry::NeedleShape& shape) {
+  std::vector<NeedlePiece> pieces;
+  const double step = shape.arc / static_cast<double>(shape.segments);
+  const auto at = [&](double phi) -> Vec3 { return geometry::arcFrame(shape, phi).translation(); };
+  for (int i = 0; i + 1 < shape.segments; ++i) {
+    // Sub-capsules along the arc: the surface follows the circle to within
+    // R (1 - cos(step / 2k)), while the segment stays one rigid body.
+    for (int j = 0; j < kSubCapsules; ++j) {
+      pieces.push_back({i, at(step * (i + double(j) / kSubCapsules)),
+                        at(step * (i + double(j + 1) / kSubCapsules)), shape.wire_radius,
+                        shape.wire_radius});
+    }
+  }
+  pieces.push_back(
+      {shape.segments - 1, at(step * (shape.segments - 1)), at(shape.arc), shape.wire_radius, 0.0});
+  return pieces;
 }
 
 std::string buildSceneXml(const SceneSpec& spec, NeedleGeometry needle_geometry) {

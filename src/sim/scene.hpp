@@ -63,6 +63,21 @@ geometry::Pose endoscopeCameraPose(const SceneSpec& spec, int side /*0 left, 1 r
 // i * arc / segments, x along its chord.
 geometry::Pose needleSegmentRestPose(const geometry::NeedleShape& shape, int segment);
 
+// One straight piece of the needle's contact geometry, in the needle frame: the segment that
+// carries it, its ends, and the wire's radius at each (the point's cone narrows to 0 at the tip).
+struct NeedlePiece {
+  int segment = 0;
+  geometry::Vec3 from = geometry::Vec3::Zero();
+  geometry::Vec3 to = geometry::Vec3::Zero();
+  double radius_from = 0.0;
+  double radius_to = 0.0;
+};
+
+// The needle's contact geometry as pieces, base to tip: sub-capsules along the arc on every
+// segment but the last, and on the last the point's cone along its chord. The scene writes
+// exactly these; the vision's needle model follows them.
+std::vector<NeedlePiece> needleContactPieces(const geometry::NeedleShape& shape);
+
 // How the needle's collision geometry is written. Contact: the physics' own (sub-capsules along
 // the arc, a cone at the point). Coarse: one capsule per segment around its chord, thick enough
 // to contain the arc; a quarter of the geoms, for collision checks of candidate configurations,
