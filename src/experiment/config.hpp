@@ -49,14 +49,14 @@
 //     step_rotation: rad (0.25) > 0
 //     max_iterations: int (50) 1..1000
 //   simulation:                         the physics engine (changing it changes the physics)
-//     timestep: s (0.0005) 0.0001..0.002
+//     timestep: s (0.001) 0.0001..0.002
 //     solver_iterations: int (100) 1..1000
 //     solver_tolerance: (1e-8) > 0
 //   motion:                             speeds the arms move at (dVRK-realistic defaults)
-//     linear_speed: m/s (0.02) 0.001..0.2      tool tip (or needle, in transfers)
-//     angular_speed: rad/s (0.5) 0.01..5
+//     linear_speed: m/s (0.04) 0.001..0.2      tool tip (or needle, in transfers)
+//     angular_speed: rad/s (1.0) 0.01..5
 //     outer_joint_speed: rad/s (1.0) 0.01..5   outer yaw and pitch in joint moves
-//     insertion_speed: m/s (0.08) 0.001..0.5
+//     insertion_speed: m/s (0.16) 0.001..0.5
 //     wrist_joint_speed: rad/s (3.0) 0.01..10
 //     settle_time: s (0.05) 0..1               held at the end of each trajectory
 //   calibration:                        per-trial error of the true arms, from the trial's stream
@@ -157,7 +157,7 @@ struct GraspConfig {
 };
 
 struct SimulationConfig {
-  double timestep = 5e-4;  // s
+  double timestep = 1e-3;  // s
   int solver_iterations = 100;
   double solver_tolerance = 1e-8;
   bool operator==(const SimulationConfig& o) const {
@@ -167,10 +167,10 @@ struct SimulationConfig {
 };
 
 struct MotionConfig {
-  double linear_speed = 0.02;      // m/s
-  double angular_speed = 0.5;      // rad/s
+  double linear_speed = 0.04;      // m/s
+  double angular_speed = 1.0;      // rad/s
   double outer_joint_speed = 1.0;  // rad/s
-  double insertion_speed = 0.08;   // m/s
+  double insertion_speed = 0.16;   // m/s
   double wrist_joint_speed = 3.0;  // rad/s
   double settle_time = 0.05;       // s
   bool operator==(const MotionConfig& o) const {

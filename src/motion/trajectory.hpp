@@ -9,14 +9,16 @@
 
 namespace needlebench::motion {
 
-// Speeds the executors move at: realistic for the dVRK during needle handling.
+// Speeds the executors move at: within the dVRK PSM's joint velocity limits (about 1 rad/s for
+// the outer joints, 0.2 m/s insertion, 8 rad/s for the wrist, as dVRK automation code uses).
+// Twice the first slice's Cartesian speeds, with outcomes measured to agree (issue 11's levers).
 struct MotionLimits {
-  double linear_speed = 0.02;  // m/s of the tool tip (or of the needle during transfers)
-  double angular_speed = 0.5;  // rad/s of the tool tip
+  double linear_speed = 0.04;  // m/s of the tool tip (or of the needle during transfers)
+  double angular_speed = 1.0;  // rad/s of the tool tip
   // Joint-space moves (approach from and return to park): outer yaw/pitch (rad/s), insertion
   // (m/s), wrist roll/pitch/yaw (rad/s). The dVRK wrist is fast; the outer joints are not.
   double outer_joint_speed = 1.0;
-  double insertion_speed = 0.08;
+  double insertion_speed = 0.16;
   double wrist_joint_speed = 3.0;
   double settle_time = 0.05;      // s held at the end of each trajectory
   double cartesian_step = 0.001;  // m between IK waypoints of Cartesian paths

@@ -31,7 +31,7 @@ TEST(Scene, CompilesWithNamingContract) {
   }
   EXPECT_GE(mj_name2id(m, mjOBJ_CAMERA, "endo_left"), 0);
   EXPECT_GE(mj_name2id(m, mjOBJ_CAMERA, "endo_right"), 0);
-  EXPECT_EQ(m->opt.timestep, 5e-4);
+  EXPECT_EQ(m->opt.timestep, 1e-3);
 }
 
 TEST(Scene, MjcfToolTipMatchesDhForwardKinematics) {
