@@ -157,7 +157,7 @@ class GlobalReplanExecutor : public Executor {
       const HybridState& ideal = plan.states[k];
       const int arm = ideal.arm;
       if (k > 0) {
-        const Observation obs = observe(ctx, arm);
+        const Observation obs = observe(ctx, arm, ideal.grasp);
         // A perturbation shows as the needle away from the planned pose; the few tenths of a
         // millimetre a closure settles the grasp by do not call for a new plan.
         if (!samePose(obs.needle, ideal.needle, ctx.params)) {

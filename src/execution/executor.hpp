@@ -125,6 +125,10 @@ struct ExecutionContext {
   util::Rng* planner_rng = nullptr;  // for global replanning
   // Told the index of the plan state each segment works toward (frame dumps, logs).
   std::function<void(int state_index, const planning::HybridState& target)> on_segment;
+  // Lost-track handling of every observation (the Gaussian tracker is never lost).
+  RetryPolicy tracking_retry{};
+  // Told every observation the executor makes (frame dumps draw the estimate).
+  std::function<void(const NeedleObservation&)> on_observation;
 };
 
 enum class ExecutionStatus {

@@ -69,7 +69,7 @@ bool correctTransfer(ExecutionContext& ctx, const HybridState& target, bool targ
                      ExecutionResult& result) {
   const int arm = target.arm;
   for (int it = 0; it < ctx.params.max_iterations; ++it) {
-    const Observation obs = observe(ctx, arm);
+    const Observation obs = observe(ctx, arm, target.grasp);
     if (samePose(obs.needle, target.needle, ctx.params)) return true;
     // CalcCartesianPath, keeping only its first step of bounded length.
     const auto err = geometry::poseError(obs.needle, target.needle);
@@ -99,7 +99,7 @@ bool correctTransfer(ExecutionContext& ctx, const HybridState& target, bool targ
       return false;
     }
   }
-  const Observation obs = observe(ctx, arm);
+  const Observation obs = observe(ctx, arm, target.grasp);
   const bool close = samePose(obs.needle, target.needle, ctx.params);
   ctx.log.add(ctx.world, std::string("CorrectTransfer: iteration limit, ") +
                              (close || !target_is_goal ? "Succeeded" : "Failure"));
@@ -123,7 +123,7 @@ HandoffCorrection correctHandoffUntimed(ExecutionContext& ctx, const HybridState
                                         motion::HandoffPlan& new_path, ExecutionResult& result) {
   const int giving = ideal.arm;
   const int receiving = target.arm;
-  const Observation obs = observe(ctx, giving);
+  const Observation obs = observe(ctx, giving, ideal.grasp);
   const bool same_needle = samePose(obs.needle, target.needle, ctx.params);
   const bool same_rs = sameRobotState(obs.q, original.q_holding, ctx.params);
   if (same_needle && same_rs) {

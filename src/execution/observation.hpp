@@ -5,17 +5,13 @@
 #pragma once
 
 #include <functional>
+#include <stdexcept>
 #include <string>
 
 #include "execution/executor.hpp"
 #include "execution/tracker.hpp"
 
 namespace needlebench::execution {
-
-struct RetryPolicy {
-  int retries = 3;       // re-observations after the first lost one
-  int wait_steps = 100;  // physics steps between observations
-};
 
 struct RetriedObservation {
   NeedleObservation observation;  // the last one; observation.lost: every attempt was lost
@@ -33,5 +29,12 @@ RetriedObservation observeWithRetries(NeedleTracker& tracker, const sim::World& 
 
 // "needle tracking lost after 4 observations: <the tracker's reason>", for the failure detail.
 std::string lostTrackReason(const RetriedObservation& retried);
+
+// Thrown by an executor's observation when every attempt was lost: the trial ends as a failed
+// correction (F) with this reason, which is also in the event log.
+class TrackingLost : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 }  // namespace needlebench::execution

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "execution/observation.hpp"
 #include "sim/grip.hpp"
 
 namespace needlebench::execution {
@@ -20,10 +21,27 @@ std::string format(const char* fmt, double a, double b, double c) {
   return buf;
 }
 
-Observation observe(ExecutionContext& ctx, int arm) {
+Observation observe(ExecutionContext& ctx, int arm, std::optional<int> planned_grasp) {
+  TrackingHint hint;
+  if (planned_grasp) {
+    const Pose believed_tip = ctx.setup.base[static_cast<std::size_t>(arm)] *
+                              ctx.setup.kinematics.forward(ctx.world.armJoints(arm));
+    hint.prior = believed_tip * ctx.validity.graspTransform(*planned_grasp).inverse();
+  }
+  hint.holding_arm = arm;
+  // While waiting for a lost track the arms hold their last commands.
+  const RetriedObservation r = observeWithRetries(
+      ctx.tracker, ctx.world, hint, ctx.tracking_retry,
+      [&ctx](int steps) { ctx.world.step(steps); }, &ctx.log);
+  if (ctx.on_observation) ctx.on_observation(r.observation);
+  if (r.observation.lost) {
+    const std::string why = lostTrackReason(r);
+    ctx.log.add(ctx.world, why);
+    throw TrackingLost(why);
+  }
   Observation o;
   o.q = ctx.world.armJoints(arm);
-  o.needle = ctx.tracker.observe(ctx.world);
+  o.needle = r.observation.needle;
   const Pose tip =
       ctx.setup.base[static_cast<std::size_t>(arm)] * ctx.setup.kinematics.forward(o.q);
   o.tip_T_needle = tip.inverse() * o.needle;

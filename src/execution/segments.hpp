@@ -2,6 +2,7 @@
 // and running a handoff with the perturbation injected at the release.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,7 +17,12 @@ struct Observation {
   geometry::Pose tip_T_needle;
   robot::JointVector q;
 };
-Observation observe(ExecutionContext& ctx, int arm);
+// Observes the needle through ctx.tracker with `arm` as the holding arm. With `planned_grasp`
+// (the grasp the plan says `arm` holds), the tracker's prior is where that grasp puts the needle
+// from the arm's joint readings and nominal kinematics. A lost track is re-observed per
+// ctx.tracking_retry; when every attempt is lost this throws TrackingLost.
+Observation observe(ExecutionContext& ctx, int arm,
+                    std::optional<int> planned_grasp = std::nullopt);
 
 // Both within (epsilon_position, epsilon_rotation).
 bool samePose(const geometry::Pose& a, const geometry::Pose& b, const ExecutorParams& p);

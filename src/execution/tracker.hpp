@@ -30,6 +30,13 @@ struct TrackingHint {
   int holding_arm = -1;
 };
 
+// What to do when a track is lost: re-observe `retries` more times, `wait_steps` physics steps
+// apart (the world keeps stepping in between).
+struct RetryPolicy {
+  int retries = 3;       // re-observations after the first lost one
+  int wait_steps = 100;  // physics steps between observations
+};
+
 class NeedleTracker {
  public:
   virtual ~NeedleTracker() = default;

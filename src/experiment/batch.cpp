@@ -123,6 +123,11 @@ std::string trialRecordJson(const TrialRecord& r, const std::string& experiment,
   j["planning_time"] = r.planning_time;
   j["replanning_time"] = r.replanning_time;
   j["calibration_tip_error"] = r.calibration_tip_error;
+  j["observations"] = r.observations;
+  j["lost_observations"] = r.lost_observations;
+  j["tracking_depth_error"] = r.tracking_depth_error;
+  j["tracking_lateral_error"] = r.tracking_lateral_error;
+  j["tracking_rotation_error"] = r.tracking_rotation_error;
   json releases = json::array();
   for (const ReleaseMotion& m : r.releases) {
     releases.push_back({{"handoff", m.handoff},
@@ -166,6 +171,11 @@ TrialRecord parseTrialRecord(const std::string& line, std::string* experiment, s
     r.planning_time = numberOr(j, "planning_time", nan);
     r.replanning_time = numberOr(j, "replanning_time", nan);
     r.calibration_tip_error = numberOr(j, "calibration_tip_error", 0.0);
+    r.observations = intOr(j, "observations", 0);
+    r.lost_observations = intOr(j, "lost_observations", 0);
+    r.tracking_depth_error = numberOr(j, "tracking_depth_error", 0.0);
+    r.tracking_lateral_error = numberOr(j, "tracking_lateral_error", 0.0);
+    r.tracking_rotation_error = numberOr(j, "tracking_rotation_error", 0.0);
     if (j.contains("releases")) {
       for (const json& m : j.at("releases")) {
         ReleaseMotion motion;

@@ -70,6 +70,14 @@ struct TrialRecord {
   // m: how far the true tool tips start from where the nominal kinematics put them (larger of
   // the two arms): what the calibration error of the trial amounts to.
   double calibration_tip_error = 0;
+  // The tracker in the loop, measured by the runner against the truth: observations made
+  // (lost ones included), lost ones, and the mean errors of the others (depth along the
+  // endoscope's axis, lateral across it, rotation).
+  int observations = 0;
+  int lost_observations = 0;
+  double tracking_depth_error = 0;     // m
+  double tracking_lateral_error = 0;   // m
+  double tracking_rotation_error = 0;  // rad
   std::vector<ReleaseMotion> releases;
 };
 

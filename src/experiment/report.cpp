@@ -275,6 +275,32 @@ std::string releaseTable(const ExperimentSummary& s) {
   return out.str();
 }
 
+// The tracker in the loop, for experiments with a stereo-tracked condition ("" otherwise).
+std::string trackingTable(const ExperimentSummary& s) {
+  bool any = false;
+  for (const ConditionSummary& c : s.conditions) {
+    any = any || c.config.tracker.type == TrackerType::kStereo;
+  }
+  if (!any) return "";
+  std::ostringstream out;
+  char buf[256];
+  out << "\nThe tracker during these trials, against the simulated truth (means over the "
+         "observations that were not lost):\n\n"
+      << "| " << markdownCell(s.column)
+      << " | Tracker | Observations | Lost | Depth (mm) | Lateral (mm) | Rotation (rad) |\n"
+         "|---|---|---:|---:|---:|---:|---:|\n";
+  for (const ConditionSummary& c : s.conditions) {
+    const TrackingStats& t = c.tracking;
+    const double lost = t.observations > 0 ? 100.0 * t.lost / t.observations : 0.0;
+    std::snprintf(buf, sizeof buf, " | %s | %d | %.1f %% | %.2f | %.2f | %.4f |\n",
+                  c.config.tracker.type == TrackerType::kStereo ? "stereo" : "gaussian",
+                  t.observations, lost, 1e3 * t.depth_error, 1e3 * t.lateral_error,
+                  t.rotation_error);
+    out << "| " << markdownCell(c.label) << buf;
+  }
+  return out.str();
+}
+
 }  // namespace
 
 std::string utcNow() {
@@ -393,6 +419,13 @@ ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<Tr
     m.planning_time += r.planning_time;
     m.replanning_time += r.replanning_time;
     m.calibration_tip_error += r.calibration_tip_error;
+    TrackingStats& t = c.tracking;
+    const int tracked = r.observations - r.lost_observations;
+    t.observations += r.observations;
+    t.lost += r.lost_observations;
+    t.depth_error += tracked * r.tracking_depth_error;  // sums until the end
+    t.lateral_error += tracked * r.tracking_lateral_error;
+    t.rotation_error += tracked * r.tracking_rotation_error;
     for (const ReleaseMotion& release : r.releases) {
       if (release.injected) {
         ++c.releases.injected;
@@ -409,6 +442,11 @@ ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<Tr
     if (c.n < c.trials) s.complete = false;
     c.rate = c.n > 0 ? static_cast<double>(c.successes) / c.n : 0.0;
     c.wilson = wilson(c.successes, c.n);
+    if (const int tracked = c.tracking.observations - c.tracking.lost; tracked > 0) {
+      c.tracking.depth_error /= tracked;
+      c.tracking.lateral_error /= tracked;
+      c.tracking.rotation_error /= tracked;
+    }
     if (c.n > 0) {
       const double n = static_cast<double>(c.n);
       TrialMeans& m = c.means;
@@ -543,6 +581,7 @@ std::string markdownSummary(const ExperimentSummary& s) {
   out << "Failures: F correction failed, I insecure grasp (the grasp slipped), M missed grasp, "
          "D dropped, T out of tolerance, E simulation error.\n";
   out << releaseTable(s);
+  out << trackingTable(s);
   const Metadata& m = s.metadata;
   out << "Run: git " << m.git_revision << ", MuJoCo " << m.mujoco_version << ", OMPL "
       << m.ompl_version << ", " << m.compiler << ", " << m.jobs << " job"
@@ -659,6 +698,11 @@ std::string jsonSummary(const ExperimentSummary& s) {
                     {"replanning_time", m.replanning_time},
                     {"calibration_tip_error", m.calibration_tip_error}};
     row["releases"] = releaseJson(c.releases);
+    row["tracking"] = {{"observations", c.tracking.observations},
+                       {"lost", c.tracking.lost},
+                       {"depth_error", c.tracking.depth_error},
+                       {"lateral_error", c.tracking.lateral_error},
+                       {"rotation_error", c.tracking.rotation_error}};
     row["config"] = conditionConfigJson(c.config);
     conditions.push_back(std::move(row));
   }

@@ -62,6 +62,16 @@ struct ReleaseStats {
   double median_displacement = 0;
 };
 
+// The tracker in the loop over a condition's trials, as the runner measured it against the
+// truth: every observation the executors made, the lost ones, and the mean errors of the others.
+struct TrackingStats {
+  int observations = 0;
+  int lost = 0;
+  double depth_error = 0;     // m, mean over tracked observations
+  double lateral_error = 0;   // m
+  double rotation_error = 0;  // rad
+};
+
 struct ConditionSummary {
   int index = 0;
   std::string label;
@@ -77,6 +87,7 @@ struct ConditionSummary {
   std::optional<double> paper_change_pp;  // the paper's rate against the paper's control
   TrialMeans means;
   ReleaseStats releases;
+  TrackingStats tracking;
   ResolvedCondition config;
 };
 

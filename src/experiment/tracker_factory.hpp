@@ -1,15 +1,5 @@
-// The needle tracker a condition's `tracker:` section asks for.
-//
-// trial.cpp, per trial, where it builds the NoisyTracker today (after the start state is placed,
-// in the worker's thread):
-//   util::Rng tracker_rng = util::makeStream(seed, "tracker");
-//   const std::unique_ptr<execution::NeedleTracker> tracker =
-//       makeTracker(c.tracker, s.scene->spec(), tracker_rng, render_rig_);
-// with `std::shared_ptr<render::RenderRig> render_rig_ = std::make_shared<...>()` a member of
-// PhysicsTrialRunner (one per worker thread).
-//   execution::ExecutionContext ctx{..., *tracker, ...};
-// and segments.cpp's observe() goes through execution::observeWithRetries with
-// retryPolicyFor(c.tracker, world.timestep()).
+// The needle tracker a condition's `tracker:` section asks for, and its lost-track policy. The
+// trial runner makes one per trial, rendering through its worker's RenderRig.
 #pragma once
 
 #include <memory>

@@ -3,6 +3,9 @@
 #include <chrono>
 #include <cstdio>
 
+#include "execution/observation.hpp"
+#include "experiment/tracker_audit.hpp"
+#include "experiment/tracker_factory.hpp"
 #include "motion/handoff.hpp"
 #include "motion/scene_validity.hpp"
 #include "planning/planner.hpp"
@@ -249,21 +252,40 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
                                                  ? execution::PerturbationMode::kPhysical
                                                  : execution::PerturbationMode::kInjected;
     execution::PerturbationInjector injector(pert, mode, perturbation_rng);
-    const uncertainty::TrackingNoiseSpec noise{c.tracker.sigma_rotation, c.tracker.sigma_depth,
-                                               c.tracker.sigma_lateral};
-    execution::NoisyTracker tracker(noise, sim::endoscopeCameraPose(s.scene->spec(), 0),
-                                    tracker_rng);
+    if (c.tracker.type == TrackerType::kStereo && !render_rig_) {
+      render_rig_ = std::make_shared<render::RenderRig>();
+    }
+    const std::unique_ptr<execution::NeedleTracker> made =
+        makeTracker(c.tracker, s.scene->spec(), tracker_rng, render_rig_);
+    // The runner's audit of the tracker against the truth, along the true endoscope's axis.
+    AuditedTracker tracker(*made, -sim::endoscopeCameraPose(s.scene->spec(), 0).linear().col(2));
     execution::HoldWatch watch(
         closure, {c.grasp.slip_position, c.grasp.slip_rotation, c.grasp.drop_time}, s.grasps);
     execution::ExecutionContext ctx{
         world,       s.arms,       s.grasps, closure, watch,
         *s.validity, tracker,      injector, log,     executorParamsFor(c.executor),
-        planner,     &planner_rng, {}};
-    if (observer) ctx.on_segment = observer->on_segment;
+        planner,     &planner_rng, {},       {},      {}};
+    ctx.tracking_retry = retryPolicyFor(c.tracker, world.timestep());
+    if (observer) {
+      ctx.on_segment = observer->on_segment;
+      ctx.on_observation = observer->on_observation;
+    }
     auto executor = execution::makeExecutor(ctx.params.type);
     log.add(world, "plan: " + std::to_string(plan.path.states.size()) + " states, " +
                        std::to_string(plan.path.handoffs()) + " handoffs");
-    const execution::ExecutionResult result = executor->run(plan.path, ctx);
+    execution::ExecutionResult result;
+    try {
+      result = executor->run(plan.path, ctx);
+    } catch (const execution::TrackingLost& lost) {
+      result.status = execution::ExecutionStatus::kCorrectionFailed;
+      result.detail = lost.what();
+    }
+    const TrackingAudit tracked = tracker.audit();
+    rec.observations = tracked.observations;
+    rec.lost_observations = tracked.lost;
+    rec.tracking_depth_error = tracked.depth_error;
+    rec.tracking_lateral_error = tracked.lateral_error;
+    rec.tracking_rotation_error = tracked.rotation_error;
     rec.handoffs = result.handoffs;
     rec.corrections = result.corrections;
     rec.replanning_time = result.replanning_time;

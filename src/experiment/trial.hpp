@@ -12,6 +12,7 @@
 #include "experiment/batch.hpp"
 #include "experiment/config.hpp"
 #include "motion/scene_validity.hpp"
+#include "render/render_rig.hpp"
 #include "sim/world.hpp"
 
 namespace needlebench::experiment {
@@ -62,6 +63,9 @@ class PhysicsTrialRunner : public TrialRunner {
   struct Setup;
   Setup& setupFor(const ResolvedCondition& c);
   std::vector<std::unique_ptr<Setup>> setups_;
+  // The stereo tracker's GL context and renderer, made once per worker (thread) when a
+  // condition first asks for it.
+  std::shared_ptr<render::RenderRig> render_rig_;
 };
 
 }  // namespace needlebench::experiment

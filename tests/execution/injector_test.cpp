@@ -163,7 +163,7 @@ TEST(ParkCheck, AParkThroughTheObservedNeedleIsReplanned) {
                        ExecutorParams{},
                        planning::PlannerConfig{},
                        nullptr,
-                       {}};
+                       {}, {}, {}};
   motion::HandoffPlan plan;
   // A park that sweeps the giving arm's jaws through the needle: to the grasp t and back.
   const auto through = b.validity.holdingJoints(t);

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "execution/lpc.hpp"
+#include "execution/observation.hpp"
 #include "motion/handoff.hpp"
 #include "motion/scene_validity.hpp"
 #include "planning/planner.hpp"
@@ -24,6 +25,23 @@ class OffsetTracker : public NeedleTracker {
   Vec3 offset = Vec3::Zero();
 };
 
+// Never finds the needle.
+class BlindTracker : public NeedleTracker {
+ public:
+  Pose observe(const sim::World& world) override { return world.needlePose(); }
+  NeedleObservation track(const sim::World& world, const TrackingHint& hint) override {
+    ++calls;
+    prior = hint.prior;
+    NeedleObservation o;
+    o.needle = observe(world);
+    o.lost = true;
+    o.why = "needle not seen";
+    return o;
+  }
+  int calls = 0;
+  std::optional<Pose> prior;
+};
+
 struct Bench : SceneBench {
   OffsetTracker tracker;
   util::Rng rng{1};
@@ -42,6 +60,8 @@ struct Bench : SceneBench {
                        ExecutorParams{},
                        planning::PlannerConfig{},
                        nullptr,
+                       {},
+                       {},
                        {}};
 
   Segment handoffSegment(const planning::HybridState& s, const planning::HybridState& t) {
@@ -152,6 +172,43 @@ TEST(CorrectHandoff, SameRobotStateUsesEachJointsOwnUnit) {
   EXPECT_TRUE(sameRobotState(a, b, p));
   b(4) = 0.021;
   EXPECT_FALSE(sameRobotState(a, b, p));
+}
+
+}  // namespace
+}  // namespace needlebench::execution
+
+namespace needlebench::execution {
+namespace {
+
+TEST(Observe, ALostTrackIsRetriedThenEndsTheExecutionWithTheReason) {
+  Bench b;
+  BlindTracker blind;
+  ExecutionContext ctx = b.ctx;  // the same world and setup, another tracker
+  ExecutionContext blind_ctx{ctx.world, ctx.setup,    ctx.grasps,  ctx.closure,
+                             ctx.watch, ctx.validity, blind,       ctx.perturbation,
+                             ctx.log,   ctx.params,   ctx.planner, nullptr,
+                             {},        {2, 10},      {}};
+  const double t0 = b.world.time();
+  try {
+    observe(blind_ctx, 0, 0);
+    FAIL() << "no TrackingLost";
+  } catch (const TrackingLost& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("needle tracking lost after 3 observations: needle not seen"),
+        std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(blind.calls, 3);
+  EXPECT_NEAR(b.world.time() - t0, 20 * b.world.timestep(), 1e-9);
+  ASSERT_FALSE(b.log.events().empty());
+  EXPECT_NE(b.log.events().back().text.find("needle tracking lost"), std::string::npos);
+  // The prior: where the planned grasp puts the needle from the arm's readings.
+  ASSERT_TRUE(blind.prior.has_value());
+  const Pose believed = b.setup.base[0] * b.setup.kinematics.forward(b.world.armJoints(0));
+  EXPECT_LT((blind.prior->translation() -
+             (believed * b.validity.graspTransform(0).inverse()).translation())
+                .norm(),
+            1e-12);
 }
 
 }  // namespace
