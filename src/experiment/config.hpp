@@ -58,7 +58,7 @@
 //     outer_joint_speed: rad/s (1.0) 0.01..5   outer yaw and pitch in joint moves
 //     insertion_speed: m/s (0.16) 0.001..0.5
 //     wrist_joint_speed: rad/s (3.0) 0.01..10
-//     settle_time: s (0.05) 0..1               held at the end of each trajectory
+//     settle_time: s (0.01) 0..1               held at the end of each trajectory
 //   calibration:                        per-trial error of the true arms, from the trial's stream
 //     sigma_base_rotation: rad (0) 0..0.2     each arm's base: Gaussian angle, random axis
 //     sigma_base_translation: m (0) 0..0.02   each arm's base: Gaussian per axis
@@ -172,7 +172,7 @@ struct MotionConfig {
   double outer_joint_speed = 1.0;  // rad/s
   double insertion_speed = 0.16;   // m/s
   double wrist_joint_speed = 3.0;  // rad/s
-  double settle_time = 0.05;       // s
+  double settle_time = 0.01;       // s
   bool operator==(const MotionConfig& o) const {
     return linear_speed == o.linear_speed && angular_speed == o.angular_speed &&
            outer_joint_speed == o.outer_joint_speed && insertion_speed == o.insertion_speed &&

@@ -20,7 +20,7 @@ struct MotionLimits {
   double outer_joint_speed = 1.0;
   double insertion_speed = 0.16;
   double wrist_joint_speed = 3.0;
-  double settle_time = 0.05;      // s held at the end of each trajectory
+  double settle_time = 0.01;      // s held at the end of each trajectory (10 servo periods)
   double cartesian_step = 0.001;  // m between IK waypoints of Cartesian paths
   double rotation_step = 0.02;    // rad between IK waypoints of Cartesian paths
 };

@@ -18,8 +18,8 @@ struct NeedleMaterial {
   // own inertia about its joint is ~8e-11 kg*m^2, so steel's k ~ 1 N*m/rad would need
   // dt < 2e-8 s. Joint armature adds inertia to the bending modes only (the needle's rigid
   // motion keeps its true mass and inertia), chosen so that omega*dt = this value: the bending
-  // modes then ring at omega = 0.5/dt = 1000 rad/s (160 Hz) instead of kHz, which a needle moved
-  // at centimetres per second never excites. Damping is critical (zeta = 1).
+  // modes then ring at omega = 0.5/dt (500 rad/s, 80 Hz at the default dt = 1 ms) instead of
+  // kHz, which a needle moved at centimetres per second never excites. Damping is critical (zeta = 1).
   double bending_omega_dt = 0.5;
   double bending_damping_ratio = 1.0;
 };
@@ -69,7 +69,7 @@ struct GripPhysics {
 };
 
 // The arms' drives (fixed): armature stands in for the motors' reflected inertia and keeps the
-// stiff position servo stable at dt = 0.5 ms; link masses are those of a light instrument.
+// stiff position servo stable at dt = 0.5-1 ms; link masses are those of a light instrument.
 struct JointDrive {
   double armature;  // kg*m^2 (kg for insertion)
   double damping;   // N*m*s/rad (N*s/m)
