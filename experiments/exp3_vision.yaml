@@ -40,11 +40,11 @@ conditions:
   - label: "stereo, hand-eye 0.01 rad / 2 mm"
     tracker: {hand_eye_rotation: 0.01, hand_eye_translation: 0.002}
   # Gaussian trackers at the stereo tracker's measured error on held needles, clean images
-  # (`LP_NUM_THREADS=1 needlebench bench --tracker 1000`, results/vision/README.md: depth 0.57 /
-  # 4.46 mm, lateral 0.15 / 1.20 mm, rotation 0.0192 / 0.224 rad, median / p95): a Gaussian of
+  # (`LP_NUM_THREADS=1 needlebench bench --tracker 1000`, results/vision/README.md: depth 0.53 /
+  # 3.16 mm, lateral 0.15 / 1.00 mm, rotation 0.0224 / 0.179 rad, median / p95): a Gaussian of
   # the same median (|N(0, s)| has median 0.674 s; the norm of two lateral axes 1.177 s) and one
   # of the same 95th percentile (1.96 s; 2.448 s): the stereo errors are heavier-tailed.
   - label: "gaussian, stereo's median error"
-    tracker: {type: gaussian, sigma_depth: 0.00085, sigma_lateral: 0.00013, sigma_rotation: 0.028}
+    tracker: {type: gaussian, sigma_depth: 0.00079, sigma_lateral: 0.00013, sigma_rotation: 0.033}
   - label: "gaussian, stereo's p95 error"
-    tracker: {type: gaussian, sigma_depth: 0.0023, sigma_lateral: 0.00049, sigma_rotation: 0.114}
+    tracker: {type: gaussian, sigma_depth: 0.0016, sigma_lateral: 0.00041, sigma_rotation: 0.091}

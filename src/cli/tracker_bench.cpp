@@ -320,9 +320,10 @@ void benchTracker(const TrackerBenchOptions& o) {
       rotation.push_back(s.rotation);
     }
     std::printf("| %-34s | %5d | %6.2f / %6.2f | %6.2f / %6.2f | %7.4f / %7.4f | %5.1f%% |\n", name,
-                n, 1e3 * quantile(depth, 0.5), 1e3 * quantile(depth, 0.95),
-                1e3 * quantile(lateral, 0.5), 1e3 * quantile(lateral, 0.95),
-                quantile(rotation, 0.5), quantile(rotation, 0.95), 100.0 * lost / std::max(1, n));
+                of_lost ? static_cast<int>(depth.size()) : n, 1e3 * quantile(depth, 0.5),
+                1e3 * quantile(depth, 0.95), 1e3 * quantile(lateral, 0.5),
+                1e3 * quantile(lateral, 0.95), quantile(rotation, 0.5), quantile(rotation, 0.95),
+                100.0 * lost / std::max(1, n));
   };
   line("arms retracted (unoccluded)", clear, 0.0, 2.0);
   line("held, all", held, 0.0, 2.0);
