@@ -23,12 +23,13 @@ std::string format(const char* fmt, double a, double b, double c) {
 
 Observation observe(ExecutionContext& ctx, int arm, std::optional<int> planned_grasp) {
   TrackingHint hint;
+  const Pose believed_tip = ctx.setup.base[static_cast<std::size_t>(arm)] *
+                            ctx.setup.kinematics.forward(ctx.world.armJoints(arm));
   if (planned_grasp) {
-    const Pose believed_tip = ctx.setup.base[static_cast<std::size_t>(arm)] *
-                              ctx.setup.kinematics.forward(ctx.world.armJoints(arm));
     hint.prior = believed_tip * ctx.validity.graspTransform(*planned_grasp).inverse();
   }
   hint.holding_arm = arm;
+  hint.holding_tip = believed_tip;
   // While waiting for a lost track the arms hold their last commands.
   const RetriedObservation r = observeWithRetries(
       ctx.tracker, ctx.world, hint, ctx.tracking_retry,

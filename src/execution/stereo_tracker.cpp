@@ -169,8 +169,9 @@ NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHi
   std::vector<Pose> seeds;
   const Pose left_T_world = world_T_left.inverse();
   if (hint.prior) seeds.push_back(left_T_world * *hint.prior);
-  if (last_world_ && hint.holding_arm >= 0 && hint.holding_arm == last_arm_) {
-    seeds.push_back(left_T_world * world.toolTipPose(hint.holding_arm) * last_tip_T_needle_);
+  if (last_world_ && last_tip_T_needle_ && hint.holding_tip && hint.holding_arm >= 0 &&
+      hint.holding_arm == last_arm_) {
+    seeds.push_back(left_T_world * *hint.holding_tip * *last_tip_T_needle_);
   }
   if (last_world_) seeds.push_back(left_T_world * *last_world_);
 
@@ -199,8 +200,9 @@ NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHi
   if (!o.lost) {
     last_world_ = o.needle;
     last_arm_ = hint.holding_arm;
-    if (hint.holding_arm >= 0) {
-      last_tip_T_needle_ = world.toolTipPose(hint.holding_arm).inverse() * o.needle;
+    last_tip_T_needle_.reset();
+    if (hint.holding_arm >= 0 && hint.holding_tip) {
+      last_tip_T_needle_ = hint.holding_tip->inverse() * o.needle;
     }
   }
   return o;

@@ -132,7 +132,7 @@ class StereoTracker : public NeedleTracker {
   // Last good estimate: in the world, and relative to the holding arm's tool tip.
   std::optional<geometry::Pose> last_world_;
   int last_arm_ = -1;
-  geometry::Pose last_tip_T_needle_ = geometry::Pose::Identity();
+  std::optional<geometry::Pose> last_tip_T_needle_;  // against the believed holding tip
 
   std::shared_ptr<render::RenderRig> rig_;
   const mjModel* model_ = nullptr;  // the model the indices below belong to

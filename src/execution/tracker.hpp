@@ -25,9 +25,11 @@ struct NeedleObservation {
 struct TrackingHint {
   // A guess of world_T_needle, e.g. the holding tool tip composed with the planned grasp.
   std::optional<geometry::Pose> prior;
-  // The arm holding the needle (-1: unknown): a tracker may carry its last estimate along with
-  // that arm's tool tip since then.
+  // The arm holding the needle (-1: unknown) and its tool tip as the executor believes it (joint
+  // readings through the nominal kinematics): a tracker may carry its last estimate along with
+  // that believed tip since then.
   int holding_arm = -1;
+  std::optional<geometry::Pose> holding_tip;
 };
 
 // What to do when a track is lost: re-observe `retries` more times, `wait_steps` physics steps
