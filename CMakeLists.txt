@@ -25,10 +25,13 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
+enable_testing()
+include(GoogleTest)
 
 set(NB_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion)
 
-# One library: every module folder under src/ except the CLI.
+# One library: every module folder under src/ except the CLI. Shared, so that the CLI, the
+# Python module and an embedded interpreter in the CLI all use one copy of it.
 file(GLOB_RECURSE NB_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 list(FILTER NB_LIB_SOURCES EXCLUDE REGEX "/src/cli/")
 # Developer aid: -DNB_MODULES="geometry;robot;sim" builds only those modules (and their tests).
@@ -44,7 +47,10 @@ if(NB_MODULES)
   endforeach()
   set(NB_LIB_SOURCES ${kept})
 endif()
-add_library(needlebench_lib STATIC ${NB_LIB_SOURCES})
+add_library(needlebench_lib SHARED ${NB_LIB_SOURCES})
+set_target_properties(needlebench_lib PROPERTIES OUTPUT_NAME needlebench)
+# Calls inside the library may be inlined as in a static one (no ELF interposition).
+target_compile_options(needlebench_lib PRIVATE -fno-semantic-interposition)
 target_include_directories(needlebench_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 # Third-party headers are system includes so their warnings are not ours.
 target_include_directories(needlebench_lib SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS} ${MUJOCO_INCLUDE_DIR})
@@ -56,11 +62,16 @@ target_link_libraries(needlebench_lib PUBLIC
   ${MUJOCO_LIBRARY} Eigen3::Eigen ${OMPL_LIBRARY} yaml-cpp ${OpenCV_LIBS}
   nlohmann_json::nlohmann_json Threads::Threads OSMesa)
 
-add_executable(needlebench ${CMAKE_SOURCE_DIR}/src/cli/main.cpp)
+# The command line: a library of its commands, and the binary (app/) that builds the executor
+# registry and calls it.
 file(GLOB NB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
-target_sources(needlebench PRIVATE ${NB_CLI_SOURCES})
+add_library(needlebench_cli STATIC ${NB_CLI_SOURCES})
+target_compile_options(needlebench_cli PRIVATE ${NB_WARNINGS})
+target_link_libraries(needlebench_cli PUBLIC needlebench_lib CLI11::CLI11)
+
+add_executable(needlebench ${CMAKE_SOURCE_DIR}/app/needlebench.cpp)
 target_compile_options(needlebench PRIVATE ${NB_WARNINGS})
-target_link_libraries(needlebench PRIVATE needlebench_lib CLI11::CLI11)
+target_link_libraries(needlebench PRIVATE needlebench_cli)
 
 # Benchmarks (Google Benchmark), one executable.
 file(GLOB NB_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
@@ -71,8 +82,6 @@ if(NB_BENCH_SOURCES)
 endif()
 
 # Tests: one GoogleTest executable per folder under tests/, mirroring src/.
-enable_testing()
-include(GoogleTest)
 file(GLOB NB_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/tests/*)
 foreach(dir ${NB_TEST_DIRS})
   get_filename_component(module ${dir} NAME)

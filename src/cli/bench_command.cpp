@@ -153,7 +153,8 @@ struct TimedBatch {
   double cpu = 0;  // process CPU seconds during the batch
 };
 
-TimedBatch timeBatch(const experiment::ExperimentConfig& config, int jobs) {
+TimedBatch timeBatch(const experiment::ExperimentConfig& config, int jobs,
+                     const execution::ExecutorRegistry& registry) {
   const TempDir dir;
   experiment::BatchOptions options;
   options.jobs = jobs;
@@ -162,7 +163,8 @@ TimedBatch timeBatch(const experiment::ExperimentConfig& config, int jobs) {
   TimedBatch t;
   const double cpu0 = cpuSeconds();
   t.batch = experiment::runBatch(
-      config, [] { return std::make_unique<experiment::PhysicsTrialRunner>(); }, options);
+      config, [&registry] { return std::make_unique<experiment::PhysicsTrialRunner>(registry); },
+      options);
   t.cpu = cpuSeconds() - cpu0;
   return t;
 }
@@ -253,7 +255,7 @@ void benchPlanning(int problems) {
   std::printf("\n");
 }
 
-void benchCommand(const BenchOptions& o) {
+void benchCommand(const BenchOptions& o, const execution::ExecutorRegistry& registry) {
   if (o.planning_problems > 0) {
     benchPlanning(o.planning_problems);
     return;
@@ -261,13 +263,13 @@ void benchCommand(const BenchOptions& o) {
   if (!(o.seconds > 0) || !std::isfinite(o.seconds)) {
     throw util::InputError("--seconds must be > 0");
   }
-  auto experiments = experiment::loadExperimentList(o.file);
+  auto experiments = experiment::loadExperimentList(o.file, registry);
   if (experiments.size() != 1) {
     throw util::InputError(o.file + ": bench needs a single experiment, not a list file");
   }
   experiment::ExperimentConfig config = experiments.front();
   experiment::applyTrialsOverride(config, o.trials);
-  for (const auto& s : o.settings) experiment::applySetting(config, s);
+  for (const auto& s : o.settings) experiment::applySetting(config, s, registry);
   const int total = config.trials * static_cast<int>(config.conditions.size());
   // Other processes skew every figure here, the parallel efficiency most: say how busy we were.
   double load[1] = {0.0};
@@ -276,8 +278,8 @@ void benchCommand(const BenchOptions& o) {
                o.seconds, total, config.name.c_str());
 
   const StepRate step = measureStepRate(config.conditions.front(), o.seconds);
-  const TimedBatch one = timeBatch(config, 1);
-  const TimedBatch two = timeBatch(config, 2);
+  const TimedBatch one = timeBatch(config, 1, registry);
+  const TimedBatch two = timeBatch(config, 2, registry);
 
   // Where the single-threaded wall time went. No observer runs in these trials, so wall time is
   // planning + physics + everything else (IK, collision checks, setup, bookkeeping).
@@ -340,7 +342,7 @@ void benchCommand(const BenchOptions& o) {
 
 }  // namespace
 
-void addBenchCommand(CLI::App& app) {
+void addBenchCommand(CLI::App& app, const execution::ExecutorRegistry& registry) {
   auto* cmd = app.add_subcommand(
       "bench", "Measure step rate, trial throughput (1 and 2 threads) and time split");
   auto o = std::make_shared<BenchOptions>();
@@ -353,7 +355,7 @@ void addBenchCommand(CLI::App& app) {
   cmd->add_option("--set", o->settings, "SECTION.KEY=VALUE, as for run");
   cmd->add_option("--planning", o->planning_problems,
                   "Instead: plan this many random problems on the real scene and report times");
-  cmd->callback([o] { benchCommand(*o); });
+  cmd->callback([o, &registry] { benchCommand(*o, registry); });
 }
 
 }  // namespace needlebench::cli

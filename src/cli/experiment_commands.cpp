@@ -58,11 +58,11 @@ struct RunOptions {
   experiment::BatchOptions batch;    // the command line fills the rest directly
 };
 
-void runCommand(RunOptions o) {
+void runCommand(RunOptions o, const execution::ExecutorRegistry& registry) {
   if (o.shard) o.batch.shard = experiment::parseShardSpec(*o.shard);
-  auto experiments = experiment::loadExperimentList(o.file);
+  auto experiments = experiment::loadExperimentList(o.file, registry);
   for (auto& e : experiments) {
-    for (const auto& s : o.settings) experiment::applySetting(e, s);
+    for (const auto& s : o.settings) experiment::applySetting(e, s, registry);
   }
   o.batch.out_dir = o.out;
   const experiment::BatchOptions& batch = o.batch;
@@ -71,7 +71,8 @@ void runCommand(RunOptions o) {
   {
     InterruptWatch watch(stop);
     result = experiment::runExperiments(
-        experiments, [] { return std::make_unique<experiment::PhysicsTrialRunner>(); }, batch,
+        experiments,
+        [&registry] { return std::make_unique<experiment::PhysicsTrialRunner>(registry); }, batch,
         experiment::collectMetadata(), &stop);
   }
   for (const auto& summary : result.summaries) {
@@ -90,9 +91,9 @@ struct MergeOptions {
   std::vector<std::string> shard_dirs;
 };
 
-void mergeCommand(const MergeOptions& o) {
+void mergeCommand(const MergeOptions& o, const execution::ExecutorRegistry& registry) {
   const std::vector<std::filesystem::path> dirs(o.shard_dirs.begin(), o.shard_dirs.end());
-  const experiment::MergeResult result = experiment::mergeShards(o.out, dirs);
+  const experiment::MergeResult result = experiment::mergeShards(o.out, dirs, registry);
   for (const auto& summary : result.summaries) {
     std::cout << experiment::markdownSummary(summary) << "\n";
   }
@@ -112,8 +113,8 @@ struct TrialOptions {
   std::string camera = "endo_left";
 };
 
-void trialCommand(const TrialOptions& o) {
-  auto experiments = experiment::loadExperimentList(o.file);
+void trialCommand(const TrialOptions& o, const execution::ExecutorRegistry& registry) {
+  auto experiments = experiment::loadExperimentList(o.file, registry);
   const experiment::ExperimentConfig* config = &experiments.front();
   if (!o.experiment_name.empty()) {
     config = nullptr;
@@ -132,10 +133,10 @@ void trialCommand(const TrialOptions& o) {
   if (o.trial < 0) throw util::InputError("--trial must be >= 0");
   experiment::ExperimentConfig cfg = *config;
   experiment::applyOverrides(cfg, std::nullopt, o.seed);
-  for (const auto& s : o.settings) experiment::applySetting(cfg, s);
+  for (const auto& s : o.settings) experiment::applySetting(cfg, s, registry);
   const auto& condition = cfg.conditions[static_cast<std::size_t>(o.condition)];
   const std::uint64_t seed = experiment::seedOf(cfg, o.condition, o.trial);
-  experiment::PhysicsTrialRunner runner;
+  experiment::PhysicsTrialRunner runner(registry);
   experiment::TrialTrace trace;
   std::unique_ptr<FrameRecorder> recorder;
   experiment::TrialObserver observer;
@@ -174,7 +175,7 @@ void trialCommand(const TrialOptions& o) {
 
 }  // namespace
 
-void addRunCommand(CLI::App& app) {
+void addRunCommand(CLI::App& app, const execution::ExecutorRegistry& registry) {
   auto* cmd = app.add_subcommand("run", "Run experiments (batch Monte Carlo) and write tables");
   auto o = std::make_shared<RunOptions>();
   cmd->add_option("file", o->file, "Experiment YAML (or a list file with include:)")->required();
@@ -192,20 +193,20 @@ void addRunCommand(CLI::App& app) {
                   "SECTION.KEY=VALUE for every condition, e.g. simulation.timestep=0.001");
   cmd->add_option("--shard", o->shard,
                   "Only shard K of N (K/N, 0 <= K < N); join the shards with needlebench merge");
-  cmd->callback([o] { runCommand(*o); });
+  cmd->callback([o, &registry] { runCommand(*o, registry); });
 }
 
-void addMergeCommand(CLI::App& app) {
+void addMergeCommand(CLI::App& app, const execution::ExecutorRegistry& registry) {
   auto* cmd = app.add_subcommand(
       "merge", "Join shard directories (run --shard K/N --out DIR) into one run directory");
   auto o = std::make_shared<MergeOptions>();
   cmd->add_option("out", o->out, "Merged run directory (written whole, never partially)")
       ->required();
   cmd->add_option("shard_dirs", o->shard_dirs, "Every shard's --out directory")->required();
-  cmd->callback([o] { mergeCommand(*o); });
+  cmd->callback([o, &registry] { mergeCommand(*o, registry); });
 }
 
-void addTrialCommand(CLI::App& app) {
+void addTrialCommand(CLI::App& app, const execution::ExecutorRegistry& registry) {
   auto* cmd = app.add_subcommand("trial", "Run one trial and print its event log and outcome");
   auto o = std::make_shared<TrialOptions>();
   cmd->add_option("--experiment-file,--file,-f", o->file, "Experiment YAML")->required();
@@ -218,7 +219,7 @@ void addTrialCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--camera", o->camera, "Camera for frames")->capture_default_str();
   cmd->add_option("--set", o->settings, "SECTION.KEY=VALUE, as for run");
-  cmd->callback([o] { trialCommand(*o); });
+  cmd->callback([o, &registry] { trialCommand(*o, registry); });
 }
 
 }  // namespace needlebench::cli

@@ -57,11 +57,11 @@ struct Selected {
   experiment::ResolvedCondition condition;
 };
 
-Selected select(const PlanOptions& o) {
+Selected select(const PlanOptions& o, const execution::ExecutorRegistry& registry) {
   Selected sel;
   sel.condition.label = "defaults";
   if (o.file.empty()) return sel;
-  const auto experiments = experiment::loadExperimentList(o.file);
+  const auto experiments = experiment::loadExperimentList(o.file, registry);
   const experiment::ExperimentConfig* config = &experiments.front();
   if (!o.name.empty()) {
     config = nullptr;
@@ -183,13 +183,13 @@ void renderStates(const std::string& dir, const std::string& camera_name,
               dir.c_str());
 }
 
-void planCommand(const PlanOptions& o) {
+void planCommand(const PlanOptions& o, const execution::ExecutorRegistry& registry) {
   if (!o.seed && !o.trial) throw util::InputError("plan: give --seed (trial seed) or --trial");
   if (o.trial && *o.trial < 0) throw util::InputError("--trial must be >= 0");
   if (o.file.empty() && (o.condition != 0 || !o.name.empty())) {
     throw util::InputError("--condition and --name need --experiment FILE");
   }
-  const Selected sel = select(o);
+  const Selected sel = select(o, registry);
   const experiment::ResolvedCondition& c = sel.condition;
   const std::uint64_t seed =
       o.seed ? *o.seed : util::trialSeed(sel.master_seed, o.condition, *o.trial);
@@ -292,7 +292,7 @@ void planCommand(const PlanOptions& o) {
 
 }  // namespace
 
-void addPlanCommand(CLI::App& app) {
+void addPlanCommand(CLI::App& app, const execution::ExecutorRegistry& registry) {
   auto* cmd = app.add_subcommand(
       "plan", "Print (and optionally render) the regrasp problem and plan of a trial seed");
   auto o = std::make_shared<PlanOptions>();
@@ -307,7 +307,7 @@ void addPlanCommand(CLI::App& app) {
   cmd->add_option("--json", o->json, "Write problem, states and primitives as JSON");
   cmd->add_option("--render", o->render_dir, "Write one PNG per plan state into this directory");
   cmd->add_option("--camera", o->camera, "Camera for --render")->capture_default_str();
-  cmd->callback([o] { planCommand(*o); });
+  cmd->callback([o, &registry] { planCommand(*o, registry); });
 }
 
 }  // namespace needlebench::cli

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "execution/lpc.hpp"
+#include "execution/registry.hpp"
 #include "execution/segments.hpp"
 #include "sim/grip.hpp"
 
@@ -20,18 +21,18 @@ ExecutionStatus runPlannedSegment(ExecutionContext& ctx, const HybridPath& plan,
                                   const std::vector<Segment>& segments, std::size_t k,
                                   RetreatPolicy retreat, ExecutionResult& result) {
   const HybridState& target = plan.states[k + 1];
-  if (ctx.on_segment) ctx.on_segment(static_cast<int>(k + 1), target);
+  ctx.workingToward(static_cast<int>(k + 1), target);
   ExecutionStatus st;
   if (segments[k].primitive == Primitive::kTransfer) {
-    ctx.log.add(ctx.world, "segment " + std::to_string(k) + ": transfer as planned");
-    beginSegment(ctx, target.arm);
-    st = runTransferTrajectory(ctx, segments[k].transfer.trajectory, result);
+    ctx.log("segment " + std::to_string(k) + ": transfer as planned");
+    ctx.holdWith(target.arm);
+    st = ctx.follow(segments[k].transfer.trajectory, result);
   } else {
-    ctx.log.add(ctx.world, "segment " + std::to_string(k) + ": handoff to PSM" +
-                               std::to_string(target.arm + 1) + " as planned");
-    st = runHandoff(ctx, segments[k].handoff, target.arm, isLastHandoff(plan, k), retreat, result);
+    ctx.log("segment " + std::to_string(k) + ": handoff to PSM" + std::to_string(target.arm + 1) +
+            " as planned");
+    st = ctx.runHandoff(segments[k].handoff, target.arm, isLastHandoff(plan, k), retreat, result);
   }
-  return st == ExecutionStatus::kCompleted ? checkHeld(ctx, target.arm, result) : st;
+  return st == ExecutionStatus::kCompleted ? ctx.checkHeld(target.arm, result) : st;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -43,7 +44,7 @@ class OpenLoopExecutor : public Executor {
     std::vector<Segment> segments;
     std::string why;
     const int start_arm = plan.states.front().arm;
-    if (!buildSegments(plan, ctx, ctx.world.armJoints(start_arm), segments, why)) {
+    if (!buildSegments(plan, ctx, ctx.joints(start_arm), segments, why)) {
       result.status = ExecutionStatus::kCorrectionFailed;
       result.detail = "original plan not executable: " + why;
       return result;
@@ -68,7 +69,7 @@ class LpcExecutor : public Executor {
     ExecutionResult result;
     std::string why;
     const int start_arm = plan.states.front().arm;
-    if (!buildSegments(plan, ctx, ctx.world.armJoints(start_arm), original_, why)) {
+    if (!buildSegments(plan, ctx, ctx.joints(start_arm), original_, why)) {
       result.status = ExecutionStatus::kCorrectionFailed;
       result.detail = "original plan not executable: " + why;
       return result;
@@ -79,41 +80,41 @@ class LpcExecutor : public Executor {
       const HybridState& ideal = plan.states[k];
       const HybridState& target = plan.states[k + 1];
       const bool target_is_goal = k + 1 == n;
-      if (ctx.on_segment) ctx.on_segment(static_cast<int>(k + 1), target);
+      ctx.workingToward(static_cast<int>(k + 1), target);
       if (original_[k].primitive == Primitive::kTransfer) {
-        ctx.log.add(ctx.world, "segment " + std::to_string(k) + ": CorrectTransfer");
-        beginSegment(ctx, target.arm);
+        ctx.log("segment " + std::to_string(k) + ": CorrectTransfer");
+        ctx.holdWith(target.arm);
         const bool ok = correctTransfer(ctx, target, target_is_goal, result);
-        const ExecutionStatus watched = watchStatus(ctx, result);
+        const ExecutionStatus watched = ctx.watchStatus(result);
         if (watched != ExecutionStatus::kCompleted) return fail(result, watched, result.detail);
         if (!ok) {
           return fail(result, ExecutionStatus::kCorrectionFailed,
                       "CorrectTransfer failed toward the goal");
         }
-        const ExecutionStatus held = checkHeld(ctx, target.arm, result);
+        const ExecutionStatus held = ctx.checkHeld(target.arm, result);
         if (held != ExecutionStatus::kCompleted) return fail(result, held, result.detail);
         continue;
       }
-      ctx.log.add(ctx.world, "segment " + std::to_string(k) + ": CorrectHandoff to PSM" +
-                                 std::to_string(target.arm + 1));
+      ctx.log("segment " + std::to_string(k) + ": CorrectHandoff to PSM" +
+              std::to_string(target.arm + 1));
       motion::HandoffPlan new_path;
       if (correctHandoff(ctx, ideal, target, original_[k], new_path, result) ==
           HandoffCorrection::kFailure) {
         return fail(result, ExecutionStatus::kCorrectionFailed,
                     "CorrectHandoff failed: " + result.detail);
       }
-      const ExecutionStatus st = runHandoff(ctx, new_path, target.arm, isLastHandoff(plan, k),
-                                            RetreatPolicy::kCheckObservedNeedle, result);
+      const ExecutionStatus st = ctx.runHandoff(new_path, target.arm, isLastHandoff(plan, k),
+                                                RetreatPolicy::kCheckObservedNeedle, result);
       if (st != ExecutionStatus::kCompleted) return fail(result, st, result.detail);
       // Lines 12-16: move the needle, now held as planned, back to the target pose.
-      beginSegment(ctx, target.arm);
+      ctx.holdWith(target.arm);
       const bool ok = correctTransfer(ctx, target, target_is_goal, result);
-      const ExecutionStatus watched = watchStatus(ctx, result);
+      const ExecutionStatus watched = ctx.watchStatus(result);
       if (watched != ExecutionStatus::kCompleted) return fail(result, watched, result.detail);
       if (!ok && k + 1 == n) {
         return fail(result, ExecutionStatus::kCorrectionFailed, "final CorrectTransfer failed");
       }
-      const ExecutionStatus held = checkHeld(ctx, target.arm, result);
+      const ExecutionStatus held = ctx.checkHeld(target.arm, result);
       if (held != ExecutionStatus::kCompleted) return fail(result, held, result.detail);
     }
     return result;
@@ -134,17 +135,12 @@ class LpcExecutor : public Executor {
 class GlobalReplanExecutor : public Executor {
  public:
   ExecutionResult run(const HybridPath& initial, ExecutionContext& ctx) override {
-    // The observed grasp lives in the validity only while this executor runs, whatever way out.
-    struct ClearExtraGrasp {
-      motion::SceneValidity& validity;
-      ~ClearExtraGrasp() { validity.setExtraGrasp(std::nullopt); }
-    } clear_extra_grasp{ctx.validity};
     ExecutionResult result;
     HybridPath plan = initial;
     const HybridState goal = initial.states.back();
     std::vector<Segment> segments;
     std::string why;
-    if (!buildSegments(plan, ctx, ctx.world.armJoints(plan.states.front().arm), segments, why)) {
+    if (!buildSegments(plan, ctx, ctx.joints(plan.states.front().arm), segments, why)) {
       result.status = ExecutionStatus::kCorrectionFailed;
       result.detail = "original plan not executable: " + why;
       return result;
@@ -155,30 +151,25 @@ class GlobalReplanExecutor : public Executor {
       const HybridState& ideal = plan.states[k];
       const int arm = ideal.arm;
       if (k > 0) {
-        const Observation obs = observe(ctx, arm);
+        const Observation obs = ctx.observe(arm);
         // A perturbation shows as the needle away from the planned pose; the few tenths of a
         // millimetre a closure settles the grasp by do not call for a new plan.
-        if (!samePose(obs.needle, ideal.needle, ctx.params)) {
+        if (!samePose(obs.needle, ideal.needle, ctx.params())) {
           if (result.replans >= max_replans) {
             result.status = ExecutionStatus::kCorrectionFailed;
             result.detail = "replanning limit reached";
             return result;
           }
           // Plan from the observed state (its grasp as an extra grasp) to the goal.
-          ctx.validity.setExtraGrasp(obs.tip_T_needle.inverse());
-          HybridState from{obs.needle, arm, ctx.grasps.size()};
+          HybridState from{obs.needle, arm, ctx.grasps().size()};
           const auto t0 = std::chrono::steady_clock::now();
-          const planning::PlanResult replanned =
-              planning::planRegrasp(from, goal, ctx.validity, ctx.planner, *ctx.planner_rng);
+          const planning::PlanResult replanned = ctx.replan(from, goal, obs.tip_T_needle.inverse());
           result.replanning_time +=
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
           ++result.replans;
-          const std::string why_start = replanned.failure == "invalid start"
-                                            ? " (" + ctx.validity.whyInvalid(from) + ")"
-                                            : "";
-          ctx.log.add(
-              ctx.world,
-              "global replan: " + std::string(replanned.solved ? "solved" : replanned.failure) +
+          const std::string why_start =
+              replanned.failure == "invalid start" ? " (" + ctx.whyInvalid(from) + ")" : "";
+          ctx.log("global replan: " + std::string(replanned.solved ? "solved" : replanned.failure) +
                   why_start + format(" in %.1f ms", 1e3 * replanned.planning_time));
           if (!replanned.solved || !buildSegments(replanned.path, ctx, obs.q, segments, why)) {
             result.status = ExecutionStatus::kCorrectionFailed;
@@ -205,18 +196,6 @@ class GlobalReplanExecutor : public Executor {
 };
 
 }  // namespace
-
-const char* toString(ExecutorType type) {
-  switch (type) {
-    case ExecutorType::kOpenLoop:
-      return "open_loop";
-    case ExecutorType::kLocalPathCorrection:
-      return "lpc";
-    case ExecutorType::kGlobalReplanning:
-      return "global_replan";
-  }
-  return "lpc";
-}
 
 void EventLog::add(const sim::World& world, std::string text) {
   events_.push_back({world.time(), std::move(text)});
@@ -281,16 +260,10 @@ motion::StepMonitor HoldWatch::monitor(int holding_arm) {
   return [this, holding_arm](const sim::World& w) { return check(w, holding_arm); };
 }
 
-std::unique_ptr<Executor> makeExecutor(ExecutorType type) {
-  switch (type) {
-    case ExecutorType::kOpenLoop:
-      return std::make_unique<OpenLoopExecutor>();
-    case ExecutorType::kLocalPathCorrection:
-      return std::make_unique<LpcExecutor>();
-    case ExecutorType::kGlobalReplanning:
-      return std::make_unique<GlobalReplanExecutor>();
-  }
-  return std::make_unique<LpcExecutor>();
+std::unique_ptr<Executor> makeOpenLoopExecutor() { return std::make_unique<OpenLoopExecutor>(); }
+std::unique_ptr<Executor> makeLpcExecutor() { return std::make_unique<LpcExecutor>(); }
+std::unique_ptr<Executor> makeGlobalReplanExecutor() {
+  return std::make_unique<GlobalReplanExecutor>();
 }
 
 }  // namespace needlebench::execution

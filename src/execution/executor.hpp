@@ -1,10 +1,25 @@
-// Executors of a planned regrasp under uncertainty (paper Section V): one interface, three
-// implementations — open loop (Experiment I's control), local path correction (Algorithms 1-3)
-// and global replanning (the comparison beyond the paper).
+// The executor interface: what carries out a planned regrasp under uncertainty (paper Section
+// V). An Executor is handed the plan and an ExecutionContext, the only way it reaches the
+// trial's world:
+//
+//   observes   the tracker's estimate of the needle, the arms' joint readings, the jaws' contact
+//              summary, the plan and which of its states it works toward;
+//   commands   the two primitives (transfer the held needle to a pose, hand it off to a grasp),
+//              joint-space trajectories, or raw joint targets stepped k physics steps, each
+//              watched for slip and drop;
+//   reports    its decisions to the event log, and an ExecutionStatus with counters at the end.
+//
+// The trial classifies the outcome (experiment/outcome.hpp), not the executor: kCompleted only
+// says the executor ran to its end, and the runner then judges the final physics state.
+// Executors are chosen by name from an ExecutorRegistry (execution/registry.hpp); the built-in
+// ones are open loop (Experiment I's control), local path correction (Algorithms 1-3) and
+// global replanning (the comparison beyond the paper).
 #pragma once
 
+#include <array>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,11 +35,9 @@
 
 namespace needlebench::execution {
 
-enum class ExecutorType { kOpenLoop, kLocalPathCorrection, kGlobalReplanning };
-const char* toString(ExecutorType type);
-
+// The tolerances and step sizes every built-in executor reads (YAML `executor:` keys of the
+// same names, execution/registry.hpp). Other executors may read them too.
 struct ExecutorParams {
-  ExecutorType type = ExecutorType::kLocalPathCorrection;
   double epsilon_position = 0.001;  // m: "same needle pose" and the transfer loop's stop
   double epsilon_rotation = 0.02;   // rad, likewise
   // SameRS (Algorithm 2): every joint within its own unit's tolerance of the ideal state's.
@@ -110,30 +123,14 @@ struct ReleaseRecord {
   grasp::AxisSplit motion;
 };
 
-struct ExecutionContext {
-  sim::World& world;
-  const motion::ArmSetup& setup;
-  const grasp::GraspSet& grasps;
-  const grasp::ClosureSettings& closure;
-  HoldWatch& watch;
-  motion::SceneValidity& validity;
-  NeedleTracker& tracker;
-  PerturbationInjector& perturbation;
-  EventLog& log;
-  ExecutorParams params;
-  planning::PlannerConfig planner;   // for global replanning
-  util::Rng* planner_rng = nullptr;  // for global replanning
-  // Told the index of the plan state each segment works toward (frame dumps, logs).
-  std::function<void(int state_index, const planning::HybridState& target)> on_segment;
-};
-
 enum class ExecutionStatus {
   kCompleted,         // the plan ran to its end (the trial then checks the tolerances)
-  kCorrectionFailed,  // F
+  kCorrectionFailed,  // F; from a command: it could not be planned, nothing moved
   kInsecureGrasp,     // I
   kMissedGrasp,       // M
   kDropped,           // D
 };
+const char* toString(ExecutionStatus status);
 
 struct ExecutionResult {
   ExecutionStatus status = ExecutionStatus::kCompleted;
@@ -145,12 +142,168 @@ struct ExecutionResult {
   std::vector<ReleaseRecord> releases;
 };
 
+// What the executor believes about one arm: the tracked needle pose and, from the arm's own
+// joint readings, the grasp that pose implies.
+struct Observation {
+  int arm = 0;
+  geometry::Pose needle;        // world_T_needle, the tracker's estimate
+  geometry::Pose tip_T_needle;  // the grasp: nominal FK of q, inverted, times the estimate
+  robot::JointVector q;         // joint readings
+};
+
+// What the jaws' pads feel (the force sensing a real gripper would report), per arm.
+struct ContactSummary {
+  std::array<bool, sim::kArms> holds{};      // both blades press with >= min_normal_force
+  std::array<double, sim::kArms> squeeze{};  // N, the smaller blade's total normal force
+  std::array<double, sim::kArms> jaw{};      // rad, jaw opening reading
+  std::string other_contacts;  // what else touches the needle ("" when nothing), e.g. "table"
+};
+
+// The trial's side of an execution: everything the context hands out or drives. Built by the
+// trial (experiment/trial.cpp) or a test; executors never see it.
+struct ExecutionWiring {
+  sim::World& world;
+  const motion::ArmSetup& setup;
+  const grasp::GraspSet& grasps;
+  const grasp::ClosureSettings& closure;
+  HoldWatch& watch;
+  motion::SceneValidity& validity;
+  NeedleTracker& tracker;
+  PerturbationInjector& perturbation;
+  EventLog& log;
+  planning::PlannerConfig planner;   // for replanning
+  util::Rng* planner_rng = nullptr;  // for replanning (the trial's "planner" stream)
+  // Told the index of the plan state each segment works toward (frame dumps, logs).
+  std::function<void(int state_index, const planning::HybridState& target)> on_segment;
+};
+
+// How a handoff treats the giving arm's way back to park once it has let go.
+enum class RetreatPolicy {
+  kAsPlanned,            // the open-loop baseline: the plan, whatever the needle did
+  kCheckObservedNeedle,  // checked against the observed needle, replanned if it would hit it
+};
+
+// The executor's handle on the trial. Contract:
+// - Observing never changes the world, but estimateNeedle/observe draw from the tracker's
+//   generator (one draw per call), so the number and order of observations is part of a
+//   trial's result.
+// - Planning calls move nothing; they use the nominal kinematics and the collision checker.
+// - Commands step the physics. While one runs, the hold watch checks every step the grasp that
+//   holds the needle (holdWith sets which arm; a handoff moves it to the receiving arm at the
+//   release): a slip or drop stops the command, which returns kInsecureGrasp or kDropped with
+//   result.detail set. kCorrectionFailed from a command means it could not be planned and
+//   nothing moved. Commands add what they did to `result` (handoffs, releases, planning time).
+// - A SimulationError (MuJoCo instability) propagates out of run() to the trial, which records E.
+// - Single-threaded: one context per trial, used by the thread running that trial.
+class ExecutionContext {
+ public:
+  ExecutionContext(const ExecutionWiring& wiring, const ExecutorParams& params);
+  ~ExecutionContext();
+  ExecutionContext(const ExecutionContext&) = delete;
+  ExecutionContext& operator=(const ExecutionContext&) = delete;
+
+  // ---- What it observes ---------------------------------------------------------------------
+  // The tracker's estimate of world_T_needle (a fresh draw per call).
+  geometry::Pose estimateNeedle();
+  // The estimate, `arm`'s joint readings and the grasp they imply.
+  Observation observe(int arm);
+  robot::JointVector joints(int arm) const;  // joint readings
+  ContactSummary contacts() const;
+  double time() const;  // s of simulated time
+  const ExecutorParams& params() const { return params_; }
+  const motion::ArmSetup& arms() const;            // nominal bases, kinematics, park, limits
+  const grasp::GraspSet& grasps() const;           // D_grasp
+  geometry::Pose graspTransform(int grasp) const;  // needle_T_tip of grasp index `grasp`
+  // The arm the hold watch watches (the one that holds the needle), -1 before holdWith.
+  int holdingArm() const;
+  // Reports that the executor now works toward plan state `state_index` (frame dumps and the
+  // ghost needle show it); target() returns it afterwards.
+  void workingToward(int state_index, const planning::HybridState& target);
+  int targetIndex() const { return target_index_; }
+  const std::optional<planning::HybridState>& target() const { return target_; }
+
+  // ---- Planning (nothing moves) -------------------------------------------------------------
+  // A straight-line transfer of the needle held by `arm` (grasp tip_T_needle) from `from` to
+  // `to`, starting at joints q_start, collision-checked with the other arm at q_other.
+  motion::MotionPlan planTransfer(int arm, const robot::JointVector& q_start,
+                                  const geometry::Pose& from, const geometry::Pose& to,
+                                  const geometry::Pose& tip_T_needle,
+                                  const robot::JointVector& q_other);
+  // A handoff to `receiving` (now at q_receiving) of the needle at pose `needle`, held by the
+  // other arm at q_giving, taken with grasp needle_T_tip.
+  motion::HandoffPlan planHandoff(int receiving, const robot::JointVector& q_receiving,
+                                  const robot::JointVector& q_giving, const geometry::Pose& needle,
+                                  const geometry::Pose& needle_T_tip);
+  // Only the giving arm's release and park (Algorithm 2's GenerateNewReleasePath).
+  motion::HandoffPlan planRelease(int giving, const robot::JointVector& q_giving,
+                                  const robot::JointVector& q_other, const geometry::Pose& needle);
+  // Whether the arms at these joints, jaws and needle pose collide (motion/scene_checker.hpp).
+  bool collisionFree(const motion::SceneConfiguration& c);
+  // A new hybrid plan from `from` to `goal` with the trial's planner and its generator. With
+  // `observed_grasp` (needle_T_tip), `from` may hold the needle with it as grasp index
+  // grasps().size(), valid until the next replan or the end of run().
+  planning::PlanResult replan(const planning::HybridState& from, const planning::HybridState& goal,
+                              const std::optional<geometry::Pose>& observed_grasp);
+  // Why a state is invalid for the planner ("" when valid).
+  std::string whyInvalid(const planning::HybridState& s) const;
+
+  // ---- Commands (the physics moves) ---------------------------------------------------------
+  // Arms the hold watch on `arm`, which holds the needle, from its current grasp.
+  void holdWith(int arm);
+  // Primitive 1: plans a transfer of the needle held by from.arm from the observed pose to `to`
+  // (the other arm where it is now) and executes it. kCorrectionFailed when it cannot be
+  // planned (result.detail says why). The planning time counts as replanning time.
+  ExecutionStatus transfer(const Observation& from, const geometry::Pose& to,
+                           ExecutionResult& result);
+  // Primitive 2: plans a handoff of the needle from the holding arm to the other arm with grasp
+  // index `grasp`, at the observed needle pose, and runs it (closure, release, park).
+  // `last_handoff`: no perturbation is injected at its release (the paper's protocol).
+  ExecutionStatus handoffTo(int grasp, bool last_handoff, ExecutionResult& result);
+  // A planned handoff to `receiving`. A missed closure returns kMissedGrasp with the giving arm
+  // still holding and the receiving jaws closed; a held one releases, perturbs (unless
+  // last_handoff), parks the giving arm (with kCheckObservedNeedle: checked against the observed
+  // needle and replanned when it would hit it) and records the release.
+  ExecutionStatus runHandoff(const motion::HandoffPlan& plan, int receiving, bool last_handoff,
+                             RetreatPolicy retreat, ExecutionResult& result);
+  // A joint-space trajectory of one arm (servo with velocity feed-forward, then settle).
+  ExecutionStatus follow(const motion::JointTrajectory& trajectory, ExecutionResult& result);
+  // Raw control: sets `arm`'s servo target (and, when given, its jaw target) and steps the
+  // physics `steps` times, watched like any command.
+  ExecutionStatus stepJoints(int arm, const robot::JointVector& q, std::optional<double> jaw,
+                             int steps, ExecutionResult& result);
+  // I or D (detail set) when the hold watch has stopped the last command, kCompleted otherwise.
+  ExecutionStatus watchStatus(ExecutionResult& result);
+  // kDropped (detail set) unless `arm` holds the needle.
+  ExecutionStatus checkHeld(int arm, ExecutionResult& result);
+
+  // ---- Reports ------------------------------------------------------------------------------
+  // A line of the event log, stamped with the simulated time.
+  void log(std::string text);
+
+  // The trial's wiring, for needlebench's own building blocks (segments.hpp, lpc.hpp).
+  // Executors use the methods above.
+  ExecutionWiring& wiring() { return wiring_; }
+
+ private:
+  ExecutionWiring wiring_;
+  ExecutorParams params_;
+  int target_index_ = -1;
+  std::optional<planning::HybridState> target_;
+  bool extra_grasp_set_ = false;
+};
+
+// Carries out a plan through the context, from the plan's start state (the needle held by
+// plan.states.front().arm) toward its goal. Contract:
+// - run() returns kCompleted when it got through the plan and the needle should be at the goal;
+//   the trial then classifies the final state (S, T or D). Other statuses are failures, each
+//   mapped to one outcome class; the first failure should end run().
+// - It must be deterministic given the context's observations: randomness only from the
+//   generator its factory was given (registry.hpp), never from global state.
+// - A new instance runs each trial (registry.hpp): state does not carry over between trials.
 class Executor {
  public:
   virtual ~Executor() = default;
   virtual ExecutionResult run(const planning::HybridPath& plan, ExecutionContext& ctx) = 0;
 };
-
-std::unique_ptr<Executor> makeExecutor(ExecutorType type);
 
 }  // namespace needlebench::execution

@@ -25,7 +25,7 @@ bool originalGraspPathValid(ExecutionContext& ctx, const Segment& original, cons
   motion::SceneConfiguration c;
   c.q[static_cast<std::size_t>(giving)] = obs.q;
   c.needle = obs.needle;
-  c.jaw[static_cast<std::size_t>(receiving)] = ctx.setup.jaw_open;
+  c.jaw[static_cast<std::size_t>(receiving)] = ctx.arms().jaw_open;
   c.touch[static_cast<std::size_t>(giving)] = motion::NeedleTouch::kHand;
   for (const auto* traj : {&original.handoff.to_pregrasp, &original.handoff.approach}) {
     c.touch[static_cast<std::size_t>(receiving)] = traj == &original.handoff.approach
@@ -33,7 +33,7 @@ bool originalGraspPathValid(ExecutionContext& ctx, const Segment& original, cons
                                                        : motion::NeedleTouch::kNone;
     for (const auto& q : traj->q) {
       c.q[static_cast<std::size_t>(receiving)] = q;
-      if (!ctx.validity.checker().collisionFree(c)) return false;
+      if (!ctx.collisionFree(c)) return false;
     }
   }
   return true;
@@ -68,40 +68,34 @@ const char* toString(HandoffCorrection c) {
 bool correctTransfer(ExecutionContext& ctx, const HybridState& target, bool target_is_goal,
                      ExecutionResult& result) {
   const int arm = target.arm;
-  for (int it = 0; it < ctx.params.max_iterations; ++it) {
-    const Observation obs = observe(ctx, arm);
-    if (samePose(obs.needle, target.needle, ctx.params)) return true;
+  const ExecutorParams& p = ctx.params();
+  for (int it = 0; it < p.max_iterations; ++it) {
+    const Observation obs = ctx.observe(arm);
+    if (samePose(obs.needle, target.needle, p)) return true;
     // CalcCartesianPath, keeping only its first step of bounded length.
     const auto err = geometry::poseError(obs.needle, target.needle);
-    const double s = std::min({1.0, ctx.params.step_length / std::max(err.position, 1e-12),
-                               ctx.params.step_rotation / std::max(err.rotation, 1e-12)});
+    const double s = std::min({1.0, p.step_length / std::max(err.position, 1e-12),
+                               p.step_rotation / std::max(err.rotation, 1e-12)});
     const Pose next = geometry::interpolate(obs.needle, target.needle, s);
-    motion::CheckContext check;
-    check.checker = &ctx.validity.checker();
-    check.scene.q[static_cast<std::size_t>(otherArm(arm))] = ctx.world.armJoints(otherArm(arm));
-    check.scene.touch[static_cast<std::size_t>(arm)] = motion::NeedleTouch::kHand;
-    check.needle_follows_frame = true;
     const auto t0 = std::chrono::steady_clock::now();
     const motion::MotionPlan step =
-        motion::planCartesian(ctx.setup, arm, obs.q, obs.needle, next, obs.tip_T_needle, check);
+        ctx.planTransfer(arm, obs.q, obs.needle, next, obs.tip_T_needle, ctx.joints(otherArm(arm)));
     result.replanning_time += secondsSince(t0);
     if (!step.ok()) {
-      ctx.log.add(ctx.world, "CorrectTransfer: step invalid (" + step.detail + "), " +
-                                 (target_is_goal ? "Failure (target is the goal)" : "Succeeded"));
+      ctx.log("CorrectTransfer: step invalid (" + step.detail + "), " +
+              (target_is_goal ? "Failure (target is the goal)" : "Succeeded"));
       return !target_is_goal;
     }
-    ctx.log.add(ctx.world, format("CorrectTransfer: step %.2f mm / %.3f rad",
-                                  1e3 * s * err.position, s * err.rotation));
+    ctx.log(format("CorrectTransfer: step %.2f mm / %.3f rad", 1e3 * s * err.position,
+                   s * err.rotation));
     ++result.corrections;
     // A slip or drop stops the step; the caller reads the hold watch.
-    if (!motion::execute(ctx.world, step.trajectory, ctx.setup.limits, ctx.watch.monitor(arm))) {
-      return false;
-    }
+    if (ctx.follow(step.trajectory, result) != ExecutionStatus::kCompleted) return false;
   }
-  const Observation obs = observe(ctx, arm);
-  const bool close = samePose(obs.needle, target.needle, ctx.params);
-  ctx.log.add(ctx.world, std::string("CorrectTransfer: iteration limit, ") +
-                             (close || !target_is_goal ? "Succeeded" : "Failure"));
+  const Observation obs = ctx.observe(arm);
+  const bool close = samePose(obs.needle, target.needle, p);
+  ctx.log(std::string("CorrectTransfer: iteration limit, ") +
+          (close || !target_is_goal ? "Succeeded" : "Failure"));
   return close || !target_is_goal;
 }
 
@@ -122,24 +116,23 @@ HandoffCorrection correctHandoffUntimed(ExecutionContext& ctx, const HybridState
                                         motion::HandoffPlan& new_path, ExecutionResult& result) {
   const int giving = ideal.arm;
   const int receiving = target.arm;
-  const Observation obs = observe(ctx, giving);
-  const bool same_needle = samePose(obs.needle, target.needle, ctx.params);
-  const bool same_rs = sameRobotState(obs.q, original.q_holding, ctx.params);
+  const Observation obs = ctx.observe(giving);
+  const bool same_needle = samePose(obs.needle, target.needle, ctx.params());
+  const bool same_rs = sameRobotState(obs.q, original.q_holding, ctx.params());
   if (same_needle && same_rs) {
-    ctx.log.add(ctx.world, "CorrectHandoff: SameNdl and SameRS, original path");
+    ctx.log("CorrectHandoff: SameNdl and SameRS, original path");
     new_path = original.handoff;
     return HandoffCorrection::kOriginalPath;
   }
   // hq_temp: the target's arm and grasp at the observed needle pose.
-  new_path =
-      motion::planHandoff(ctx.setup, receiving, ctx.world.armJoints(receiving), obs.q, obs.needle,
-                          ctx.validity.graspTransform(target.grasp), &ctx.validity.checker());
+  new_path = ctx.planHandoff(receiving, ctx.joints(receiving), obs.q, obs.needle,
+                             ctx.graspTransform(target.grasp));
   if (new_path.ok()) {
-    ctx.log.add(ctx.world, "CorrectHandoff: replanned handoff at the observed pose");
+    ctx.log("CorrectHandoff: replanned handoff at the observed pose");
     ++result.corrections;
     return HandoffCorrection::kReplanned;
   }
-  ctx.log.add(ctx.world, "CorrectHandoff: ReplanHandoffPath failed (" + new_path.detail + ")");
+  ctx.log("CorrectHandoff: ReplanHandoffPath failed (" + new_path.detail + ")");
   // Fallback: the original grasp path, if still valid with the observed needle, and a new
   // release path for the giving arm.
   if (!originalGraspPathValid(ctx, original, obs, giving, receiving)) {
@@ -147,8 +140,7 @@ HandoffCorrection correctHandoffUntimed(ExecutionContext& ctx, const HybridState
     return HandoffCorrection::kFailure;
   }
   const motion::HandoffPlan release =
-      motion::planRelease(ctx.setup, giving, obs.q, original.handoff.approach.q.back(), obs.needle,
-                          &ctx.validity.checker());
+      ctx.planRelease(giving, obs.q, original.handoff.approach.q.back(), obs.needle);
   if (!release.ok()) {
     result.detail = "GenerateNewReleasePath failed: " + release.detail;
     return HandoffCorrection::kFailure;
@@ -156,7 +148,7 @@ HandoffCorrection correctHandoffUntimed(ExecutionContext& ctx, const HybridState
   new_path = original.handoff;
   new_path.retreat = release.retreat;
   new_path.to_park = release.to_park;
-  ctx.log.add(ctx.world, "CorrectHandoff: original grasp path + new release path");
+  ctx.log("CorrectHandoff: original grasp path + new release path");
   ++result.corrections;
   return HandoffCorrection::kFallback;
 }

@@ -1,5 +1,5 @@
-// Shared pieces of the executors: what they observe, the original plan as joint trajectories,
-// and running a handoff with the perturbation injected at the release.
+// Building blocks of the executors, on top of the ExecutionContext: the original plan as joint
+// trajectories, and the check of a giving arm's park against the observed needle.
 #pragma once
 
 #include <string>
@@ -8,15 +8,6 @@
 #include "execution/executor.hpp"
 
 namespace needlebench::execution {
-
-// What the executor believes: the tracked needle pose and, from the arm's own joint readings,
-// the grasp that pose implies.
-struct Observation {
-  geometry::Pose needle;
-  geometry::Pose tip_T_needle;
-  robot::JointVector q;
-};
-Observation observe(ExecutionContext& ctx, int arm);
 
 // Both within (epsilon_position, epsilon_rotation).
 bool samePose(const geometry::Pose& a, const geometry::Pose& b, const ExecutorParams& p);
@@ -36,36 +27,14 @@ bool buildSegments(const planning::HybridPath& plan, ExecutionContext& ctx,
 // True when no handoff follows segment k.
 bool isLastHandoff(const planning::HybridPath& plan, std::size_t k);
 
-// How a handoff treats the giving arm's way back to park once it has let go.
-enum class RetreatPolicy {
-  kAsPlanned,            // the open-loop baseline: the plan, whatever the needle did
-  kCheckObservedNeedle,  // checked against the observed needle, replanned if it would hit it
-};
-
 // After a release: checks the giving arm's planned park against the observed needle (held by the
 // other arm) and, when it would hit it, replaces it with a straight joint move from where the
 // giving arm is now (when that one is clear).
 enum class ParkCheck { kClear, kReplanned, kNoClearPark };
 ParkCheck recheckPark(ExecutionContext& ctx, int giving, motion::HandoffPlan& plan);
 
-// Runs a handoff plan in the physics, with the perturbation injected at the release, the grasps
-// watched for slip and drop, and the needle's motion in the receiving jaws recorded.
-ExecutionStatus runHandoff(ExecutionContext& ctx, const motion::HandoffPlan& plan, int receiving,
-                           bool last_handoff, RetreatPolicy retreat, ExecutionResult& result);
-
-// Runs a transfer trajectory of the holding arm with the hold watch on. The watch must have been
-// armed for the segment (beginSegment).
-ExecutionStatus runTransferTrajectory(ExecutionContext& ctx, const motion::JointTrajectory& t,
-                                      ExecutionResult& result);
-
-// Arms the hold watch on `holding_arm` at the start of a segment.
+// Arms the hold watch on `holding_arm` at the start of a segment (ctx.holdWith).
 void beginSegment(ExecutionContext& ctx, int holding_arm);
-
-// I or D when the hold watch stopped a motion (detail filled), kCompleted otherwise.
-ExecutionStatus watchStatus(ExecutionContext& ctx, ExecutionResult& result);
-
-// kDropped unless `arm` holds the needle.
-ExecutionStatus checkHeld(ExecutionContext& ctx, int arm, ExecutionResult& result);
 
 std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0);
 

@@ -13,21 +13,13 @@
 #include <sstream>
 #include <utility>
 
+#include "execution/registry.hpp"
 #include "util/error.hpp"
 
 namespace needlebench::experiment {
 
-const char* executorTypeName(ExecutorType type) {
-  switch (type) {
-    case ExecutorType::kOpenLoop:
-      return "open_loop";
-    case ExecutorType::kLpc:
-      return "lpc";
-    case ExecutorType::kGlobalReplan:
-      return "global_replan";
-  }
-  return "lpc";
-}
+ExecutorConfig::ExecutorConfig()
+    : parameters(execution::ExecutorRegistry::builtins().find("lpc")->defaults()) {}
 
 namespace {
 
@@ -323,26 +315,121 @@ void parsePlanner(const Section& s, PlannerConfig& c) {
   s.readInt("max_iterations", c.max_iterations, 10, 10000000);
 }
 
-void parseExecutor(const Section& s, ExecutorConfig& c) {
-  std::string type;
-  if (s.readString("type", type)) {
-    if (type == "open_loop") {
-      c.type = ExecutorType::kOpenLoop;
-    } else if (type == "lpc") {
-      c.type = ExecutorType::kLpc;
-    } else if (type == "global_replan") {
-      c.type = ExecutorType::kGlobalReplan;
-    } else {
-      s.fail("type", "expected one of open_loop, lpc, global_replan, got '" + type + "'");
+std::string joined(const std::vector<std::string>& items);
+
+// A path value of an executor: relative to the experiment file's folder (to the working
+// directory for --set), held absolute; the file must exist.
+std::string resolvePath(const std::string& file, const std::string& value) {
+  namespace fs = std::filesystem;
+  fs::path p(value);
+  if (p.is_relative()) {
+    std::error_code ec;
+    const fs::path base = fs::is_regular_file(file, ec) ? fs::path(file).parent_path() : fs::path();
+    p = base / p;
+  }
+  return fs::absolute(p).lexically_normal().string();
+}
+
+bool sameKind(const execution::ParameterSpec& spec, const execution::ParameterValue& v) {
+  using Kind = execution::ParameterSpec::Kind;
+  switch (spec.kind) {
+    case Kind::kNumber:
+      return std::holds_alternative<double>(v);
+    case Kind::kInteger:
+      return std::holds_alternative<long long>(v);
+    case Kind::kBool:
+      return std::holds_alternative<bool>(v);
+    case Kind::kString:
+    case Kind::kPath:
+      return std::holds_alternative<std::string>(v);
+  }
+  return false;
+}
+
+// The `executor:` mapping `s`: its type (or the inherited one) chosen from the registry, every
+// other key checked against that type's parameters. A section that changes the type starts from
+// the new type's defaults and keeps the inherited values of the parameters both types declare.
+void parseExecutor(const Section& s, ExecutorConfig& c, const execution::ExecutorRegistry& reg) {
+  if (!s.defined()) return;
+  std::string type = c.type;
+  const bool type_given = s.readString("type", type);
+  const execution::ExecutorDescription* d = reg.find(type);
+  if (!d) s.fail("type", "expected one of " + joined(reg.names()) + ", got '" + type + "'");
+  std::vector<std::string> allowed{"type"};
+  for (const execution::ParameterSpec& p : d->parameters) allowed.push_back(p.name);
+  for (const auto& entry : s.node()) {
+    const std::string& key = entry.first.Scalar();
+    if (key != "type" && !d->parameter(key)) {
+      failAt(s.file(), entry.first.Mark(), s.keyPath(key),
+             "unknown key (expected one of: " + joined(allowed) + ")");
     }
   }
-  s.readDouble("epsilon_position", c.epsilon_position, Range::positive());
-  s.readDouble("epsilon_rotation", c.epsilon_rotation, Range::positive());
-  s.readDouble("same_rs_rotation", c.same_rs_rotation, Range::positive());
-  s.readDouble("same_rs_insertion", c.same_rs_insertion, Range::positive());
-  s.readDouble("step_length", c.step_length, Range::positive());
-  s.readDouble("step_rotation", c.step_rotation, Range::positive());
-  s.readInt("max_iterations", c.max_iterations, 1, 1000);
+  execution::ExecutorParameters values = c.parameters;
+  if (type_given && type != c.type) {
+    values = d->defaults();
+    for (const auto& [key, v] : c.parameters.values()) {
+      const execution::ParameterSpec* p = d->parameter(key);
+      if (p && sameKind(*p, v)) values.set(key, v);
+    }
+  }
+  using Kind = execution::ParameterSpec::Kind;
+  for (const execution::ParameterSpec& p : d->parameters) {
+    if (!s.has(p.name)) continue;
+    switch (p.kind) {
+      case Kind::kNumber: {
+        double v = 0;
+        s.readDouble(p.name, v,
+                     Range{p.lo <= -1e308 ? -HUGE_VAL : p.lo, p.hi >= 1e308 ? HUGE_VAL : p.hi,
+                           p.lo_open, false});
+        values.set(p.name, v);
+        break;
+      }
+      case Kind::kInteger: {
+        int v = 0;
+        s.readInt(p.name, v, static_cast<long long>(p.lo), static_cast<long long>(p.hi));
+        values.set(p.name, static_cast<long long>(v));
+        break;
+      }
+      case Kind::kBool: {
+        bool v = false;
+        s.readBool(p.name, v);
+        values.set(p.name, v);
+        break;
+      }
+      case Kind::kString: {
+        std::string v;
+        s.readString(p.name, v);
+        values.set(p.name, v);
+        break;
+      }
+      case Kind::kPath: {
+        std::string v;
+        s.readString(p.name, v);
+        const std::string resolved = resolvePath(s.file(), v);
+        std::error_code ec;
+        if (!std::filesystem::is_regular_file(resolved, ec)) {
+          s.fail(p.name, "no such file '" + v + "' (looked for " + resolved + ")");
+        }
+        values.set(p.name, resolved);
+        break;
+      }
+    }
+  }
+  for (const execution::ParameterSpec& p : d->parameters) {
+    if (!values.has(p.name)) {
+      s.fail(p.name, "required key missing (executor type '" + type + "')");
+    }
+  }
+  if (d->validate) {
+    try {
+      d->validate(values);
+    } catch (const execution::ParameterError& e) {
+      if (e.key.empty()) failAt(s.file(), s.mark(), s.path(), e.what());
+      s.fail(e.key, e.what());
+    }
+  }
+  c.type = type;
+  c.parameters = std::move(values);
 }
 
 void parsePerturbation(const Section& s, PerturbationConfig& c) {
@@ -378,8 +465,8 @@ void parseTolerance(const Section& s, ToleranceConfig& c) {
 // The sections a condition (or a grid key) may override, in the order they are applied.
 const std::vector<std::string>& overridableSections() {
   static const std::vector<std::string> names{
-      "needle",     "grasp",  "grasp_set",   "planner",      "executor", "simulation",
-      "motion",     "calibration", "perturbation", "tracker",  "tolerance"};
+      "needle", "grasp",       "grasp_set",    "planner", "executor", "simulation",
+      "motion", "calibration", "perturbation", "tracker", "tolerance"};
   return names;
 }
 
@@ -393,7 +480,8 @@ std::vector<std::string> keysAround(std::vector<std::string> before,
 }
 
 // Keys of each section a condition may override.
-std::vector<std::string> sectionKeys(const std::string& section) {
+std::vector<std::string> sectionKeys(const std::string& section,
+                                     const execution::ExecutorRegistry& reg) {
   if (section == "needle") {
     return {"radius", "arc_deg", "wire_diameter", "segments", "youngs_modulus_gpa"};
   }
@@ -415,14 +503,14 @@ std::vector<std::string> sectionKeys(const std::string& section) {
             "max_iterations"};
   }
   if (section == "executor") {
-    return {"type",
-            "epsilon_position",
-            "epsilon_rotation",
-            "same_rs_rotation",
-            "same_rs_insertion",
-            "step_length",
-            "step_rotation",
-            "max_iterations"};
+    // Every type's keys: which of them a section may hold depends on its type (parseExecutor).
+    std::vector<std::string> keys{"type"};
+    for (const std::string& name : reg.names()) {
+      for (const execution::ParameterSpec& p : reg.find(name)->parameters) {
+        if (std::find(keys.begin(), keys.end(), p.name) == keys.end()) keys.push_back(p.name);
+      }
+    }
+    return keys;
   }
   if (section == "perturbation") {
     return {"mode", "enabled", "magnitude", "jitter", "p_normal", "p_radial", "p_tangent"};
@@ -433,8 +521,10 @@ std::vector<std::string> sectionKeys(const std::string& section) {
 }
 
 // The sub-section `name` of `parent`, key-checked.
-Section subSection(const Section& parent, const std::string& name) {
-  return Section(parent.file(), parent.get(name), parent.keyPath(name), sectionKeys(name));
+Section subSection(
+    const Section& parent, const std::string& name,
+    const execution::ExecutorRegistry& reg = execution::ExecutorRegistry::builtins()) {
+  return Section(parent.file(), parent.get(name), parent.keyPath(name), sectionKeys(name, reg));
 }
 
 // Cross-field checks of a merged set of sections. `parent` is the mapping holding the sections
@@ -466,12 +556,13 @@ void checkSections(const Section& parent, const ConditionSettings& c) {
 }
 
 // Reads the keys present in `s`, the section named `name`, into its part of `c`.
-void applySection(const std::string& name, const Section& s, ConditionSettings& c) {
+void applySection(const std::string& name, const Section& s, ConditionSettings& c,
+                  const execution::ExecutorRegistry& reg) {
   if (name == "needle") parseNeedle(s, c.needle);
   if (name == "grasp") parseGrasp(s, c.grasp);
   if (name == "grasp_set") parseGraspSet(s, c.grasp_set);
   if (name == "planner") parsePlanner(s, c.planner);
-  if (name == "executor") parseExecutor(s, c.executor);
+  if (name == "executor") parseExecutor(s, c.executor, reg);
   if (name == "simulation") parseSimulation(s, c.simulation);
   if (name == "motion") parseMotion(s, c.motion);
   if (name == "calibration") parseCalibration(s, c.calibration);
@@ -482,9 +573,22 @@ void applySection(const std::string& name, const Section& s, ConditionSettings& 
 
 // Applies the sections present in `parent` (experiment level, one condition or one grid cell)
 // onto `c`.
-void applySections(const Section& parent, ConditionSettings& c) {
+void applySections(const Section& parent, ConditionSettings& c,
+                   const execution::ExecutorRegistry& reg) {
   for (const std::string& name : overridableSections()) {
-    applySection(name, subSection(parent, name), c);
+    if (name == "executor") {
+      // Which keys are known depends on the type: parseExecutor checks them.
+      std::vector<std::string> present;
+      const YAML::Node node = parent.get(name);
+      if (node.IsDefined() && node.IsMap()) {
+        for (const auto& entry : node) {
+          if (entry.first.IsScalar()) present.push_back(entry.first.Scalar());
+        }
+      }
+      applySection(name, Section(parent.file(), node, parent.keyPath(name), present), c, reg);
+      continue;
+    }
+    applySection(name, subSection(parent, name, reg), c, reg);
   }
   checkSections(parent, c);
 }
@@ -587,7 +691,8 @@ std::string valueText(const YAML::Node& value) {
 
 // Reads `grid:` and checks every value as the same key written in a condition; a bad value is
 // named by its list index and points at its own line and column.
-std::vector<GridKey> readGridKeys(const Section& top, const ConditionSettings& base) {
+std::vector<GridKey> readGridKeys(const Section& top, const ConditionSettings& base,
+                                  const execution::ExecutorRegistry& reg) {
   const std::string& file = top.file();
   const YAML::Node grid = top.get("grid");
   if (!grid.IsMap() || grid.size() == 0) {
@@ -612,7 +717,7 @@ std::vector<GridKey> readGridKeys(const Section& top, const ConditionSettings& b
              "expected section.key with a section a condition may override (one of: " +
                  joined(sections) + ")");
     }
-    const std::vector<std::string> allowed = sectionKeys(k.section);
+    const std::vector<std::string> allowed = sectionKeys(k.section, reg);
     if (std::find(allowed.begin(), allowed.end(), k.key) == allowed.end()) {
       std::vector<std::string> expected;
       for (const std::string& key : allowed) expected.push_back(k.section + "." + key);
@@ -630,7 +735,7 @@ std::vector<GridKey> readGridKeys(const Section& top, const ConditionSettings& b
       ConditionSettings scratch = base;
       applySection(k.section,
                    Section(file, one, "grid." + k.section, allowed, "[" + std::to_string(j) + "]"),
-                   scratch);
+                   scratch, reg);
     }
     cells *= static_cast<double>(k.values.size());
     shape += (shape.empty() ? "" : " x ") + std::to_string(k.values.size());
@@ -646,7 +751,8 @@ std::vector<GridKey> readGridKeys(const Section& top, const ConditionSettings& b
 // The conditions of a grid, first key varying slowest: each cell is a YAML override node
 // {section: {key: value, ...}, ...} applied like a condition's sections.
 std::vector<ResolvedCondition> expandGrid(const Section& top, const std::vector<GridKey>& keys,
-                                          const ConditionSettings& base) {
+                                          const ConditionSettings& base,
+                                          const execution::ExecutorRegistry& reg) {
   std::size_t cells = 1;
   for (const GridKey& k : keys) cells *= k.values.size();
   std::vector<ResolvedCondition> conditions;
@@ -667,7 +773,7 @@ std::vector<ResolvedCondition> expandGrid(const Section& top, const std::vector<
     }
     ConditionSettings& settings = c;
     settings = base;
-    applySections(Section(top.file(), overrides, "grid", overridableSections()), settings);
+    applySections(Section(top.file(), overrides, "grid", overridableSections()), settings, reg);
     conditions.push_back(std::move(c));
   }
   return conditions;
@@ -723,7 +829,7 @@ void readPaperPoints(const Section& top, const std::vector<GridKey>& keys,
 
 // The hand-written `conditions:` list.
 std::vector<ResolvedCondition> readConditions(const Section& top, const ConditionSettings& base,
-                                              int trials) {
+                                              int trials, const execution::ExecutorRegistry& reg) {
   const std::string& file = top.file();
   const YAML::Node list = top.get("conditions");
   if (!list.IsSequence()) {
@@ -744,7 +850,7 @@ std::vector<ResolvedCondition> readConditions(const Section& top, const Conditio
     if (c.label.empty()) cs.fail("label", "must not be empty");
     ConditionSettings& settings = c;
     settings = base;
-    applySections(cs, settings);
+    applySections(cs, settings, reg);
     if (cs.has("paper")) {
       c.paper = parsePaper(
           Section(file, cs.get("paper"), cs.keyPath("paper"), {"successes", "trials", "failures"}),
@@ -756,16 +862,15 @@ std::vector<ResolvedCondition> readConditions(const Section& top, const Conditio
 }
 
 ExperimentConfig parseExperiment(const std::string& file, const std::string& text,
-                                 const YAML::Node& root) {
+                                 const YAML::Node& root, const execution::ExecutorRegistry& reg) {
   if (!root.IsMap()) {
     throw util::InputError(location(file, root.Mark()) +
                            ": expected a mapping with 'name' and 'conditions', got " +
                            describe(root));
   }
-  const Section top(
-      file, root, "",
-      keysAround({"name", "title", "master_seed", "trials"},
-                 {"report", "conditions", "grid", "paper_points"}));
+  const Section top(file, root, "",
+                    keysAround({"name", "title", "master_seed", "trials"},
+                               {"report", "conditions", "grid", "paper_points"}));
   ExperimentConfig config;
   config.source = file;
   config.source_text = text;
@@ -781,14 +886,14 @@ ExperimentConfig parseExperiment(const std::string& file, const std::string& tex
   top.readInt("trials", config.trials, 1, kMaxTrials);
 
   ConditionSettings base;
-  applySections(top, base);
+  applySections(top, base, reg);
 
   if (top.has("grid")) {
     if (top.has("conditions")) {
       top.fail("conditions", "give either 'conditions' or 'grid', not both");
     }
-    const std::vector<GridKey> keys = readGridKeys(top, base);
-    config.conditions = expandGrid(top, keys, base);
+    const std::vector<GridKey> keys = readGridKeys(top, base, reg);
+    config.conditions = expandGrid(top, keys, base, reg);
     for (const GridKey& k : keys) {
       GridAxis axis{k.name(), {}};
       for (const YAML::Node& v : k.values) axis.values.push_back(valueText(v));
@@ -800,7 +905,7 @@ ExperimentConfig parseExperiment(const std::string& file, const std::string& tex
       top.fail("paper_points", "belongs to a 'grid' (a condition has its own 'paper')");
     }
     if (!top.has("conditions")) top.fail("conditions", "required key missing (or give 'grid')");
-    config.conditions = readConditions(top, base, config.trials);
+    config.conditions = readConditions(top, base, config.trials, reg);
   }
 
   const Section report(file, top.get("report"), "report",
@@ -818,29 +923,33 @@ ExperimentConfig parseExperiment(const std::string& file, const std::string& tex
 
 }  // namespace
 
-ExperimentConfig loadExperiment(const std::string& path) {
+ExperimentConfig loadExperiment(const std::string& path, const execution::ExecutorRegistry& reg) {
   const std::string text = readText(path);
   const YAML::Node root = parseYaml(path, text);
   if (root.IsMap() && root["include"].IsDefined()) {
     throw util::InputError(location(path, root["include"].Mark()) +
                            ": key 'include': this is a list file; load it as a list");
   }
-  return parseExperiment(path, text, root);
+  return parseExperiment(path, text, root, reg);
 }
 
-ExperimentConfig parseExperimentText(const std::string& source, const std::string& text) {
+ExperimentConfig parseExperimentText(const std::string& source, const std::string& text,
+                                     const execution::ExecutorRegistry& reg) {
   const YAML::Node root = parseYaml(source, text);
   if (root.IsMap() && root["include"].IsDefined()) {
     throw util::InputError(location(source, root["include"].Mark()) +
                            ": key 'include': this is a list file, not an experiment");
   }
-  return parseExperiment(source, text, root);
+  return parseExperiment(source, text, root, reg);
 }
 
-std::vector<ExperimentConfig> loadExperimentList(const std::string& path) {
+std::vector<ExperimentConfig> loadExperimentList(const std::string& path,
+                                                 const execution::ExecutorRegistry& reg) {
   const std::string text = readText(path);
   const YAML::Node root = parseYaml(path, text);
-  if (!(root.IsMap() && root["include"].IsDefined())) return {parseExperiment(path, text, root)};
+  if (!(root.IsMap() && root["include"].IsDefined())) {
+    return {parseExperiment(path, text, root, reg)};
+  }
   const Section top(path, root, "", {"include"});
   const YAML::Node include = top.get("include");
   if (!include.IsSequence() || include.size() == 0) {
@@ -860,7 +969,7 @@ std::vector<ExperimentConfig> loadExperimentList(const std::string& path) {
     if (sub.IsMap() && sub["include"].IsDefined()) {
       failAt(path, include[i].Mark(), key, "'" + file + "' is itself a list file");
     }
-    ExperimentConfig config = parseExperiment(file, sub_text, sub);
+    ExperimentConfig config = parseExperiment(file, sub_text, sub, reg);
     if (!names.insert(config.name).second) {
       failAt(path, include[i].Mark(), key,
              "experiment name '" + config.name + "' appears twice in the list");
@@ -870,7 +979,8 @@ std::vector<ExperimentConfig> loadExperimentList(const std::string& path) {
   return list;
 }
 
-void applySetting(ExperimentConfig& config, const std::string& assignment) {
+void applySetting(ExperimentConfig& config, const std::string& assignment,
+                  const execution::ExecutorRegistry& reg) {
   const std::string where = "--set " + assignment;
   const auto eq = assignment.find('=');
   const auto dot = assignment.find('.');
@@ -893,8 +1003,21 @@ void applySetting(ExperimentConfig& config, const std::string& assignment) {
       "motion", "calibration", "perturbation", "tracker", "tolerance"};
   for (ResolvedCondition& c : config.conditions) {
     const Section parent(where, root, "", overridable);
-    applySections(parent, c);
+    applySections(parent, c, reg);
   }
+}
+
+ExperimentConfig loadExperiment(const std::string& path) {
+  return loadExperiment(path, execution::ExecutorRegistry::builtins());
+}
+ExperimentConfig parseExperimentText(const std::string& source, const std::string& text) {
+  return parseExperimentText(source, text, execution::ExecutorRegistry::builtins());
+}
+std::vector<ExperimentConfig> loadExperimentList(const std::string& path) {
+  return loadExperimentList(path, execution::ExecutorRegistry::builtins());
+}
+void applySetting(ExperimentConfig& config, const std::string& assignment) {
+  applySetting(config, assignment, execution::ExecutorRegistry::builtins());
 }
 
 void applyTrialsOverride(ExperimentConfig& config, int trials) {

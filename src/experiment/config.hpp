@@ -39,8 +39,10 @@
 //     handoff_probability: (0.3) 0..1
 //     simplify: bool (true)
 //     workspace_half_extent: m (0.03) > 0
-//   executor:
-//     type: open_loop | lpc | global_replan (lpc)
+//   executor:                          the executor, by registry name (execution/registry.hpp);
+//                                       each type takes its own keys, checked as strictly. The
+//                                       built-ins (open_loop, lpc, global_replan) take these:
+//     type: open_loop | lpc | global_replan | ... (lpc)
 //     epsilon_position: m (0.001) > 0
 //     epsilon_rotation: rad (0.02) > 0
 //     same_rs_rotation: rad (0.02) > 0  SameRS tolerance of the revolute joints
@@ -114,6 +116,12 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "execution/parameters.hpp"
+
+namespace needlebench::execution {
+class ExecutorRegistry;
+}  // namespace needlebench::execution
 
 namespace needlebench::experiment {
 
@@ -206,18 +214,12 @@ struct PlannerConfig {
   double workspace_half_extent = 0.03;  // m, needle positions sampled in a cube of this half-size
 };
 
-enum class ExecutorType { kOpenLoop, kLpc, kGlobalReplan };
-const char* executorTypeName(ExecutorType type);  // "open_loop", "lpc", "global_replan"
-
+// The executor by registry name (execution/registry.hpp) and its parameters: every parameter
+// its type declares, checked, defaults filled in.
 struct ExecutorConfig {
-  ExecutorType type = ExecutorType::kLpc;
-  double epsilon_position = 0.001;   // m, "same pose" threshold of LPC
-  double epsilon_rotation = 0.02;    // rad
-  double same_rs_rotation = 0.02;    // rad
-  double same_rs_insertion = 0.001;  // m
-  double step_length = 0.01;         // m, Cartesian progress per correction step
-  double step_rotation = 0.25;       // rad
-  int max_iterations = 50;
+  ExecutorConfig();  // lpc with its defaults
+  std::string type = "lpc";
+  execution::ExecutorParameters parameters;
 };
 
 enum class PerturbationMode { kInjected, kPhysical };
@@ -314,23 +316,34 @@ struct ExperimentConfig {
 inline constexpr int kMaxTrials = 100000;
 inline constexpr int kMaxConditions = 100;
 
+// Loading takes the executor registry that names the executor types and their keys; the
+// overloads without one use the built-ins (ExecutorRegistry::builtins()).
+//
 // Loads one experiment file strictly. Throws util::InputError "FILE:LINE:COL: key 'a.b': ..." on
 // an unknown key, wrong type or out-of-range value, "FILE:LINE:COL: YAML syntax error: ..." on
 // malformed YAML and "FILE: cannot open" on a missing file.
 ExperimentConfig loadExperiment(const std::string& path);
+ExperimentConfig loadExperiment(const std::string& path,
+                                const execution::ExecutorRegistry& registry);
 
 // Loads an experiment from `text`, read from `source` earlier (a shard manifest carries both);
 // `source` names it in errors and summaries.
 ExperimentConfig parseExperimentText(const std::string& source, const std::string& text);
+ExperimentConfig parseExperimentText(const std::string& source, const std::string& text,
+                                     const execution::ExecutorRegistry& registry);
 
 // Loads a list file (`include: [...]`, relative paths) or a plain experiment file (a list of one).
 // Experiment names must be unique within the list.
 std::vector<ExperimentConfig> loadExperimentList(const std::string& path);
+std::vector<ExperimentConfig> loadExperimentList(const std::string& path,
+                                                 const execution::ExecutorRegistry& registry);
 
 // `--set SECTION.KEY=VALUE`: one key of an overridable section (needle, grasp, simulation,
 // motion, ...) set in every condition, VALUE read as YAML (a number, a list, a word) and checked
 // exactly as the same key in a file. Throws util::InputError naming the assignment.
 void applySetting(ExperimentConfig& config, const std::string& assignment);
+void applySetting(ExperimentConfig& config, const std::string& assignment,
+                  const execution::ExecutorRegistry& registry);
 
 // Command-line overrides (--trials N, --seed S). Throw util::InputError when out of range.
 void applyTrialsOverride(ExperimentConfig& config, int trials);

@@ -13,6 +13,7 @@
 #include <system_error>
 #include <utility>
 
+#include "execution/registry.hpp"
 #include "experiment/batch.hpp"
 #include "experiment/shard.hpp"
 #include "util/error.hpp"
@@ -173,9 +174,10 @@ std::vector<Shard> readShards(const std::vector<fs::path>& dirs) {
 }
 
 // The records of experiment `e` from every shard, checked to be one complete, disjoint split.
-BatchResult gatherExperiment(const ShardExperiment& e, const std::vector<Shard>& shards) {
+BatchResult gatherExperiment(const ShardExperiment& e, const std::vector<Shard>& shards,
+                             const execution::ExecutorRegistry& registry) {
   BatchResult batch;
-  batch.config = parseExperimentText(e.source, e.source_text);
+  batch.config = parseExperimentText(e.source, e.source_text, registry);
   applyOverrides(batch.config, e.trials, e.master_seed);
   ExperimentConfig& config = batch.config;
   const int conditions = static_cast<int>(config.conditions.size());
@@ -260,12 +262,17 @@ BatchResult gatherExperiment(const ShardExperiment& e, const std::vector<Shard>&
 }  // namespace
 
 MergeResult mergeShards(const fs::path& out, const std::vector<fs::path>& shard_dirs) {
+  return mergeShards(out, shard_dirs, execution::ExecutorRegistry::builtins());
+}
+
+MergeResult mergeShards(const fs::path& out, const std::vector<fs::path>& shard_dirs,
+                        const execution::ExecutorRegistry& registry) {
   const std::vector<Shard> shards = readShards(shard_dirs);
   checkOut(out, shards);
   const ShardManifest& first = shards.front().manifest;
   std::vector<BatchResult> batches;
   for (const ShardExperiment& e : first.experiments) {
-    batches.push_back(gatherExperiment(e, shards));
+    batches.push_back(gatherExperiment(e, shards, registry));
   }
 
   // Everything is checked; from here on only writing can fail.

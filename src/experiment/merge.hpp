@@ -20,6 +20,10 @@
 
 #include "experiment/report.hpp"
 
+namespace needlebench::execution {
+class ExecutorRegistry;
+}  // namespace needlebench::execution
+
 namespace needlebench::experiment {
 
 struct MergeResult {
@@ -28,7 +32,11 @@ struct MergeResult {
   int trials = 0;  // records written, all experiments
 };
 
+// The experiment files are read again with `registry` (the built-ins without one).
 MergeResult mergeShards(const std::filesystem::path& out,
                         const std::vector<std::filesystem::path>& shard_dirs);
+MergeResult mergeShards(const std::filesystem::path& out,
+                        const std::vector<std::filesystem::path>& shard_dirs,
+                        const execution::ExecutorRegistry& registry);
 
 }  // namespace needlebench::experiment

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
+#include <variant>
 
 #include "util/duration.hpp"
 #include "util/error.hpp"
@@ -144,14 +145,10 @@ json conditionConfigJson(const ResolvedCondition& c) {
                   {"handoff_probability", c.planner.handoff_probability},
                   {"simplify", c.planner.simplify},
                   {"workspace_half_extent", c.planner.workspace_half_extent}};
-  j["executor"] = {{"type", executorTypeName(c.executor.type)},
-                   {"epsilon_position", c.executor.epsilon_position},
-                   {"epsilon_rotation", c.executor.epsilon_rotation},
-                   {"same_rs_rotation", c.executor.same_rs_rotation},
-                   {"same_rs_insertion", c.executor.same_rs_insertion},
-                   {"step_length", c.executor.step_length},
-                   {"step_rotation", c.executor.step_rotation},
-                   {"max_iterations", c.executor.max_iterations}};
+  j["executor"] = {{"type", c.executor.type}};
+  for (const auto& [key, value] : c.executor.parameters.values()) {
+    std::visit([&j, &key = key](const auto& v) { j["executor"][key] = v; }, value);
+  }
   j["perturbation"] = {
       {"mode", c.perturbation.mode == PerturbationMode::kPhysical ? "physical" : "injected"},
       {"enabled", c.perturbation.enabled},

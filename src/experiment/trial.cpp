@@ -102,26 +102,7 @@ grasp::ClosureSettings closureSettingsFor(const GraspConfig& c) {
 }
 
 execution::ExecutorParams executorParamsFor(const ExecutorConfig& c) {
-  execution::ExecutorParams p;
-  switch (c.type) {
-    case ExecutorType::kOpenLoop:
-      p.type = execution::ExecutorType::kOpenLoop;
-      break;
-    case ExecutorType::kLpc:
-      p.type = execution::ExecutorType::kLocalPathCorrection;
-      break;
-    case ExecutorType::kGlobalReplan:
-      p.type = execution::ExecutorType::kGlobalReplanning;
-      break;
-  }
-  p.epsilon_position = c.epsilon_position;
-  p.epsilon_rotation = c.epsilon_rotation;
-  p.same_rs_rotation = c.same_rs_rotation;
-  p.same_rs_insertion = c.same_rs_insertion;
-  p.step_length = c.step_length;
-  p.step_rotation = c.step_rotation;
-  p.max_iterations = c.max_iterations;
-  return p;
+  return execution::commonParametersFrom(c.parameters);
 }
 
 planning::PlannerConfig plannerConfigFor(const PlannerConfig& c) {
@@ -155,7 +136,10 @@ struct PhysicsTrialRunner::Setup : ConditionScene {
   std::unique_ptr<sim::World> world;
 };
 
-PhysicsTrialRunner::PhysicsTrialRunner() = default;
+PhysicsTrialRunner::PhysicsTrialRunner()
+    : PhysicsTrialRunner(execution::ExecutorRegistry::builtins()) {}
+PhysicsTrialRunner::PhysicsTrialRunner(const execution::ExecutorRegistry& registry)
+    : registry_(registry) {}
 PhysicsTrialRunner::~PhysicsTrialRunner() = default;
 
 PhysicsTrialRunner::Setup& PhysicsTrialRunner::setupFor(const ResolvedCondition& c) {
@@ -171,67 +155,94 @@ TrialRecord PhysicsTrialRunner::run(const ResolvedCondition& c, int trial_index,
   return runTraced(c, trial_index, seed, nullptr, nullptr);
 }
 
+std::unique_ptr<TrialSession> PhysicsTrialRunner::start(const ResolvedCondition& c, int trial_index,
+                                                        std::uint64_t seed,
+                                                        const TrialObserver* observer) {
+  Setup& s = setupFor(c);
+  return std::unique_ptr<TrialSession>(new TrialSession(s, c, trial_index, seed, observer));
+}
+
 TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_index,
                                           std::uint64_t seed, TrialTrace* trace,
                                           const TrialObserver* observer) {
-  const auto t0 = Clock::now();
+  std::unique_ptr<TrialSession> session = start(c, trial_index, seed, observer);
   TrialRecord rec;
+  if (!session->ready()) {
+    rec = session->record({});
+  } else {
+    try {
+      auto executor = registry_.make(c.executor.type, c.executor.parameters,
+                                     execution::ExecutorSeed{session->executorSeed()});
+      execution::ExecutionContext& ctx = session->context();
+      ctx.log("plan: " + std::to_string(session->plan().states.size()) + " states, " +
+              std::to_string(session->plan().handoffs()) + " handoffs");
+      const execution::ExecutionResult result = executor->run(session->plan(), ctx);
+      rec = session->record(result);
+    } catch (const util::SimulationError& e) {
+      rec = session->recordError(e.what());
+    }
+  }
+  if (trace) session->fillTrace(*trace);
+  return rec;
+}
+
+TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup, const ResolvedCondition& c,
+                           int trial_index, std::uint64_t seed, const TrialObserver* observer)
+    : setup_(setup),
+      condition_(c),
+      t0_(Clock::now()),
+      problem_rng_(util::makeStream(seed, "problem")),
+      planner_rng_(util::makeStream(seed, "planner")),
+      perturbation_rng_(util::makeStream(seed, "perturbation")),
+      tracker_rng_(util::makeStream(seed, "tracker")),
+      calibration_rng_(util::makeStream(seed, "calibration")),
+      executor_seed_(util::makeStream(seed, "executor")()),
+      planner_(plannerConfigFor(c.planner)),
+      closure_(closureSettingsFor(c.grasp)) {
+  TrialRecord& rec = base_;
   rec.condition = c.index;
   rec.trial = trial_index;
   rec.seed = seed;
-  Setup& s = setupFor(c);
+  PhysicsTrialRunner::Setup& s = setup_;
   sim::World& world = *s.world;
   // A worker's validity outlives its trials: no grasp left over from an earlier trial's global
   // replanning (even one that ended in an exception) may change this trial's problem.
   s.validity->setExtraGrasp(std::nullopt);
   world.setStepObserver(observer ? observer->on_step : nullptr);
 
-  util::Rng problem_rng = util::makeStream(seed, "problem");
-  util::Rng planner_rng = util::makeStream(seed, "planner");
-  util::Rng perturbation_rng = util::makeStream(seed, "perturbation");
-  util::Rng tracker_rng = util::makeStream(seed, "tracker");
-  util::Rng calibration_rng = util::makeStream(seed, "calibration");
-  const planning::PlannerConfig planner = plannerConfigFor(c.planner);
-
   // Problem and plan, as in the paper's Section VI.
-  planning::PlanResult plan;
-  planning::RegraspProblem problem;
-  for (int attempt = 0; attempt < kProblemAttempts && !plan.solved; ++attempt) {
-    const auto generated = planning::generateProblem(*s.validity, planner, problem_rng);
+  for (int attempt = 0; attempt < kProblemAttempts && !plan_.solved; ++attempt) {
+    const auto generated = planning::generateProblem(*s.validity, planner_, problem_rng_);
     if (!generated) break;
-    problem = *generated;
-    plan = planning::planRegrasp(problem.start, problem.goal, *s.validity, planner, planner_rng);
-    rec.planning_time += plan.planning_time;
+    problem_ = *generated;
+    plan_ =
+        planning::planRegrasp(problem_.start, problem_.goal, *s.validity, planner_, planner_rng_);
+    rec.planning_time += plan_.planning_time;
   }
-  if (!plan.solved) {
-    rec.outcome = Outcome::kSimulationError;
-    rec.detail =
-        "no plan: " + (plan.failure.empty() ? std::string("no valid problem") : plan.failure);
-    rec.wall_time = since(t0);
-    return rec;
+  if (!plan_.solved) {
+    TrialRecord ended = rec;
+    ended.outcome = Outcome::kSimulationError;
+    ended.detail =
+        "no plan: " + (plan_.failure.empty() ? std::string("no valid problem") : plan_.failure);
+    ended_ = ended;
+    return;
   }
-  if (trace) {
-    trace->plan = plan.path;
-    trace->problem = describeState(problem.start) + " -> " + describeState(problem.goal);
-  }
-  if (observer && observer->on_plan) observer->on_plan(plan.path, s.scene->spec());
+  if (observer && observer->on_plan) observer->on_plan(plan_.path, s.scene->spec());
 
-  execution::EventLog log;
   try {
     // The true arms of this trial: calibration and joint-offset error (none by default).
     const uncertainty::CalibrationSpec calibration = calibrationSpecFor(c.calibration);
     for (int arm = 0; arm < sim::kArms; ++arm) {
       const uncertainty::ArmCalibrationError e =
-          uncertainty::drawArmError(calibration, calibration_rng);
+          uncertainty::drawArmError(calibration, calibration_rng_);
       sim::ArmError error;
       error.base = e.base;
       for (int i = 0; i < robot::kArmJoints; ++i) error.joint_offset(i) = e.joint_offset[i];
       world.setArmError(arm, error);
     }
-    const grasp::ClosureSettings closure = closureSettingsFor(c.grasp);
     std::string why;
-    if (!motion::placeHeldNeedle(world, s.arms, s.grasps, closure, problem.start.arm,
-                                 s.grasps[problem.start.grasp], problem.start.needle, &why)) {
+    if (!motion::placeHeldNeedle(world, s.arms, s.grasps, closure_, problem_.start.arm,
+                                 s.grasps[problem_.start.grasp], problem_.start.needle, &why)) {
       throw util::SimulationError("start state not placeable: " + why);
     }
     for (int arm = 0; arm < sim::kArms; ++arm) {
@@ -248,64 +259,100 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
     const execution::PerturbationMode mode = c.perturbation.mode == PerturbationMode::kPhysical
                                                  ? execution::PerturbationMode::kPhysical
                                                  : execution::PerturbationMode::kInjected;
-    execution::PerturbationInjector injector(pert, mode, perturbation_rng);
+    injector_ = std::make_unique<execution::PerturbationInjector>(pert, mode, perturbation_rng_);
     const uncertainty::TrackingNoiseSpec noise{c.tracker.sigma_rotation, c.tracker.sigma_depth,
                                                c.tracker.sigma_lateral};
-    execution::NoisyTracker tracker(noise, sim::endoscopeCameraPose(s.scene->spec(), 0),
-                                    tracker_rng);
-    execution::HoldWatch watch(
-        closure, {c.grasp.slip_position, c.grasp.slip_rotation, c.grasp.drop_time}, s.grasps);
-    execution::ExecutionContext ctx{
-        world,       s.arms,       s.grasps, closure, watch,
-        *s.validity, tracker,      injector, log,     executorParamsFor(c.executor),
-        planner,     &planner_rng, {}};
-    if (observer) ctx.on_segment = observer->on_segment;
-    auto executor = execution::makeExecutor(ctx.params.type);
-    log.add(world, "plan: " + std::to_string(plan.path.states.size()) + " states, " +
-                       std::to_string(plan.path.handoffs()) + " handoffs");
-    const execution::ExecutionResult result = executor->run(plan.path, ctx);
-    rec.handoffs = result.handoffs;
-    rec.corrections = result.corrections;
-    rec.replanning_time = result.replanning_time;
-    rec.perturbations = injector.count();
-    rec.outcome = outcomeOf(result.status);
-    rec.detail = result.detail;
-    for (const execution::ReleaseRecord& r : result.releases) {
-      rec.releases.push_back({r.handoff, r.receiving_arm, r.injected, r.motion.angle,
-                              r.motion.normal, r.motion.radial, r.motion.tangent,
-                              r.motion.displacement});
-    }
-
-    // Final state against the goal (ground truth): who holds the needle, its pose, the grasp.
-    const planning::HybridState& goal = problem.goal;
-    const geometry::Pose needle = world.needlePose();
-    const auto pose_err = geometry::poseError(needle, goal.needle);
-    rec.final_position_error = pose_err.position;
-    rec.final_rotation_error = pose_err.rotation;
-    const geometry::Pose held = needle.inverse() * world.toolTipPose(goal.arm);
-    const auto grasp_err = geometry::poseError(held, s.grasps.needleToTip(s.grasps[goal.grasp]));
-    rec.grasp_position_error = grasp_err.position;
-    rec.grasp_rotation_error = grasp_err.rotation;
-    if (rec.outcome == Outcome::kSuccess) {
-      FinalState final_state;
-      final_state.goal_arm_holds = sim::holdsNeedle(world, goal.arm, closure.min_normal_force);
-      final_state.other_arm_holds = sim::holdsNeedle(world, 1 - goal.arm, closure.min_normal_force);
-      final_state.needle_position_error = pose_err.position;
-      final_state.needle_rotation_error = pose_err.rotation;
-      final_state.grasp_position_error = grasp_err.position;
-      final_state.grasp_rotation_error = grasp_err.rotation;
-      rec.outcome =
-          classifyFinished(final_state, c.tolerance.position, c.tolerance.rotation, &rec.detail);
-    }
+    tracker_ = std::make_unique<execution::NoisyTracker>(
+        noise, sim::endoscopeCameraPose(s.scene->spec(), 0), tracker_rng_);
+    watch_ = std::make_unique<execution::HoldWatch>(
+        closure_,
+        grasp::SlipTolerance{c.grasp.slip_position, c.grasp.slip_rotation, c.grasp.drop_time},
+        s.grasps);
+    execution::ExecutionWiring wiring{world,   s.arms,      s.grasps,      closure_,
+                                      *watch_, *s.validity, *tracker_,     *injector_,
+                                      log_,    planner_,    &planner_rng_, {}};
+    if (observer) wiring.on_segment = observer->on_segment;
+    context_ = std::make_unique<execution::ExecutionContext>(wiring, executorParamsFor(c.executor));
   } catch (const util::SimulationError& e) {
-    rec.outcome = Outcome::kSimulationError;
-    rec.detail = e.what();
+    ended_ = recordError(e.what());
   }
-  world.setStepObserver(nullptr);
-  rec.sim_time = world.time();
-  rec.wall_time = since(t0);
-  if (trace) trace->events = log.events();
+}
+
+TrialSession::~TrialSession() {
+  context_.reset();  // before the validity, tracker and watch it refers to
+  setup_.world->setStepObserver(nullptr);
+}
+
+execution::ExecutionContext& TrialSession::context() {
+  if (!context_) throw std::logic_error("TrialSession::context: the trial is not ready");
+  return *context_;
+}
+
+const ConditionScene& TrialSession::scene() const { return setup_; }
+const sim::World& TrialSession::world() const { return *setup_.world; }
+sim::World& TrialSession::world() { return *setup_.world; }
+
+TrialRecord TrialSession::recordError(const std::string& what) {
+  TrialRecord rec = base_;
+  rec.outcome = Outcome::kSimulationError;
+  rec.detail = what;
+  rec.sim_time = setup_.world->time();
+  rec.wall_time = since(t0_);
   return rec;
+}
+
+TrialRecord TrialSession::record(const execution::ExecutionResult& result) {
+  if (ended_) {
+    TrialRecord rec = *ended_;
+    rec.wall_time = since(t0_);
+    return rec;
+  }
+  TrialRecord rec = base_;
+  const sim::World& world = *setup_.world;
+  const ConditionScene& s = setup_;
+  rec.handoffs = result.handoffs;
+  rec.corrections = result.corrections;
+  rec.replanning_time = result.replanning_time;
+  rec.perturbations = injector_->count();
+  rec.outcome = outcomeOf(result.status);
+  rec.detail = result.detail;
+  for (const execution::ReleaseRecord& r : result.releases) {
+    rec.releases.push_back({r.handoff, r.receiving_arm, r.injected, r.motion.angle, r.motion.normal,
+                            r.motion.radial, r.motion.tangent, r.motion.displacement});
+  }
+
+  // Final state against the goal (ground truth): who holds the needle, its pose, the grasp.
+  const planning::HybridState& goal = problem_.goal;
+  const geometry::Pose needle = world.needlePose();
+  const auto pose_err = geometry::poseError(needle, goal.needle);
+  rec.final_position_error = pose_err.position;
+  rec.final_rotation_error = pose_err.rotation;
+  const geometry::Pose held = needle.inverse() * world.toolTipPose(goal.arm);
+  const auto grasp_err = geometry::poseError(held, s.grasps.needleToTip(s.grasps[goal.grasp]));
+  rec.grasp_position_error = grasp_err.position;
+  rec.grasp_rotation_error = grasp_err.rotation;
+  if (rec.outcome == Outcome::kSuccess) {
+    FinalState final_state;
+    final_state.goal_arm_holds = sim::holdsNeedle(world, goal.arm, closure_.min_normal_force);
+    final_state.other_arm_holds = sim::holdsNeedle(world, 1 - goal.arm, closure_.min_normal_force);
+    final_state.needle_position_error = pose_err.position;
+    final_state.needle_rotation_error = pose_err.rotation;
+    final_state.grasp_position_error = grasp_err.position;
+    final_state.grasp_rotation_error = grasp_err.rotation;
+    rec.outcome = classifyFinished(final_state, condition_.tolerance.position,
+                                   condition_.tolerance.rotation, &rec.detail);
+  }
+  rec.sim_time = world.time();
+  rec.wall_time = since(t0_);
+  return rec;
+}
+
+void TrialSession::fillTrace(TrialTrace& trace) const {
+  trace.events = log_.events();
+  if (plan_.solved) {
+    trace.plan = plan_.path;
+    trace.problem = describeState(problem_.start) + " -> " + describeState(problem_.goal);
+  }
 }
 
 }  // namespace needlebench::experiment

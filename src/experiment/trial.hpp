@@ -2,6 +2,7 @@
 // with the configured executor, perturbation injector and tracker, and the outcome.
 #pragma once
 
+#include <chrono>
 #include <functional>
 #include <map>
 #include <memory>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "execution/executor.hpp"
+#include "execution/registry.hpp"
 #include "experiment/batch.hpp"
 #include "experiment/config.hpp"
 #include "motion/scene_validity.hpp"
@@ -46,20 +48,85 @@ struct ConditionScene {
 execution::ExecutorParams executorParamsFor(const ExecutorConfig& c);
 planning::PlannerConfig plannerConfigFor(const PlannerConfig& c);
 
+class TrialSession;
+
 // A TrialRunner that simulates: one per worker thread, owning its worlds (one per distinct
-// needle model among the conditions it has seen).
+// needle model among the conditions it has seen). Executors come from `registry` by the
+// condition's executor type; the registry must outlive the runner.
 class PhysicsTrialRunner : public TrialRunner {
  public:
   PhysicsTrialRunner();
+  explicit PhysicsTrialRunner(const execution::ExecutorRegistry& registry);
   ~PhysicsTrialRunner() override;
   TrialRecord run(const ResolvedCondition& c, int trial_index, std::uint64_t seed) override;
   TrialRecord runTraced(const ResolvedCondition& c, int trial_index, std::uint64_t seed,
                         TrialTrace* trace, const TrialObserver* observer);
+  // A trial set up as run() sets it up (problem, plan, start state), for a caller that drives it
+  // itself (the step API). The session uses this runner's world: one at a time per runner, and
+  // it must end before the runner is destroyed or starts another.
+  std::unique_ptr<TrialSession> start(const ResolvedCondition& c, int trial_index,
+                                      std::uint64_t seed, const TrialObserver* observer = nullptr);
+
+  struct Setup;
 
  private:
-  struct Setup;
   Setup& setupFor(const ResolvedCondition& c);
+  const execution::ExecutorRegistry& registry_;
   std::vector<std::unique_ptr<Setup>> setups_;
+};
+
+// One trial set up and under way: its seed streams, problem, plan, start state, tracker,
+// perturbation injector, hold watch, event log and the executor's context. The outcome is the
+// runner's reading of the executor's result and the final physics state (record()).
+class TrialSession {
+ public:
+  ~TrialSession();
+  TrialSession(const TrialSession&) = delete;
+  TrialSession& operator=(const TrialSession&) = delete;
+
+  // Planned and placed: an executor may run. Otherwise the trial already ended (record() says
+  // why: no plan, or a simulation error while placing the start state).
+  bool ready() const { return context_ != nullptr; }
+  execution::ExecutionContext& context();
+  const planning::HybridPath& plan() const { return plan_.path; }
+  const planning::RegraspProblem& problem() const { return problem_; }
+  const ResolvedCondition& condition() const { return condition_; }
+  const ConditionScene& scene() const;
+  const sim::World& world() const;
+  sim::World& world();  // for rendering (mj_forward) only
+  const std::vector<execution::Event>& events() const { return log_.events(); }
+  // The seed of the trial's "executor" stream, the executor's only randomness.
+  std::uint64_t executorSeed() const { return executor_seed_; }
+
+  // The runner's classification of the trial as it stands, given what the executor reported:
+  // a failure status maps to its outcome class; kCompleted is judged on the final state (S, T
+  // or D, experiment/outcome.hpp). May be called more than once.
+  TrialRecord record(const execution::ExecutionResult& result);
+  // The trial ended by a simulation error (E).
+  TrialRecord recordError(const std::string& what);
+  // Fills trace (events, plan, problem).
+  void fillTrace(TrialTrace& trace) const;
+
+ private:
+  friend class PhysicsTrialRunner;
+  TrialSession(PhysicsTrialRunner::Setup& setup, const ResolvedCondition& c, int trial_index,
+               std::uint64_t seed, const TrialObserver* observer);
+  PhysicsTrialRunner::Setup& setup_;
+  ResolvedCondition condition_;
+  std::chrono::steady_clock::time_point t0_;
+  TrialRecord base_;  // what the set-up measured (condition, seed, planning time, ...)
+  std::optional<TrialRecord> ended_;  // set when the set-up ended the trial
+  util::Rng problem_rng_, planner_rng_, perturbation_rng_, tracker_rng_, calibration_rng_;
+  std::uint64_t executor_seed_ = 0;
+  planning::PlannerConfig planner_;
+  planning::PlanResult plan_;
+  planning::RegraspProblem problem_;
+  grasp::ClosureSettings closure_;
+  execution::EventLog log_;
+  std::unique_ptr<execution::PerturbationInjector> injector_;
+  std::unique_ptr<execution::NoisyTracker> tracker_;
+  std::unique_ptr<execution::HoldWatch> watch_;
+  std::unique_ptr<execution::ExecutionContext> context_;
 };
 
 }  // namespace needlebench::experiment

@@ -151,19 +151,19 @@ TEST(ParkCheck, AParkThroughTheObservedNeedleIsReplanned) {
                        sim::endoscopeCameraPose(b.scene->spec(), 0), rng);
   EventLog log;
   HoldWatch watch(b.closure, grasp::SlipTolerance{}, b.grasps);
-  ExecutionContext ctx{b.world,
-                       b.setup,
-                       b.grasps,
-                       b.closure,
-                       watch,
-                       b.validity,
-                       tracker,
-                       injector,
-                       log,
-                       ExecutorParams{},
-                       planning::PlannerConfig{},
-                       nullptr,
-                       {}};
+  ExecutionContext ctx{ExecutionWiring{b.world,
+                                       b.setup,
+                                       b.grasps,
+                                       b.closure,
+                                       watch,
+                                       b.validity,
+                                       tracker,
+                                       injector,
+                                       log,
+                                       planning::PlannerConfig{},
+                                       nullptr,
+                                       {}},
+                       ExecutorParams{}};
   motion::HandoffPlan plan;
   // A park that sweeps the giving arm's jaws through the needle: to the grasp t and back.
   const auto through = b.validity.holdingJoints(t);

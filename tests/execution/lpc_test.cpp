@@ -30,19 +30,19 @@ struct Bench : SceneBench {
   PerturbationInjector injector{uncertainty::PerturbationSpec{}, PerturbationMode::kInjected, rng};
   EventLog log;
   HoldWatch watch{closure, grasp::SlipTolerance{}, grasps};
-  ExecutionContext ctx{world,
-                       setup,
-                       grasps,
-                       closure,
-                       watch,
-                       validity,
-                       tracker,
-                       injector,
-                       log,
-                       ExecutorParams{},
-                       planning::PlannerConfig{},
-                       nullptr,
-                       {}};
+  ExecutionContext ctx{ExecutionWiring{world,
+                                       setup,
+                                       grasps,
+                                       closure,
+                                       watch,
+                                       validity,
+                                       tracker,
+                                       injector,
+                                       log,
+                                       planning::PlannerConfig{},
+                                       nullptr,
+                                       {}},
+                       ExecutorParams{}};
 
   Segment handoffSegment(const planning::HybridState& s, const planning::HybridState& t) {
     planning::HybridPath path;
@@ -85,8 +85,8 @@ TEST(CorrectTransfer, ReachesAReachableTargetWithinEpsilon) {
   EXPECT_TRUE(correctTransfer(b.ctx, target, true, result));
   EXPECT_EQ(b.watch.verdict(), grasp::HoldVerdict::kHolding);
   const auto err = geometry::poseError(b.world.needlePose(), target.needle);
-  EXPECT_LT(err.position, b.ctx.params.epsilon_position);
-  EXPECT_LT(err.rotation, b.ctx.params.epsilon_rotation);
+  EXPECT_LT(err.position, b.ctx.params().epsilon_position);
+  EXPECT_LT(err.rotation, b.ctx.params().epsilon_rotation);
 }
 
 TEST(CorrectHandoff, SmallPerturbationKeepsTheOriginalPath) {

@@ -81,8 +81,8 @@ TEST_F(ConfigTest, MinimalFileGetsDefaults) {
   EXPECT_EQ(r.grasp_set.rolls_rad.size(), 4u);
   EXPECT_EQ(r.grasp_set.arc_positions_rad.size(), 7u);
   EXPECT_NEAR(r.grasp_set.arc_positions_rad[6], 150 * kPi / 180, 1e-12);
-  EXPECT_EQ(r.executor.type, ExecutorType::kLpc);
-  EXPECT_EQ(r.executor.max_iterations, 50);
+  EXPECT_EQ(r.executor.type, "lpc");
+  EXPECT_EQ(r.executor.parameters.integer("max_iterations"), 50);
   EXPECT_EQ(r.planner.max_iterations, 3000);
   EXPECT_TRUE(r.perturbation.enabled);
   EXPECT_DOUBLE_EQ(r.perturbation.magnitude, 0.2);
@@ -117,9 +117,9 @@ conditions:
   EXPECT_EQ(b.index, 1);
   EXPECT_NEAR(a.needle.arc_rad, 200 * kPi / 180, 1e-12);
   EXPECT_NEAR(a.grasp_set.depths_m[1], 0.003, 1e-15);
-  EXPECT_EQ(a.executor.type, ExecutorType::kOpenLoop);
-  EXPECT_EQ(b.executor.type, ExecutorType::kGlobalReplan);
-  EXPECT_EQ(b.executor.max_iterations, 5);  // inherited
+  EXPECT_EQ(a.executor.type, "open_loop");
+  EXPECT_EQ(b.executor.type, "global_replan");
+  EXPECT_EQ(b.executor.parameters.integer("max_iterations"), 5);  // inherited
   EXPECT_DOUBLE_EQ(a.tracker.sigma_rotation, 0.0);
   EXPECT_DOUBLE_EQ(b.tracker.sigma_rotation, 0.03);
   EXPECT_DOUBLE_EQ(b.tracker.sigma_depth, 0.001);  // inherited
@@ -158,8 +158,8 @@ conditions:
   EXPECT_DOUBLE_EQ(a.calibration.sigma_base_rotation, 0.01);
   EXPECT_DOUBLE_EQ(a.calibration.sigma_joint_offset[2], 0.0005);
   EXPECT_TRUE(a.calibration.any());
-  EXPECT_DOUBLE_EQ(a.executor.same_rs_rotation, 0.03);
-  EXPECT_DOUBLE_EQ(a.executor.same_rs_insertion, 0.002);
+  EXPECT_DOUBLE_EQ(a.executor.parameters.number("same_rs_rotation"), 0.03);
+  EXPECT_DOUBLE_EQ(a.executor.parameters.number("same_rs_insertion"), 0.002);
   EXPECT_EQ(a.perturbation.mode, PerturbationMode::kPhysical);
   EXPECT_EQ(c.conditions[1].perturbation.mode, PerturbationMode::kInjected);
   EXPECT_FALSE(ResolvedCondition{}.calibration.any());
@@ -570,7 +570,7 @@ TEST(ShippedExperiments, PaperFiguresAndParameters) {
   const ExperimentConfig& e1 = list[0];
   EXPECT_EQ(e1.name, "exp1_baseline");
   EXPECT_EQ(e1.trials, 10);
-  EXPECT_EQ(e1.conditions[0].executor.type, ExecutorType::kOpenLoop);
+  EXPECT_EQ(e1.conditions[0].executor.type, "open_loop");
   EXPECT_EQ(e1.conditions[0].paper->successes, 2);
   EXPECT_EQ(e1.conditions[0].paper->trials, 10);
 
@@ -580,7 +580,7 @@ TEST(ShippedExperiments, PaperFiguresAndParameters) {
   const int paper2[] = {18, 18, 16, 14};
   for (int k = 0; k < 4; ++k) {
     const ResolvedCondition& c = e2.conditions[static_cast<std::size_t>(k)];
-    EXPECT_EQ(c.executor.type, ExecutorType::kLpc);
+    EXPECT_EQ(c.executor.type, "lpc");
     EXPECT_NEAR(c.perturbation.magnitude, 0.2 + 0.1 * k, 1e-12);
     EXPECT_DOUBLE_EQ(c.perturbation.jitter, 0.01);
     EXPECT_EQ(c.paper->successes, paper2[k]);
@@ -628,7 +628,7 @@ TEST(ShippedExperiments, PaperFiguresAndParameters) {
     const double noise_rad[] = {0, 0.01, 0.03, 0.05, 0.07};
     int papers = 0;
     for (const ResolvedCondition& c : s.conditions) {
-      EXPECT_EQ(c.executor.type, ExecutorType::kLpc);
+      EXPECT_EQ(c.executor.type, "lpc");
       EXPECT_NEAR(c.perturbation.magnitude, 0.1 * (c.index / 5 + 1), 1e-12);
       const std::size_t column = static_cast<std::size_t>(c.index % 5);
       EXPECT_DOUBLE_EQ(c.tracker.sigma_depth, depth ? noise_mm[column] * 1e-3 : 0.0001);
@@ -643,8 +643,8 @@ TEST(ShippedExperiments, PaperFiguresAndParameters) {
   const ExperimentConfig smoke = loadExperiment((sourceDir() / "experiments/smoke.yaml").string());
   ASSERT_EQ(smoke.conditions.size(), 3u);
   EXPECT_EQ(smoke.trials, 6);
-  EXPECT_EQ(smoke.conditions[0].executor.type, ExecutorType::kOpenLoop);
-  EXPECT_EQ(smoke.conditions[1].executor.type, ExecutorType::kLpc);
+  EXPECT_EQ(smoke.conditions[0].executor.type, "open_loop");
+  EXPECT_EQ(smoke.conditions[1].executor.type, "lpc");
   EXPECT_EQ(smoke.conditions[1].planner.max_iterations, 3000);
 }
 

@@ -1,0 +1,263 @@
+// ExecutionContext: the executor interface over the trial's wiring.
+#include <chrono>
+
+#include "execution/executor.hpp"
+#include "execution/segments.hpp"
+#include "sim/grip.hpp"
+
+namespace needlebench::execution {
+namespace {
+
+int otherArm(int arm) { return 1 - arm; }
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+const char* toString(ExecutionStatus status) {
+  switch (status) {
+    case ExecutionStatus::kCompleted:
+      return "completed";
+    case ExecutionStatus::kCorrectionFailed:
+      return "correction_failed";
+    case ExecutionStatus::kInsecureGrasp:
+      return "insecure_grasp";
+    case ExecutionStatus::kMissedGrasp:
+      return "missed_grasp";
+    case ExecutionStatus::kDropped:
+      return "dropped";
+  }
+  return "correction_failed";
+}
+
+ExecutionContext::ExecutionContext(const ExecutionWiring& wiring, const ExecutorParams& params)
+    : wiring_(wiring), params_(params) {}
+
+ExecutionContext::~ExecutionContext() {
+  // An observed grasp given to replan() lives in the validity only while this context does.
+  if (extra_grasp_set_) wiring_.validity.setExtraGrasp(std::nullopt);
+}
+
+geometry::Pose ExecutionContext::estimateNeedle() { return wiring_.tracker.observe(wiring_.world); }
+
+Observation ExecutionContext::observe(int arm) {
+  Observation o;
+  o.arm = arm;
+  o.q = wiring_.world.armJoints(arm);
+  o.needle = wiring_.tracker.observe(wiring_.world);
+  const geometry::Pose tip =
+      wiring_.setup.base[static_cast<std::size_t>(arm)] * wiring_.setup.kinematics.forward(o.q);
+  o.tip_T_needle = tip.inverse() * o.needle;
+  return o;
+}
+
+robot::JointVector ExecutionContext::joints(int arm) const { return wiring_.world.armJoints(arm); }
+
+ContactSummary ExecutionContext::contacts() const {
+  ContactSummary c;
+  for (int arm = 0; arm < sim::kArms; ++arm) {
+    const auto a = static_cast<std::size_t>(arm);
+    c.holds[a] = sim::holdsNeedle(wiring_.world, arm, wiring_.closure.min_normal_force);
+    c.squeeze[a] = sim::readGrip(wiring_.world, arm).squeeze();
+    c.jaw[a] = wiring_.world.jawAngle(arm);
+  }
+  const int holding = holdingArm() >= 0 ? holdingArm() : (c.holds[1] && !c.holds[0] ? 1 : 0);
+  c.other_contacts = sim::otherNeedleContacts(wiring_.world, holding);
+  return c;
+}
+
+double ExecutionContext::time() const { return wiring_.world.time(); }
+const motion::ArmSetup& ExecutionContext::arms() const { return wiring_.setup; }
+const grasp::GraspSet& ExecutionContext::grasps() const { return wiring_.grasps; }
+geometry::Pose ExecutionContext::graspTransform(int grasp) const {
+  return wiring_.validity.graspTransform(grasp);
+}
+int ExecutionContext::holdingArm() const { return wiring_.watch.holdingArm(); }
+
+void ExecutionContext::workingToward(int state_index, const planning::HybridState& target) {
+  target_index_ = state_index;
+  target_ = target;
+  if (wiring_.on_segment) wiring_.on_segment(state_index, target);
+}
+
+motion::MotionPlan ExecutionContext::planTransfer(int arm, const robot::JointVector& q_start,
+                                                  const geometry::Pose& from,
+                                                  const geometry::Pose& to,
+                                                  const geometry::Pose& tip_T_needle,
+                                                  const robot::JointVector& q_other) {
+  motion::CheckContext check;
+  check.checker = &wiring_.validity.checker();
+  check.scene.q[static_cast<std::size_t>(otherArm(arm))] = q_other;
+  check.scene.touch[static_cast<std::size_t>(arm)] = motion::NeedleTouch::kHand;
+  check.needle_follows_frame = true;
+  return motion::planCartesian(wiring_.setup, arm, q_start, from, to, tip_T_needle, check);
+}
+
+motion::HandoffPlan ExecutionContext::planHandoff(int receiving,
+                                                  const robot::JointVector& q_receiving,
+                                                  const robot::JointVector& q_giving,
+                                                  const geometry::Pose& needle,
+                                                  const geometry::Pose& needle_T_tip) {
+  return motion::planHandoff(wiring_.setup, receiving, q_receiving, q_giving, needle, needle_T_tip,
+                             &wiring_.validity.checker());
+}
+
+motion::HandoffPlan ExecutionContext::planRelease(int giving, const robot::JointVector& q_giving,
+                                                  const robot::JointVector& q_other,
+                                                  const geometry::Pose& needle) {
+  return motion::planRelease(wiring_.setup, giving, q_giving, q_other, needle,
+                             &wiring_.validity.checker());
+}
+
+bool ExecutionContext::collisionFree(const motion::SceneConfiguration& c) {
+  return wiring_.validity.checker().collisionFree(c);
+}
+
+planning::PlanResult ExecutionContext::replan(const planning::HybridState& from,
+                                              const planning::HybridState& goal,
+                                              const std::optional<geometry::Pose>& observed_grasp) {
+  wiring_.validity.setExtraGrasp(observed_grasp);
+  extra_grasp_set_ = extra_grasp_set_ || observed_grasp.has_value();
+  if (wiring_.planner_rng == nullptr) {
+    planning::PlanResult none;
+    none.failure = "no planner generator in this context";
+    return none;
+  }
+  return planning::planRegrasp(from, goal, wiring_.validity, wiring_.planner, *wiring_.planner_rng);
+}
+
+std::string ExecutionContext::whyInvalid(const planning::HybridState& s) const {
+  return wiring_.validity.whyInvalid(s);
+}
+
+void ExecutionContext::holdWith(int arm) { wiring_.watch.arm(wiring_.world, arm); }
+
+ExecutionStatus ExecutionContext::transfer(const Observation& from, const geometry::Pose& to,
+                                           ExecutionResult& result) {
+  if (holdingArm() != from.arm) holdWith(from.arm);
+  const auto t0 = std::chrono::steady_clock::now();
+  const motion::MotionPlan plan = planTransfer(from.arm, from.q, from.needle, to, from.tip_T_needle,
+                                               joints(otherArm(from.arm)));
+  result.replanning_time += secondsSince(t0);
+  if (!plan.ok()) {
+    result.detail = "transfer not plannable: " + plan.detail;
+    return ExecutionStatus::kCorrectionFailed;
+  }
+  return follow(plan.trajectory, result);
+}
+
+ExecutionStatus ExecutionContext::handoffTo(int grasp, bool last_handoff, ExecutionResult& result) {
+  if (grasp < 0 || grasp >= wiring_.validity.graspCount()) {
+    result.detail = "handoff: no grasp " + std::to_string(grasp);
+    return ExecutionStatus::kCorrectionFailed;
+  }
+  const int giving = holdingArm() >= 0 ? holdingArm() : 0;
+  const int receiving = otherArm(giving);
+  const Observation obs = observe(giving);
+  const auto t0 = std::chrono::steady_clock::now();
+  const motion::HandoffPlan plan =
+      planHandoff(receiving, joints(receiving), obs.q, obs.needle, graspTransform(grasp));
+  result.replanning_time += secondsSince(t0);
+  if (!plan.ok()) {
+    result.detail = "handoff not plannable: " + plan.detail;
+    return ExecutionStatus::kCorrectionFailed;
+  }
+  return runHandoff(plan, receiving, last_handoff, RetreatPolicy::kCheckObservedNeedle, result);
+}
+
+ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, int receiving,
+                                             bool last_handoff, RetreatPolicy retreat,
+                                             ExecutionResult& result) {
+  const int giving = otherArm(receiving);
+  holdWith(giving);
+  const bool injects = !last_handoff && wiring_.perturbation.injects();
+  motion::HandoffHooks hooks;
+  hooks.monitor = [&](const sim::World& w, int holding) { return wiring_.watch.check(w, holding); };
+  hooks.after_release = [&](sim::World& w, const grasp::ClosureReport& closure) {
+    wiring_.perturbation.onRelease(w, receiving, wiring_.grasps, closure.arc_angle, last_handoff,
+                                   wiring_.log);
+    // The receiving grasp is watched from here on: the release and the injection are not slip.
+    wiring_.watch.arm(w, receiving);
+  };
+  if (retreat == RetreatPolicy::kCheckObservedNeedle) {
+    hooks.before_park = [&](sim::World&, motion::HandoffPlan& p) { recheckPark(*this, giving, p); };
+  }
+  const motion::HandoffResult r = motion::runHandoff(wiring_.world, wiring_.setup, plan, receiving,
+                                                     wiring_.grasps, wiring_.closure, hooks);
+  if (r.stopped) return watchStatus(result);
+  ++result.handoffs;
+  log(std::string("closure PSM") + std::to_string(receiving + 1) + ": " +
+      grasp::toString(r.closure.kind) +
+      (r.closure.reason.empty() ? "" : " (" + r.closure.reason + ")") +
+      format(", squeeze %.1f N, depth %.2f mm", r.closure.squeeze,
+             1e3 * r.closure.depth_from_jaw_tip));
+  if (r.closure.kind == grasp::ClosureKind::kMissed) {
+    result.detail = "missed grasp: " + r.closure.reason;
+    return ExecutionStatus::kMissedGrasp;
+  }
+  result.releases.push_back({result.handoffs, receiving, injects, r.snap});
+  log("release: needle moved " +
+      format("%.4f rad in the receiving jaws (Z_p %.2f, R_p %.2f, ", r.snap.angle, r.snap.normal,
+             r.snap.radial) +
+      format("T_p %.2f), %.3f mm at the grasp point", r.snap.tangent, 1e3 * r.snap.displacement));
+  return ExecutionStatus::kCompleted;
+}
+
+ExecutionStatus ExecutionContext::follow(const motion::JointTrajectory& trajectory,
+                                         ExecutionResult& result) {
+  const int holding = holdingArm();
+  if (!motion::execute(wiring_.world, trajectory, wiring_.setup.limits,
+                       wiring_.watch.monitor(holding))) {
+    return watchStatus(result);
+  }
+  return ExecutionStatus::kCompleted;
+}
+
+ExecutionStatus ExecutionContext::stepJoints(int arm, const robot::JointVector& q,
+                                             std::optional<double> jaw, int steps,
+                                             ExecutionResult& result) {
+  wiring_.world.setServoTarget(arm, q);
+  if (jaw) wiring_.world.setJawTarget(arm, *jaw);
+  const int holding = holdingArm();
+  for (int i = 0; i < steps; ++i) {
+    wiring_.world.step();
+    if (holding >= 0 && !wiring_.watch.check(wiring_.world, holding)) return watchStatus(result);
+  }
+  return ExecutionStatus::kCompleted;
+}
+
+ExecutionStatus ExecutionContext::watchStatus(ExecutionResult& result) {
+  const int arm = wiring_.watch.holdingArm();
+  switch (wiring_.watch.verdict()) {
+    case grasp::HoldVerdict::kHolding:
+      return ExecutionStatus::kCompleted;
+    case grasp::HoldVerdict::kSlipped: {
+      const std::string against = sim::otherNeedleContacts(wiring_.world, arm);
+      result.detail = "PSM" + std::to_string(arm + 1) +
+                      format("'s grasp slipped %.2f mm / %.3f rad",
+                             1e3 * wiring_.watch.slip().position, wiring_.watch.slip().rotation) +
+                      (against.empty() ? "" : " (the needle touches " + against + ")");
+    }
+      log(result.detail);
+      return ExecutionStatus::kInsecureGrasp;
+    case grasp::HoldVerdict::kDropped:
+      result.detail = "needle dropped: neither jaw holds it";
+      log(result.detail);
+      return ExecutionStatus::kDropped;
+  }
+  return ExecutionStatus::kCompleted;
+}
+
+ExecutionStatus ExecutionContext::checkHeld(int arm, ExecutionResult& result) {
+  if (!sim::holdsNeedle(wiring_.world, arm, wiring_.closure.min_normal_force)) {
+    result.detail = "needle not held by PSM" + std::to_string(arm + 1);
+    return ExecutionStatus::kDropped;
+  }
+  return ExecutionStatus::kCompleted;
+}
+
+void ExecutionContext::log(std::string text) { wiring_.log.add(wiring_.world, std::move(text)); }
+
+}  // namespace needlebench::execution
