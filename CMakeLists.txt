@@ -62,6 +62,8 @@ target_link_libraries(needlebench_lib PUBLIC
   ${MUJOCO_LIBRARY} Eigen3::Eigen ${OMPL_LIBRARY} yaml-cpp ${OpenCV_LIBS}
   nlohmann_json::nlohmann_json Threads::Threads OSMesa)
 
+option(NB_EXAMPLES "Build examples/executors into the needlebench binary" ON)
+
 # The command line: a library of its commands, and the binary (app/) that builds the executor
 # registry and calls it.
 file(GLOB NB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
@@ -72,6 +74,11 @@ target_link_libraries(needlebench_cli PUBLIC needlebench_lib CLI11::CLI11)
 add_executable(needlebench ${CMAKE_SOURCE_DIR}/app/needlebench.cpp)
 target_compile_options(needlebench PRIVATE ${NB_WARNINGS})
 target_link_libraries(needlebench PRIVATE needlebench_cli)
+if(NB_EXAMPLES)
+  add_subdirectory(examples/executors)
+  target_link_libraries(needlebench PRIVATE nb_example_executors)
+  target_compile_definitions(needlebench PRIVATE NB_WITH_EXAMPLES=1)
+endif()
 
 # Benchmarks (Google Benchmark), one executable.
 file(GLOB NB_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)

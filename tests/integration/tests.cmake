@@ -81,7 +81,27 @@ add_test(NAME it_bad_grid_value
          COMMAND ${NB_BASH} ${NB_IT_DIR}/bad_experiment.sh grid_value ${CMAKE_BINARY_DIR}
                  ${NB_EXE})
 
-set(NB_IT_TESTS it_render_frame it_bad_camera it_missing_model it_malformed_yaml it_unknown_key
+# (e) Executors chosen by name in YAML: the C++ example, a Python executor in the CLI.
+set(NB_EXECUTORS ${NB_BASH} ${NB_IT_DIR}/executors.sh)
+set(NB_IT_EXECUTOR_TESTS "")
+if(NB_EXAMPLES)
+  add_test(NAME it_example_executor
+           COMMAND ${NB_EXECUTORS} cpp ${CMAKE_BINARY_DIR}/it_example_executor ${NB_EXE}
+                   ${CMAKE_SOURCE_DIR})
+  list(APPEND NB_IT_EXECUTOR_TESTS it_example_executor)
+endif()
+if(NB_PYTHON)
+  add_test(NAME it_python_executor
+           COMMAND ${NB_EXECUTORS} python ${CMAKE_BINARY_DIR}/it_python_executor ${NB_EXE}
+                   ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/it_sharding/reference)
+  set_tests_properties(it_python_executor PROPERTIES FIXTURES_REQUIRED nb_smoke_reference)
+  add_test(NAME it_python_bad_module
+           COMMAND ${NB_EXECUTORS} bad_python ${CMAKE_BINARY_DIR}/it_python_bad ${NB_EXE}
+                   ${CMAKE_SOURCE_DIR})
+  list(APPEND NB_IT_EXECUTOR_TESTS it_python_executor it_python_bad_module)
+endif()
+
+set(NB_IT_TESTS ${NB_IT_EXECUTOR_TESTS} it_render_frame it_bad_camera it_missing_model it_malformed_yaml it_unknown_key
     it_plan_without_seed it_model_write it_plan_json it_trial_frames it_smoke_reference
     it_shard_parallel_merge it_merge_refusals it_shard_killed_resumed it_plot_grid it_bad_shard
     it_malformed_shard it_bad_grid_value)
