@@ -30,6 +30,18 @@ include(GoogleTest)
 
 set(NB_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion)
 
+# Python: the needlebench module and Python executors (also inside the CLI), with pybind11.
+# Debian's numpy, pytest and matplotlib are for /usr/bin/python3, so that one is preferred.
+if(EXISTS /usr/bin/python3 AND NOT DEFINED PYTHON_EXECUTABLE)
+  set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for the needlebench module")
+endif()
+find_package(pybind11 CONFIG QUIET)
+option(NB_PYTHON "Build the Python module and Python executors (needs pybind11)" ${pybind11_FOUND})
+if(NB_PYTHON AND NOT pybind11_FOUND)
+  message(FATAL_ERROR "NB_PYTHON=ON but pybind11 was not found (Debian: pybind11-dev python3-dev)")
+endif()
+option(NB_EXAMPLES "Build examples/executors into the needlebench binary" ON)
+
 # One library: every module folder under src/ except the CLI. Shared, so that the CLI, the
 # Python module and an embedded interpreter in the CLI all use one copy of it.
 file(GLOB_RECURSE NB_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
@@ -62,8 +74,6 @@ target_link_libraries(needlebench_lib PUBLIC
   ${MUJOCO_LIBRARY} Eigen3::Eigen ${OMPL_LIBRARY} yaml-cpp ${OpenCV_LIBS}
   nlohmann_json::nlohmann_json Threads::Threads OSMesa)
 
-option(NB_EXAMPLES "Build examples/executors into the needlebench binary" ON)
-
 # The command line: a library of its commands, and the binary (app/) that builds the executor
 # registry and calls it.
 file(GLOB NB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
@@ -71,13 +81,24 @@ add_library(needlebench_cli STATIC ${NB_CLI_SOURCES})
 target_compile_options(needlebench_cli PRIVATE ${NB_WARNINGS})
 target_link_libraries(needlebench_cli PUBLIC needlebench_lib CLI11::CLI11)
 
+if(NB_EXAMPLES)
+  add_subdirectory(examples/executors)
+endif()
+if(NB_PYTHON)
+  add_subdirectory(python)
+endif()
+
 add_executable(needlebench ${CMAKE_SOURCE_DIR}/app/needlebench.cpp)
 target_compile_options(needlebench PRIVATE ${NB_WARNINGS})
 target_link_libraries(needlebench PRIVATE needlebench_cli)
 if(NB_EXAMPLES)
-  add_subdirectory(examples/executors)
   target_link_libraries(needlebench PRIVATE nb_example_executors)
   target_compile_definitions(needlebench PRIVATE NB_WITH_EXAMPLES=1)
+endif()
+if(NB_PYTHON)
+  target_link_libraries(needlebench PRIVATE needlebench_python pybind11::embed)
+  target_compile_definitions(needlebench PRIVATE NB_WITH_PYTHON=1
+                             NB_PYTHON_DIR="${CMAKE_BINARY_DIR}/python")
 endif()
 
 # Benchmarks (Google Benchmark), one executable.

@@ -1,0 +1,27 @@
+# experiments/smoke.yaml with its LPC row run by the Python LPC (lpc_executor.py, beside this
+# file): the same conditions, seeds and trials, so condition 1 reproduces smoke's LPC trials.
+#   build/needlebench run examples/python/smoke_python.yaml --condition 1 --out out/py_lpc
+name: smoke
+title: "Smoke test, LPC in Python"
+master_seed: 2020
+trials: 6
+
+executor:
+  type: lpc
+
+perturbation:
+  enabled: true
+  magnitude: 0.2
+  jitter: 0.01
+
+report:
+  column: "Executor"
+  control_condition: 0
+
+conditions:
+  - label: "open loop"
+    executor: {type: open_loop}
+  - label: "LPC"
+    executor: {type: python, module: lpc_executor.py, class: PythonLPC}
+  - label: "global replanning"
+    executor: {type: global_replan}

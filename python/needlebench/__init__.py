@@ -1,0 +1,38 @@
+"""needlebench from Python: experiments, batches, one trial step by step, Python executors.
+
+Built by the CMake build into BUILD/python (import with PYTHONPATH=BUILD/python, using the
+Python the build found, /usr/bin/python3 on Debian). See python/README.md.
+
+    import needlebench
+    exp = needlebench.load_experiment("experiments/smoke.yaml")     # InputError on bad input
+    records = needlebench.run_batch(exp, out="out/py", jobs=2)      # trials.jsonl records
+    trial = needlebench.Trial(exp, condition=1)
+    obs = trial.reset(seed=123)                                     # estimate, joints, contacts
+    trial.handoff_to(grasp=5)                                       # a primitive
+    trial.outcome()["outcome"]                                      # the runner's verdict
+"""
+
+from ._core import (  # noqa: F401
+    Context,
+    Experiment,
+    ExecutorRegistry,
+    HandoffPlan,
+    HybridPath,
+    HybridState,
+    InputError,
+    JointTrajectory,
+    MotionPlan,
+    Observation,
+    Segment,
+    SimulationError,
+    Status,
+    Trial,
+    interpolate,
+    load_experiment,
+    pose_error,
+    registry,
+    run_batch,
+    run_trial,
+)
+from .records import read_trials, rows  # noqa: F401
+from .env import HandoffEnv  # noqa: F401

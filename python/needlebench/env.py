@@ -1,0 +1,66 @@
+"""A small gym-style environment over the step API (no gymnasium dependency).
+
+    env = needlebench.HandoffEnv("experiments/smoke.yaml", condition=1)
+    obs, info = env.reset(seed=7)
+    obs, reward, terminated, truncated, info = env.step({"type": "handoff", "grasp": 3})
+
+Actions are dicts:
+    {"type": "joints", "arm": 0|1, "q": 6 numbers, "jaw": rad or None, "steps": k}
+    {"type": "transfer", "to": 4x4 world_T_needle}
+    {"type": "handoff", "grasp": index, "last_handoff": bool}
+The observation is Trial.observe(): "needle" (the tracker's 4x4 estimate), "joints" (2x6
+readings), "contacts" (per-arm holds/squeeze/jaw), "holding_arm", "time", plus "goal" (the goal
+state's needle pose, 4x4) and "goal_arm". Reward: 1 when an episode ends in success (the
+runner's classification, outcome "S"), else 0. An episode terminates at the first failed
+command or once the runner would classify the trial a success; it is truncated after
+max_steps actions. info holds the runner's record of the trial as it stands.
+
+With gymnasium installed, one line makes it a gymnasium.Env:
+    class Env(needlebench.HandoffEnv, gymnasium.Env): pass
+"""
+
+from . import _core
+
+
+class HandoffEnv:
+    def __init__(self, experiment, condition=0, max_steps=50):
+        self.trial = _core.Trial(experiment, condition)
+        self.max_steps = max_steps
+        self.steps = 0
+
+    def _observation(self):
+        obs = self.trial.observe()
+        goal = self.trial.goal
+        obs["goal"] = goal.needle
+        obs["goal_arm"] = goal.arm
+        return obs
+
+    def reset(self, seed=None, options=None):
+        trial = (options or {}).get("trial", 0)
+        self.trial.reset(seed=seed, trial=trial)
+        self.steps = 0
+        return self._observation(), {"record": self.trial.outcome(), "ready": self.trial.ready}
+
+    def step(self, action):
+        kind = action.get("type")
+        if kind == "joints":
+            status = self.trial.step_joints(action["arm"], action["q"], action.get("jaw"),
+                                            action.get("steps", 1))
+        elif kind == "transfer":
+            status = self.trial.transfer_to(action["to"])
+        elif kind == "handoff":
+            status = self.trial.handoff_to(action["grasp"], action.get("last_handoff", False))
+        else:
+            raise ValueError(f"unknown action type {kind!r} (joints, transfer or handoff)")
+        self.steps += 1
+        record = self.trial.outcome()
+        failed = status != _core.Status.COMPLETED
+        success = not failed and record["outcome"] == "S"
+        terminated = failed or success
+        truncated = not terminated and self.steps >= self.max_steps
+        reward = 1.0 if success else 0.0
+        return self._observation(), reward, terminated, truncated, {"record": record,
+                                                                    "status": status.name}
+
+    def render(self, camera="endo_left", width=640, height=480):
+        return self.trial.render(camera, width, height)

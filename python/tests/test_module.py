@@ -1,0 +1,130 @@
+"""The needlebench module: import, strict input, records, the step API, rendering, the env."""
+
+import numpy as np
+import pytest
+
+import needlebench as nb
+
+from conftest import SOURCE
+
+SMOKE = str(SOURCE / "experiments" / "smoke.yaml")
+
+
+def test_import_exposes_the_api_and_the_registry():
+    assert nb.registry.names() == ["open_loop", "lpc", "global_replan", "python"]
+    exp = nb.load_experiment(SMOKE)
+    assert exp.name == "smoke" and exp.trials == 6
+    assert exp.conditions == ["open loop", "LPC", "global replanning"]
+    assert exp.executor(1)["type"] == "lpc"
+    assert exp.executor(1)["max_iterations"] == 50
+    assert exp.seed_of(1, 0) != exp.seed_of(1, 1)
+
+
+def error_of(path):
+    with pytest.raises(nb.InputError) as e:
+        nb.load_experiment(path)
+    return str(e.value)
+
+
+def test_bad_input_raises_with_file_line_column_and_key(write, tmp_path):
+    p = write("bad.yaml", "name: b\nconditions:\n  - label: a\n    executor: {type: lpc, bogus: 1}\n")
+    assert error_of(p) == p + (":4:27: key 'conditions[0].executor.bogus': unknown key (expected "
+                               "one of: type, epsilon_position, epsilon_rotation, same_rs_rotation, "
+                               "same_rs_insertion, step_length, step_rotation, max_iterations)")
+    p = write("type.yaml", "name: b\nexecutor: {type: closed_loop}\nconditions: [{label: a}]\n")
+    assert error_of(p) == p + (":2:18: key 'executor.type': expected one of open_loop, lpc, "
+                               "global_replan, python, got 'closed_loop'")
+    p = write("range.yaml", "name: b\nexecutor: {max_iterations: 0}\nconditions: [{label: a}]\n")
+    assert ":2:28: key 'executor.max_iterations': must be in [1, 1000], got 0" in error_of(p)
+    # A Python executor's own keys: the module must exist and hold the class.
+    p = write("nomod.yaml", "name: b\nexecutor: {type: python, module: nope.py, class: X}\n"
+              "conditions: [{label: a}]\n")
+    assert ":2:34: key 'executor.module': no such file 'nope.py'" in error_of(p)
+    (tmp_path / "ex.py").write_text("class Other:\n    def run(self, plan, ctx):\n        pass\n")
+    p = write("nocls.yaml", "name: b\nexecutor: {type: python, module: ex.py, class: X}\n"
+              "conditions: [{label: a}]\n")
+    assert ":2:48: key 'executor.class': no class 'X' in" in error_of(p)
+    p = write("noreq.yaml", "name: b\nexecutor: {type: python, class: Other}\n"
+              "conditions: [{label: a}]\n")
+    assert "key 'executor.module': required key missing (executor type 'python')" in error_of(p)
+    (tmp_path / "broken.py").write_text("import nonexistent_module_xyz\n")
+    p = write("broken.yaml", "name: b\nexecutor: {type: python, module: broken.py, class: X}\n"
+              "conditions: [{label: a}]\n")
+    assert ":2:34: key 'executor.module': cannot import" in error_of(p)
+    assert error_of(p).endswith("No module named 'nonexistent_module_xyz'")  # one line
+    with pytest.raises(nb.InputError):
+        nb.load_experiment(str(tmp_path / "missing.yaml"))
+    with pytest.raises(nb.InputError, match="condition 7"):
+        nb.Trial(SMOKE, condition=7)
+
+
+def test_records_are_dicts_and_rows_are_flat():
+    r = nb.run_trial(SMOKE, condition=0, trial=4)
+    assert r["experiment"] == "smoke" and r["condition"] == 0 and r["trial"] == 4
+    assert r["outcome"] in "SFIMDTE"
+    row = nb.rows([r])[0]
+    assert all(not isinstance(v, (list, dict)) for v in row.values())
+    assert row["releases"] == len(r["releases"])
+
+
+def episode(seed, render_midway):
+    """A reset, raw joint targets, a transfer primitive; what was observed along the way."""
+    exp = nb.load_experiment(SMOKE)
+    exp.set("tracker.sigma_depth=0.001")  # observations draw from the tracker's stream
+    t = nb.Trial(exp, condition=1)
+    seen = [t.reset(seed=seed)]
+    assert t.ready and t.seed == seed
+    arm = seen[0]["holding_arm"]
+    q = seen[0]["joints"][arm] + np.array([0.01, -0.01, 0.0, 0.02, 0.0, 0.0])
+    assert t.step_joints(arm, q, steps=200) == nb.Status.COMPLETED
+    if render_midway:
+        rgb = t.render("endo_left", 160, 120)
+        depth = t.render_depth("endo_left", 160, 120)
+        assert rgb.shape == (120, 160, 3) and rgb.dtype == np.uint8
+        assert depth.shape == (120, 160) and depth.dtype == np.float32
+        assert rgb.max() > 0 and np.isfinite(depth).any() and np.nanmin(depth) > 0
+    seen.append(t.observe())
+    target = t.start.needle.copy()
+    target[2, 3] += 0.002
+    seen.append(t.transfer_to(target))
+    seen.append(t.observe())
+    seen.append(t.outcome())
+    return seen
+
+
+def same(a, b):
+    if isinstance(a, dict):
+        keys = set(a) - {"wall_time", "planning_time", "replanning_time"}
+        return keys == set(b) - {"wall_time", "planning_time", "replanning_time"} and all(
+            same(a[k], b[k]) for k in keys)
+    if isinstance(a, (list, tuple)):
+        return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
+    if isinstance(a, np.ndarray):
+        return np.array_equal(a, b)
+    return a == b
+
+
+def test_step_api_is_deterministic_for_a_seed_and_rendering_changes_nothing():
+    seed = nb.load_experiment(SMOKE).seed_of(1, 0)
+    a = episode(seed, render_midway=True)
+    b = episode(seed, render_midway=False)
+    assert same(a, b)
+    assert a[-1]["seed"] == seed and a[-1]["outcome"] in "SFIMDTE"
+    c = episode(seed + 1, render_midway=False)
+    assert not np.array_equal(a[0]["needle"], c[0]["needle"])
+
+
+def test_env_is_gym_style():
+    env = nb.HandoffEnv(SMOKE, condition=1, max_steps=2)
+    obs, info = env.reset(seed=11)
+    assert set(obs) >= {"needle", "joints", "contacts", "goal", "goal_arm", "time"}
+    assert obs["joints"].shape == (2, 6) and info["ready"]
+    arm = obs["holding_arm"]
+    action = {"type": "joints", "arm": arm, "q": obs["joints"][arm], "steps": 20}
+    obs, reward, terminated, truncated, info = env.step(action)
+    assert reward in (0.0, 1.0) and not terminated and not truncated
+    assert info["status"] == "COMPLETED" and info["record"]["outcome"] in "SFIMDTE"
+    obs, reward, terminated, truncated, info = env.step(action)
+    assert truncated  # max_steps reached without an end
+    with pytest.raises(ValueError):
+        env.step({"type": "fly"})
