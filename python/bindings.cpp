@@ -406,19 +406,24 @@ void defineModule(py::module_& m) {
           "Primitive 1: the held needle from the observed pose to `to`")
       .def(
           "handoff_to",
-          [](H& h, int grasp, bool last) { return h.get().handoffTo(grasp, last, h.result); },
+          [](H& h, int grasp, bool last, bool last_segment) {
+            return h.get().handoffTo(grasp, last, last_segment, h.result);
+          },
           Release(), py::arg("grasp"), py::arg("last_handoff") = false,
-          "Primitive 2: hand the needle to the other arm with grasp index `grasp`")
+          py::arg("last_segment") = false,
+          "Primitive 2: hand the needle to the other arm with grasp index `grasp` (no injected "
+          "perturbation when last_handoff; the giving arm does not park when last_segment)")
       .def(
           "run_handoff",
-          [](H& h, const motion::HandoffPlan& plan, int receiving, bool last, bool check) {
-            return h.get().runHandoff(plan, receiving, last,
+          [](H& h, const motion::HandoffPlan& plan, int receiving, bool last, bool last_segment,
+             bool check) {
+            return h.get().runHandoff(plan, receiving, last, last_segment,
                                       check ? execution::RetreatPolicy::kCheckObservedNeedle
                                             : execution::RetreatPolicy::kAsPlanned,
                                       h.result);
           },
           Release(), py::arg("plan"), py::arg("receiving"), py::arg("last_handoff"),
-          py::arg("check_observed_needle") = true)
+          py::arg("last_segment"), py::arg("check_observed_needle") = true)
       .def(
           "follow",
           [](H& h, const motion::JointTrajectory& t) { return h.get().follow(t, h.result); },
@@ -597,13 +602,14 @@ void defineModule(py::module_& m) {
           py::arg("to"), "Primitive 1 from the current estimate")
       .def(
           "handoff_to",
-          [](StepTrial& t, int grasp, bool last) {
+          [](StepTrial& t, int grasp, bool last, bool last_segment) {
             py::gil_scoped_release release;
             return t.command([&](execution::ExecutionContext& ctx, execution::ExecutionResult& r) {
-              return ctx.handoffTo(grasp, last, r);
+              return ctx.handoffTo(grasp, last, last_segment, r);
             });
           },
-          py::arg("grasp"), py::arg("last_handoff") = false, "Primitive 2")
+          py::arg("grasp"), py::arg("last_handoff") = false, py::arg("last_segment") = false,
+          "Primitive 2")
       .def(
           "step_joints",
           [](StepTrial& t, int arm, const Eigen::VectorXd& q, std::optional<double> jaw,

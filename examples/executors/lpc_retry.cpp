@@ -47,7 +47,7 @@ ExecutionResult LpcRetryExecutor::run(const planning::HybridPath& plan,
                       "CorrectHandoff failed: " + result.detail);
       }
       const bool last = execution::isLastHandoff(plan, k);
-      ExecutionStatus st = ctx.runHandoff(path, target.arm, last,
+      ExecutionStatus st = ctx.runHandoff(path, target.arm, last, target_is_goal,
                                           execution::RetreatPolicy::kCheckObservedNeedle, result);
       for (int attempt = 1; st == ExecutionStatus::kMissedGrasp && attempt <= retries_; ++attempt) {
         // The giving arm still holds the needle; the receiving jaws closed on nothing. Plan a
@@ -61,8 +61,8 @@ ExecutionResult LpcRetryExecutor::run(const planning::HybridPath& plan,
                 (retry.ok() ? "" : ": no handoff plannable (" + retry.detail + ")"));
         if (!retry.ok()) break;
         ++result.corrections;
-        st = ctx.runHandoff(retry, target.arm, last, execution::RetreatPolicy::kCheckObservedNeedle,
-                            result);
+        st = ctx.runHandoff(retry, target.arm, last, target_is_goal,
+                            execution::RetreatPolicy::kCheckObservedNeedle, result);
       }
       if (st != ExecutionStatus::kCompleted) return failed(result, st, result.detail);
     }

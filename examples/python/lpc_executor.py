@@ -83,7 +83,7 @@ class PythonLPC:
             if path is None:
                 return self.fail(ctx, FAILED, "CorrectHandoff failed: " + ctx.detail)
             last = "handoff" not in primitives[k + 1:]
-            status = ctx.run_handoff(path, target.arm, last)
+            status = ctx.run_handoff(path, target.arm, last, is_goal)
             if status != COMPLETED:
                 return status
             ctx.hold_with(target.arm)

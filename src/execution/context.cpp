@@ -54,6 +54,7 @@ Observation ExecutionContext::observe(int arm) {
 }
 
 robot::JointVector ExecutionContext::joints(int arm) const { return wiring_.world.armJoints(arm); }
+double ExecutionContext::jaw(int arm) const { return wiring_.world.jawAngle(arm); }
 
 ContactSummary ExecutionContext::contacts() const {
   ContactSummary c;
@@ -86,10 +87,12 @@ motion::MotionPlan ExecutionContext::planTransfer(int arm, const robot::JointVec
                                                   const geometry::Pose& from,
                                                   const geometry::Pose& to,
                                                   const geometry::Pose& tip_T_needle,
-                                                  const robot::JointVector& q_other) {
+                                                  const robot::JointVector& q_other,
+                                                  double jaw_other) {
   motion::CheckContext check;
   check.checker = &wiring_.validity.checker();
   check.scene.q[static_cast<std::size_t>(otherArm(arm))] = q_other;
+  check.scene.jaw[static_cast<std::size_t>(otherArm(arm))] = jaw_other;
   check.scene.touch[static_cast<std::size_t>(arm)] = motion::NeedleTouch::kHand;
   check.needle_follows_frame = true;
   return motion::planCartesian(wiring_.setup, arm, q_start, from, to, tip_T_needle, check);
@@ -139,7 +142,7 @@ ExecutionStatus ExecutionContext::transfer(const Observation& from, const geomet
   if (holdingArm() != from.arm) holdWith(from.arm);
   const auto t0 = std::chrono::steady_clock::now();
   const motion::MotionPlan plan = planTransfer(from.arm, from.q, from.needle, to, from.tip_T_needle,
-                                               joints(otherArm(from.arm)));
+                                               joints(otherArm(from.arm)), jaw(otherArm(from.arm)));
   result.replanning_time += secondsSince(t0);
   if (!plan.ok()) {
     result.detail = "transfer not plannable: " + plan.detail;
@@ -148,7 +151,8 @@ ExecutionStatus ExecutionContext::transfer(const Observation& from, const geomet
   return follow(plan.trajectory, result);
 }
 
-ExecutionStatus ExecutionContext::handoffTo(int grasp, bool last_handoff, ExecutionResult& result) {
+ExecutionStatus ExecutionContext::handoffTo(int grasp, bool last_handoff, bool last_segment,
+                                            ExecutionResult& result) {
   if (grasp < 0 || grasp >= wiring_.validity.graspCount()) {
     result.detail = "handoff: no grasp " + std::to_string(grasp);
     return ExecutionStatus::kCorrectionFailed;
@@ -164,16 +168,18 @@ ExecutionStatus ExecutionContext::handoffTo(int grasp, bool last_handoff, Execut
     result.detail = "handoff not plannable: " + plan.detail;
     return ExecutionStatus::kCorrectionFailed;
   }
-  return runHandoff(plan, receiving, last_handoff, RetreatPolicy::kCheckObservedNeedle, result);
+  return runHandoff(plan, receiving, last_handoff, last_segment,
+                    RetreatPolicy::kCheckObservedNeedle, result);
 }
 
 ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, int receiving,
-                                             bool last_handoff, RetreatPolicy retreat,
-                                             ExecutionResult& result) {
+                                             bool last_handoff, bool last_segment,
+                                             RetreatPolicy retreat, ExecutionResult& result) {
   const int giving = otherArm(receiving);
   holdWith(giving);
   const bool injects = !last_handoff && wiring_.perturbation.injects();
   motion::HandoffHooks hooks;
+  hooks.park_giver = !last_segment;
   hooks.monitor = [&](const sim::World& w, int holding) { return wiring_.watch.check(w, holding); };
   hooks.after_release = [&](sim::World& w, const grasp::ClosureReport& closure) {
     wiring_.perturbation.onRelease(w, receiving, wiring_.grasps, closure.arc_angle, last_handoff,

@@ -208,6 +208,7 @@ class ExecutionContext {
   // The estimate, `arm`'s joint readings and the grasp they imply.
   Observation observe(int arm);
   robot::JointVector joints(int arm) const;  // joint readings
+  double jaw(int arm) const;                 // rad, jaw opening reading
   ContactSummary contacts() const;
   double time() const;  // s of simulated time
   const ExecutorParams& params() const { return params_; }
@@ -224,11 +225,12 @@ class ExecutionContext {
 
   // ---- Planning (nothing moves) -------------------------------------------------------------
   // A straight-line transfer of the needle held by `arm` (grasp tip_T_needle) from `from` to
-  // `to`, starting at joints q_start, collision-checked with the other arm at q_other.
+  // `to`, starting at joints q_start, collision-checked with the other arm at q_other with its
+  // jaw opened jaw_other (rad).
   motion::MotionPlan planTransfer(int arm, const robot::JointVector& q_start,
                                   const geometry::Pose& from, const geometry::Pose& to,
                                   const geometry::Pose& tip_T_needle,
-                                  const robot::JointVector& q_other);
+                                  const robot::JointVector& q_other, double jaw_other = 0.0);
   // A handoff to `receiving` (now at q_receiving) of the needle at pose `needle`, held by the
   // other arm at q_giving, taken with grasp needle_T_tip.
   motion::HandoffPlan planHandoff(int receiving, const robot::JointVector& q_receiving,
@@ -258,13 +260,15 @@ class ExecutionContext {
   // Primitive 2: plans a handoff of the needle from the holding arm to the other arm with grasp
   // index `grasp`, at the observed needle pose, and runs it (closure, release, park).
   // `last_handoff`: no perturbation is injected at its release (the paper's protocol).
-  ExecutionStatus handoffTo(int grasp, bool last_handoff, ExecutionResult& result);
+  // `last_segment`: nothing follows, so the giving arm stays backed off, open, instead of parking.
+  ExecutionStatus handoffTo(int grasp, bool last_handoff, bool last_segment,
+                            ExecutionResult& result);
   // A planned handoff to `receiving`. A missed closure returns kMissedGrasp with the giving arm
   // still holding and the receiving jaws closed; a held one releases, perturbs (unless
-  // last_handoff), parks the giving arm (with kCheckObservedNeedle: checked against the observed
-  // needle and replanned when it would hit it) and records the release.
+  // last_handoff), parks the giving arm unless last_segment (with kCheckObservedNeedle: checked
+  // against the observed needle and replanned when it would hit it) and records the release.
   ExecutionStatus runHandoff(const motion::HandoffPlan& plan, int receiving, bool last_handoff,
-                             RetreatPolicy retreat, ExecutionResult& result);
+                             bool last_segment, RetreatPolicy retreat, ExecutionResult& result);
   // A joint-space trajectory of one arm (servo with velocity feed-forward, then settle).
   ExecutionStatus follow(const motion::JointTrajectory& trajectory, ExecutionResult& result);
   // Raw control: sets `arm`'s servo target (and, when given, its jaw target) and steps the

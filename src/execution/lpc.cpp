@@ -79,7 +79,8 @@ bool correctTransfer(ExecutionContext& ctx, const HybridState& target, bool targ
     const Pose next = geometry::interpolate(obs.needle, target.needle, s);
     const auto t0 = std::chrono::steady_clock::now();
     const motion::MotionPlan step =
-        ctx.planTransfer(arm, obs.q, obs.needle, next, obs.tip_T_needle, ctx.joints(otherArm(arm)));
+        ctx.planTransfer(arm, obs.q, obs.needle, next, obs.tip_T_needle, ctx.joints(otherArm(arm)),
+                         ctx.jaw(otherArm(arm)));
     result.replanning_time += secondsSince(t0);
     if (!step.ok()) {
       ctx.log("CorrectTransfer: step invalid (" + step.detail + "), " +
