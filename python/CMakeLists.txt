@@ -31,10 +31,9 @@ endforeach()
 add_custom_target(needlebench_py_package ALL DEPENDS ${NB_PY_COPIED})
 add_dependencies(needlebench_py_core needlebench_py_package)
 
-# pytest (tests/python via ctest, label python): the module from this build tree.
+# pytest (python/tests via ctest, label python): the module from this build tree.
 add_test(NAME pytest_needlebench
          COMMAND ${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests)
 set_tests_properties(pytest_needlebench PROPERTIES
   LABELS python TIMEOUT 900
-  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;NB_SOURCE_DIR=${CMAKE_SOURCE_DIR};NB_BUILD_DIR=${CMAKE_BINARY_DIR};NB_SMOKE_REFERENCE=${CMAKE_BINARY_DIR}/it_sharding/reference"
-  FIXTURES_REQUIRED nb_smoke_reference)
+  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;NB_SOURCE_DIR=${CMAKE_SOURCE_DIR};NB_BUILD_DIR=${CMAKE_BINARY_DIR}")

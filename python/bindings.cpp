@@ -227,7 +227,12 @@ py::dict observationDict(StepTrial& t) {
   py::dict d;
   if (!s.ready()) return d;
   execution::ExecutionContext& ctx = s.context();
-  d["needle"] = toMatrix(ctx.estimateNeedle());
+  Eigen::Matrix4d needle;
+  {
+    py::gil_scoped_release release;  // a stereo tracker renders and fits
+    needle = toMatrix(ctx.estimateNeedle());
+  }
+  d["needle"] = needle;
   Eigen::Matrix<double, 2, 6> q;
   q.row(0) = ctx.joints(0).transpose();
   q.row(1) = ctx.joints(1).transpose();
@@ -244,6 +249,14 @@ void defineModule(py::module_& m) {
   m.doc() =
       "needlebench: the dual-arm needle handoff testbench (MuJoCo, two dVRK PSMs). See "
       "python/README.md and the needlebench package.";
+
+  // pybind11 looks numpy's C API up once, in a function-local static whose initializer imports
+  // numpy, and an import lets go of the GIL: a first array made on two worker threads at once
+  // deadlocks (one in the static's guard holding the GIL, the other in the import waiting for
+  // it). Make the first arrays here, while the module is imported on one thread.
+  py::array_t<double>(0);
+  py::array_t<float>(0);
+  py::array_t<std::uint8_t>(0);
 
   py::register_exception<util::InputError>(m, "InputError", PyExc_ValueError);
   py::register_exception<util::SimulationError>(m, "SimulationError", PyExc_RuntimeError);
@@ -342,9 +355,10 @@ void defineModule(py::module_& m) {
       m, "Context", "An executor's handle on its trial (execution::ExecutionContext)")
       // Observes.
       .def(
-          "observe", [](H& h, int arm) { return h.get().observe(arm); }, py::arg("arm"),
+          "observe", [](H& h, int arm) { return h.get().observe(arm); }, Release(), py::arg("arm"),
           "The tracker's estimate (one draw), the arm's joint readings and the implied grasp")
-      .def("estimate_needle", [](H& h) { return toMatrix(h.get().estimateNeedle()); })
+      .def(
+          "estimate_needle", [](H& h) { return toMatrix(h.get().estimateNeedle()); }, Release())
       .def(
           "joints", [](H& h, int arm) { return Eigen::VectorXd(h.get().joints(arm)); },
           py::arg("arm"))
