@@ -5,10 +5,6 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
-#include <mujoco/mujoco.h>
-
-#include <atomic>
-#include <chrono>
 #include <cstring>
 #include <optional>
 
@@ -18,7 +14,7 @@
 #include "experiment/batch.hpp"
 #include "experiment/config.hpp"
 #include "experiment/trial.hpp"
-#include "render/offscreen_context.hpp"
+#include "render/render_rig.hpp"
 #include "render/renderer.hpp"
 #include "util/error.hpp"
 
@@ -33,6 +29,13 @@ using execution::ExecutionStatus;
 using Matrix4 = Eigen::MatrixXd;
 
 Eigen::Matrix4d toMatrix(const geometry::Pose& p) { return p.matrix(); }
+robot::JointVector jointsOf(const Eigen::VectorXd& q) {
+  if (q.size() != robot::kArmJoints) {
+    throw std::invalid_argument("joints are 6 numbers, got " + std::to_string(q.size()));
+  }
+  return robot::JointVector(q);
+}
+
 geometry::Pose toPose(const Matrix4& m) {
   if (m.rows() != 4 || m.cols() != 4) {
     throw std::invalid_argument("a pose is a 4x4 array, got " + std::to_string(m.rows()) + "x" +
@@ -162,26 +165,10 @@ class StepTrial {
   py::array_t<std::uint8_t> render(const std::string& camera, int width, int height, bool depth,
                                    py::array_t<float>* depth_out) {
     const sim::World& world = session().world();
-    if (!gl_) gl_ = std::make_unique<render::OffscreenContext>();
-    gl_->makeCurrent();
-    if (!renderer_ || renderer_->width() != width || renderer_->height() != height ||
-        renderer_model_ != world.model()) {
-      renderer_.reset();
-      renderer_ = std::make_unique<render::Renderer>(world.model(), width, height);
-      renderer_model_ = world.model();
-    }
-    // A copy of the state: rendering never touches the simulation.
-    mjData* scratch = mj_makeData(world.model());
-    mj_copyData(scratch, world.model(), world.data());
-    mj_forward(world.model(), scratch);
-    render::Frame frame;
-    try {
-      frame = renderer_->render(world.model(), scratch, camera);
-    } catch (...) {
-      mj_deleteData(scratch);
-      throw;
-    }
-    mj_deleteData(scratch);
+    // The rig renders a copy of the state: rendering never touches the simulation.
+    render::Renderer& renderer =
+        rig_.prepare(world.model(), world.data(), width, height, render::RenderOptions{});
+    const render::Frame frame = renderer.render(world.model(), rig_.scratch(), camera);
     py::array_t<std::uint8_t> rgb({frame.height, frame.width, 3});
     for (int r = 0; r < frame.height; ++r) {
       std::memcpy(rgb.mutable_data(r, 0, 0), frame.rgb.ptr<std::uint8_t>(r),
@@ -217,9 +204,7 @@ class StepTrial {
   ExecutionStatus status_ = ExecutionStatus::kCompleted;
   std::uint64_t seed_ = 0;
   std::optional<std::string> error_;
-  std::unique_ptr<render::OffscreenContext> gl_;
-  std::unique_ptr<render::Renderer> renderer_;
-  const mjModel* renderer_model_ = nullptr;
+  render::RenderRig rig_;  // declared last: its GL objects go before the session's world
 };
 
 py::dict observationDict(StepTrial& t) {
@@ -371,6 +356,64 @@ void defineModule(py::module_& m) {
       .def("working_toward",
            [](H& h, int index, const planning::HybridState& s) { h.get().workingToward(index, s); })
       .def("log", [](H& h, std::string text) { h.get().log(std::move(text)); })
+      // Kinematics (nominal: what the executor believes) and planning; nothing moves.
+      .def(
+          "tool_tip",
+          [](H& h, int arm, const Eigen::VectorXd& q) {
+            const auto& a = h.get().arms();
+            return toMatrix(a.base.at(static_cast<std::size_t>(arm)) *
+                            a.kinematics.forward(jointsOf(q)));
+          },
+          py::arg("arm"), py::arg("q"), "world_T_tip of `arm` at joints q (nominal FK)")
+      .def(
+          "park", [](H& h, int arm) { return Eigen::VectorXd(h.get().arms().park.at(arm)); },
+          py::arg("arm"), "Where the free arm waits")
+      .def(
+          "plan_transfer",
+          [](H& h, int arm, const Eigen::VectorXd& q_start, const Matrix4& from, const Matrix4& to,
+             const Matrix4& tip_T_needle, const Eigen::VectorXd& q_other, double jaw_other) {
+            const auto q0 = jointsOf(q_start);
+            const auto q1 = jointsOf(q_other);
+            py::gil_scoped_release release;
+            return h.get().planTransfer(arm, q0, toPose(from), toPose(to), toPose(tip_T_needle), q1,
+                                        jaw_other);
+          },
+          py::arg("arm"), py::arg("q_start"), py::arg("from_pose"), py::arg("to"),
+          py::arg("tip_T_needle"), py::arg("q_other"), py::arg("jaw_other") = 0.0,
+          "A straight-line transfer as a MotionPlan (follow() runs its trajectory)")
+      .def(
+          "plan_handoff",
+          [](H& h, int receiving, const Eigen::VectorXd& q_receiving,
+             const Eigen::VectorXd& q_giving, const Matrix4& needle, const Matrix4& needle_T_tip) {
+            const auto qr = jointsOf(q_receiving);
+            const auto qg = jointsOf(q_giving);
+            py::gil_scoped_release release;
+            return h.get().planHandoff(receiving, qr, qg, toPose(needle), toPose(needle_T_tip));
+          },
+          py::arg("receiving"), py::arg("q_receiving"), py::arg("q_giving"), py::arg("needle"),
+          py::arg("needle_T_tip"), "A HandoffPlan (run_handoff() runs it)")
+      .def(
+          "why_invalid", [](H& h, const planning::HybridState& s) { return h.get().whyInvalid(s); },
+          py::arg("state"), "Why the planner would reject a state ('' when valid)")
+      .def(
+          "replan",
+          [](H& h, const planning::HybridState& from, const planning::HybridState& goal,
+             const std::optional<Matrix4>& observed_grasp) {
+            std::optional<geometry::Pose> grasp;
+            if (observed_grasp) grasp = toPose(*observed_grasp);
+            planning::PlanResult r;
+            {
+              py::gil_scoped_release release;
+              r = h.get().replan(from, goal, grasp);
+            }
+            ++h.result.replans;
+            h.result.replanning_time += r.planning_time;
+            return py::make_tuple(r.solved, r.solved ? py::cast(r.path) : py::none(), r.failure);
+          },
+          py::arg("from_state"), py::arg("goal"), py::arg("observed_grasp") = py::none(),
+          "(solved, HybridPath or None, failure): a new plan with the trial's planner and its "
+          "generator; with observed_grasp (needle_T_tip) `from_state` may use it as grasp index "
+          "grasp_count")
       // Plans (the original trajectories; Algorithm 2; nothing moves).
       .def(
           "build_segments",
@@ -445,8 +488,7 @@ void defineModule(py::module_& m) {
       .def(
           "step_joints",
           [](H& h, int arm, const Eigen::VectorXd& q, std::optional<double> jaw, int steps) {
-            if (q.size() != robot::kArmJoints) throw std::invalid_argument("q must hold 6 joints");
-            return h.get().stepJoints(arm, robot::JointVector(q), jaw, steps, h.result);
+            return h.get().stepJoints(arm, jointsOf(q), jaw, steps, h.result);
           },
           Release(), py::arg("arm"), py::arg("q"), py::arg("jaw") = py::none(),
           py::arg("steps") = 1, "Raw control: servo targets, then `steps` physics steps")
@@ -628,10 +670,10 @@ void defineModule(py::module_& m) {
           "step_joints",
           [](StepTrial& t, int arm, const Eigen::VectorXd& q, std::optional<double> jaw,
              int steps) {
-            if (q.size() != robot::kArmJoints) throw std::invalid_argument("q must hold 6 joints");
+            const robot::JointVector target = jointsOf(q);
             py::gil_scoped_release release;
             return t.command([&](execution::ExecutionContext& ctx, execution::ExecutionResult& r) {
-              return ctx.stepJoints(arm, robot::JointVector(q), jaw, steps, r);
+              return ctx.stepJoints(arm, target, jaw, steps, r);
             });
           },
           py::arg("arm"), py::arg("q"), py::arg("jaw") = py::none(), py::arg("steps") = 1,

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Reads a run's trials.jsonl and plots it with matplotlib (no notebook):
 success rate per condition with Wilson 95 % intervals, and the outcome classes stacked.
 

@@ -7,7 +7,9 @@
 Actions are dicts:
     {"type": "joints", "arm": 0|1, "q": 6 numbers, "jaw": rad or None, "steps": k}
     {"type": "transfer", "to": 4x4 world_T_needle}
-    {"type": "handoff", "grasp": index, "last_handoff": bool}
+    {"type": "handoff", "grasp": index, "last_handoff": bool, "last_segment": bool}
+      (last_handoff: no injected perturbation at its release; last_segment: the giving arm
+      stays backed off instead of parking)
 The observation is Trial.observe(): "needle" (the tracker's 4x4 estimate), "joints" (2x6
 readings), "contacts" (per-arm holds/squeeze/jaw), "holding_arm", "time", plus "goal" (the goal
 state's needle pose, 4x4) and "goal_arm". Reward: 1 when an episode ends in success (the
@@ -49,7 +51,8 @@ class HandoffEnv:
         elif kind == "transfer":
             status = self.trial.transfer_to(action["to"])
         elif kind == "handoff":
-            status = self.trial.handoff_to(action["grasp"], action.get("last_handoff", False))
+            status = self.trial.handoff_to(action["grasp"], action.get("last_handoff", False),
+                                           action.get("last_segment", False))
         else:
             raise ValueError(f"unknown action type {kind!r} (joints, transfer or handoff)")
         self.steps += 1

@@ -1,6 +1,9 @@
 """A Python executor in a batch: the Python LPC (examples/python/lpc_executor.py) against the C++
 one on the smoke experiment's LPC trials, and the same results at 1 and 2 jobs."""
 
+import subprocess
+import sys
+
 import needlebench as nb
 
 from conftest import SOURCE
@@ -37,8 +40,15 @@ def test_python_lpc_agrees_with_cpp_and_is_independent_of_jobs(tmp_path):
     for k, r in one.items():
         for key in DECIDED:
             assert r[key] == two[k][key], (k, key)
-    # They go into the same tables: the run directory holds the usual records and summary.
-    assert (tmp_path / "jobs2" / "smoke" / "trials.jsonl").exists()
+    # They go into the same tables: the run directory holds the usual records and summary, and
+    # the analysis script reads and plots them.
+    run = tmp_path / "jobs2" / "smoke"
+    assert (run / "summary.md").read_text().count("LPC") >= 1
+    analysis = subprocess.run([sys.executable, str(SOURCE / "examples" / "python" / "analyze.py"),
+                               str(run)], capture_output=True, text=True, check=True)
+    wins = sum(r["outcome"] == "S" for r in two.values())
+    assert ("LPC" in analysis.stdout and " %d/6  S" % wins in analysis.stdout), analysis.stdout
+    assert (run / "analysis.png").stat().st_size > 1000
 
 
 def test_a_python_executor_cannot_declare_success(tmp_path, write):

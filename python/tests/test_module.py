@@ -26,32 +26,38 @@ def error_of(path):
     return str(e.value)
 
 
+# An experiment's `executor:` section (line 2 of the file, after "executor: ") and a part of the
+# one-line error its loading raises.
+BAD_EXECUTORS = [
+    ("{type: closed_loop}", ":2:18: key 'executor.type': expected one of open_loop, lpc, "
+                            "global_replan, python, got 'closed_loop'"),
+    ("{max_iterations: 0}", ":2:28: key 'executor.max_iterations': must be in [1, 1000], got 0"),
+    # A Python executor's own keys: the module must exist, import and hold the class.
+    ("{type: python, module: nope.py, class: X}",
+     ":2:34: key 'executor.module': no such file 'nope.py'"),
+    ("{type: python, module: ex.py, class: X}", ":2:48: key 'executor.class': no class 'X' in"),
+    ("{type: python, class: Other}",
+     "key 'executor.module': required key missing (executor type 'python')"),
+    ("{type: python, module: ex.py, class: Other, bogus: 1}",
+     ":2:55: key 'executor.bogus': unknown key (expected one of: type, module, class,"),
+    ("{type: python, module: broken.py, class: X}",
+     ":2:34: key 'executor.module': cannot import"),
+]
+
+
 def test_bad_input_raises_with_file_line_column_and_key(write, tmp_path):
     p = write("bad.yaml", "name: b\nconditions:\n  - label: a\n    executor: {type: lpc, bogus: 1}\n")
     assert error_of(p) == p + (":4:27: key 'conditions[0].executor.bogus': unknown key (expected "
                                "one of: type, epsilon_position, epsilon_rotation, same_rs_rotation, "
                                "same_rs_insertion, step_length, step_rotation, max_iterations)")
-    p = write("type.yaml", "name: b\nexecutor: {type: closed_loop}\nconditions: [{label: a}]\n")
-    assert error_of(p) == p + (":2:18: key 'executor.type': expected one of open_loop, lpc, "
-                               "global_replan, python, got 'closed_loop'")
-    p = write("range.yaml", "name: b\nexecutor: {max_iterations: 0}\nconditions: [{label: a}]\n")
-    assert ":2:28: key 'executor.max_iterations': must be in [1, 1000], got 0" in error_of(p)
-    # A Python executor's own keys: the module must exist and hold the class.
-    p = write("nomod.yaml", "name: b\nexecutor: {type: python, module: nope.py, class: X}\n"
-              "conditions: [{label: a}]\n")
-    assert ":2:34: key 'executor.module': no such file 'nope.py'" in error_of(p)
     (tmp_path / "ex.py").write_text("class Other:\n    def run(self, plan, ctx):\n        pass\n")
-    p = write("nocls.yaml", "name: b\nexecutor: {type: python, module: ex.py, class: X}\n"
-              "conditions: [{label: a}]\n")
-    assert ":2:48: key 'executor.class': no class 'X' in" in error_of(p)
-    p = write("noreq.yaml", "name: b\nexecutor: {type: python, class: Other}\n"
-              "conditions: [{label: a}]\n")
-    assert "key 'executor.module': required key missing (executor type 'python')" in error_of(p)
     (tmp_path / "broken.py").write_text("import nonexistent_module_xyz\n")
-    p = write("broken.yaml", "name: b\nexecutor: {type: python, module: broken.py, class: X}\n"
-              "conditions: [{label: a}]\n")
-    assert ":2:34: key 'executor.module': cannot import" in error_of(p)
-    assert error_of(p).endswith("No module named 'nonexistent_module_xyz'")  # one line
+    for section, expected in BAD_EXECUTORS:
+        p = write("e.yaml", "name: b\nexecutor: %s\nconditions: [{label: a}]\n" % section)
+        message = error_of(p)
+        assert message.startswith(p) and expected in message, (section, message)
+        assert "\n" not in message
+    assert message.endswith("No module named 'nonexistent_module_xyz'")  # the last, broken.py
     with pytest.raises(nb.InputError):
         nb.load_experiment(str(tmp_path / "missing.yaml"))
     with pytest.raises(nb.InputError, match="condition 7"):
@@ -128,3 +134,52 @@ def test_env_is_gym_style():
     assert truncated  # max_steps reached without an end
     with pytest.raises(ValueError):
         env.step({"type": "fly"})
+
+
+def test_env_episode_through_the_plan_ends_with_the_runners_verdict():
+    # The plan's primitives as actions: the episode terminates when the runner's classification
+    # says S (reward 1) or a command fails; the reward is never the policy's own claim.
+    exp = nb.load_experiment(SMOKE)
+    env = nb.HandoffEnv(exp, condition=1)
+    env.reset(seed=exp.seed_of(1, 0))
+    plan = env.trial.plan
+    n = len(plan.primitives)
+    terminated = False
+    for k, primitive in enumerate(plan.primitives):
+        target = plan.states[k + 1]
+        if primitive == "handoff":
+            action = {"type": "handoff", "grasp": target.grasp, "last_segment": k + 1 == n,
+                      "last_handoff": "handoff" not in plan.primitives[k + 1:]}
+        else:
+            action = {"type": "transfer", "to": target.needle}
+        obs, reward, terminated, truncated, info = env.step(action)
+        record = info["record"]
+        assert reward == (1.0 if record["outcome"] == "S" and info["status"] == "COMPLETED"
+                          else 0.0)
+        assert not truncated
+        if terminated:
+            break
+    assert terminated or k + 1 == n
+    assert record == {**env.trial.outcome(), "wall_time": record["wall_time"]}
+
+
+def test_context_plans_with_the_nominal_kinematics_and_follows():
+    exp = nb.load_experiment(SMOKE)
+    t = nb.Trial(exp, condition=1)
+    t.reset(trial=0)
+    ctx = t.context
+    start = t.start
+    assert ctx.why_invalid(start) == ""
+    arm = ctx.holding_arm
+    obs = ctx.observe(arm)  # tip_T_needle: the grasp the estimate and the joint readings imply
+    assert np.allclose(ctx.tool_tip(arm, obs.q) @ obs.tip_T_needle, obs.needle)
+    target = obs.needle.copy()
+    target[0, 3] += 0.003
+    plan = ctx.plan_transfer(arm, obs.q, obs.needle, target, obs.tip_T_needle,
+                             ctx.joints(1 - arm), ctx.contacts()["jaw"][1 - arm])
+    assert plan.ok and plan.trajectory.arm == arm and plan.trajectory.q.shape[1] == 6
+    assert ctx.follow(plan.trajectory) == nb.Status.COMPLETED
+    position, _ = nb.pose_error(t.observe()["needle"], target)
+    assert position < 0.5e-3
+    with pytest.raises(ValueError, match="6 numbers"):
+        ctx.tool_tip(arm, [0.0, 1.0])

@@ -93,8 +93,7 @@ endif()
 if(NB_PYTHON)
   add_test(NAME it_python_executor
            COMMAND ${NB_EXECUTORS} python ${CMAKE_BINARY_DIR}/it_python_executor ${NB_EXE}
-                   ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/it_sharding/reference)
-  set_tests_properties(it_python_executor PROPERTIES FIXTURES_REQUIRED nb_smoke_reference)
+                   ${CMAKE_SOURCE_DIR})
   add_test(NAME it_python_bad_module
            COMMAND ${NB_EXECUTORS} bad_python ${CMAKE_BINARY_DIR}/it_python_bad ${NB_EXE}
                    ${CMAKE_SOURCE_DIR})
