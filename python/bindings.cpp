@@ -569,12 +569,14 @@ void defineModule(py::module_& m) {
         o.only_conditions = std::move(conditions);
         experiment::BatchResult result;
         {
-          // Workers take the GIL only while a Python executor decides.
+          // Workers take the GIL only while a Python executor decides. The run directory gets
+          // what `needlebench run` writes: trials.jsonl, the summaries and README.md.
           py::gil_scoped_release release;
-          result = experiment::runBatch(
-              config,
-              [&registry] { return std::make_unique<experiment::PhysicsTrialRunner>(registry); },
-              o);
+          experiment::RunResult run = experiment::runExperiments(
+              {config},
+              [&registry] { return std::make_unique<experiment::PhysicsTrialRunner>(registry); }, o,
+              experiment::collectMetadata());
+          result = std::move(run.batches.front());
         }
         py::list records;
         for (const auto& r : result.records) {
@@ -587,7 +589,8 @@ void defineModule(py::module_& m) {
       py::arg("experiment"), py::arg("out"), py::arg("jobs") = 1, py::arg("trials") = py::none(),
       py::arg("seed") = py::none(), py::arg("conditions") = std::vector<int>{},
       py::arg("resume") = false, py::arg("registry") = py::none(),
-      "Runs (or resumes) a batch into OUT/<name>/trials.jsonl; returns the records as dicts");
+      "Runs (or resumes) a batch as `needlebench run` does (OUT/<name>/trials.jsonl and "
+      "summary.{md,csv,json}, OUT/README.md); returns the records as dicts");
 
   m.def(
       "run_trial",

@@ -64,7 +64,9 @@ def main():
         n = sum(counts.values())
         lo, hi = wilson(counts["S"], n)
         p = counts["S"] / n
-        left.errorbar(i, 100 * p, yerr=[[100 * (p - lo)], [100 * (hi - p)]], fmt="o", capsize=4)
+        # At 0 % or 100 % one of the interval's ends is p itself, up to rounding.
+        below, above = max(0.0, p - lo), max(0.0, hi - p)
+        left.errorbar(i, 100 * p, yerr=[[100 * below], [100 * above]], fmt="o", capsize=4)
         bottom = 0
         for c in CODES:
             right.bar(i, counts[c], bottom=bottom, label=c if i == 0 else None,
@@ -76,7 +78,7 @@ def main():
     left.set_ylabel("success rate (%), Wilson 95 %")
     left.set_ylim(-5, 105)
     right.set_ylabel("trials")
-    right.legend(title="outcome", fontsize="small")
+    right.legend(title="outcome", fontsize="small", loc="upper left", bbox_to_anchor=(1.0, 1.0))
     fig.suptitle(records[0]["experiment"] if records else "")
     fig.tight_layout()
     out = a.png or os.path.join(a.run if os.path.isdir(a.run) else os.path.dirname(a.run),

@@ -1,8 +1,9 @@
-# experiments/smoke.yaml with its LPC row run by the Python LPC (lpc_executor.py, beside this
-# file): the same conditions, seeds and trials, so condition 1 reproduces smoke's LPC trials.
+# experiments/smoke.yaml with its open-loop and LPC rows run by Python executors (as_planned.py
+# and lpc_executor.py, beside this file): the same conditions, seeds and trials, so conditions 0
+# and 1 reproduce smoke's open-loop and LPC trials.
 #   build/needlebench run examples/python/smoke_python.yaml --condition 1 --out out/py_lpc
 name: smoke
-title: "Smoke test, LPC in Python"
+title: "Smoke test, open loop and LPC in Python"
 master_seed: 2020
 trials: 6
 
@@ -20,7 +21,7 @@ report:
 
 conditions:
   - label: "open loop"
-    executor: {type: open_loop}
+    executor: {type: python, module: as_planned.py, class: AsPlanned}
   - label: "LPC"
     executor: {type: python, module: lpc_executor.py, class: PythonLPC}
   - label: "global replanning"

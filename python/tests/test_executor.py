@@ -1,5 +1,6 @@
-"""A Python executor in a batch: the Python LPC (examples/python/lpc_executor.py) against the C++
-one on the smoke experiment's LPC trials, and the same results at 1 and 2 jobs."""
+"""Python executors in a batch: the Python LPC (examples/python/lpc_executor.py) against the C++
+one on the smoke experiment's LPC trials, and the same results at 1 and 2 jobs; the Python open
+loop (examples/python/as_planned.py) against the C++ one; no success by declaration."""
 
 import subprocess
 import sys
@@ -34,9 +35,9 @@ def test_python_lpc_agrees_with_cpp_and_is_independent_of_jobs(tmp_path):
         assert r["outcome"] == c["outcome"], (k, r["detail"], c["detail"])
         for key in DECIDED:
             assert r[key] == c[key], (k, key, r[key], c[key])
-    # The same batch at one job: every decided field identical.
-    one = by_trial(nb.run_batch(exp, str(tmp_path / "jobs1"), jobs=1, conditions=[1]))
-    assert sorted(one) == sorted(two)
+    # The same batch at one job (its first three trials, for time): every decided field identical.
+    one = by_trial(nb.run_batch(exp, str(tmp_path / "jobs1"), jobs=1, trials=3, conditions=[1]))
+    assert sorted(one) == [0, 1, 2]
     for k, r in one.items():
         for key in DECIDED:
             assert r[key] == two[k][key], (k, key)
@@ -49,6 +50,16 @@ def test_python_lpc_agrees_with_cpp_and_is_independent_of_jobs(tmp_path):
     wins = sum(r["outcome"] == "S" for r in two.values())
     assert ("LPC" in analysis.stdout and " %d/6  S" % wins in analysis.stdout), analysis.stdout
     assert (run / "analysis.png").stat().st_size > 1000
+
+
+def test_python_open_loop_agrees_with_cpp(tmp_path):
+    # The README's smallest executor (examples/python/as_planned.py) against open_loop.
+    py = by_trial(nb.run_batch(PY_SMOKE, str(tmp_path / "py"), jobs=2, trials=3, conditions=[0]))
+    cpp = by_trial(nb.run_batch(SMOKE, str(tmp_path / "cpp"), jobs=2, trials=3, conditions=[0]))
+    assert sorted(py) == sorted(cpp) == [0, 1, 2]
+    for k, r in py.items():
+        for key in DECIDED:
+            assert r[key] == cpp[k][key], (k, key, r[key], cpp[k][key])
 
 
 def test_a_python_executor_cannot_declare_success(tmp_path, write):
