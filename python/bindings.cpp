@@ -10,6 +10,7 @@
 
 #include "context_handle.hpp"
 #include "execution/lpc.hpp"
+#include "execution/observation.hpp"
 #include "execution/segments.hpp"
 #include "experiment/batch.hpp"
 #include "experiment/config.hpp"
@@ -141,8 +142,26 @@ class StepTrial {
       status_ = f(handle_->get(), handle_->result);
     } catch (const util::SimulationError& e) {
       error_ = e.what();
+    } catch (const execution::TrackingLost& e) {
+      lost(e);
     }
     return status_;
+  }
+  // The tracker's estimate; a track lost after the retries ends the episode as the runner ends
+  // a trial (F, the reason as the detail) and raises TrackingLost.
+  Eigen::Matrix4d estimate() {
+    try {
+      return toMatrix(session().context().estimateNeedle());
+    } catch (const execution::TrackingLost& e) {
+      lost(e);
+      throw;
+    }
+  }
+  void lost(const execution::TrackingLost& e) {
+    if (status_ == ExecutionStatus::kCompleted) {
+      status_ = ExecutionStatus::kCorrectionFailed;
+      handle_->result.detail = e.what();
+    }
   }
   void noteStatus(ExecutionStatus s) {
     if (status_ == ExecutionStatus::kCompleted) status_ = s;
@@ -215,7 +234,7 @@ py::dict observationDict(StepTrial& t) {
   Eigen::Matrix4d needle;
   {
     py::gil_scoped_release release;  // a stereo tracker renders and fits
-    needle = toMatrix(ctx.estimateNeedle());
+    needle = t.estimate();
   }
   d["needle"] = needle;
   Eigen::Matrix<double, 2, 6> q;
@@ -245,6 +264,8 @@ void defineModule(py::module_& m) {
 
   py::register_exception<util::InputError>(m, "InputError", PyExc_ValueError);
   py::register_exception<util::SimulationError>(m, "SimulationError", PyExc_RuntimeError);
+  // Every look of the tracker lost the needle: uncaught in a Python executor, the trial ends F.
+  py::register_exception<execution::TrackingLost>(m, "TrackingLost", PyExc_RuntimeError);
 
   py::enum_<ExecutionStatus>(m, "Status", "What an executor or a command reports")
       .value("COMPLETED", ExecutionStatus::kCompleted)
@@ -295,7 +316,9 @@ void defineModule(py::module_& m) {
       .def_property_readonly(
           "tip_T_needle", [](const execution::Observation& o) { return toMatrix(o.tip_T_needle); })
       .def_property_readonly("q",
-                             [](const execution::Observation& o) { return Eigen::VectorXd(o.q); });
+                             [](const execution::Observation& o) { return Eigen::VectorXd(o.q); })
+      .def_readonly("confidence", &execution::Observation::confidence)
+      .def_readonly("attempts", &execution::Observation::attempts);
   py::class_<motion::MotionPlan>(m, "MotionPlan")
       .def_property_readonly("ok", &motion::MotionPlan::ok)
       .def_readonly("detail", &motion::MotionPlan::detail)
@@ -340,8 +363,14 @@ void defineModule(py::module_& m) {
       m, "Context", "An executor's handle on its trial (execution::ExecutionContext)")
       // Observes.
       .def(
-          "observe", [](H& h, int arm) { return h.get().observe(arm); }, Release(), py::arg("arm"),
-          "The tracker's estimate (one draw), the arm's joint readings and the implied grasp")
+          "observe",
+          [](H& h, int arm, std::optional<int> planned_grasp) {
+            return h.get().observe(arm, planned_grasp);
+          },
+          Release(), py::arg("arm"), py::arg("planned_grasp") = py::none(),
+          "The tracker's estimate (one look, or more after lost ones; TrackingLost when all "
+          "were lost), the arm's joint readings and the implied grasp; with planned_grasp the "
+          "tracker's prior is where that grasp of `arm` puts the needle")
       .def(
           "estimate_needle", [](H& h) { return toMatrix(h.get().estimateNeedle()); }, Release())
       .def(

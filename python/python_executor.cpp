@@ -10,6 +10,7 @@
 #include <variant>
 
 #include "context_handle.hpp"
+#include "execution/observation.hpp"
 #include "util/error.hpp"
 
 namespace py = pybind11;
@@ -118,11 +119,13 @@ py::dict parameterDict(const execution::ExecutorParameters& p) {
 }
 
 // Rethrows a Python error from an executor: needlebench.SimulationError as the C++ one (the
-// trial records E with its text), anything else as std::runtime_error (E, "exception: ...").
+// trial records E with its text), needlebench.TrackingLost as the C++ one (F, its reason),
+// anything else as std::runtime_error (E, "exception: ...").
 [[noreturn]] void rethrow(py::error_already_set& e, const std::string& where) {
-  const bool simulation = e.matches(py::module_::import("needlebench").attr("SimulationError"));
+  const py::module_ nb = py::module_::import("needlebench");
   const std::string what = firstLine(e);
-  if (simulation) throw util::SimulationError(what);
+  if (e.matches(nb.attr("SimulationError"))) throw util::SimulationError(what);
+  if (e.matches(nb.attr("TrackingLost"))) throw execution::TrackingLost(what);
   throw std::runtime_error("python executor " + where + ": " + what);
 }
 

@@ -52,7 +52,7 @@ ExecutionResult LpcRetryExecutor::run(const planning::HybridPath& plan,
       for (int attempt = 1; st == ExecutionStatus::kMissedGrasp && attempt <= retries_; ++attempt) {
         // The giving arm still holds the needle; the receiving jaws closed on nothing. Plan a
         // new handoff at the needle as observed now, from where the receiving arm is.
-        const execution::Observation obs = ctx.observe(ideal.arm);
+        const execution::Observation obs = ctx.observe(ideal.arm, ideal.grasp);
         const motion::HandoffPlan retry =
             ctx.planHandoff(target.arm, ctx.joints(target.arm), obs.q, obs.needle,
                             ctx.graspTransform(target.grasp));

@@ -58,6 +58,8 @@ Attempt runWithRetries(int retries) {
                                                              log,
                                                              planning::PlannerConfig{},
                                                              nullptr,
+                                                             {},
+                                                             {},
                                                              {}},
                                   execution::ExecutorParams{});
   // Short of the grasp along the receiving jaws' approach (pre-grasp -> grasp), by 6 mm: the

@@ -28,7 +28,7 @@ class PythonLPC:
     def correct_transfer(self, ctx, target, target_is_goal):
         p = ctx.params
         for _ in range(p["max_iterations"]):
-            obs = ctx.observe(target.arm)
+            obs = ctx.observe(target.arm, target.grasp)
             if self.same_pose(obs.needle, target.needle, p):
                 return True, COMPLETED
             position, rotation = nb.pose_error(obs.needle, target.needle)
@@ -45,7 +45,7 @@ class PythonLPC:
                 1e3 * s * position, s * rotation))
             if status != COMPLETED:  # a slip or a drop stopped the step
                 return False, status
-        close = self.same_pose(ctx.observe(target.arm).needle, target.needle, p)
+        close = self.same_pose(ctx.observe(target.arm, target.grasp).needle, target.needle, p)
         ctx.log("CorrectTransfer (Python): iteration limit")
         return close or not target_is_goal, COMPLETED
 

@@ -26,6 +26,7 @@ from ._core import (  # noqa: F401
     Segment,
     SimulationError,
     Status,
+    TrackingLost,
     Trial,
     interpolate,
     load_experiment,

@@ -12,7 +12,8 @@ Actions are dicts:
       stays backed off instead of parking)
 The observation is Trial.observe(): "needle" (the tracker's 4x4 estimate), "joints" (2x6
 readings), "contacts" (per-arm holds/squeeze/jaw), "holding_arm", "time", plus "goal" (the goal
-state's needle pose, 4x4) and "goal_arm". Reward: 1 when an episode ends in success (the
+state's needle pose, 4x4) and "goal_arm"; when the tracker lost the needle on every look,
+"needle" is None and "lost" says why (the episode then terminates, as the trial would, F). Reward: 1 when an episode ends in success (the
 runner's classification, outcome "S"), else 0. An episode terminates at the first failed
 command or once the runner would classify the trial a success; it is truncated after
 max_steps actions. info holds the runner's record of the trial as it stands.
@@ -31,7 +32,11 @@ class HandoffEnv:
         self.steps = 0
 
     def _observation(self):
-        obs = self.trial.observe()
+        try:
+            obs = self.trial.observe()
+        except _core.TrackingLost as lost:
+            # The trial ends as the runner ends it (F); the observation says why.
+            obs = {"needle": None, "lost": str(lost)}
         goal = self.trial.goal
         obs["goal"] = goal.needle
         obs["goal_arm"] = goal.arm
@@ -56,14 +61,15 @@ class HandoffEnv:
         else:
             raise ValueError(f"unknown action type {kind!r} (joints, transfer or handoff)")
         self.steps += 1
+        obs = self._observation()
+        status = self.trial.status if status == _core.Status.COMPLETED else status
         record = self.trial.outcome()
         failed = status != _core.Status.COMPLETED
         success = not failed and record["outcome"] == "S"
         terminated = failed or success
         truncated = not terminated and self.steps >= self.max_steps
         reward = 1.0 if success else 0.0
-        return self._observation(), reward, terminated, truncated, {"record": record,
-                                                                    "status": status.name}
+        return obs, reward, terminated, truncated, {"record": record, "status": status.name}
 
     def render(self, camera="endo_left", width=640, height=480):
         return self.trial.render(camera, width, height)

@@ -2,6 +2,7 @@
 #include <chrono>
 
 #include "execution/executor.hpp"
+#include "execution/observation.hpp"
 #include "execution/segments.hpp"
 #include "sim/grip.hpp"
 
@@ -40,13 +41,41 @@ ExecutionContext::~ExecutionContext() {
   if (extra_grasp_set_) wiring_.validity.setExtraGrasp(std::nullopt);
 }
 
-geometry::Pose ExecutionContext::estimateNeedle() { return wiring_.tracker.observe(wiring_.world); }
+NeedleObservation ExecutionContext::look(int holding_arm, std::optional<int> planned_grasp,
+                                         int* attempts) {
+  TrackingHint hint;
+  if (planned_grasp && holding_arm >= 0) {
+    const geometry::Pose believed_tip =
+        wiring_.setup.base[static_cast<std::size_t>(holding_arm)] *
+        wiring_.setup.kinematics.forward(wiring_.world.armJoints(holding_arm));
+    hint.prior = believed_tip * wiring_.validity.graspTransform(*planned_grasp).inverse();
+  }
+  hint.holding_arm = holding_arm;
+  // While waiting for a lost track the arms hold their last commands.
+  const RetriedObservation r = observeWithRetries(
+      wiring_.tracker, wiring_.world, hint, wiring_.tracking_retry,
+      [this](int steps) { wiring_.world.step(steps); }, &wiring_.log);
+  if (wiring_.on_observation) wiring_.on_observation(r.observation);
+  if (r.observation.lost) {
+    const std::string why = lostTrackReason(r);
+    log(why);
+    throw TrackingLost(why);
+  }
+  if (attempts != nullptr) *attempts = r.attempts;
+  return r.observation;
+}
 
-Observation ExecutionContext::observe(int arm) {
+geometry::Pose ExecutionContext::estimateNeedle() {
+  return look(holdingArm(), std::nullopt, nullptr).needle;
+}
+
+Observation ExecutionContext::observe(int arm, std::optional<int> planned_grasp) {
   Observation o;
   o.arm = arm;
+  const NeedleObservation seen = look(arm, planned_grasp, &o.attempts);
   o.q = wiring_.world.armJoints(arm);
-  o.needle = wiring_.tracker.observe(wiring_.world);
+  o.needle = seen.needle;
+  o.confidence = seen.confidence;
   const geometry::Pose tip =
       wiring_.setup.base[static_cast<std::size_t>(arm)] * wiring_.setup.kinematics.forward(o.q);
   o.tip_T_needle = tip.inverse() * o.needle;

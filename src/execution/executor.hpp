@@ -149,6 +149,8 @@ struct Observation {
   geometry::Pose needle;        // world_T_needle, the tracker's estimate
   geometry::Pose tip_T_needle;  // the grasp: nominal FK of q, inverted, times the estimate
   robot::JointVector q;         // joint readings
+  double confidence = 1.0;      // the tracker's, in [0, 1]
+  int attempts = 1;             // tracker looks it took (more than one: the track was lost)
 };
 
 // What the jaws' pads feel (the force sensing a real gripper would report), per arm.
@@ -175,6 +177,10 @@ struct ExecutionWiring {
   util::Rng* planner_rng = nullptr;  // for replanning (the trial's "planner" stream)
   // Told the index of the plan state each segment works toward (frame dumps, logs).
   std::function<void(int state_index, const planning::HybridState& target)> on_segment;
+  // Lost-track handling of every observation (the Gaussian tracker is never lost).
+  RetryPolicy tracking_retry{};
+  // Told every observation the executor makes (frame dumps draw the estimate).
+  std::function<void(const NeedleObservation&)> on_observation;
 };
 
 // How a handoff treats the giving arm's way back to park once it has let go.
@@ -184,9 +190,12 @@ enum class RetreatPolicy {
 };
 
 // The executor's handle on the trial. Contract:
-// - Observing never changes the world, but estimateNeedle/observe draw from the tracker's
-//   generator (one draw per call), so the number and order of observations is part of a
-//   trial's result.
+// - Observing never changes the simulated needle, but estimateNeedle/observe draw from the
+//   tracker's generator (one draw per look), so the number and order of observations is part of
+//   a trial's result. A tracker that loses the needle (the stereo one) is asked again after a
+//   wait in which the physics steps with the arms holding their commands, as often as the
+//   trial's tracker section allows; when every look is lost the observation throws
+//   TrackingLost (execution/observation.hpp), which the trial records as F with the reason.
 // - Planning calls move nothing; they use the nominal kinematics and the collision checker.
 // - Commands step the physics. While one runs, the hold watch checks every step the grasp that
 //   holds the needle (holdWith sets which arm; a handoff moves it to the receiving arm at the
@@ -205,8 +214,10 @@ class ExecutionContext {
   // ---- What it observes ---------------------------------------------------------------------
   // The tracker's estimate of world_T_needle (a fresh draw per call).
   geometry::Pose estimateNeedle();
-  // The estimate, `arm`'s joint readings and the grasp they imply.
-  Observation observe(int arm);
+  // The estimate, `arm`'s joint readings and the grasp they imply, with `arm` as the holding
+  // arm. With `planned_grasp` (the grasp the plan says `arm` holds), the tracker's prior is
+  // where that grasp puts the needle from the arm's readings and nominal kinematics.
+  Observation observe(int arm, std::optional<int> planned_grasp = std::nullopt);
   robot::JointVector joints(int arm) const;  // joint readings
   double jaw(int arm) const;                 // rad, jaw opening reading
   ContactSummary contacts() const;
@@ -289,6 +300,8 @@ class ExecutionContext {
   ExecutionWiring& wiring() { return wiring_; }
 
  private:
+  // One observation through the tracker with its retries (TrackingLost when all were lost).
+  NeedleObservation look(int holding_arm, std::optional<int> planned_grasp, int* attempts);
   ExecutionWiring wiring_;
   ExecutorParams params_;
   int target_index_ = -1;

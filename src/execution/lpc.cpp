@@ -70,7 +70,7 @@ bool correctTransfer(ExecutionContext& ctx, const HybridState& target, bool targ
   const int arm = target.arm;
   const ExecutorParams& p = ctx.params();
   for (int it = 0; it < p.max_iterations; ++it) {
-    const Observation obs = ctx.observe(arm);
+    const Observation obs = ctx.observe(arm, target.grasp);
     if (samePose(obs.needle, target.needle, p)) return true;
     // CalcCartesianPath, keeping only its first step of bounded length.
     const auto err = geometry::poseError(obs.needle, target.needle);
@@ -93,7 +93,7 @@ bool correctTransfer(ExecutionContext& ctx, const HybridState& target, bool targ
     // A slip or drop stops the step; the caller reads the hold watch.
     if (ctx.follow(step.trajectory, result) != ExecutionStatus::kCompleted) return false;
   }
-  const Observation obs = ctx.observe(arm);
+  const Observation obs = ctx.observe(arm, target.grasp);
   const bool close = samePose(obs.needle, target.needle, p);
   ctx.log(std::string("CorrectTransfer: iteration limit, ") +
           (close || !target_is_goal ? "Succeeded" : "Failure"));
@@ -117,7 +117,7 @@ HandoffCorrection correctHandoffUntimed(ExecutionContext& ctx, const HybridState
                                         motion::HandoffPlan& new_path, ExecutionResult& result) {
   const int giving = ideal.arm;
   const int receiving = target.arm;
-  const Observation obs = ctx.observe(giving);
+  const Observation obs = ctx.observe(giving, ideal.grasp);
   const bool same_needle = samePose(obs.needle, target.needle, ctx.params());
   const bool same_rs = sameRobotState(obs.q, original.q_holding, ctx.params());
   if (same_needle && same_rs) {

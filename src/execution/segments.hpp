@@ -2,6 +2,7 @@
 // trajectories, and the check of a giving arm's park against the observed needle.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 

@@ -3,6 +3,9 @@
 #include <chrono>
 #include <cstdio>
 
+#include "execution/observation.hpp"
+#include "experiment/tracker_audit.hpp"
+#include "experiment/tracker_factory.hpp"
 #include "motion/handoff.hpp"
 #include "motion/scene_validity.hpp"
 #include "planning/planner.hpp"
@@ -159,7 +162,8 @@ std::unique_ptr<TrialSession> PhysicsTrialRunner::start(const ResolvedCondition&
                                                         std::uint64_t seed,
                                                         const TrialObserver* observer) {
   Setup& s = setupFor(c);
-  return std::unique_ptr<TrialSession>(new TrialSession(s, c, trial_index, seed, observer));
+  return std::unique_ptr<TrialSession>(
+      new TrialSession(s, render_rig_, c, trial_index, seed, observer));
 }
 
 TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_index,
@@ -176,7 +180,13 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
       execution::ExecutionContext& ctx = session->context();
       ctx.log("plan: " + std::to_string(session->plan().states.size()) + " states, " +
               std::to_string(session->plan().handoffs()) + " handoffs");
-      const execution::ExecutionResult result = executor->run(session->plan(), ctx);
+      execution::ExecutionResult result;
+      try {
+        result = executor->run(session->plan(), ctx);
+      } catch (const execution::TrackingLost& lost) {
+        result.status = execution::ExecutionStatus::kCorrectionFailed;
+        result.detail = lost.what();
+      }
       rec = session->record(result);
     } catch (const util::SimulationError& e) {
       rec = session->recordError(e.what());
@@ -186,8 +196,10 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
   return rec;
 }
 
-TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup, const ResolvedCondition& c,
-                           int trial_index, std::uint64_t seed, const TrialObserver* observer)
+TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
+                           std::shared_ptr<render::RenderRig>& render_rig,
+                           const ResolvedCondition& c, int trial_index, std::uint64_t seed,
+                           const TrialObserver* observer)
     : setup_(setup),
       condition_(c),
       t0_(Clock::now()),
@@ -260,18 +272,25 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup, const ResolvedCondi
                                                  ? execution::PerturbationMode::kPhysical
                                                  : execution::PerturbationMode::kInjected;
     injector_ = std::make_unique<execution::PerturbationInjector>(pert, mode, perturbation_rng_);
-    const uncertainty::TrackingNoiseSpec noise{c.tracker.sigma_rotation, c.tracker.sigma_depth,
-                                               c.tracker.sigma_lateral};
-    tracker_ = std::make_unique<execution::NoisyTracker>(
-        noise, sim::endoscopeCameraPose(s.scene->spec(), 0), tracker_rng_);
+    if (c.tracker.type == TrackerType::kStereo && !render_rig) {
+      render_rig = std::make_shared<render::RenderRig>();
+    }
+    tracker_ = makeTracker(c.tracker, s.scene->spec(), tracker_rng_, render_rig);
+    // The runner's audit of the tracker against the truth, along the true endoscope's axis.
+    audited_ = std::make_unique<AuditedTracker>(
+        *tracker_, -sim::endoscopeCameraPose(s.scene->spec(), 0).linear().col(2));
     watch_ = std::make_unique<execution::HoldWatch>(
         closure_,
         grasp::SlipTolerance{c.grasp.slip_position, c.grasp.slip_rotation, c.grasp.drop_time},
         s.grasps);
-    execution::ExecutionWiring wiring{world,   s.arms,      s.grasps,      closure_,
-                                      *watch_, *s.validity, *tracker_,     *injector_,
-                                      log_,    planner_,    &planner_rng_, {}};
-    if (observer) wiring.on_segment = observer->on_segment;
+    execution::ExecutionWiring wiring{world,         s.arms,    s.grasps,   closure_, *watch_,
+                                      *s.validity,   *audited_, *injector_, log_,     planner_,
+                                      &planner_rng_, {},        {},         {}};
+    wiring.tracking_retry = retryPolicyFor(c.tracker, world.timestep());
+    if (observer) {
+      wiring.on_segment = observer->on_segment;
+      wiring.on_observation = observer->on_observation;
+    }
     context_ = std::make_unique<execution::ExecutionContext>(wiring, executorParamsFor(c.executor));
   } catch (const util::SimulationError& e) {
     ended_ = recordError(e.what());
@@ -310,6 +329,12 @@ TrialRecord TrialSession::record(const execution::ExecutionResult& result) {
   TrialRecord rec = base_;
   const sim::World& world = *setup_.world;
   const ConditionScene& s = setup_;
+  const TrackingAudit tracked = audited_->audit();
+  rec.observations = tracked.observations;
+  rec.lost_observations = tracked.lost;
+  rec.tracking_depth_error = tracked.depth_error;
+  rec.tracking_lateral_error = tracked.lateral_error;
+  rec.tracking_rotation_error = tracked.rotation_error;
   rec.handoffs = result.handoffs;
   rec.corrections = result.corrections;
   rec.replanning_time = result.replanning_time;

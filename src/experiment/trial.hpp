@@ -13,7 +13,9 @@
 #include "execution/registry.hpp"
 #include "experiment/batch.hpp"
 #include "experiment/config.hpp"
+#include "experiment/tracker_audit.hpp"
 #include "motion/scene_validity.hpp"
+#include "render/render_rig.hpp"
 #include "sim/world.hpp"
 
 namespace needlebench::experiment {
@@ -75,6 +77,9 @@ class PhysicsTrialRunner : public TrialRunner {
   Setup& setupFor(const ResolvedCondition& c);
   const execution::ExecutorRegistry& registry_;
   std::vector<std::unique_ptr<Setup>> setups_;
+  // The stereo tracker's GL context and renderer, made once per worker (thread) when a
+  // condition first asks for it.
+  std::shared_ptr<render::RenderRig> render_rig_;
 };
 
 // One trial set up and under way: its seed streams, problem, plan, start state, tracker,
@@ -111,8 +116,9 @@ class TrialSession {
 
  private:
   friend class PhysicsTrialRunner;
-  TrialSession(PhysicsTrialRunner::Setup& setup, const ResolvedCondition& c, int trial_index,
-               std::uint64_t seed, const TrialObserver* observer);
+  TrialSession(PhysicsTrialRunner::Setup& setup, std::shared_ptr<render::RenderRig>& render_rig,
+               const ResolvedCondition& c, int trial_index, std::uint64_t seed,
+               const TrialObserver* observer);
   PhysicsTrialRunner::Setup& setup_;
   ResolvedCondition condition_;
   std::chrono::steady_clock::time_point t0_;
@@ -126,7 +132,8 @@ class TrialSession {
   grasp::ClosureSettings closure_;
   execution::EventLog log_;
   std::unique_ptr<execution::PerturbationInjector> injector_;
-  std::unique_ptr<execution::NoisyTracker> tracker_;
+  std::unique_ptr<execution::NeedleTracker> tracker_;
+  std::unique_ptr<AuditedTracker> audited_;  // tracker_ as the executor sees it, audited
   std::unique_ptr<execution::HoldWatch> watch_;
   std::unique_ptr<execution::ExecutionContext> context_;
 };

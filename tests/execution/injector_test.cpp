@@ -162,6 +162,8 @@ TEST(ParkCheck, AParkThroughTheObservedNeedleIsReplanned) {
                                        log,
                                        planning::PlannerConfig{},
                                        nullptr,
+                                       {},
+                                       {},
                                        {}},
                        ExecutorParams{}};
   motion::HandoffPlan plan;
