@@ -123,10 +123,11 @@ py::dict parameterDict(const execution::ExecutorParameters& p) {
 // anything else as std::runtime_error (E, "exception: ...").
 [[noreturn]] void rethrow(py::error_already_set& e, const std::string& where) {
   const py::module_ nb = py::module_::import("needlebench");
-  const std::string what = firstLine(e);
-  if (e.matches(nb.attr("SimulationError"))) throw util::SimulationError(what);
-  if (e.matches(nb.attr("TrackingLost"))) throw execution::TrackingLost(what);
-  throw std::runtime_error("python executor " + where + ": " + what);
+  // needlebench's own errors carry the C++ text: their message alone, without the type's name.
+  const std::string message = py::str(e.value());
+  if (e.matches(nb.attr("SimulationError"))) throw util::SimulationError(message);
+  if (e.matches(nb.attr("TrackingLost"))) throw execution::TrackingLost(message);
+  throw std::runtime_error("python executor " + where + ": " + firstLine(e));
 }
 
 class PythonExecutor : public execution::Executor {

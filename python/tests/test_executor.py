@@ -78,3 +78,27 @@ def test_a_python_executor_cannot_declare_success(tmp_path, write):
     (r,) = nb.run_batch(p, str(tmp_path / "out"), jobs=1)
     assert r["outcome"] in ("T", "D"), r
     assert r["handoffs"] == 0
+
+
+def test_python_exceptions_end_the_trial_as_the_runner_classifies_them(tmp_path, write):
+    # A lost track (needlebench.TrackingLost, as ctx.observe raises it when every look was lost)
+    # ends the trial F with its reason; any other exception is E with the executor's name.
+    (tmp_path / "raising.py").write_text(
+        "import needlebench as nb\n"
+        "class Lost:\n"
+        "    def __init__(self, params):\n"
+        "        pass\n"
+        "    def run(self, plan, ctx):\n"
+        "        raise nb.TrackingLost('needle tracking lost after 4 observations: hidden')\n"
+        "class Broken(Lost):\n"
+        "    def run(self, plan, ctx):\n"
+        "        return 1 / 0\n")
+    p = write("raising.yaml", "name: raising\ntrials: 1\nperturbation: {enabled: false}\n"
+              "executor: {type: python, module: raising.py, class: Lost}\n"
+              "conditions: [{label: lost}, {label: broken, executor: {class: Broken}}]\n")
+    lost, broken = sorted(nb.run_batch(p, str(tmp_path / "out"), jobs=2),
+                          key=lambda r: r["condition"])
+    assert lost["outcome"] == "F"
+    assert lost["detail"] == "needle tracking lost after 4 observations: hidden"
+    assert broken["outcome"] == "E"
+    assert "raising.py:Broken" in broken["detail"] and "ZeroDivisionError" in broken["detail"]
