@@ -153,11 +153,12 @@ void dumpObservation(const std::string& dir, int index, const execution::StereoO
   render::writePng((std::filesystem::path(dir) / name).string(), sheet);
 }
 
-experiment::TrackerConfig trackerConfigOf(const TrackerBenchOptions& o) {
+experiment::TrackerConfig trackerConfigOf(const TrackerBenchOptions& o,
+                                          const execution::ExecutorRegistry& registry) {
   experiment::TrackerConfig config;
   config.type = experiment::TrackerType::kStereo;
   if (!o.condition) return config;
-  const auto experiments = experiment::loadExperimentList(o.file);
+  const auto experiments = experiment::loadExperimentList(o.file, registry);
   if (experiments.size() != 1) {
     throw util::InputError(o.file + ": bench needs a single experiment, not a list file");
   }
@@ -177,12 +178,12 @@ experiment::TrackerConfig trackerConfigOf(const TrackerBenchOptions& o) {
 
 }  // namespace
 
-void benchTracker(const TrackerBenchOptions& o) {
+void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistry& registry) {
   if (o.poses < 1) throw util::InputError("--tracker must be >= 1");
   if (!(o.prior_error >= 0.0) || !std::isfinite(o.prior_error)) {
     throw util::InputError("--tracker-prior-error must be >= 0");
   }
-  const experiment::TrackerConfig tracker_config = trackerConfigOf(o);
+  const experiment::TrackerConfig tracker_config = trackerConfigOf(o, registry);
   if (!o.dump_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(o.dump_dir, ec);

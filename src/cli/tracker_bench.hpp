@@ -5,6 +5,8 @@
 #include <optional>
 #include <string>
 
+#include "execution/registry.hpp"
+
 namespace needlebench::cli {
 
 struct TrackerBenchOptions {
@@ -18,6 +20,7 @@ struct TrackerBenchOptions {
   int dump = 8;
 };
 
-void benchTracker(const TrackerBenchOptions& options);
+// The experiment file is read with `registry`'s executor types.
+void benchTracker(const TrackerBenchOptions& options, const execution::ExecutorRegistry& registry);
 
 }  // namespace needlebench::cli

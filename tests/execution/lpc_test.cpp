@@ -48,21 +48,21 @@ struct Bench : SceneBench {
   PerturbationInjector injector{uncertainty::PerturbationSpec{}, PerturbationMode::kInjected, rng};
   EventLog log;
   HoldWatch watch{closure, grasp::SlipTolerance{}, grasps};
-  ExecutionContext ctx{world,
-                       setup,
-                       grasps,
-                       closure,
-                       watch,
-                       validity,
-                       tracker,
-                       injector,
-                       log,
-                       ExecutorParams{},
-                       planning::PlannerConfig{},
-                       nullptr,
-                       {},
-                       {},
-                       {}};
+  ExecutionContext ctx{ExecutionWiring{world,
+                                       setup,
+                                       grasps,
+                                       closure,
+                                       watch,
+                                       validity,
+                                       tracker,
+                                       injector,
+                                       log,
+                                       planning::PlannerConfig{},
+                                       nullptr,
+                                       {},
+                                       {},
+                                       {}},
+                       ExecutorParams{}};
 
   Segment handoffSegment(const planning::HybridState& s, const planning::HybridState& t) {
     planning::HybridPath path;
@@ -105,8 +105,8 @@ TEST(CorrectTransfer, ReachesAReachableTargetWithinEpsilon) {
   EXPECT_TRUE(correctTransfer(b.ctx, target, true, result));
   EXPECT_EQ(b.watch.verdict(), grasp::HoldVerdict::kHolding);
   const auto err = geometry::poseError(b.world.needlePose(), target.needle);
-  EXPECT_LT(err.position, b.ctx.params.epsilon_position);
-  EXPECT_LT(err.rotation, b.ctx.params.epsilon_rotation);
+  EXPECT_LT(err.position, b.ctx.params().epsilon_position);
+  EXPECT_LT(err.rotation, b.ctx.params().epsilon_rotation);
 }
 
 TEST(CorrectHandoff, SmallPerturbationKeepsTheOriginalPath) {
@@ -183,14 +183,26 @@ namespace {
 TEST(Observe, ALostTrackIsRetriedThenEndsTheExecutionWithTheReason) {
   Bench b;
   BlindTracker blind;
-  ExecutionContext ctx = b.ctx;  // the same world and setup, another tracker
-  ExecutionContext blind_ctx{ctx.world, ctx.setup,    ctx.grasps,  ctx.closure,
-                             ctx.watch, ctx.validity, blind,       ctx.perturbation,
-                             ctx.log,   ctx.params,   ctx.planner, nullptr,
-                             {},        {2, 10},      {}};
+  // The bench's world and setup, another tracker, two retries 10 steps apart.
+  ExecutionWiring wiring = b.ctx.wiring();
+  ExecutionWiring blind_wiring{wiring.world,
+                               wiring.setup,
+                               wiring.grasps,
+                               wiring.closure,
+                               wiring.watch,
+                               wiring.validity,
+                               blind,
+                               wiring.perturbation,
+                               wiring.log,
+                               wiring.planner,
+                               nullptr,
+                               {},
+                               RetryPolicy{2, 10},
+                               {}};
+  ExecutionContext blind_ctx(blind_wiring, ExecutorParams{});
   const double t0 = b.world.time();
   try {
-    observe(blind_ctx, 0, 0);
+    blind_ctx.observe(0, 0);
     FAIL() << "no TrackingLost";
   } catch (const TrackingLost& e) {
     EXPECT_NE(
