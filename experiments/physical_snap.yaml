@@ -9,7 +9,7 @@
 name: physical_snap
 title: "Physical snap at the release against calibration error (LPC, nothing injected)"
 master_seed: 515
-trials: 50
+trials: 80
 
 executor: {type: lpc}
 perturbation: {mode: physical}
