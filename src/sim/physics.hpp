@@ -19,7 +19,8 @@ struct NeedleMaterial {
   // dt < 2e-8 s. Joint armature adds inertia to the bending modes only (the needle's rigid
   // motion keeps its true mass and inertia), chosen so that omega*dt = this value: the bending
   // modes then ring at omega = 0.5/dt (500 rad/s, 80 Hz at the default dt = 1 ms) instead of
-  // kHz, which a needle moved at centimetres per second never excites. Damping is critical (zeta = 1).
+  // kHz, which a needle moved at centimetres per second never excites. Damping is critical
+  // (zeta = 1).
   double bending_omega_dt = 0.5;
   double bending_damping_ratio = 1.0;
 };
