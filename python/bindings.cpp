@@ -117,7 +117,6 @@ class StepTrial {
     handle_ = std::make_shared<ContextHandle>(session_->ready() ? &session_->context() : nullptr);
     status_ = ExecutionStatus::kCompleted;
     error_.reset();
-    if (session_->ready()) session_->context().holdWith(session_->plan().states.front().arm);
   }
 
   experiment::TrialSession& session() {
@@ -267,7 +266,12 @@ void defineModule(py::module_& m) {
   // Every look of the tracker lost the needle: uncaught in a Python executor, the trial ends F.
   py::register_exception<execution::TrackingLost>(m, "TrackingLost", PyExc_RuntimeError);
 
-  py::enum_<ExecutionStatus>(m, "Status", "What an executor or a command reports")
+  py::enum_<ExecutionStatus>(m, "Status",
+                             "What a command reports, and what an executor returns: COMPLETED or "
+                             "CORRECTION_FAILED. I, M and D come from the trial's physics record "
+                             "alone (Context.physics_event); an executor may pass a command's "
+                             "INSECURE_GRASP, MISSED_GRASP or DROPPED on, and one returned "
+                             "without such an event is recorded as F")
       .value("COMPLETED", ExecutionStatus::kCompleted)
       .value("CORRECTION_FAILED", ExecutionStatus::kCorrectionFailed)
       .value("INSECURE_GRASP", ExecutionStatus::kInsecureGrasp)
@@ -523,6 +527,17 @@ void defineModule(py::module_& m) {
           py::arg("steps") = 1, "Raw control: servo targets, then `steps` physics steps")
       .def("watch_status", [](H& h) { return h.get().watchStatus(h.result); })
       .def("check_held", [](H& h, int arm) { return h.get().checkHeld(arm, h.result); })
+      .def_property_readonly(
+          "stopped", [](H& h) { return h.get().stopped(); },
+          "A slip or drop has ended the trial: commands move nothing any more")
+      .def_property_readonly(
+          "physics_event",
+          [](H& h) -> py::object {
+            const auto e = h.get().physicsEvent();
+            if (!e) return py::none();
+            return py::make_tuple(e->status, e->detail, e->time);
+          },
+          "(Status, detail, time) of the physics event that decides I, M or D, or None")
       // Reports (counters of the record).
       .def("count_correction", [](H& h) { ++h.result.corrections; })
       .def_property(

@@ -31,6 +31,8 @@ class FlakyTracker : public execution::NeedleTracker {
 
 struct Attempt {
   execution::ExecutionResult result;
+  std::optional<execution::PhysicsEvent> event;  // what the runner would class the trial by
+  std::vector<execution::ReleaseRecord> releases;
   bool receiving_holds = false;
 };
 
@@ -47,20 +49,7 @@ Attempt runWithRetries(int retries) {
                                            execution::PerturbationMode::kInjected, rng);
   execution::EventLog log;
   execution::HoldWatch watch(b.closure, grasp::SlipTolerance{}, b.grasps);
-  execution::ExecutionContext ctx(execution::ExecutionWiring{b.world,
-                                                             b.setup,
-                                                             b.grasps,
-                                                             b.closure,
-                                                             watch,
-                                                             b.validity,
-                                                             tracker,
-                                                             injector,
-                                                             log,
-                                                             planning::PlannerConfig{},
-                                                             nullptr,
-                                                             {},
-                                                             {},
-                                                             {}},
+  execution::ExecutionContext ctx(b.wiring(watch, tracker, injector, log),
                                   execution::ExecutorParams{});
   // Short of the grasp along the receiving jaws' approach (pre-grasp -> grasp), by 6 mm: the
   // jaws (wire 4 mm from their tip) close in front of it.
@@ -78,6 +67,8 @@ Attempt runWithRetries(int retries) {
   LpcRetryExecutor executor(retries);
   Attempt run;
   run.result = executor.run(plan, ctx);
+  run.event = ctx.physicsEvent();
+  run.releases = ctx.releases();
   run.receiving_holds = sim::holdsNeedle(b.world, t.arm, b.closure.min_normal_force);
   for (const auto& e : log.events()) std::printf("[%7.3f] %s\n", e.time, e.text.c_str());
   return run;
@@ -88,13 +79,25 @@ TEST(LpcRetry, WithoutRetriesAMissedClosureIsAMissedGrasp) {
   EXPECT_EQ(run.result.status, execution::ExecutionStatus::kMissedGrasp) << run.result.detail;
   EXPECT_EQ(run.result.handoffs, 1);
   EXPECT_FALSE(run.receiving_holds);
+  // The runner's record says M: the closure missed and none held after it.
+  ASSERT_TRUE(run.event.has_value());
+  EXPECT_EQ(run.event->status, execution::ExecutionStatus::kMissedGrasp);
+  // The missed closure is logged with its own re-orientation, and no release.
+  ASSERT_EQ(run.releases.size(), 1u);
+  EXPECT_FALSE(run.releases[0].released);
+  EXPECT_EQ(run.releases[0].stopped, "M");
 }
 
 TEST(LpcRetry, ARetryAfterObservingAgainHandsTheNeedleOver) {
   const Attempt run = runWithRetries(1);
   EXPECT_EQ(run.result.status, execution::ExecutionStatus::kCompleted) << run.result.detail;
   EXPECT_EQ(run.result.handoffs, 2);  // the missed closure and the held one
-  EXPECT_EQ(run.result.releases.size(), 1u);
+  // The held closure makes the missed one good: no physics event is left to decide the trial.
+  EXPECT_FALSE(run.event.has_value());
+  ASSERT_EQ(run.releases.size(), 2u);
+  EXPECT_FALSE(run.releases[0].released);
+  EXPECT_TRUE(run.releases[1].released);
+  EXPECT_EQ(run.releases[1].stopped, "");
   EXPECT_TRUE(run.receiving_holds);
 }
 

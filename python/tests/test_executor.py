@@ -102,3 +102,40 @@ def test_python_exceptions_end_the_trial_as_the_runner_classifies_them(tmp_path,
     assert lost["detail"] == "needle tracking lost after 4 observations: hidden"
     assert broken["outcome"] == "E"
     assert "raising.py:Broken" in broken["detail"] and "ZeroDivisionError" in broken["detail"]
+
+
+def test_only_the_physics_decides_i_m_d(tmp_path, write):
+    # A Python executor, like a C++ one, reports completed or why it gave up: one that claims a
+    # drop the physics never saw is F; one that opens the holding jaws, is told the needle
+    # dropped (and that later commands move nothing), then claims completion is D.
+    (tmp_path / "claims.py").write_text(
+        "import needlebench as nb\n"
+        "class Claims:\n"
+        "    def __init__(self, params):\n"
+        "        pass\n"
+        "    def run(self, plan, ctx):\n"
+        "        ctx.detail = 'made up'\n"
+        "        return nb.Status.DROPPED\n"
+        "class Ignores:\n"
+        "    def __init__(self, params):\n"
+        "        pass\n"
+        "    def run(self, plan, ctx):\n"
+        "        arm = plan.states[0].arm\n"
+        "        first = ctx.step_joints(arm, ctx.joints(arm), jaw=0.6, steps=1000)\n"
+        "        assert first == nb.Status.DROPPED and ctx.stopped, first\n"
+        "        t = ctx.time\n"
+        "        assert ctx.step_joints(arm, ctx.joints(arm), steps=100) == nb.Status.DROPPED\n"
+        "        assert ctx.time == t\n"
+        "        assert ctx.physics_event[0] == nb.Status.DROPPED\n"
+        "        return nb.Status.COMPLETED\n")
+    # Slip tolerances out of reach: the opened jaws' slide would be I before the drop.
+    p = write("claims.yaml", "name: claims\ntrials: 1\nperturbation: {enabled: false}\n"
+              "grasp: {slip_position: 1.0, slip_rotation: 10.0}\n"
+              "conditions:\n"
+              "  - {label: claims, executor: {type: python, module: claims.py, class: Claims}}\n"
+              "  - {label: ignores, executor: {type: python, module: claims.py, class: Ignores}}\n")
+    records = {r["label"]: r for r in nb.run_batch(p, str(tmp_path / "out"), jobs=1)}
+    assert records["claims"]["outcome"] == "F", records["claims"]
+    assert "reported dropped without a physics event: made up" in records["claims"]["detail"]
+    assert records["ignores"]["outcome"] == "D", records["ignores"]
+    assert "needle dropped" in records["ignores"]["detail"]

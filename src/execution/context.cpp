@@ -5,6 +5,7 @@
 #include "execution/observation.hpp"
 #include "execution/segments.hpp"
 #include "sim/grip.hpp"
+#include "util/error.hpp"
 
 namespace needlebench::execution {
 namespace {
@@ -171,6 +172,7 @@ void ExecutionContext::holdWith(int arm) { wiring_.watch.arm(wiring_.world, arm)
 
 ExecutionStatus ExecutionContext::transfer(const Observation& from, const geometry::Pose& to,
                                            ExecutionResult& result) {
+  if (stop_) return refuse(result);
   if (holdingArm() != from.arm) holdWith(from.arm);
   const auto t0 = std::chrono::steady_clock::now();
   const motion::MotionPlan plan = planTransfer(from.arm, from.q, from.needle, to, from.tip_T_needle,
@@ -185,6 +187,7 @@ ExecutionStatus ExecutionContext::transfer(const Observation& from, const geomet
 
 ExecutionStatus ExecutionContext::handoffTo(int grasp, bool last_handoff, bool last_segment,
                                             ExecutionResult& result) {
+  if (stop_) return refuse(result);
   if (grasp < 0 || grasp >= wiring_.validity.graspCount()) {
     result.detail = "handoff: no grasp " + std::to_string(grasp);
     return ExecutionStatus::kCorrectionFailed;
@@ -204,9 +207,35 @@ ExecutionStatus ExecutionContext::handoffTo(int grasp, bool last_handoff, bool l
                     RetreatPolicy::kCheckObservedNeedle, result);
 }
 
+void ExecutionContext::recordRelease(const motion::HandoffResult& r, int receiving, bool injects,
+                                     std::string stopped, int handoff) {
+  ReleaseRecord rec;
+  rec.handoff = handoff;
+  rec.receiving_arm = receiving;
+  rec.injected = injects && r.giver_opened;
+  rec.released = r.giver_opened;
+  rec.stopped = std::move(stopped);
+  rec.motion = r.snap;
+  rec.closure = r.closure_in_jaws;
+  rec.closure_world = r.closure_in_world;
+  releases_.push_back(rec);
+  log(std::string("closure PSM") + std::to_string(receiving + 1) + " re-oriented the needle " +
+      format("%.4f rad in its jaws (Z_p %.2f, R_p %.2f, ", rec.closure.angle, rec.closure.normal,
+             rec.closure.radial) +
+      format("T_p %.2f), %.4f rad / %.3f mm in the world", rec.closure.tangent,
+             rec.closure_world.angle, 1e3 * rec.closure_world.displacement));
+  if (!rec.released) return;
+  log("release: needle moved " +
+      format("%.4f rad in the receiving jaws (Z_p %.2f, R_p %.2f, ", r.snap.angle, r.snap.normal,
+             r.snap.radial) +
+      format("T_p %.2f), %.3f mm at the grasp point", r.snap.tangent, 1e3 * r.snap.displacement) +
+      (rec.stopped.empty() ? "" : " (the handoff ended " + rec.stopped + ")"));
+}
+
 ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, int receiving,
                                              bool last_handoff, bool last_segment,
                                              RetreatPolicy retreat, ExecutionResult& result) {
+  if (stop_) return refuse(result);
   const int giving = otherArm(receiving);
   holdWith(giving);
   const bool injects = !last_handoff && wiring_.perturbation.injects();
@@ -222,29 +251,45 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
   if (retreat == RetreatPolicy::kCheckObservedNeedle) {
     hooks.before_park = [&](sim::World&, motion::HandoffPlan& p) { recheckPark(*this, giving, p); };
   }
-  const motion::HandoffResult r = motion::runHandoff(wiring_.world, wiring_.setup, plan, receiving,
-                                                     wiring_.grasps, wiring_.closure, hooks);
-  if (r.stopped) return watchStatus(result);
-  ++result.handoffs;
+  motion::HandoffResult r;
+  try {
+    motion::runHandoff(wiring_.world, wiring_.setup, plan, receiving, wiring_.grasps,
+                       wiring_.closure, hooks, r);
+  } catch (const util::SimulationError&) {
+    // The release is recorded whatever ended it: here the trial ends E.
+    if (r.giver_opened) {
+      r.snap = motion::snapNow(wiring_.world, receiving, r, wiring_.grasps);
+      recordRelease(r, receiving, injects, "E", closures_ + 1);
+    }
+    throw;
+  }
+  if (!r.closed) return watchStatus(result);  // stopped before the closure
+  const int handoff = ++closures_;
+  if (!r.stopped) ++result.handoffs;
   log(std::string("closure PSM") + std::to_string(receiving + 1) + ": " +
       grasp::toString(r.closure.kind) +
       (r.closure.reason.empty() ? "" : " (" + r.closure.reason + ")") +
       format(", squeeze %.1f N, depth %.2f mm", r.closure.squeeze,
              1e3 * r.closure.depth_from_jaw_tip));
   if (r.closure.kind == grasp::ClosureKind::kMissed) {
+    recordRelease(r, receiving, injects, "M", handoff);
     result.detail = "missed grasp: " + r.closure.reason;
+    missed_ = PhysicsEvent{ExecutionStatus::kMissedGrasp, result.detail, time()};
     return ExecutionStatus::kMissedGrasp;
   }
-  result.releases.push_back({result.handoffs, receiving, injects, r.snap});
-  log("release: needle moved " +
-      format("%.4f rad in the receiving jaws (Z_p %.2f, R_p %.2f, ", r.snap.angle, r.snap.normal,
-             r.snap.radial) +
-      format("T_p %.2f), %.3f mm at the grasp point", r.snap.tangent, 1e3 * r.snap.displacement));
+  missed_.reset();  // a closure that holds makes a missed one good
+  if (r.stopped) {
+    const ExecutionStatus st = watchStatus(result);
+    recordRelease(r, receiving, injects, st == ExecutionStatus::kDropped ? "D" : "I", handoff);
+    return st;
+  }
+  recordRelease(r, receiving, injects, "", handoff);
   return ExecutionStatus::kCompleted;
 }
 
 ExecutionStatus ExecutionContext::follow(const motion::JointTrajectory& trajectory,
                                          ExecutionResult& result) {
+  if (stop_) return refuse(result);
   const int holding = holdingArm();
   if (!motion::execute(wiring_.world, trajectory, wiring_.setup.limits,
                        wiring_.watch.monitor(holding))) {
@@ -256,6 +301,7 @@ ExecutionStatus ExecutionContext::follow(const motion::JointTrajectory& trajecto
 ExecutionStatus ExecutionContext::stepJoints(int arm, const robot::JointVector& q,
                                              std::optional<double> jaw, int steps,
                                              ExecutionResult& result) {
+  if (stop_) return refuse(result);
   wiring_.world.setServoTarget(arm, q);
   if (jaw) wiring_.world.setJawTarget(arm, *jaw);
   const int holding = holdingArm();
@@ -266,8 +312,15 @@ ExecutionStatus ExecutionContext::stepJoints(int arm, const robot::JointVector& 
   return ExecutionStatus::kCompleted;
 }
 
+ExecutionStatus ExecutionContext::refuse(ExecutionResult& result) const {
+  result.detail = stop_->detail;
+  return stop_->status;
+}
+
 ExecutionStatus ExecutionContext::watchStatus(ExecutionResult& result) {
+  if (stop_) return refuse(result);
   const int arm = wiring_.watch.holdingArm();
+  ExecutionStatus status = ExecutionStatus::kCompleted;
   switch (wiring_.watch.verdict()) {
     case grasp::HoldVerdict::kHolding:
       return ExecutionStatus::kCompleted;
@@ -277,23 +330,43 @@ ExecutionStatus ExecutionContext::watchStatus(ExecutionResult& result) {
                       format("'s grasp slipped %.2f mm / %.3f rad",
                              1e3 * wiring_.watch.slip().position, wiring_.watch.slip().rotation) +
                       (against.empty() ? "" : " (the needle touches " + against + ")");
+      status = ExecutionStatus::kInsecureGrasp;
+      break;
     }
-      log(result.detail);
-      return ExecutionStatus::kInsecureGrasp;
     case grasp::HoldVerdict::kDropped:
-      result.detail = "needle dropped: neither jaw holds it";
-      log(result.detail);
-      return ExecutionStatus::kDropped;
+      result.detail = format("needle dropped: neither jaw held it for %.0f ms",
+                             1e3 * wiring_.watch.tolerance().drop_time);
+      status = ExecutionStatus::kDropped;
+      break;
   }
-  return ExecutionStatus::kCompleted;
+  log(result.detail);
+  stop_ = PhysicsEvent{status, result.detail, time()};
+  return status;
 }
 
 ExecutionStatus ExecutionContext::checkHeld(int arm, ExecutionResult& result) {
-  if (!sim::holdsNeedle(wiring_.world, arm, wiring_.closure.min_normal_force)) {
-    result.detail = "needle not held by PSM" + std::to_string(arm + 1);
-    return ExecutionStatus::kDropped;
+  if (stop_) return refuse(result);
+  wiring_.watch.check(wiring_.world, arm);
+  return watchStatus(result);
+}
+
+std::optional<PhysicsEvent> ExecutionContext::physicsEvent() const {
+  if (stop_) return stop_;
+  return missed_;
+}
+
+void ExecutionContext::awaitHold() {
+  if (stop_ || holdingArm() < 0) return;
+  // At most drop_time (and a step) of physics: the watch calls D within it unless an arm holds.
+  const double until = time() + wiring_.watch.tolerance().drop_time + wiring_.world.timestep();
+  ExecutionResult ignored;
+  while (!wiring_.watch.held(wiring_.world) && time() < until) {
+    wiring_.world.step();
+    if (!wiring_.watch.check(wiring_.world, holdingArm())) {
+      watchStatus(ignored);
+      return;
+    }
   }
-  return ExecutionStatus::kCompleted;
 }
 
 void ExecutionContext::log(std::string text) { wiring_.log.add(wiring_.world, std::move(text)); }

@@ -241,20 +241,23 @@ void HoldWatch::arm(const sim::World& world, int holding_arm) {
   reference_ = grasp::captureGrasp(world, holding_arm, grasps_[0].depth, grasps_.jawLength());
   verdict_ = grasp::HoldVerdict::kHolding;
   slip_ = {};
-  unheld_since_ = -1.0;
+}
+
+bool HoldWatch::held(const sim::World& world) const {
+  return sim::holdsNeedle(world, 0, closure_.min_normal_force) ||
+         sim::holdsNeedle(world, 1, closure_.min_normal_force);
 }
 
 bool HoldWatch::check(const sim::World& world, int holding_arm) {
   if (holding_arm != reference_.arm) arm(world, holding_arm);
   slip_ = grasp::measureSlip(world, reference_);
-  const bool held = sim::holdsNeedle(world, 0, closure_.min_normal_force) ||
-                    sim::holdsNeedle(world, 1, closure_.min_normal_force);
-  if (held) {
+  const bool held_now = held(world);
+  if (held_now) {
     unheld_since_ = -1.0;
   } else if (unheld_since_ < 0.0) {
     unheld_since_ = world.time() - world.timestep();
   }
-  verdict_ = grasp::judgeHold(slip_, held ? 0.0 : world.time() - unheld_since_, tolerance_);
+  verdict_ = grasp::judgeHold(slip_, held_now ? 0.0 : world.time() - unheld_since_, tolerance_);
   return verdict_ == grasp::HoldVerdict::kHolding;
 }
 

@@ -9,8 +9,11 @@
 //              watched for slip and drop;
 //   reports    its decisions to the event log, and an ExecutionStatus with counters at the end.
 //
-// The trial classifies the outcome (experiment/outcome.hpp), not the executor: kCompleted only
-// says the executor ran to its end, and the runner then judges the final physics state.
+// The trial classifies the outcome (experiment/outcome.hpp), not the executor. An executor
+// reports that it ran to its end (kCompleted; the runner then judges the final physics state) or
+// that it gave up (kCorrectionFailed, F). The outcomes the physics decides, I, M and D, come
+// from the context's own record of the physics events (physicsEvent()), never from what the
+// executor returns; the same holds for C++ and Python executors.
 // Executors are chosen by name from an ExecutorRegistry (execution/registry.hpp); the built-in
 // ones are open loop (Experiment I's control), local path correction (Algorithms 1-3) and
 // global replanning (the comparison beyond the paper).
@@ -93,13 +96,19 @@ class PerturbationInjector {
 // Watches the grasp that holds the needle while it moves: its slip in the jaws against the
 // reference taken when the watch was armed (or when the holding arm changed), and whether any
 // arm still holds the needle. Stops the motion at the first slip or drop.
+// The drop window runs on across a re-arm: D is "no arm held the needle for drop_time", however
+// the commands and segments that stepped the physics meanwhile were cut.
 class HoldWatch {
  public:
   HoldWatch(const grasp::ClosureSettings& closure, const grasp::SlipTolerance& tolerance,
             const grasp::GraspSet& grasps);
+  // A new slip reference on `holding_arm`'s grasp as it is now (the drop window is kept).
   void arm(const sim::World& world, int holding_arm);
   // One physics step's check; false once the grasp slipped or the needle dropped.
   bool check(const sim::World& world, int holding_arm);
+  // Whether an arm holds the needle now (both blades press with min_normal_force).
+  bool held(const sim::World& world) const;
+  const grasp::SlipTolerance& tolerance() const { return tolerance_; }
   motion::StepMonitor monitor(int holding_arm);
   grasp::HoldVerdict verdict() const { return verdict_; }
   const grasp::Slip& slip() const { return slip_; }
@@ -115,22 +124,45 @@ class HoldWatch {
   double unheld_since_ = -1.0;  // s (simulated) when the needle was last held by no arm; -1: held
 };
 
-// The needle's motion in the receiving jaws at one release (grasp::AxisSplit), as recorded.
+// One handoff's closure and release as the context records it, at every handoff that reached
+// its closure, whatever ended it: the needle's motion in the receiving jaws during their own
+// closure (before the giver opens), and the snap across the release (grasp::AxisSplit).
 struct ReleaseRecord {
-  int handoff = 0;  // 1-based index in the trial
+  int handoff = 0;  // 1-based index in the trial (handoffs whose closure ran)
   int receiving_arm = 0;
   bool injected = false;  // a perturbation was injected at this release
+  bool released = false;  // the giving jaws opened (false when the closure missed)
+  // How the handoff ended: "" ran to its end, "I" / "D" the hold watch stopped it after the
+  // release, "M" the closure missed (no release), "E" a simulation error after the release.
+  std::string stopped;
+  // The snap: from the closed receiving jaws to the end of the release (or where it stopped).
   grasp::AxisSplit motion;
+  // The receiving closure's own re-orientation: from the jaws reaching the grasp to closed, in
+  // the receiving jaw frame and in the world (both split on the needle's axes at the grasp).
+  grasp::AxisSplit closure;
+  grasp::AxisSplit closure_world;
 };
 
+// What an executor returns, and what a command tells the executor. An executor returns
+// kCompleted or kCorrectionFailed; I, M and D are the statuses commands return when the physics
+// watch stopped them (an executor may pass them on, but the trial takes I, M and D from the
+// context's record of the physics event alone: ExecutionContext::physicsEvent()).
 enum class ExecutionStatus {
   kCompleted,         // the plan ran to its end (the trial then checks the tolerances)
   kCorrectionFailed,  // F; from a command: it could not be planned, nothing moved
-  kInsecureGrasp,     // I
-  kMissedGrasp,       // M
-  kDropped,           // D
+  kInsecureGrasp,     // I (from a command: the held grasp slipped; the trial has ended)
+  kMissedGrasp,       // M (from a command: the closure found no wire; the giver still holds)
+  kDropped,           // D (from a command: no arm held the needle for drop_time; ended)
 };
 const char* toString(ExecutionStatus status);
+
+// A physics event the context recorded: I (the held grasp slipped beyond the tolerance), D (no
+// arm held the needle for drop_time) or M (a closure found no wire between the pads).
+struct PhysicsEvent {
+  ExecutionStatus status = ExecutionStatus::kDropped;  // kInsecureGrasp, kMissedGrasp, kDropped
+  std::string detail;
+  double time = 0;  // s of simulated time
+};
 
 struct ExecutionResult {
   ExecutionStatus status = ExecutionStatus::kCompleted;
@@ -139,7 +171,6 @@ struct ExecutionResult {
   int corrections = 0;         // corrective motions executed (LPC steps, replanned handoffs)
   int replans = 0;             // global replanning calls
   double replanning_time = 0;  // s planning during execution: LPC corrections, global replans
-  std::vector<ReleaseRecord> releases;
 };
 
 // What the executor believes about one arm: the tracked needle pose and, from the arm's own
@@ -200,8 +231,12 @@ enum class RetreatPolicy {
 // - Commands step the physics. While one runs, the hold watch checks every step the grasp that
 //   holds the needle (holdWith sets which arm; a handoff moves it to the receiving arm at the
 //   release): a slip or drop stops the command, which returns kInsecureGrasp or kDropped with
-//   result.detail set. kCorrectionFailed from a command means it could not be planned and
-//   nothing moved. Commands add what they did to `result` (handoffs, releases, planning time).
+//   result.detail set. The context records that event (physicsEvent()) and the trial has ended:
+//   every later command moves nothing and returns the same status again. A missed closure
+//   returns kMissedGrasp and is recorded too, but the giving arm still holds the needle: the
+//   executor may try again, and a later closure that holds clears it. kCorrectionFailed from a
+//   command means it could not be planned and nothing moved. Commands add what they did to
+//   `result` (handoffs, planning time); the context keeps the release records (releases()).
 // - A SimulationError (MuJoCo instability) propagates out of run() to the trial, which records E.
 // - Single-threaded: one context per trial, used by the thread running that trial.
 class ExecutionContext {
@@ -286,10 +321,26 @@ class ExecutionContext {
   // physics `steps` times, watched like any command.
   ExecutionStatus stepJoints(int arm, const robot::JointVector& q, std::optional<double> jaw,
                              int steps, ExecutionResult& result);
-  // I or D (detail set) when the hold watch has stopped the last command, kCompleted otherwise.
+  // I or D (detail set) when the hold watch has stopped a command, kCompleted otherwise.
   ExecutionStatus watchStatus(ExecutionResult& result);
-  // kDropped (detail set) unless `arm` holds the needle.
+  // The hold watch's rule at this instant, with `arm` as the holding arm: I when its grasp has
+  // slipped, D once no arm has held the needle for drop_time (the same window as during a
+  // command: a needle let go of for a few milliseconds is not dropped yet, and the next command's
+  // watch or the runner's end-of-trial window decides), kCompleted otherwise.
   ExecutionStatus checkHeld(int arm, ExecutionResult& result);
+
+  // ---- The runner's record (the trial reads it; executors need not) -------------------------
+  // The physics event that decides the trial's I, M or D: the slip or drop that stopped a
+  // command, else a missed closure no later closure made good; none otherwise.
+  std::optional<PhysicsEvent> physicsEvent() const;
+  // Whether a slip or drop has ended the trial (commands then move nothing).
+  bool stopped() const { return stop_.has_value(); }
+  // Every handoff's closure and release, in order.
+  const std::vector<ReleaseRecord>& releases() const { return releases_; }
+  // The end-of-trial drop window: while no arm holds the needle, steps the physics with the arms
+  // holding their commands, watched, until one holds it again or the watch records D (at most
+  // drop_time). Called by the runner when the executor completed.
+  void awaitHold();
 
   // ---- Reports ------------------------------------------------------------------------------
   // A line of the event log, stamped with the simulated time.
@@ -302,18 +353,32 @@ class ExecutionContext {
  private:
   // One observation through the tracker with its retries (TrackingLost when all were lost).
   NeedleObservation look(int holding_arm, std::optional<int> planned_grasp, int* attempts);
+  // After a slip or drop: the recorded status, the event's detail in result.detail.
+  ExecutionStatus refuse(ExecutionResult& result) const;
+  // The release record of handoff `r` (closure held or missed), told how it ended.
+  void recordRelease(const motion::HandoffResult& r, int receiving, bool injects,
+                     std::string stopped, int handoff);
   ExecutionWiring wiring_;
   ExecutorParams params_;
   int target_index_ = -1;
   std::optional<planning::HybridState> target_;
   bool extra_grasp_set_ = false;
+  std::optional<PhysicsEvent> stop_;    // I or D: the trial has ended
+  std::optional<PhysicsEvent> missed_;  // M: the last closure missed, none held since
+  std::vector<ReleaseRecord> releases_;
+  int closures_ = 0;  // handoffs that reached their closure
 };
 
 // Carries out a plan through the context, from the plan's start state (the needle held by
 // plan.states.front().arm) toward its goal. Contract:
 // - run() returns kCompleted when it got through the plan and the needle should be at the goal;
-//   the trial then classifies the final state (S, T or D). Other statuses are failures, each
-//   mapped to one outcome class; the first failure should end run().
+//   the trial then classifies the final state (S, T or D). kCorrectionFailed says it gave up
+//   (F, result.detail says why). The physics decides I, M and D: when the context recorded a
+//   physics event (physicsEvent()) the trial takes its class whatever run() returns (kCompleted,
+//   F, or the command's status passed on); a run() that returns kInsecureGrasp, kMissedGrasp or
+//   kDropped without such an event is recorded as F ("the executor reported ... without a
+//   physics event"). Commands after a slip or drop move nothing, so an executor that carries on
+//   changes nothing but its own log.
 // - It must be deterministic given the context's observations: randomness only from the
 //   generator its factory was given (registry.hpp), never from global state.
 // - A new instance runs each trial (registry.hpp): state does not carry over between trials.

@@ -42,6 +42,24 @@ double numberOr(const json& j, const char* key, double fallback) {
   return it->get<double>();
 }
 
+json axisMotionJson(const AxisMotion& m) {
+  return {{"angle", m.angle},
+          {"normal", m.normal},
+          {"radial", m.radial},
+          {"tangent", m.tangent},
+          {"displacement", m.displacement}};
+}
+
+AxisMotion parseAxisMotion(const json& j) {
+  AxisMotion m;
+  m.angle = j.at("angle").get<double>();
+  m.normal = j.at("normal").get<double>();
+  m.radial = j.at("radial").get<double>();
+  m.tangent = j.at("tangent").get<double>();
+  m.displacement = j.at("displacement").get<double>();
+  return m;
+}
+
 int intOr(const json& j, const char* key, int fallback) {
   const auto it = j.find(key);
   if (it == j.end() || it->is_null()) return fallback;
@@ -133,11 +151,15 @@ std::string trialRecordJson(const TrialRecord& r, const std::string& experiment,
     releases.push_back({{"handoff", m.handoff},
                         {"arm", m.arm},
                         {"injected", m.injected},
+                        {"released", m.released},
+                        {"stopped", m.stopped},
                         {"angle", m.angle},
                         {"normal", m.normal},
                         {"radial", m.radial},
                         {"tangent", m.tangent},
-                        {"displacement", m.displacement}});
+                        {"displacement", m.displacement},
+                        {"closure", axisMotionJson(m.closure)},
+                        {"closure_world", axisMotionJson(m.closure_world)}});
   }
   j["releases"] = releases;
   // Replace invalid UTF-8 in the detail rather than failing the whole run.
@@ -187,6 +209,13 @@ TrialRecord parseTrialRecord(const std::string& line, std::string* experiment, s
         motion.radial = m.at("radial").get<double>();
         motion.tangent = m.at("tangent").get<double>();
         motion.displacement = m.at("displacement").get<double>();
+        // Records written before the closure's re-orientation was logged: releases only.
+        motion.released = m.value("released", true);
+        motion.stopped = m.value("stopped", std::string());
+        if (m.contains("closure")) motion.closure = parseAxisMotion(m.at("closure"));
+        if (m.contains("closure_world")) {
+          motion.closure_world = parseAxisMotion(m.at("closure_world"));
+        }
         r.releases.push_back(motion);
       }
     }

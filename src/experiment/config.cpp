@@ -270,6 +270,8 @@ void parseGrasp(const Section& s, GraspConfig& c) {
   s.readDouble("open_command", c.open_command, Range::closed(0.1, 1.396));
   s.readDouble("close_time", c.close_time, Range::positive());
   s.readDouble("open_time", c.open_time, Range::positive());
+  s.readDouble("jaw_still_angle", c.jaw_still_angle, Range::positive());
+  s.readDouble("jaw_still_time", c.jaw_still_time, Range::positive());
   s.readDouble("slip_position", c.slip_position, Range::positive());
   s.readDouble("slip_rotation", c.slip_rotation, Range::positive());
   s.readDouble("drop_time", c.drop_time, Range::positive());
@@ -542,8 +544,9 @@ std::vector<std::string> sectionKeys(const std::string& section,
     return {"radius", "arc_deg", "wire_diameter", "segments", "youngs_modulus_gpa"};
   }
   if (section == "grasp") {
-    return {"squeeze",    "friction",  "min_normal_force", "close_command", "open_command",
-            "close_time", "open_time", "slip_position",    "slip_rotation", "drop_time"};
+    return {"squeeze",        "friction",      "min_normal_force", "close_command",
+            "open_command",   "close_time",    "open_time",        "jaw_still_angle",
+            "jaw_still_time", "slip_position", "slip_rotation",    "drop_time"};
   }
   if (section == "simulation") return {"timestep", "solver_iterations", "solver_tolerance"};
   if (section == "motion") {

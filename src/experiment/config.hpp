@@ -24,6 +24,8 @@
 //     open_command: rad (0.6) 0.1..1.396
 //     close_time: s (0.3) > 0           longest closure (it ends when the jaws stop)
 //     open_time: s (0.15) > 0
+//     jaw_still_angle: rad (0.0002) > 0 the jaw-stop rule that ends a closure: the jaw angle
+//     jaw_still_time: s (0.02) > 0        within jaw_still_angle of one reading this long
 //     slip_position: m (0.001) > 0      a grasp point moving more in the jaws is I
 //     slip_rotation: rad (0.1) > 0      a needle turning more in the jaws is I
 //     drop_time: s (0.02) > 0           held by no arm this long is D
@@ -159,6 +161,8 @@ struct GraspConfig {
   double open_command = 0.6;      // rad
   double close_time = 0.3;        // s
   double open_time = 0.15;        // s
+  double jaw_still_angle = 2e-4;  // rad
+  double jaw_still_time = 0.02;   // s
   double slip_position = 0.001;   // m
   double slip_rotation = 0.1;     // rad
   double drop_time = 0.02;        // s

@@ -30,6 +30,22 @@ Outcome classifyFinished(const FinalState& s, double tol_p, double tol_r, std::s
   return Outcome::kSuccess;
 }
 
+std::optional<Outcome> classifyRun(ExecutorEnd end, std::optional<Outcome> physics_event,
+                                   bool* claimed_without_event) {
+  if (claimed_without_event) *claimed_without_event = false;
+  if (physics_event) return physics_event;
+  switch (end) {
+    case ExecutorEnd::kCompleted:
+      return std::nullopt;
+    case ExecutorEnd::kClaimedEvent:
+      if (claimed_without_event) *claimed_without_event = true;
+      return Outcome::kCorrectionFailed;
+    case ExecutorEnd::kGaveUp:
+      return Outcome::kCorrectionFailed;
+  }
+  return Outcome::kCorrectionFailed;
+}
+
 char outcomeCode(Outcome outcome) {
   switch (outcome) {
     case Outcome::kSuccess:

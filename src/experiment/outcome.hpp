@@ -33,21 +33,48 @@ struct FinalState {
 Outcome classifyFinished(const FinalState& state, double tolerance_position,
                          double tolerance_rotation, std::string* why = nullptr);
 
+// How an executor's run() ended, as the runner reads its returned status.
+enum class ExecutorEnd {
+  kCompleted,    // it ran to its end
+  kGaveUp,       // F: it reported why it gave up
+  kClaimedEvent  // it returned I, M or D (a command's status passed on, or its own)
+};
+// The physics event the runner's watch recorded in the run (execution::PhysicsEvent), if any:
+// I or D (a slip or drop stopped it), or M (a closure missed and none held after it).
+// The class of a run before the final state is read: the recorded physics event's, whatever
+// the executor returned; else F when it gave up or claimed an I, M or D the physics never
+// recorded (`claimed_without_event` set); nullopt when it completed (classifyFinished decides).
+std::optional<Outcome> classifyRun(ExecutorEnd end, std::optional<Outcome> physics_event,
+                                   bool* claimed_without_event = nullptr);
+
 // One-letter code used in tables: "S", "F", "I", "M", "D", "T", "E".
 char outcomeCode(Outcome outcome);
 std::optional<Outcome> outcomeFromCode(char code);
 const char* outcomeName(Outcome outcome);
 
-// How the needle moved in the receiving jaws at one release (execution::ReleaseRecord): the
-// rotation angle, the shares of its axis on Z_p / R_p / T_p at the grasp point (squared unit-axis
-// components, summing to 1) and the grasp point's displacement.
+// A needle motion split on the needle's axes at the grasp point (grasp::AxisSplit): the rotation
+// angle, the shares of its axis on Z_p / R_p / T_p (squared unit-axis components, summing to 1)
+// and the grasp point's displacement.
+struct AxisMotion {
+  double angle = 0;  // rad
+  double normal = 0, radial = 0, tangent = 0;
+  double displacement = 0;  // m
+};
+
+// One handoff's closure and release (execution::ReleaseRecord), recorded at every handoff that
+// reached its closure: the snap (how the needle moved in the receiving jaws across the release)
+// and, beside it, the receiving closure's own re-orientation of the needle.
 struct ReleaseMotion {
   int handoff = 0;  // 1-based
   int arm = 0;      // receiving arm, 0-based
   bool injected = false;
-  double angle = 0;  // rad
+  double angle = 0;  // rad, the snap
   double normal = 0, radial = 0, tangent = 0;
-  double displacement = 0;  // m
+  double displacement = 0;   // m
+  bool released = true;      // the giving jaws opened (false: the closure missed, no snap)
+  std::string stopped;       // "" the handoff ran to its end; "I", "D", "M" or "E" what ended it
+  AxisMotion closure;        // during the receiving closure, in the receiving jaw frame
+  AxisMotion closure_world;  // the same closure's motion of the needle in the world
 };
 
 struct TrialRecord {

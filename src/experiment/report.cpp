@@ -121,6 +121,8 @@ json conditionConfigJson(const ResolvedCondition& c) {
                 {"open_command", c.grasp.open_command},
                 {"close_time", c.grasp.close_time},
                 {"open_time", c.grasp.open_time},
+                {"jaw_still_angle", c.grasp.jaw_still_angle},
+                {"jaw_still_time", c.grasp.jaw_still_time},
                 {"slip_position", c.grasp.slip_position},
                 {"slip_rotation", c.grasp.slip_rotation},
                 {"drop_time", c.grasp.drop_time}};
@@ -211,10 +213,11 @@ ReleaseStats releaseStats(const std::vector<ReleaseMotion>& releases, int inject
   st.n = static_cast<int>(releases.size());
   st.injected = injected;
   if (releases.empty()) return st;
-  std::vector<double> angles, displacements;
+  std::vector<double> angles, displacements, closures;
   double weight = 0.0;
   for (const ReleaseMotion& r : releases) {
     angles.push_back(r.angle);
+    closures.push_back(r.closure.angle);
     displacements.push_back(r.displacement);
     st.normal += r.angle * r.normal;
     st.radial += r.angle * r.radial;
@@ -230,6 +233,7 @@ ReleaseStats releaseStats(const std::vector<ReleaseMotion>& releases, int inject
   st.p90 = quantile(angles, 0.9);
   st.max = quantile(angles, 1.0);
   st.median_displacement = quantile(displacements, 0.5);
+  st.median_closure = quantile(closures, 0.5);
   return st;
 }
 
@@ -242,7 +246,8 @@ json releaseJson(const ReleaseStats& r) {
           {"share_normal", r.normal},
           {"share_radial", r.radial},
           {"share_tangent", r.tangent},
-          {"median_displacement", r.median_displacement}};
+          {"median_displacement", r.median_displacement},
+          {"median_closure_angle", r.median_closure}};
 }
 
 // The snap table, for the conditions with physical releases ("" when none has any).
@@ -256,19 +261,22 @@ std::string releaseTable(const ExperimentSummary& s) {
          "perturbation (the physical snap):\n\n"
       << "| " << markdownCell(s.column)
       << " | Calibration tip error (mm) | Releases | Median (rad) | p90 (rad) | Max (rad) | "
-         "Axis shares Z_p / R_p / T_p | Median displacement (mm) |\n"
-         "|---|---:|---:|---:|---:|---:|---:|---:|\n";
+         "Axis shares Z_p / R_p / T_p | Median displacement (mm) | "
+         "Closure re-orientation, median (rad) |\n"
+         "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const ConditionSummary& c : s.conditions) {
     if (c.releases.n == 0) continue;
     const ReleaseStats& r = c.releases;
     std::snprintf(buf, sizeof buf,
-                  " | %.2f | %d | %.4f | %.4f | %.4f | %.2f / %.2f / %.2f | %.3f |\n",
+                  " | %.2f | %d | %.4f | %.4f | %.4f | %.2f / %.2f / %.2f | %.3f | %.4f |\n",
                   1e3 * c.means.calibration_tip_error, r.n, r.median, r.p90, r.max, r.normal,
-                  r.radial, r.tangent, 1e3 * r.median_displacement);
+                  r.radial, r.tangent, 1e3 * r.median_displacement, r.median_closure);
     out << "| " << markdownCell(c.label) << buf;
   }
   out << "\nAxis shares: squared components of each release's rotation axis in the needle's "
-         "frame at the receiving grasp point, averaged with the rotation angles as weights.\n";
+         "frame at the receiving grasp point, averaged with the rotation angles as weights. "
+         "Closure re-orientation: how far the receiving jaws' own closure turned the needle in "
+         "them, before the giver opened.\n";
   return out.str();
 }
 
@@ -424,6 +432,7 @@ ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<Tr
     t.lateral_error += tracked * r.tracking_lateral_error;
     t.rotation_error += tracked * r.tracking_rotation_error;
     for (const ReleaseMotion& release : r.releases) {
+      if (!release.released) continue;  // a missed closure: no release, no snap
       if (release.injected) {
         ++c.releases.injected;
       } else {

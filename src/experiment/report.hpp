@@ -60,6 +60,9 @@ struct ReleaseStats {
   double median = 0, p90 = 0, max = 0;
   double normal = 0, radial = 0, tangent = 0;
   double median_displacement = 0;
+  // rad: the median re-orientation of the needle in the receiving jaws during their own
+  // closure (before the giver opens), at the same releases.
+  double median_closure = 0;
 };
 
 // The tracker in the loop over a condition's trials, as the runner measured it against the

@@ -43,20 +43,38 @@ std::string describeState(const planning::HybridState& s) {
   return buf;
 }
 
-Outcome outcomeOf(execution::ExecutionStatus s) {
+// The class of a physics event the context recorded.
+Outcome outcomeOfEvent(execution::ExecutionStatus s) {
   switch (s) {
-    case execution::ExecutionStatus::kCompleted:
-      return Outcome::kSuccess;
-    case execution::ExecutionStatus::kCorrectionFailed:
-      return Outcome::kCorrectionFailed;
     case execution::ExecutionStatus::kInsecureGrasp:
       return Outcome::kInsecureGrasp;
     case execution::ExecutionStatus::kMissedGrasp:
       return Outcome::kMissedGrasp;
     case execution::ExecutionStatus::kDropped:
       return Outcome::kDropped;
+    case execution::ExecutionStatus::kCompleted:
+    case execution::ExecutionStatus::kCorrectionFailed:
+      break;
   }
-  return Outcome::kSimulationError;
+  throw std::logic_error("a physics event is I, M or D");
+}
+
+ExecutorEnd executorEnd(execution::ExecutionStatus s) {
+  switch (s) {
+    case execution::ExecutionStatus::kCompleted:
+      return ExecutorEnd::kCompleted;
+    case execution::ExecutionStatus::kCorrectionFailed:
+      return ExecutorEnd::kGaveUp;
+    case execution::ExecutionStatus::kInsecureGrasp:
+    case execution::ExecutionStatus::kMissedGrasp:
+    case execution::ExecutionStatus::kDropped:
+      break;
+  }
+  return ExecutorEnd::kClaimedEvent;
+}
+
+AxisMotion axisMotion(const grasp::AxisSplit& m) {
+  return {m.angle, m.normal, m.radial, m.tangent, m.displacement};
 }
 
 uncertainty::CalibrationSpec calibrationSpecFor(const CalibrationConfig& c) {
@@ -101,6 +119,8 @@ grasp::ClosureSettings closureSettingsFor(const GraspConfig& c) {
   s.open_command = c.open_command;
   s.close_time = c.close_time;
   s.open_time = c.open_time;
+  s.still_angle = c.jaw_still_angle;
+  s.still_time = c.jaw_still_time;
   return s;
 }
 
@@ -187,6 +207,8 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
         result.status = execution::ExecutionStatus::kCorrectionFailed;
         result.detail = lost.what();
       }
+      // The drop window at the end, as during every command.
+      if (result.status == execution::ExecutionStatus::kCompleted) ctx.awaitHold();
       rec = session->record(result);
     } catch (const util::SimulationError& e) {
       rec = session->recordError(e.what());
@@ -292,6 +314,8 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
       wiring.on_observation = observer->on_observation;
     }
     context_ = std::make_unique<execution::ExecutionContext>(wiring, executorParamsFor(c.executor));
+    // The runner's watch is on from the start, on the arm that holds the needle.
+    context_->holdWith(problem_.start.arm);
   } catch (const util::SimulationError& e) {
     ended_ = recordError(e.what());
   }
@@ -317,7 +341,28 @@ TrialRecord TrialSession::recordError(const std::string& what) {
   rec.detail = what;
   rec.sim_time = setup_.world->time();
   rec.wall_time = since(t0_);
+  addReleases(rec);
   return rec;
+}
+
+void TrialSession::addReleases(TrialRecord& rec) const {
+  if (!context_) return;
+  for (const execution::ReleaseRecord& r : context_->releases()) {
+    ReleaseMotion m;
+    m.handoff = r.handoff;
+    m.arm = r.receiving_arm;
+    m.injected = r.injected;
+    m.angle = r.motion.angle;
+    m.normal = r.motion.normal;
+    m.radial = r.motion.radial;
+    m.tangent = r.motion.tangent;
+    m.displacement = r.motion.displacement;
+    m.released = r.released;
+    m.stopped = r.stopped;
+    m.closure = axisMotion(r.closure);
+    m.closure_world = axisMotion(r.closure_world);
+    rec.releases.push_back(m);
+  }
 }
 
 TrialRecord TrialSession::record(const execution::ExecutionResult& result) {
@@ -339,11 +384,18 @@ TrialRecord TrialSession::record(const execution::ExecutionResult& result) {
   rec.corrections = result.corrections;
   rec.replanning_time = result.replanning_time;
   rec.perturbations = injector_->count();
-  rec.outcome = outcomeOf(result.status);
-  rec.detail = result.detail;
-  for (const execution::ReleaseRecord& r : result.releases) {
-    rec.releases.push_back({r.handoff, r.receiving_arm, r.injected, r.motion.angle, r.motion.normal,
-                            r.motion.radial, r.motion.tangent, r.motion.displacement});
+  addReleases(rec);
+  // The physics alone decides I, M and D (experiment/outcome.hpp, classifyRun).
+  const std::optional<execution::PhysicsEvent> event = context_->physicsEvent();
+  bool claimed = false;
+  const std::optional<Outcome> decided = classifyRun(
+      executorEnd(result.status),
+      event ? std::optional<Outcome>(outcomeOfEvent(event->status)) : std::nullopt, &claimed);
+  rec.outcome = decided ? *decided : Outcome::kSuccess;
+  rec.detail = event ? event->detail : result.detail;
+  if (claimed) {
+    rec.detail = std::string("the executor reported ") + execution::toString(result.status) +
+                 " without a physics event" + (result.detail.empty() ? "" : ": " + result.detail);
   }
 
   // Final state against the goal (ground truth): who holds the needle, its pose, the grasp.

@@ -106,15 +106,19 @@ class TrialSession {
   std::uint64_t executorSeed() const { return executor_seed_; }
 
   // The runner's classification of the trial as it stands, given what the executor reported:
-  // a failure status maps to its outcome class; kCompleted is judged on the final state (S, T
-  // or D, experiment/outcome.hpp). May be called more than once.
+  // a physics event the context recorded decides I, M or D whatever the executor returned;
+  // otherwise kCorrectionFailed is F (and so is an I, M or D the physics never recorded), and
+  // kCompleted is judged on the final state (S, T or D; experiment/outcome.hpp, classifyRun).
+  // It reads the state at this instant: the batch runner first gives a completed run the
+  // end-of-trial drop window (ExecutionContext::awaitHold). May be called more than once.
   TrialRecord record(const execution::ExecutionResult& result);
-  // The trial ended by a simulation error (E).
+  // The trial ended by a simulation error (E), with the release records made so far.
   TrialRecord recordError(const std::string& what);
   // Fills trace (events, plan, problem).
   void fillTrace(TrialTrace& trace) const;
 
  private:
+  void addReleases(TrialRecord& rec) const;
   friend class PhysicsTrialRunner;
   TrialSession(PhysicsTrialRunner::Setup& setup, std::shared_ptr<render::RenderRig>& render_rig,
                const ResolvedCondition& c, int trial_index, std::uint64_t seed,

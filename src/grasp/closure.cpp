@@ -8,9 +8,6 @@
 namespace needlebench::grasp {
 namespace {
 constexpr double kTwoPi = 6.283185307179586;
-// The jaws have stopped when their angle changes by less than this over kStillSteps steps.
-constexpr double kStillAngle = 2e-4;  // rad
-constexpr int kStillSteps = 20;       // 10 ms at dt = 0.5 ms
 }  // namespace
 
 const char* toString(ClosureKind kind) { return kind == ClosureKind::kHeld ? "held" : "missed"; }
@@ -21,15 +18,17 @@ ClosureReport closeJaws(sim::World& world, int arm, const GraspSet& grasps,
   const double t0 = world.time();
   const int max_steps = static_cast<int>(std::ceil(settings.close_time / world.timestep()));
   // Step until the jaws stand still (on the wire, or fully closed), then read the contacts.
+  // Half a step of slack: still_time is met at the step that reaches it, not one later.
+  const double still_after = settings.still_time - 0.5 * world.timestep();
   double reference = world.jawAngle(arm);
-  int still = 0;
-  for (int k = 0; k < max_steps && still < kStillSteps; ++k) {
+  double still_since = world.time();  // when the jaws were last at `reference`
+  for (int k = 0; k < max_steps; ++k) {
     world.step();
-    if (std::abs(world.jawAngle(arm) - reference) < kStillAngle) {
-      ++still;
+    if (std::abs(world.jawAngle(arm) - reference) < settings.still_angle) {
+      if (world.time() - still_since >= still_after) break;
     } else {
-      still = 0;
       reference = world.jawAngle(arm);
+      still_since = world.time();
     }
   }
 

@@ -20,6 +20,11 @@ struct ClosureSettings {
   double open_command = 0.6;      // rad jaw opening for approach and release
   double close_time = 0.3;        // s allowed for the jaws to close and the contacts to settle
   double open_time = 0.15;        // s allowed for the jaws to open
+  // The jaw-stop rule that ends a closure: the jaws stand still (on the wire, or fully closed)
+  // once their angle has stayed within still_angle of one reading for still_time. In seconds,
+  // so the closure ends at the same simulated time whatever the timestep.
+  double still_angle = 2e-4;  // rad
+  double still_time = 0.02;   // s (20 steps at the default 1 ms timestep)
 };
 
 enum class ClosureKind { kHeld, kMissed };
@@ -36,8 +41,8 @@ struct ClosureReport {
   std::string reason;
 };
 
-// Closes `arm`'s jaws, stepping the world until the jaws stop on the wire (or close fully) or
-// close_time runs out, and reads the pads' contacts.
+// Closes `arm`'s jaws, stepping the world until the jaws stop on the wire (or close fully: the
+// jaw-stop rule of ClosureSettings) or close_time runs out, and reads the pads' contacts.
 ClosureReport closeJaws(sim::World& world, int arm, const GraspSet& grasps,
                         const ClosureSettings& settings);
 

@@ -42,10 +42,31 @@ bool placeHeldNeedle(sim::World& world, const ArmSetup& setup, const grasp::Gras
   return true;
 }
 
-HandoffResult runHandoff(sim::World& world, const ArmSetup& setup, HandoffPlan plan, int receiving,
-                         const grasp::GraspSet& grasps, const grasp::ClosureSettings& closure,
-                         const HandoffHooks& hooks) {
-  HandoffResult result;
+namespace {
+
+// The arc angle of the point between `arm`'s jaws at the wire's nominal depth, on the needle.
+double nominalGraspArc(const sim::World& world, int arm, const grasp::GraspSet& grasps) {
+  const grasp::GraspReference ref =
+      grasp::captureGrasp(world, arm, grasps[0].depth, grasps.jawLength());
+  return std::atan2(ref.grasp_point.y(), ref.grasp_point.x());
+}
+
+geometry::Pose tipTNeedle(const sim::World& world, int arm) {
+  return world.toolTipPose(arm).inverse() * world.needlePose();
+}
+
+}  // namespace
+
+grasp::AxisSplit snapNow(const sim::World& world, int receiving, const HandoffResult& result,
+                         const grasp::GraspSet& grasps) {
+  return grasp::splitRelativeMotion(result.closed_tip_T_needle, tipTNeedle(world, receiving),
+                                    grasps.shape(), result.grasp_arc_angle);
+}
+
+void runHandoff(sim::World& world, const ArmSetup& setup, HandoffPlan plan, int receiving,
+                const grasp::GraspSet& grasps, const grasp::ClosureSettings& closure,
+                const HandoffHooks& hooks, HandoffResult& result) {
+  result = HandoffResult{};
   const int giving = 1 - receiving;
   auto watch = [&](int holding) -> StepMonitor {
     if (!hooks.monitor) return {};
@@ -55,30 +76,48 @@ HandoffResult runHandoff(sim::World& world, const ArmSetup& setup, HandoffPlan p
   if (!execute(world, plan.to_pregrasp, setup.limits, watch(giving)) ||
       !execute(world, plan.approach, setup.limits, watch(giving))) {
     result.stopped = true;
-    return result;
+    return;
   }
+  const geometry::Pose world_before = world.needlePose();
+  const geometry::Pose jaws_before = tipTNeedle(world, receiving);
   result.closure = grasp::closeJaws(world, receiving, grasps, closure);
-  if (result.closure.kind != grasp::ClosureKind::kHeld) return result;
-  const geometry::Pose before = world.toolTipPose(receiving).inverse() * world.needlePose();
+  result.closed = true;
+  result.closed_tip_T_needle = tipTNeedle(world, receiving);
+  result.grasp_arc_angle = result.closure.kind == grasp::ClosureKind::kHeld
+                               ? result.closure.arc_angle
+                               : nominalGraspArc(world, receiving, grasps);
+  result.closure_in_jaws = grasp::splitRelativeMotion(jaws_before, result.closed_tip_T_needle,
+                                                      grasps.shape(), result.grasp_arc_angle);
+  result.closure_in_world = grasp::splitRelativeMotion(world_before, world.needlePose(),
+                                                       grasps.shape(), result.grasp_arc_angle);
+  if (result.closure.kind != grasp::ClosureKind::kHeld) return;
+  result.giver_opened = true;
   grasp::openJaws(world, giving, closure);
   if (!execute(world, plan.retreat, setup.limits, watch(receiving))) {
     result.stopped = true;
-    return result;
+    result.snap = snapNow(world, receiving, result, grasps);
+    return;
   }
   if (hooks.after_release) hooks.after_release(world, result.closure);
-  const geometry::Pose after = world.toolTipPose(receiving).inverse() * world.needlePose();
-  result.snap = grasp::splitRelativeMotion(before, after, grasps.shape(), result.closure.arc_angle);
+  result.snap = snapNow(world, receiving, result, grasps);
   if (!hooks.park_giver) {
     result.released = true;
-    return result;
+    return;
   }
   if (hooks.before_park) hooks.before_park(world, plan);
   world.setJawTarget(giving, 0.0);
   if (!execute(world, plan.to_park, setup.limits, watch(receiving))) {
     result.stopped = true;
-    return result;
+    return;
   }
   result.released = true;
+}
+
+HandoffResult runHandoff(sim::World& world, const ArmSetup& setup, HandoffPlan plan, int receiving,
+                         const grasp::GraspSet& grasps, const grasp::ClosureSettings& closure,
+                         const HandoffHooks& hooks) {
+  HandoffResult result;
+  runHandoff(world, setup, std::move(plan), receiving, grasps, closure, hooks, result);
   return result;
 }
 

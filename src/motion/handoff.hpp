@@ -45,18 +45,39 @@ struct HandoffHooks {
 
 struct HandoffResult {
   grasp::ClosureReport closure;
-  bool released = false;  // the giving arm let go, retreated and parked
-  bool stopped = false;   // the monitor stopped it
+  bool closed = false;        // the receiving jaws reached the grasp and closed (held or missed)
+  bool giver_opened = false;  // the giving jaws opened: a release happened
+  bool released = false;      // the giving arm let go, retreated and parked
+  bool stopped = false;       // the monitor stopped it
+  // Arc angle (rad) of the grasp point the motions are split at: the closure's measured one,
+  // or, when it missed, the point between the receiving jaws at the wire's nominal depth.
+  double grasp_arc_angle = 0;
+  // The receiving closure's own re-orientation of the needle, from the jaws at the grasp (end
+  // of the approach) to closed: in the receiving jaw frame and in the world.
+  grasp::AxisSplit closure_in_jaws;
+  grasp::AxisSplit closure_in_world;
+  // tip_T_needle of the receiving arm once its jaws closed: the snap's reference.
+  geometry::Pose closed_tip_T_needle = geometry::Pose::Identity();
   // How the needle moved in the receiving jaws across the release (the snap): from the closure
-  // to after the giving jaws opened, backed off and the release hook ran.
+  // to after the giving jaws opened, backed off and the release hook ran, or to where the
+  // monitor stopped the handoff after the release.
   grasp::AxisSplit snap;
 };
 
 // Receiving arm: jaws open, to pre-grasp, approach, close. When the closure holds, the giving
-// arm opens its jaws, backs off along them (the retreat) and parks.
+// arm opens its jaws, backs off along them (the retreat) and parks. `result` is filled as the
+// handoff goes, so that it tells how far it got when a SimulationError propagates.
+void runHandoff(sim::World& world, const ArmSetup& setup, HandoffPlan plan, int receiving,
+                const grasp::GraspSet& grasps, const grasp::ClosureSettings& closure,
+                const HandoffHooks& hooks, HandoffResult& result);
 HandoffResult runHandoff(sim::World& world, const ArmSetup& setup, HandoffPlan plan, int receiving,
                          const grasp::GraspSet& grasps, const grasp::ClosureSettings& closure,
                          const HandoffHooks& hooks = {});
+
+// The snap of a handoff as the world is now: the receiving jaws' tip_T_needle against the one
+// recorded at the closure, split at the grasp point.
+grasp::AxisSplit snapNow(const sim::World& world, int receiving, const HandoffResult& result,
+                         const grasp::GraspSet& grasps);
 
 // An injected perturbation (paper VI-A) applied to a needle held between flat pads. The jaws
 // admit the rotation's components about the pad normal (a pivot) and about the wire (a roll);

@@ -151,21 +151,7 @@ TEST(ParkCheck, AParkThroughTheObservedNeedleIsReplanned) {
                        sim::endoscopeCameraPose(b.scene->spec(), 0), rng);
   EventLog log;
   HoldWatch watch(b.closure, grasp::SlipTolerance{}, b.grasps);
-  ExecutionContext ctx{ExecutionWiring{b.world,
-                                       b.setup,
-                                       b.grasps,
-                                       b.closure,
-                                       watch,
-                                       b.validity,
-                                       tracker,
-                                       injector,
-                                       log,
-                                       planning::PlannerConfig{},
-                                       nullptr,
-                                       {},
-                                       {},
-                                       {}},
-                       ExecutorParams{}};
+  ExecutionContext ctx{b.wiring(watch, tracker, injector, log), ExecutorParams{}};
   motion::HandoffPlan plan;
   // A park that sweeps the giving arm's jaws through the needle: to the grasp t and back.
   const auto through = b.validity.holdingJoints(t);
@@ -208,7 +194,7 @@ TEST(NoisyTracker, NoiselessReportsTheTruthAndDepthNoiseIsAlongTheCameraAxis) {
 // it snap: a perturbation the physics makes by itself.
 TEST(PhysicalSnap, CalibrationErrorMakesTheReleaseSnapTheNeedle) {
   double exact_worst = 0.0, off_sum = 0.0;
-  int measured = 0;
+  int measured = 0, exact_measured = 0;
   for (std::uint64_t seed = 11; seed <= 14; ++seed) {
     for (const double error : {0.0, 0.005}) {
       Bench b;
@@ -231,13 +217,16 @@ TEST(PhysicalSnap, CalibrationErrorMakesTheReleaseSnapTheNeedle) {
           r.snap.tangent, 1e3 * r.snap.displacement);
       if (error == 0.0) {
         exact_worst = std::max(exact_worst, r.snap.angle);
+        ++exact_measured;
       } else {
         off_sum += r.snap.angle;
         ++measured;
       }
     }
   }
+  // Both sides measured: the bounds on an empty set would pass whatever the physics does.
   ASSERT_GE(measured, 2);
+  ASSERT_GE(exact_measured, 2);
   EXPECT_LT(exact_worst, 0.005);
   EXPECT_GT(off_sum / measured, 2.0 * exact_worst);
   EXPECT_GT(off_sum / measured, 0.003);

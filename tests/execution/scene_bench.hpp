@@ -6,6 +6,7 @@
 
 #include <utility>
 
+#include "execution/executor.hpp"
 #include "motion/handoff.hpp"
 #include "motion/scene_validity.hpp"
 #include "planning/planner.hpp"
@@ -36,6 +37,14 @@ struct SceneBench {
     }
     ADD_FAILURE() << "no handoff situation found";
     return {};
+  }
+
+  // A context's wiring on this bench: no planner generator (replan() says so), no hooks.
+  ExecutionWiring wiring(HoldWatch& watch, NeedleTracker& tracker, PerturbationInjector& injector,
+                         EventLog& log) {
+    return ExecutionWiring{world,    setup,   grasps,   closure, watch,
+                           validity, tracker, injector, log,     planning::PlannerConfig{},
+                           nullptr,  {},      {},       {}};
   }
 
   // The needle held at state s (the jaws closed on it through the physics).

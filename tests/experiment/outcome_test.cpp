@@ -55,5 +55,31 @@ TEST(OutcomeRules, CodesRoundTrip) {
   EXPECT_FALSE(outcomeFromCode('X').has_value());
 }
 
+// The physics alone decides I, M and D: a recorded event wins over whatever the executor
+// returned; without one, giving up is F and so is claiming an I, M or D; completing leaves the
+// final state to decide.
+TEST(OutcomeRules, ThePhysicsEventDecidesWhateverTheExecutorReturned) {
+  for (ExecutorEnd end :
+       {ExecutorEnd::kCompleted, ExecutorEnd::kGaveUp, ExecutorEnd::kClaimedEvent}) {
+    for (Outcome event : {Outcome::kInsecureGrasp, Outcome::kMissedGrasp, Outcome::kDropped}) {
+      bool claimed = true;
+      EXPECT_EQ(classifyRun(end, event, &claimed), event);
+      EXPECT_FALSE(claimed);
+    }
+  }
+}
+
+TEST(OutcomeRules, WithoutAPhysicsEventTheExecutorCompletesOrGivesUp) {
+  bool claimed = true;
+  EXPECT_EQ(classifyRun(ExecutorEnd::kCompleted, std::nullopt, &claimed), std::nullopt);
+  EXPECT_FALSE(claimed);
+  EXPECT_EQ(classifyRun(ExecutorEnd::kGaveUp, std::nullopt, &claimed), Outcome::kCorrectionFailed);
+  EXPECT_FALSE(claimed);
+  // An I, M or D the physics never recorded is the executor giving up.
+  EXPECT_EQ(classifyRun(ExecutorEnd::kClaimedEvent, std::nullopt, &claimed),
+            Outcome::kCorrectionFailed);
+  EXPECT_TRUE(claimed);
+}
+
 }  // namespace
 }  // namespace needlebench::experiment

@@ -266,9 +266,32 @@ TEST(Metadata, CollectFillsVersions) {
 TEST(ReleaseStats, PhysicalReleasesOnlyWithAngleWeightedShares) {
   ExperimentConfig c = tableTwoConfig();
   std::vector<TrialRecord> records = recordsOf(0, "SSF");
-  records[0].releases = {{1, 1, false, 0.01, 1, 0, 0, 0.0001}, {2, 0, true, 0.2, 0, 1, 0, 0.001}};
-  records[1].releases = {{1, 0, false, 0.03, 0, 0, 1, 0.0003}};
-  records[2].releases = {{1, 1, false, 0.02, 0.5, 0.5, 0, 0.0002}};
+  auto release = [](int handoff, int arm, bool injected, double angle, double normal, double radial,
+                    double tangent, double displacement) {
+    ReleaseMotion m;
+    m.handoff = handoff;
+    m.arm = arm;
+    m.injected = injected;
+    m.angle = angle;
+    m.normal = normal;
+    m.radial = radial;
+    m.tangent = tangent;
+    m.displacement = displacement;
+    return m;
+  };
+  records[0].releases = {release(1, 1, false, 0.01, 1, 0, 0, 0.0001),
+                         release(2, 0, true, 0.2, 0, 1, 0, 0.001)};
+  records[1].releases = {release(1, 0, false, 0.03, 0, 0, 1, 0.0003)};
+  records[2].releases = {release(1, 1, false, 0.02, 0.5, 0.5, 0, 0.0002)};
+  // The closures' own re-orientation beside the snap; a missed closure (no release) is left out.
+  records[0].releases[0].closure.angle = 0.004;
+  records[1].releases[0].closure.angle = 0.002;
+  records[2].releases[0].closure.angle = 0.006;
+  ReleaseMotion missed;
+  missed.released = false;
+  missed.stopped = "M";
+  missed.closure.angle = 0.5;
+  records[2].releases.push_back(missed);
   const ExperimentSummary s = summarize(c, records, Metadata{});
   const ReleaseStats& r = s.conditions[0].releases;
   EXPECT_EQ(r.n, 3);
@@ -279,10 +302,13 @@ TEST(ReleaseStats, PhysicalReleasesOnlyWithAngleWeightedShares) {
   EXPECT_NEAR(r.radial, 0.01 / 0.06, 1e-12);
   EXPECT_NEAR(r.tangent, 0.03 / 0.06, 1e-12);
   EXPECT_NEAR(r.median_displacement, 0.0002, 1e-15);
+  EXPECT_DOUBLE_EQ(r.median_closure, 0.004);
   EXPECT_EQ(s.conditions[1].releases.n, 0);
   const std::string md = markdownSummary(s);
-  EXPECT_NE(md.find("| 0.01 | 0.00 | 3 | 0.0200 | 0.0300 | 0.0300 | 0.33 / 0.17 / 0.50 | 0.200 |"),
-            std::string::npos)
+  EXPECT_NE(
+      md.find(
+          "| 0.01 | 0.00 | 3 | 0.0200 | 0.0300 | 0.0300 | 0.33 / 0.17 / 0.50 | 0.200 | 0.0040 |"),
+      std::string::npos)
       << md;
   const auto j = nlohmann::json::parse(jsonSummary(s));
   EXPECT_EQ(j["conditions"][0]["releases"]["n"], 3);

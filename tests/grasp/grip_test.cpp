@@ -137,8 +137,15 @@ struct Bench {
   }
 
   // A 5 cm transfer along x with the needle held by PSM1, then a 90 deg wrist roll, watched for
-  // slip and drop; returns the slip at the end (or the hold verdict that stopped it).
-  HoldVerdict transferAndRoll(const Pose& from, const Grasp& g, Slip* slip_out) {
+  // slip and drop: whether the transfer could be planned, how far it got, and the verdict and
+  // slip at the end (or where the watch stopped it).
+  struct Carry {
+    bool planned = false;  // the transfer was plannable (otherwise nothing moved)
+    bool rolled = false;   // the transfer ran through and the roll ran
+    HoldVerdict verdict = HoldVerdict::kHolding;
+    Slip slip;
+  };
+  Carry transferAndRoll(const Pose& from, const Grasp& g) {
     Pose to = from;
     to.translation().x() += 0.05;
     const GraspReference ref = captureGrasp(world, 0, g.depth, grasps.jawLength());
@@ -152,16 +159,20 @@ struct Bench {
     };
     const motion::MotionPlan transfer = motion::planCartesian(
         setup, 0, world.armJoints(0), from, to, grasps.needleToTip(g).inverse(), {});
-    if (!transfer.ok()) return HoldVerdict::kHolding;
+    Carry carry;
+    carry.planned = transfer.ok();
+    if (!carry.planned) return carry;
     if (motion::execute(world, transfer.trajectory, setup.limits, watch)) {
       robot::JointVector roll = transfer.trajectory.q.back();
       roll(3) += 0.5 * kPi;
       motion::execute(world,
                       motion::timeJointMove(0, transfer.trajectory.q.back(), roll, setup.limits),
                       setup.limits, watch);
+      carry.rolled = true;
     }
-    if (slip_out) *slip_out = measureSlip(world, ref);
-    return verdict;
+    carry.verdict = verdict;
+    carry.slip = measureSlip(world, ref);
+    return carry;
   }
 };
 
@@ -237,10 +248,12 @@ TEST(Capacity, GraspsAtTheJawTipOrOnTheNeedlePointAreFarWeakerThanACentredOne) {
     Pose needle;
     const auto closure = b.hold(g, 7, &needle);
     ASSERT_TRUE(closure.has_value());
-    const double onset =
-        closure->kind == ClosureKind::kHeld
-            ? std::max(0.0, b.rampUntilMoving(Vec3::Zero(), b.padNormal(), 0.01, centred_onset))
-            : 0.0;
+    // Not held at all resists nothing (onset 0). Held, it must start to move under a load below
+    // the centred grasp's onset: a grasp that never moves (-1) is not weaker.
+    const double onset = closure->kind == ClosureKind::kHeld
+                             ? b.rampUntilMoving(Vec3::Zero(), b.padNormal(), 0.01, centred_onset)
+                             : 0.0;
+    ASSERT_GE(onset, 0.0) << name << ": held the centred grasp's onset load without moving";
     const double ratio = onset / centred_onset;
     std::printf("%s: %s, squeeze %.2f N, pivot onset %.5f N*m = %.3f of the centred grasp's\n",
                 name, toString(closure->kind), closure->squeeze, onset, ratio);
@@ -250,13 +263,16 @@ TEST(Capacity, GraspsAtTheJawTipOrOnTheNeedlePointAreFarWeakerThanACentredOne) {
     carry.reach_x = 0.05;
     const auto again = carry.hold(g, 7, &needle, Vec3(-0.025, 0.0, 0.0));
     ASSERT_TRUE(again.has_value());
-    Slip slip;
-    const HoldVerdict v = again->kind == ClosureKind::kHeld
-                              ? carry.transferAndRoll(needle, g, &slip)
-                              : HoldVerdict::kDropped;
-    std::printf("%s, carried: %s (slip %.3f mm, %.3f rad)\n", name, toString(v),
-                1e3 * slip.position, slip.rotation);
-    EXPECT_NE(v, HoldVerdict::kHolding) << name;
+    Bench::Carry carried;
+    if (again->kind == ClosureKind::kHeld) {
+      carried = carry.transferAndRoll(needle, g);
+      ASSERT_TRUE(carried.planned) << name << ": the transfer could not be planned";
+    } else {
+      carried.verdict = HoldVerdict::kDropped;  // never held
+    }
+    std::printf("%s, carried: %s (slip %.3f mm, %.3f rad)\n", name, toString(carried.verdict),
+                1e3 * carried.slip.position, carried.slip.rotation);
+    EXPECT_NE(carried.verdict, HoldVerdict::kHolding) << name;
   }
 }
 
@@ -273,13 +289,16 @@ TEST(Slip, CentredGraspCarriesTheNeedleThroughATransferAndARoll) {
         b.hold(g, static_cast<std::uint64_t>(seed), nullptr, Vec3(-0.025, 0.0, 0.0));
     ASSERT_TRUE(closure.has_value());
     ASSERT_EQ(closure->kind, ClosureKind::kHeld);
-    Slip slip;
-    const HoldVerdict v = b.transferAndRoll(b.world.needlePose(), g, &slip);
-    std::printf("tilt %.2f roll %.2f: %s, slip %.4f mm, %.5f rad\n", tilt, roll, toString(v),
-                1e3 * slip.position, slip.rotation);
-    EXPECT_EQ(v, HoldVerdict::kHolding);
-    EXPECT_LT(slip.position, 5e-5);
-    EXPECT_LT(slip.rotation, 0.01);
+    const Bench::Carry c = b.transferAndRoll(b.world.needlePose(), g);
+    // Carried means moved: a transfer that cannot be planned (nothing moves) or a roll that never
+    // ran proves nothing about the grasp.
+    ASSERT_TRUE(c.planned) << "tilt " << tilt << " roll " << roll << ": transfer not plannable";
+    std::printf("tilt %.2f roll %.2f: %s, slip %.4f mm, %.5f rad\n", tilt, roll,
+                toString(c.verdict), 1e3 * c.slip.position, c.slip.rotation);
+    EXPECT_TRUE(c.rolled);
+    EXPECT_EQ(c.verdict, HoldVerdict::kHolding);
+    EXPECT_LT(c.slip.position, 5e-5);
+    EXPECT_LT(c.slip.rotation, 0.01);
     ++carried;
   }
   EXPECT_EQ(carried, 3);
