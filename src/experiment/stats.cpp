@@ -42,4 +42,47 @@ bool withinBinomialBand(int observed, int n, double p_reference, double z) {
   return observed >= band.low && observed <= band.high;
 }
 
+namespace {
+// log C(n, k)
+double logChoose(int n, int k) {
+  return std::lgamma(n + 1.0) - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0);
+}
+// Relative slack for tables as likely as the observed one (rounding in the log-gamma sums).
+constexpr double kSameProbability = 1e-7;
+}  // namespace
+
+double fisherExactP(int k1, int n1, int k2, int n2) {
+  if (n1 <= 0 || n2 <= 0) return 1.0;
+  k1 = std::clamp(k1, 0, n1);
+  k2 = std::clamp(k2, 0, n2);
+  const int m = k1 + k2;  // successes in both
+  const int total = n1 + n2;
+  // P(x successes in sample 1 | margins), x from max(0, m - n2) to min(n1, m).
+  auto probability = [&](int x) {
+    return std::exp(logChoose(m, x) + logChoose(total - m, n1 - x) - logChoose(total, n1));
+  };
+  const double observed = probability(k1);
+  double p = 0.0;
+  for (int x = std::max(0, m - n2); x <= std::min(n1, m); ++x) {
+    const double px = probability(x);
+    if (px <= observed * (1.0 + kSameProbability)) p += px;
+  }
+  return std::min(1.0, p);
+}
+
+bool consistentWithReference(int k, int n, int k_reference, int n_reference, double alpha) {
+  if (k < 0 || k > n) return false;
+  return fisherExactP(k, n, k_reference, n_reference) >= alpha;
+}
+
+CountBand twoSampleBand(int k_reference, int n_reference, int n, double alpha) {
+  CountBand band{n + 1, -1};
+  for (int k = 0; k <= n; ++k) {
+    if (!consistentWithReference(k, n, k_reference, n_reference, alpha)) continue;
+    band.low = std::min(band.low, k);
+    band.high = std::max(band.high, k);
+  }
+  return band;
+}
+
 }  // namespace needlebench::experiment

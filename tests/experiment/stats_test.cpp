@@ -61,5 +61,44 @@ TEST(BinomialBand, RegressionChecks) {
   EXPECT_TRUE(withinBinomialBand(0, 0, 0.5));
 }
 
+// Fisher's exact test against the textbook tables (R: fisher.test, two-sided).
+TEST(FisherExact, KnownValues) {
+  // The lady tasting tea: 3 of 4 against 1 of 4.
+  EXPECT_NEAR(fisherExactP(3, 4, 1, 4), 0.4857143, 1e-6);
+  // matrix(c(1, 11, 9, 3), 2): 1 of 10 against 11 of 14.
+  EXPECT_NEAR(fisherExactP(1, 10, 11, 14), 0.0027595, 1e-6);
+  // Symmetric in the samples, 1 for identical rates, and exactly 1 at the extremes' margin.
+  EXPECT_NEAR(fisherExactP(11, 14, 1, 10), fisherExactP(1, 10, 11, 14), 1e-12);
+  EXPECT_NEAR(fisherExactP(10, 20, 50, 100), 1.0, 1e-9);
+  EXPECT_NEAR(fisherExactP(0, 6, 0, 100), 1.0, 1e-12);
+}
+
+// The band derives from both sample sizes: a larger test sample or reference narrows it.
+TEST(TwoSampleBand, NarrowsWithEitherSampleSize) {
+  const CountBand b20 = twoSampleBand(85, 100, 20, 0.01);
+  EXPECT_EQ(b20.low, 12);
+  EXPECT_EQ(b20.high, 20);
+  const CountBand b6 = twoSampleBand(85, 100, 6, 0.01);
+  EXPECT_EQ(b6.low, 3);
+  EXPECT_EQ(b6.high, 6);
+  // 17 of 20 as the reference instead of 85 of 100: the same rate, a wider band.
+  EXPECT_LT(twoSampleBand(17, 20, 20, 0.01).low, b20.low);
+  // Every count in the band passes the test, the ones outside fail it.
+  for (int k = 0; k <= 20; ++k) {
+    EXPECT_EQ(consistentWithReference(k, 20, 85, 100, 0.01), k >= b20.low && k <= b20.high) << k;
+  }
+}
+
+// The regression check fails when a row's success rate has moved: a deliberately wrong count
+// (the 85 % row at 8 of 20, the 20 % row at 12 of 20) is outside the band; the right one is in.
+TEST(TwoSampleBand, AShiftedRowFails) {
+  EXPECT_TRUE(consistentWithReference(17, 20, 85, 100, 0.01));
+  EXPECT_FALSE(consistentWithReference(8, 20, 85, 100, 0.01));
+  EXPECT_TRUE(consistentWithReference(4, 20, 20, 100, 0.01));
+  EXPECT_FALSE(consistentWithReference(12, 20, 20, 100, 0.01));
+  EXPECT_FALSE(consistentWithReference(21, 20, 85, 100, 0.01));
+  EXPECT_FALSE(consistentWithReference(-1, 20, 85, 100, 0.01));
+}
+
 }  // namespace
 }  // namespace needlebench::experiment

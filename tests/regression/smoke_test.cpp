@@ -1,18 +1,26 @@
-// CI regression of success rates on experiments/smoke.yaml: exact per-trial outcomes against a
-// golden file, success rates inside binomial bands around the recorded ones, identical results
-// for --jobs 1 and 2, and a killed-then-resumed run ending with the same results.
+// CI regression on experiments/smoke.yaml: exact per-trial outcomes against a golden file,
+// identical results for --jobs 1 and 2, a killed-then-resumed run ending with the same results,
+// and each row's success rate against a committed reference of 100 trials a row
+// (tests/regression/smoke_reference.json) by Fisher's exact test of the two samples.
 //
 // After a deliberate change to physics or algorithms: NB_UPDATE_GOLDEN=1 ./test_regression
-// rewrites tests/regression/smoke_golden.txt; the band check still guards against regressions.
+// rewrites tests/regression/smoke_golden.txt, and scripts/smoke_reference (NB_UPDATE_REFERENCE=1
+// ./test_regression --gtest_filter='SmokeRates.*') re-records the reference. The rate check never
+// reads the file a run writes: its reference is an independent sample (its own master seed).
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <optional>
 #include <sstream>
 #include <thread>
+
+#include <nlohmann/json.hpp>
 
 #include "experiment/batch.hpp"
 #include "experiment/config.hpp"
@@ -111,34 +119,8 @@ void checkGolden(const BatchResult* reference_) {
   EXPECT_EQ(actual, golden.str());
 }
 
-void checkBands(const BatchResult* reference_) {
-  std::ifstream in(sourceDir() + "/tests/regression/smoke_golden.txt");
-  ASSERT_TRUE(in);
-  std::map<int, std::pair<int, int>> recorded;  // condition -> (successes, n)
-  int c = 0, t = 0;
-  char code = 0;
-  while (in >> c >> t >> code) {
-    recorded[c].second++;
-    if (code == 'S') recorded[c].first++;
-  }
-  std::map<int, std::pair<int, int>> measured;
-  for (const auto& r : reference_->records) {
-    measured[r.condition].second++;
-    if (r.outcome == Outcome::kSuccess) measured[r.condition].first++;
-  }
-  for (const auto& [condition, rec] : recorded) {
-    const auto [k, n] = measured[condition];
-    ASSERT_EQ(n, rec.second);
-    // The recorded rate, kept off 0 and 1 so that the band has width.
-    const double p = std::clamp((rec.first + 0.5) / (rec.second + 1.0), 0.02, 0.98);
-    EXPECT_TRUE(withinBinomialBand(k, n, p, 2.58))
-        << "condition " << condition << ": " << k << "/" << n << " vs recorded " << rec.first;
-  }
-}
-
-TEST_F(Smoke, GoldenOutcomesBinomialBandsAndJobCountIndependence) {
+TEST_F(Smoke, GoldenOutcomesAndJobCountIndependence) {
   checkGolden(reference_.get());
-  checkBands(reference_.get());
   const BatchResult one = runSmoke(1, freshDir("jobs1"));
   expectSameRecords(one.records, reference_->records);
 }
@@ -171,6 +153,97 @@ TEST_F(Smoke, KilledAndResumedRunEndsWithTheSameResults) {
   EXPECT_FALSE(resumed.stopped);
   EXPECT_GT(resumed.resumed, 0);
   expectSameRecords(resumed.records, reference_->records);
+}
+
+// ---- Success rates against the committed reference ------------------------------------------
+// The reference: smoke.yaml at kReferenceTrials a row with its own master seed, so that it is a
+// sample independent of the checked one. The check: smoke.yaml at kCheckedTrials a row (its own
+// seed), each row's successes inside the band of Fisher's exact test at level kAlpha against the
+// reference row (experiment/stats.hpp, twoSampleBand): with 100 and 20 trials a row, a row at
+// 85 % must not fall below 12 of 20, one at 20 % not rise above 9.
+constexpr int kReferenceTrials = 100;
+constexpr std::uint64_t kReferenceSeed = 2021;
+constexpr int kCheckedTrials = 20;
+constexpr double kAlpha = 0.01;  // per row: with three rows a false alarm under 3 %
+
+std::string referencePath() { return sourceDir() + "/tests/regression/smoke_reference.json"; }
+
+struct RowCount {
+  std::string label;
+  int successes = 0;
+  int n = 0;
+  std::map<char, int> outcomes;
+};
+
+std::vector<RowCount> countRows(const BatchResult& run) {
+  std::vector<RowCount> rows(run.config.conditions.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) rows[k].label = run.config.conditions[k].label;
+  for (const TrialRecord& r : run.records) {
+    RowCount& row = rows.at(static_cast<std::size_t>(r.condition));
+    ++row.n;
+    if (r.outcome == Outcome::kSuccess) ++row.successes;
+    ++row.outcomes[outcomeCode(r.outcome)];
+  }
+  return rows;
+}
+
+BatchResult runRates(int trials, std::optional<std::uint64_t> seed, const std::string& name) {
+  BatchOptions o;
+  o.jobs = 2;
+  o.out_dir = freshDir(name).string();
+  o.quiet = true;
+  o.trials_override = trials;
+  o.seed_override = seed;
+  return runBatch(smoke(), physics(), o);
+}
+
+void writeReference(const BatchResult& run) {
+  nlohmann::ordered_json j;
+  j["experiment"] = "experiments/smoke.yaml";
+  j["master_seed"] = kReferenceSeed;
+  j["trials"] = kReferenceTrials;
+  j["recorded_by"] = "scripts/smoke_reference (NB_UPDATE_REFERENCE=1 test_regression)";
+  j["rows"] = nlohmann::ordered_json::array();
+  for (const RowCount& row : countRows(run)) {
+    nlohmann::ordered_json outcomes;
+    for (const auto& [code, count] : row.outcomes) outcomes[std::string(1, code)] = count;
+    j["rows"].push_back(
+        {{"label", row.label}, {"successes", row.successes}, {"n", row.n}, {"outcomes", outcomes}});
+  }
+  std::ofstream(referencePath()) << j.dump(2) << '\n';
+}
+
+TEST(SmokeRates, EveryRowInsideTheTwoSampleBandOfTheCommittedReference) {
+  if (std::getenv("NB_UPDATE_REFERENCE")) {
+    writeReference(runRates(kReferenceTrials, kReferenceSeed, "reference"));
+    std::printf("reference rewritten: %s\n", referencePath().c_str());
+    return;
+  }
+  std::ifstream in(referencePath());
+  ASSERT_TRUE(in) << "missing " << referencePath() << " (scripts/smoke_reference records it)";
+  const nlohmann::json reference = nlohmann::json::parse(in);
+  const ExperimentConfig config = smoke();
+  ASSERT_NE(reference.at("master_seed").get<std::uint64_t>(), config.master_seed)
+      << "the reference must be a sample independent of the checked one";
+  const auto& rows = reference.at("rows");
+  ASSERT_EQ(rows.size(), config.conditions.size());
+  const std::vector<RowCount> checked = countRows(runRates(kCheckedTrials, std::nullopt, "rates"));
+  for (std::size_t k = 0; k < checked.size(); ++k) {
+    const int k_ref = rows[k].at("successes").get<int>();
+    const int n_ref = rows[k].at("n").get<int>();
+    ASSERT_EQ(rows[k].at("label").get<std::string>(), checked[k].label);
+    ASSERT_GE(n_ref, kReferenceTrials) << checked[k].label;
+    ASSERT_EQ(checked[k].n, kCheckedTrials) << checked[k].label;
+    const CountBand band = twoSampleBand(k_ref, n_ref, checked[k].n, kAlpha);
+    std::printf("%-20s %2d/%d  reference %3d/%d  band [%d, %d]  p = %.3g\n",
+                checked[k].label.c_str(), checked[k].successes, checked[k].n, k_ref, n_ref,
+                band.low, band.high,
+                fisherExactP(checked[k].successes, checked[k].n, k_ref, n_ref));
+    EXPECT_TRUE(consistentWithReference(checked[k].successes, checked[k].n, k_ref, n_ref, kAlpha))
+        << checked[k].label << ": " << checked[k].successes << "/" << checked[k].n
+        << " successes, outside [" << band.low << ", " << band.high << "] against the reference's "
+        << k_ref << "/" << n_ref;
+  }
 }
 
 }  // namespace
