@@ -23,6 +23,9 @@ using geometry::Vec3;
 constexpr double kPi = 3.14159265358979323846;
 
 struct Bench {
+  Bench() = default;
+  explicit Bench(const sim::SceneSpec& spec)
+      : scene(std::make_shared<const sim::SceneModel>(spec)) {}
   std::shared_ptr<const sim::SceneModel> scene =
       std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
   motion::ArmSetup setup = motion::makeArmSetup(scene->spec());
@@ -208,6 +211,40 @@ TEST(Capacity, PivotStartsWithinThirtyPercentOfTheContactCapacity) {
     ++measured;
   }
   EXPECT_EQ(measured, 4);
+}
+
+// The jaw-stop rule that ends a closure is in seconds (ClosureSettings::still_time), not steps:
+// jaws closing on nothing (the needle away, to a target they reach) stop within a few
+// milliseconds of the same simulated time at 1 ms and at 0.5 ms; the former rule of 20 steps
+// (10 ms at 0.5 ms), run alongside, stops them far earlier at the finer step.
+TEST(Capacity, JawsClosingOnNothingStopAtTheSameTimeWhateverTheTimestep) {
+  auto close = [](double dt, std::optional<double> still_time) {
+    sim::SceneSpec spec;
+    spec.timestep = dt;
+    Bench b(spec);
+    b.world.reset();
+    b.world.setArmJoints(0, b.setup.park[0]);
+    b.world.setArmJoints(1, b.setup.park[1]);
+    b.world.setJawAngle(0, b.closure.open_command);
+    b.world.forward();
+    ClosureSettings to_half_open = b.closure;  // a jaw target they reach touching nothing
+    to_half_open.close_command = 0.3;
+    to_half_open.close_time = 1.0;
+    if (still_time) to_half_open.still_time = *still_time;
+    const ClosureReport r = closeJaws(b.world, 0, b.grasps, to_half_open);
+    std::printf("timestep %.4f s, still %.4f s: %s, jaws stopped after %.4f s at %.4f rad\n", dt,
+                to_half_open.still_time, toString(r.kind), r.settle_time, b.world.jawAngle(0));
+    EXPECT_EQ(r.kind, ClosureKind::kMissed);
+    EXPECT_GE(r.settle_time, to_half_open.still_time);
+    EXPECT_LT(r.settle_time, 0.5);  // stopped by the rule, not the time limit
+    EXPECT_NEAR(b.world.jawAngle(0), 0.3, 0.01);
+    return r.settle_time;
+  };
+  const double coarse = close(0.001, std::nullopt);
+  const double fine = close(0.0005, std::nullopt);
+  const double fine_by_steps = close(0.0005, 20 * 0.0005);
+  EXPECT_NEAR(fine, coarse, 0.01);
+  EXPECT_GT(std::abs(fine_by_steps - coarse), 2.0 * std::abs(fine - coarse));
 }
 
 // A pull along the wire, ramped at 2 N/s: the wire slides once the pull reaches the friction of
