@@ -206,6 +206,10 @@
       </body>
     </body>
   </worldbody>
+  <equality>
+    <weld name="psm1_attach" body1="psm1_tool_yaw_link" body2="needle_seg5" active="false" solref="0.002 1" solimp="0.9999 0.9999 0.001"/>
+    <weld name="psm2_attach" body1="psm2_tool_yaw_link" body2="needle_seg5" active="false" solref="0.002 1" solimp="0.9999 0.9999 0.001"/>
+  </equality>
   <actuator>
     <position name="psm1_outer_yaw_servo" joint="psm1_outer_yaw" kp="100"/>
     <position name="psm1_outer_pitch_servo" joint="psm1_outer_pitch" kp="100"/>

@@ -214,7 +214,8 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
       experiment::stereoTrackerSettingsFor(tracker_config);
   std::fprintf(stderr, "needlebench bench: stereo tracker on %d random held-needle poses...\n",
                o.poses);
-  const uncertainty::PerturbationSpec prior_spec{true, o.prior_error, 0.01, 0.5, 0.25, 0.25};
+  const uncertainty::PerturbationSpec prior_spec{
+      true, o.prior_error, 0.01, 0.5, 0.25, 0.25, uncertainty::PerturbationHold::kContact};
 
   // Each pose twice: as held (the holding jaws and instruments in view) and with both arms
   // retracted out of the view (the unoccluded needle at the same pose).

@@ -235,7 +235,12 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
     result.detail = "missed grasp: " + r.closure.reason;
     return ExecutionStatus::kMissedGrasp;
   }
-  result.releases.push_back({result.handoffs, receiving, injects, r.snap});
+  ReleaseRecord release{result.handoffs, receiving, injects, r.snap, {}, {}};
+  if (injects && !wiring_.perturbation.drawn().empty()) {
+    release.axis = wiring_.perturbation.drawn().back().axis;
+    release.perturbation = wiring_.perturbation.applied().back();
+  }
+  result.releases.push_back(release);
   log("release: needle moved " +
       format("%.4f rad in the receiving jaws (Z_p %.2f, R_p %.2f, ", r.snap.angle, r.snap.normal,
              r.snap.radial) +

@@ -219,18 +219,30 @@ void PerturbationInjector::onRelease(sim::World& world, int holding_arm,
   if (!injects() || last_handoff) return;
   const Pose needle = world.needlePose();
   const Pose frame = needle * geometry::arcFrame(grasps.shape(), grasp_arc_angle);
-  const uncertainty::Perturbation p = uncertainty::drawPerturbation(spec_, frame, rng_);
-  const motion::AppliedPerturbation applied = motion::perturbNeedle(world, holding_arm, p);
+  const bool contact = spec_.hold == uncertainty::PerturbationHold::kContact;
+  const uncertainty::AxisMask held =
+      contact ? uncertainty::heldAxes(
+                    frame, motion::padFrame(world, holding_arm, frame.translation()).out_of_plane)
+              : uncertainty::kAllAxes;
+  const uncertainty::Perturbation p = uncertainty::drawPerturbation(spec_, frame, rng_, held);
+  const motion::AppliedPerturbation applied =
+      motion::perturbNeedle(world, holding_arm, p, spec_.hold);
   drawn_.push_back(p);
   applied_.push_back(applied);
   ++count_;
-  log.add(world, std::string("perturbation about ") + uncertainty::toString(p.axis) +
-                     format(" axis, %.4f rad drawn: %.4f rad applied (pivot and roll in the jaws)",
-                            p.angle, applied.applied) +
-                     format(", %.4f rad out of the pad plane not held", applied.dropped) +
-                     (applied.stopped_by.empty()
-                          ? ""
-                          : "; stopped where the needle meets " + applied.stopped_by));
+  if (p.none_held) {
+    log.add(world, "perturbation: no axis the receiving grasp holds has a positive weight");
+    return;
+  }
+  log.add(
+      world,
+      std::string("perturbation about ") + uncertainty::toString(p.axis) +
+          format(" axis, %.4f rad drawn: %.4f rad applied", p.angle, applied.applied) +
+          (contact
+               ? format(" (pad plane, axis turned %.4f rad into it)", applied.axis_tilt)
+               : std::string(" (attached to PSM") + std::to_string(holding_arm + 1) + "'s jaws)") +
+          (applied.stopped_by.empty() ? ""
+                                      : "; stopped where the needle meets " + applied.stopped_by));
 }
 
 HoldWatch::HoldWatch(const grasp::ClosureSettings& closure, const grasp::SlipTolerance& tolerance,

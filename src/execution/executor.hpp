@@ -67,7 +67,10 @@ class EventLog {
 enum class PerturbationMode { kInjected, kPhysical };
 const char* toString(PerturbationMode mode);
 
-// Draws and applies the needle-pose perturbation when a giving gripper opens (paper VI-A).
+// Draws and applies the needle-pose perturbation when a giving gripper opens (paper VI-A), in
+// the spec's hold (uncertainty/perturbation.hpp): with contact, the axis is drawn among those
+// the receiving pads hold (uncertainty::heldAxes of motion::padFrame); with attach, among all
+// three, and the needle is attached to the receiving jaws until they next open.
 class PerturbationInjector {
  public:
   PerturbationInjector(const uncertainty::PerturbationSpec& spec, PerturbationMode mode,
@@ -92,7 +95,9 @@ class PerturbationInjector {
 
 // Watches the grasp that holds the needle while it moves: its slip in the jaws against the
 // reference taken when the watch was armed (or when the holding arm changed), and whether any
-// arm still holds the needle. Stops the motion at the first slip or drop.
+// arm still holds the needle. Stops the motion at the first slip or drop. A needle attached to
+// the jaws (perturbation.hold: attach) is held by construction (sim::holdsNeedle); the watch,
+// armed after the injection, measures its slip against the attached pose.
 class HoldWatch {
  public:
   HoldWatch(const grasp::ClosureSettings& closure, const grasp::SlipTolerance& tolerance,
@@ -121,6 +126,9 @@ struct ReleaseRecord {
   int receiving_arm = 0;
   bool injected = false;  // a perturbation was injected at this release
   grasp::AxisSplit motion;
+  // The injected perturbation (when injected): drawn axis and what was applied.
+  uncertainty::PerturbationAxis axis = uncertainty::PerturbationAxis::kNormal;
+  motion::AppliedPerturbation perturbation;
 };
 
 enum class ExecutionStatus {
@@ -155,7 +163,9 @@ struct Observation {
 
 // What the jaws' pads feel (the force sensing a real gripper would report), per arm.
 struct ContactSummary {
-  std::array<bool, sim::kArms> holds{};      // both blades press with >= min_normal_force
+  // Both blades press with >= min_normal_force, or the needle is attached to the jaws
+  // (perturbation.hold: attach; their pads' contacts are off then, so squeeze reads 0).
+  std::array<bool, sim::kArms> holds{};
   std::array<double, sim::kArms> squeeze{};  // N, the smaller blade's total normal force
   std::array<double, sim::kArms> jaw{};      // rad, jaw opening reading
   std::string other_contacts;  // what else touches the needle ("" when nothing), e.g. "table"

@@ -130,14 +130,18 @@ std::string trialRecordJson(const TrialRecord& r, const std::string& experiment,
   j["tracking_rotation_error"] = r.tracking_rotation_error;
   json releases = json::array();
   for (const ReleaseMotion& m : r.releases) {
-    releases.push_back({{"handoff", m.handoff},
-                        {"arm", m.arm},
-                        {"injected", m.injected},
-                        {"angle", m.angle},
-                        {"normal", m.normal},
-                        {"radial", m.radial},
-                        {"tangent", m.tangent},
-                        {"displacement", m.displacement}});
+    json release = {{"handoff", m.handoff},   {"arm", m.arm},
+                    {"injected", m.injected}, {"angle", m.angle},
+                    {"normal", m.normal},     {"radial", m.radial},
+                    {"tangent", m.tangent},   {"displacement", m.displacement}};
+    if (m.injected) {
+      release["perturbation"] = {{"axis", m.axis},
+                                 {"drawn", m.drawn},
+                                 {"applied", m.applied},
+                                 {"axis_tilt", m.axis_tilt},
+                                 {"stopped_by", m.stopped_by}};
+    }
+    releases.push_back(std::move(release));
   }
   j["releases"] = releases;
   // Replace invalid UTF-8 in the detail rather than failing the whole run.
@@ -187,6 +191,14 @@ TrialRecord parseTrialRecord(const std::string& line, std::string* experiment, s
         motion.radial = m.at("radial").get<double>();
         motion.tangent = m.at("tangent").get<double>();
         motion.displacement = m.at("displacement").get<double>();
+        if (m.contains("perturbation")) {
+          const json& p = m.at("perturbation");
+          motion.axis = p.at("axis").get<std::string>();
+          motion.drawn = p.at("drawn").get<double>();
+          motion.applied = p.at("applied").get<double>();
+          motion.axis_tilt = p.at("axis_tilt").get<double>();
+          motion.stopped_by = p.at("stopped_by").get<std::string>();
+        }
         r.releases.push_back(motion);
       }
     }

@@ -447,6 +447,16 @@ void parsePerturbation(const Section& s, PerturbationConfig& c) {
       s.fail("mode", "expected injected or physical, got '" + mode + "'");
     }
   }
+  std::string hold;
+  if (s.readString("hold", hold)) {
+    if (hold == "contact") {
+      c.hold = uncertainty::PerturbationHold::kContact;
+    } else if (hold == "attach") {
+      c.hold = uncertainty::PerturbationHold::kAttach;
+    } else {
+      s.fail("hold", "expected contact or attach, got '" + hold + "'");
+    }
+  }
   s.readBool("enabled", c.enabled);
   s.readDouble("magnitude", c.magnitude, Range::closed(0, 1.5));
   s.readDouble("jitter", c.jitter, Range::closed(0, 0.5));
@@ -569,7 +579,7 @@ std::vector<std::string> sectionKeys(const std::string& section,
     return keys;
   }
   if (section == "perturbation") {
-    return {"mode", "enabled", "magnitude", "jitter", "p_normal", "p_radial", "p_tangent"};
+    return {"mode", "hold", "enabled", "magnitude", "jitter", "p_normal", "p_radial", "p_tangent"};
   }
   if (section == "tracker") {
     std::vector<std::string> keys{"type"};

@@ -67,6 +67,11 @@
 //     sigma_joint_offset: [6 numbers] ([0,0,0,0,0,0])  per joint, rad (insertion: m), <= 0.2
 //   perturbation:
 //     mode: injected | physical (injected)  physical: nothing is injected, releases are logged
+//     hold: contact | attach (contact)  how the receiving jaws keep the perturbed pose:
+//                                       contact: by the pads, the axis drawn among those the
+//                                       grasp holds (weights renormalised), the full angle;
+//                                       attach: the paper's simulator: all three axes, the
+//                                       needle attached to the jaws until they next open
 //     enabled: bool (true)
 //     magnitude: rad (0.2) 0..1.5
 //     jitter: rad (0.01) 0..0.5         angle = sign * (magnitude + U(-jitter, jitter))
@@ -130,6 +135,7 @@
 #include <vector>
 
 #include "execution/parameters.hpp"
+#include "uncertainty/perturbation.hpp"
 
 namespace needlebench::execution {
 class ExecutorRegistry;
@@ -238,6 +244,8 @@ enum class PerturbationMode { kInjected, kPhysical };
 
 struct PerturbationConfig {
   PerturbationMode mode = PerturbationMode::kInjected;
+  // How the receiving jaws keep an injected perturbation (uncertainty/perturbation.hpp).
+  uncertainty::PerturbationHold hold = uncertainty::PerturbationHold::kContact;
   bool enabled = true;
   double magnitude = 0.2;   // rad
   double jitter = 0.01;     // rad, half-width of the uniform jitter

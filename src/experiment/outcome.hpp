@@ -40,7 +40,8 @@ const char* outcomeName(Outcome outcome);
 
 // How the needle moved in the receiving jaws at one release (execution::ReleaseRecord): the
 // rotation angle, the shares of its axis on Z_p / R_p / T_p at the grasp point (squared unit-axis
-// components, summing to 1) and the grasp point's displacement.
+// components, summing to 1) and the grasp point's displacement. At an injected release, also
+// the perturbation: its axis, the drawn and the applied angle (motion::AppliedPerturbation).
 struct ReleaseMotion {
   int handoff = 0;  // 1-based
   int arm = 0;      // receiving arm, 0-based
@@ -48,6 +49,12 @@ struct ReleaseMotion {
   double angle = 0;  // rad
   double normal = 0, radial = 0, tangent = 0;
   double displacement = 0;  // m
+  // Injected releases only.
+  std::string axis;        // "normal", "radial", "tangent" (Z_p, R_p, T_p)
+  double drawn = 0;        // rad, magnitude
+  double applied = 0;      // rad, magnitude
+  double axis_tilt = 0;    // rad, the drawn axis out of the pad plane (hold contact)
+  std::string stopped_by;  // the obstacle that stopped it ("" when free)
 };
 
 struct TrialRecord {

@@ -151,6 +151,7 @@ json conditionConfigJson(const ResolvedCondition& c) {
   }
   j["perturbation"] = {
       {"mode", c.perturbation.mode == PerturbationMode::kPhysical ? "physical" : "injected"},
+      {"hold", uncertainty::toString(c.perturbation.hold)},
       {"enabled", c.perturbation.enabled},
       {"magnitude", c.perturbation.magnitude},
       {"jitter", c.perturbation.jitter},
@@ -243,6 +244,75 @@ json releaseJson(const ReleaseStats& r) {
           {"share_radial", r.radial},
           {"share_tangent", r.tangent},
           {"median_displacement", r.median_displacement}};
+}
+
+PerturbationStats perturbationStats(const std::vector<ReleaseMotion>& injected, double theta) {
+  PerturbationStats st;
+  st.n = static_cast<int>(injected.size());
+  if (injected.empty()) return st;
+  std::vector<double> applied;
+  int below = 0, stopped = 0, below_free = 0, normal = 0, radial = 0, tangent = 0;
+  for (const ReleaseMotion& r : injected) {
+    applied.push_back(r.applied);
+    const bool low = r.applied < 0.5 * theta;
+    below += low ? 1 : 0;
+    if (!r.stopped_by.empty()) {
+      ++stopped;
+    } else {
+      below_free += low ? 1 : 0;
+    }
+    normal += r.axis == "normal" ? 1 : 0;
+    radial += r.axis == "radial" ? 1 : 0;
+    tangent += r.axis == "tangent" ? 1 : 0;
+  }
+  const double n = static_cast<double>(st.n);
+  st.median_applied = quantile(applied, 0.5);
+  st.below_half = below / n;
+  st.stopped = stopped / n;
+  st.below_half_free = stopped < st.n ? below_free / static_cast<double>(st.n - stopped) : 0.0;
+  st.normal = normal / n;
+  st.radial = radial / n;
+  st.tangent = tangent / n;
+  return st;
+}
+
+json perturbationJson(const PerturbationStats& p) {
+  return {{"n", p.n},
+          {"median_applied", p.median_applied},
+          {"share_below_half", p.below_half},
+          {"share_stopped", p.stopped},
+          {"share_below_half_free", p.below_half_free},
+          {"share_normal", p.normal},
+          {"share_radial", p.radial},
+          {"share_tangent", p.tangent}};
+}
+
+// The applied perturbations, for the conditions with injected ones ("" when none has any).
+std::string perturbationTable(const ExperimentSummary& s) {
+  bool any = false;
+  for (const ConditionSummary& c : s.conditions) any = any || c.perturbation.n > 0;
+  if (!any) return "";
+  std::ostringstream out;
+  char buf[256];
+  out << "\nInjected perturbations as applied (theta: the condition's magnitude):\n\n"
+      << "| " << markdownCell(s.column)
+      << " | Hold | Injected | Median applied (rad) | Below theta/2 | Stopped by an obstacle | "
+         "Below theta/2, not stopped | Axes Z_p / R_p / T_p |\n"
+         "|---|---|---:|---:|---:|---:|---:|---:|\n";
+  for (const ConditionSummary& c : s.conditions) {
+    if (c.perturbation.n == 0) continue;
+    const PerturbationStats& p = c.perturbation;
+    std::snprintf(buf, sizeof buf,
+                  " | %s | %d | %.4f | %.1f %% | %.1f %% | %.1f %% | %.2f / %.2f / %.2f |\n",
+                  uncertainty::toString(c.config.perturbation.hold), p.n, p.median_applied,
+                  100.0 * p.below_half, 100.0 * p.stopped, 100.0 * p.below_half_free, p.normal,
+                  p.radial, p.tangent);
+    out << "| " << markdownCell(c.label) << buf;
+  }
+  out << "\nHold contact draws the axis among those the receiving pads hold; attach draws all "
+         "three and attaches the needle to the jaws. Outside obstacle stops the full drawn angle "
+         "is applied.\n";
+  return out.str();
 }
 
 // The snap table, for the conditions with physical releases ("" when none has any).
@@ -389,6 +459,7 @@ ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<Tr
   // Count each (condition, trial) once.
   std::set<std::pair<int, int>> seen;
   std::vector<std::vector<ReleaseMotion>> physical(s.conditions.size());
+  std::vector<std::vector<ReleaseMotion>> injected(s.conditions.size());
   for (const TrialRecord& r : records) {
     if (r.condition < 0 || r.condition >= static_cast<int>(s.conditions.size())) continue;
     if (r.trial < 0 || r.trial >= config.trials) continue;
@@ -426,6 +497,7 @@ ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<Tr
     for (const ReleaseMotion& release : r.releases) {
       if (release.injected) {
         ++c.releases.injected;
+        injected[static_cast<std::size_t>(r.condition)].push_back(release);
       } else {
         physical[static_cast<std::size_t>(r.condition)].push_back(release);
       }
@@ -433,6 +505,8 @@ ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<Tr
   }
   for (std::size_t k = 0; k < s.conditions.size(); ++k) {
     s.conditions[k].releases = releaseStats(physical[k], s.conditions[k].releases.injected);
+    s.conditions[k].perturbation =
+        perturbationStats(injected[k], s.conditions[k].config.perturbation.magnitude);
   }
   s.complete = true;
   for (ConditionSummary& c : s.conditions) {
@@ -577,6 +651,7 @@ std::string markdownSummary(const ExperimentSummary& s) {
   }
   out << "Failures: F correction failed, I insecure grasp (the grasp slipped), M missed grasp, "
          "D dropped, T out of tolerance, E simulation error.\n";
+  out << perturbationTable(s);
   out << releaseTable(s);
   out << trackingTable(s);
   const Metadata& m = s.metadata;
@@ -596,7 +671,9 @@ std::string csvSummary(const ExperimentSummary& s) {
          "paper_trials,paper_successes";
   for (char code : kFailureCodes) out << ",paper_" << code;
   out << ",paper_rate,paper_change_pp,mean_handoffs,mean_perturbations,mean_corrections,"
-         "mean_final_position_error,mean_final_rotation_error,mean_wall_time\n";
+         "mean_final_position_error,mean_final_rotation_error,mean_wall_time,perturbation_hold,"
+         "injected,median_applied,share_below_half,share_stopped,share_below_half_free,"
+         "share_normal,share_radial,share_tangent\n";
   for (const ConditionSummary& c : s.conditions) {
     out << csvField(s.name) << ',' << c.index << ',' << csvField(c.label) << ',' << c.trials << ','
         << c.n << ',' << c.successes;
@@ -618,7 +695,12 @@ std::string csvSummary(const ExperimentSummary& s) {
     out << ',' << (c.paper_change_pp ? number(*c.paper_change_pp) : "") << ','
         << number(c.means.handoffs) << ',' << number(c.means.perturbations) << ','
         << number(c.means.corrections) << ',' << number(c.means.final_position_error) << ','
-        << number(c.means.final_rotation_error) << ',' << number(c.means.wall_time) << '\n';
+        << number(c.means.final_rotation_error) << ',' << number(c.means.wall_time) << ','
+        << uncertainty::toString(c.config.perturbation.hold) << ',' << c.perturbation.n << ','
+        << number(c.perturbation.median_applied) << ',' << number(c.perturbation.below_half) << ','
+        << number(c.perturbation.stopped) << ',' << number(c.perturbation.below_half_free) << ','
+        << number(c.perturbation.normal) << ',' << number(c.perturbation.radial) << ','
+        << number(c.perturbation.tangent) << '\n';
   }
   return out.str();
 }
@@ -695,6 +777,7 @@ std::string jsonSummary(const ExperimentSummary& s) {
                     {"replanning_time", m.replanning_time},
                     {"calibration_tip_error", m.calibration_tip_error}};
     row["releases"] = releaseJson(c.releases);
+    row["perturbation"] = perturbationJson(c.perturbation);
     row["tracking"] = {{"observations", c.tracking.observations},
                        {"lost", c.tracking.lost},
                        {"depth_error", c.tracking.depth_error},

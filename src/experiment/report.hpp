@@ -62,6 +62,17 @@ struct ReleaseStats {
   double median_displacement = 0;
 };
 
+// The injected perturbations of a condition's trials as applied (ReleaseMotion's perturbation):
+// angles in rad, shares in [0, 1]. theta is the condition's perturbation.magnitude.
+struct PerturbationStats {
+  int n = 0;                   // injected releases
+  double median_applied = 0;   // rad
+  double below_half = 0;       // share applied < theta / 2
+  double stopped = 0;          // share stopped by an obstacle
+  double below_half_free = 0;  // share applied < theta / 2 among those not stopped (0 if none)
+  double normal = 0, radial = 0, tangent = 0;  // shares of the applied axes Z_p / R_p / T_p
+};
+
 // The tracker in the loop over a condition's trials, as the runner measured it against the
 // truth: every observation the executors made, the lost ones, and the mean errors of the others.
 struct TrackingStats {
@@ -87,6 +98,7 @@ struct ConditionSummary {
   std::optional<double> paper_change_pp;  // the paper's rate against the paper's control
   TrialMeans means;
   ReleaseStats releases;
+  PerturbationStats perturbation;
   TrackingStats tracking;
   ResolvedCondition config;
 };

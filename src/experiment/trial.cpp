@@ -267,7 +267,8 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
     world.setStepObserver(observer ? observer->on_step : nullptr);
     const uncertainty::PerturbationSpec pert{c.perturbation.enabled,  c.perturbation.magnitude,
                                              c.perturbation.jitter,   c.perturbation.p_normal,
-                                             c.perturbation.p_radial, c.perturbation.p_tangent};
+                                             c.perturbation.p_radial, c.perturbation.p_tangent,
+                                             c.perturbation.hold};
     const execution::PerturbationMode mode = c.perturbation.mode == PerturbationMode::kPhysical
                                                  ? execution::PerturbationMode::kPhysical
                                                  : execution::PerturbationMode::kInjected;
@@ -342,8 +343,27 @@ TrialRecord TrialSession::record(const execution::ExecutionResult& result) {
   rec.outcome = outcomeOf(result.status);
   rec.detail = result.detail;
   for (const execution::ReleaseRecord& r : result.releases) {
-    rec.releases.push_back({r.handoff, r.receiving_arm, r.injected, r.motion.angle, r.motion.normal,
-                            r.motion.radial, r.motion.tangent, r.motion.displacement});
+    ReleaseMotion m{r.handoff,
+                    r.receiving_arm,
+                    r.injected,
+                    r.motion.angle,
+                    r.motion.normal,
+                    r.motion.radial,
+                    r.motion.tangent,
+                    r.motion.displacement,
+                    "",
+                    0.0,
+                    0.0,
+                    0.0,
+                    ""};
+    if (r.injected) {
+      m.axis = uncertainty::toString(r.axis);
+      m.drawn = r.perturbation.drawn;
+      m.applied = r.perturbation.applied;
+      m.axis_tilt = r.perturbation.axis_tilt;
+      m.stopped_by = r.perturbation.stopped_by;
+    }
+    rec.releases.push_back(m);
   }
 
   // Final state against the goal (ground truth): who holds the needle, its pose, the grasp.

@@ -82,25 +82,43 @@ HandoffResult runHandoff(sim::World& world, const ArmSetup& setup, HandoffPlan p
   return result;
 }
 
+PadFrame padFrame(const sim::World& world, int arm, const geometry::Vec3& point) {
+  PadFrame f;
+  f.normal = world.toolTipPose(arm).linear().col(1);
+  const geometry::Pose needle = world.needlePose();
+  const geometry::Vec3 local = needle.inverse() * point;
+  const double phi = std::atan2(local.y(), local.x());
+  const geometry::Vec3 tangent =
+      needle.linear() * geometry::Vec3(-std::sin(phi), std::cos(phi), 0.0);
+  f.wire = (tangent - tangent.dot(f.normal) * f.normal).normalized();
+  f.out_of_plane = f.wire.cross(f.normal);
+  return f;
+}
+
 AppliedPerturbation perturbNeedle(sim::World& world, int holding_arm,
-                                  const uncertainty::Perturbation& p) {
+                                  const uncertainty::Perturbation& p,
+                                  uncertainty::PerturbationHold hold) {
   AppliedPerturbation applied;
   applied.drawn = std::abs(p.angle);
-  // Pad normal (the jaws open along y7) and the wire's direction in the pad plane.
-  const geometry::Pose tip = world.toolTipPose(holding_arm);
-  const geometry::Vec3 normal = tip.linear().col(1);
   const geometry::Pose needle = world.needlePose();
-  const geometry::Vec3 local = needle.inverse() * p.point;
-  const double phi = std::atan2(local.y(), local.x());
-  geometry::Vec3 wire = needle.linear() * geometry::Vec3(-std::sin(phi), std::cos(phi), 0.0);
-  wire = (wire - wire.dot(normal) * normal).normalized();
-  const geometry::Vec3 out_of_plane = wire.cross(normal);
-  const geometry::Vec3 omega = p.angle * p.world_axis;
-  const geometry::Vec3 held = omega - omega.dot(out_of_plane) * out_of_plane;
-  applied.dropped = std::abs(omega.dot(out_of_plane));
-  const double angle = held.norm();
-  if (angle == 0.0) return applied;
-  const geometry::Vec3 axis = held / angle;
+  geometry::Vec3 axis = p.world_axis.normalized();
+  if (hold == uncertainty::PerturbationHold::kContact) {
+    const geometry::Vec3 o = padFrame(world, holding_arm, p.point).out_of_plane;
+    const double along = axis.dot(o);
+    applied.axis_tilt = std::asin(std::min(1.0, std::abs(along)));
+    const geometry::Vec3 held = axis - along * o;
+    // An axis straight out of the pad plane has nothing to hold: heldAxes never draws one.
+    if (held.norm() < 1e-9) return applied;
+    axis = held.normalized();
+  }
+  const double angle = p.angle;
+  auto attach = [&] {
+    if (hold == uncertainty::PerturbationHold::kAttach) world.attachNeedle(holding_arm);
+  };
+  if (angle == 0.0) {
+    attach();
+    return applied;
+  }
   const auto& blades = world.index().arm[static_cast<std::size_t>(holding_arm)].blade_geoms;
   auto isInsert = [&](int geom) {
     for (const auto& b : blades) {
@@ -136,7 +154,8 @@ AppliedPerturbation perturbNeedle(sim::World& world, int holding_arm,
     free_fraction = lo;
     obstacle(free_fraction);
   }
-  applied.applied = free_fraction * angle;
+  applied.applied = free_fraction * std::abs(angle);
+  attach();
   return applied;
 }
 

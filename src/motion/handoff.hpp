@@ -58,20 +58,35 @@ HandoffResult runHandoff(sim::World& world, const ArmSetup& setup, HandoffPlan p
                          const grasp::GraspSet& grasps, const grasp::ClosureSettings& closure,
                          const HandoffHooks& hooks = {});
 
-// An injected perturbation (paper VI-A) applied to a needle held between flat pads. The jaws
-// admit the rotation's components about the pad normal (a pivot) and about the wire (a roll);
-// they cannot hold the wire turned out of the pad plane (the squeeze couple returns it in
-// milliseconds, measured in tests), so that component is not applied. A rotation that would
-// put the needle through anything but the holding jaws' inserts (the jaw's own clevis, the other
-// arm, the table) stops where it first touches, as a snapping needle does (bisection on the
-// angle). Returns what was applied.
+// The pads of `arm` at the wire point `point` (world): the pad normal (the jaws open along y7),
+// the wire's direction in the pad plane (the needle's tangent there, projected) and
+// `out_of_plane` = wire x normal, the axis in the pad plane across the wire: a rotation about it
+// turns the wire out of the pad plane, which flat pads cannot hold. All unit vectors.
+struct PadFrame {
+  geometry::Vec3 normal, wire, out_of_plane;
+};
+PadFrame padFrame(const sim::World& world, int arm, const geometry::Vec3& point);
+
+// An injected perturbation (paper VI-A) applied to a needle held by `holding_arm`, by the full
+// drawn angle:
+//   hold contact: about the drawn axis projected onto the pad plane (the component along
+//     padFrame's out_of_plane removed, the rest renormalised): a pivot about the pad normal
+//     and a roll about the wire, which the pads hold. The drawn axis is one the grasp holds
+//     (uncertainty::heldAxes: at most kMaxHeldTilt out of the plane), so the projection turns it
+//     by axis_tilt <= 30 deg, and by a few mrad at the grasp set's rolls.
+//   hold attach: about the drawn axis itself; then the needle is attached to the jaws at the
+//     perturbed pose (sim::World::attachNeedle) until they next open.
+// A rotation that would put the needle through anything but the holding jaws' inserts (the
+// jaw's own clevis, the other arm, the table) stops where it first touches, as a snapping needle
+// does (bisection on the angle), in both holds. Returns what was applied.
 struct AppliedPerturbation {
-  double drawn = 0;        // rad, the drawn angle
-  double applied = 0;      // rad, the realised rotation (pivot and roll)
-  double dropped = 0;      // rad, the component about the axis out of the pad plane
+  double drawn = 0;        // rad, the drawn angle (magnitude)
+  double applied = 0;      // rad, the realised rotation (magnitude): `drawn` unless stopped
+  double axis_tilt = 0;    // rad, the drawn axis out of the pad plane (hold contact; 0: attach)
   std::string stopped_by;  // geom the needle would have gone through ("" when free)
 };
 AppliedPerturbation perturbNeedle(sim::World& world, int holding_arm,
-                                  const uncertainty::Perturbation& perturbation);
+                                  const uncertainty::Perturbation& perturbation,
+                                  uncertainty::PerturbationHold hold);
 
 }  // namespace needlebench::motion

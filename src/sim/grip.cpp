@@ -96,6 +96,7 @@ std::string otherNeedleContacts(const World& world, int arm) {
 }
 
 bool holdsNeedle(const World& world, int arm, double min_force) {
+  if (world.attachedArm() == arm) return true;  // held by construction
   const Grip grip = readGrip(world, arm);
   return grip.bladeForce(0) >= min_force && grip.bladeForce(1) >= min_force;
 }

@@ -39,7 +39,8 @@ Grip readGrip(const World& world, int arm);
 // "psm2_shaft, table": what else the needle is pushing against.
 std::string otherNeedleContacts(const World& world, int arm);
 
-// The arm holds the needle: both blades press on the wire with at least `min_force` each.
+// The arm holds the needle: both blades press on the wire with at least `min_force` each, or
+// the needle is attached to its jaws (World::attachNeedle; the pads' contacts are off then).
 bool holdsNeedle(const World& world, int arm, double min_force);
 
 }  // namespace needlebench::sim

@@ -69,6 +69,16 @@ struct GripPhysics {
   double nose_chamfer = 0.6;    // rad (34 deg; friction angle atan(0.5) = 27 deg)
 };
 
+// The kinematic attachment of perturbation.hold: attach (sim::World::attachNeedle): a weld
+// equality between a jaw's distal link and the needle, the paper's simulator's way of holding a
+// perturbed needle. As stiff as the solver allows: the shortest stable time constant (2 dt, as
+// the grip's contacts) and an impedance of 0.9999, so that the weld carries the needle's 15 mg
+// through the arms' accelerations with micrometres of give (measured in tests/sim/scene_test).
+struct AttachmentPhysics {
+  double solref_steps = 2.0;  // time constant in timesteps
+  double solimp = 0.9999;     // impedance
+};
+
 // The arms' drives (fixed): armature stands in for the motors' reflected inertia and keeps the
 // stiff position servo stable at dt = 0.5-1 ms; link masses are those of a light instrument.
 struct JointDrive {

@@ -256,6 +256,9 @@ void writeSegment(std::ostringstream& x, const SceneSpec& spec, NeedleGeometry g
   x << indent << "</body>\n";
 }
 
+// The segment the needle's chain branches from (welded to the needle's frame body).
+int middleSegment(const geometry::NeedleShape& shape) { return shape.segments / 2; }
+
 double chordLength(const geometry::NeedleShape& shape) {
   return 2.0 * shape.radius * std::sin(0.5 * shape.arc / static_cast<double>(shape.segments));
 }
@@ -284,7 +287,7 @@ void writeNeedle(std::ostringstream& x, const SceneSpec& spec, NeedleGeometry ge
   x << "      <inertial pos=\"0 0 0\" mass=\"1e-7\" diaginertia=\"1e-13 1e-13 1e-13\"/>\n";
   // The chain branches from the middle segment (welded to the frame body) toward both ends:
   // half the depth of a chain rooted at one end, which MuJoCo's factorisation rewards.
-  const int middle = shape.segments / 2;
+  const int middle = middleSegment(shape);
   writeSegment(x, spec, geometry, middle, -1, chord, "      ");
   x << "    </body>\n";
 }
@@ -417,6 +420,19 @@ std::string buildSceneXml(const SceneSpec& spec, NeedleGeometry needle_geometry)
   for (int arm = 0; arm < kArms; ++arm) writeArm(x, spec, arm, needle_geometry);
   writeNeedle(x, spec, needle_geometry);
   x << "  </worldbody>\n";
+  // One weld per arm between its distal wrist link (the jaws' carrier) and the needle's middle
+  // segment (the root of its chain), inactive: World::attachNeedle sets its relative pose and
+  // turns it on (perturbation.hold: attach).
+  const AttachmentPhysics& a = spec.attachment;
+  x << "  <equality>\n";
+  for (int arm = 0; arm < kArms; ++arm) {
+    const std::string p = "psm" + std::to_string(arm + 1) + "_";
+    x << "    <weld name=\"" << p << "attach\" body1=\"" << p
+      << "tool_yaw_link\" body2=\"needle_seg" << middleSegment(n.shape)
+      << "\" active=\"false\" solref=\"" << num(a.solref_steps * spec.timestep) << " 1\" solimp=\""
+      << num(a.solimp) << ' ' << num(a.solimp) << " 0.001\"/>\n";
+  }
+  x << "  </equality>\n";
   x << "  <actuator>\n";
   const auto& g = robot::largeNeedleDriver();
   for (int arm = 0; arm < kArms; ++arm) {

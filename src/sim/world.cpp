@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include "util/error.hpp"
 
@@ -69,6 +70,7 @@ SceneIndex buildIndex(const mjModel* m, int segments) {
     a.tip_site = requireId(m, mjOBJ_SITE, p + "tool_tip");
     a.rcm_body = requireId(m, mjOBJ_BODY, p + "rcm");
     a.yaw_body = requireId(m, mjOBJ_BODY, p + "tool_yaw_link");
+    a.attach_weld = mj_name2id(m, mjOBJ_EQUALITY, (p + "attach").c_str());
     // An arm's geoms are those of bodies below its RCM body.
     for (int geom = 0; geom < m->ngeom; ++geom) {
       for (int b = m->geom_bodyid[geom]; b > 0; b = m->body_parentid[b]) {
@@ -154,6 +156,8 @@ World::~World() {
 }
 
 void World::reset() {
+  detachNeedle();
+  for (int arm = 0; arm < kArms; ++arm) setInsertContacts(arm, true);
   mj_resetData(model_, data_);
   for (int arm = 0; arm < kArms; ++arm) {
     target_[static_cast<std::size_t>(arm)] = armJoints(arm);
@@ -193,9 +197,12 @@ void World::applyControls() {
       // Gravity and Coriolis compensation, as the dVRK controller does.
       data_->qfrc_applied[dof] = data_->qfrc_bias[dof];
     }
+    // An attached jaw does not close past the opening it holds the needle at.
+    const double jaw = arm == attached_
+                           ? std::max(jaw_target_[static_cast<std::size_t>(arm)], attached_jaw_)
+                           : jaw_target_[static_cast<std::size_t>(arm)];
     for (int b = 0; b < 2; ++b) {
-      data_->ctrl[a.jaw_actuator[static_cast<std::size_t>(b)]] =
-          0.5 * jaw_target_[static_cast<std::size_t>(arm)];
+      data_->ctrl[a.jaw_actuator[static_cast<std::size_t>(b)]] = 0.5 * jaw;
       const int dof = a.jaw_dof[static_cast<std::size_t>(b)];
       data_->qfrc_applied[dof] = data_->qfrc_bias[dof];
     }
@@ -213,6 +220,7 @@ void World::step(int n) {
                                   std::to_string(before));
     }
     checkHealth();
+    restoreInsertContactsWhenClear();
     if (observer_) observer_(*this);
   }
 }
@@ -284,6 +292,72 @@ void World::setJawAngle(int arm, double angle) {
 
 void World::setJawTarget(int arm, double angle) {
   jaw_target_[static_cast<std::size_t>(arm)] = angle;
+  if (arm == attached_ && angle > attached_jaw_) {
+    released_jaw_[static_cast<std::size_t>(arm)] = attached_jaw_;
+    detachNeedle();
+  }
+}
+
+void World::attachNeedle(int arm) {
+  const int eq = index().arm[static_cast<std::size_t>(arm)].attach_weld;
+  if (eq < 0) {
+    throw std::logic_error("attachNeedle: the scene has no weld psm" + std::to_string(arm + 1) +
+                           "_attach");
+  }
+  detachNeedle();
+  mj_kinematics(model_, data_);  // body poses of the present state
+  // Weld data (MuJoCo 2.2): anchor in body2's frame (3), body2's pose in body1's frame (position
+  // 3, quaternion 4), torque scale (1). The anchor at body2's origin.
+  const int b1 = model_->eq_obj1id[eq], b2 = model_->eq_obj2id[eq];
+  const Pose world_T_1 = geometry::poseFromMujoco(data_->xpos + 3 * b1, data_->xquat + 4 * b1);
+  const Pose world_T_2 = geometry::poseFromMujoco(data_->xpos + 3 * b2, data_->xquat + 4 * b2);
+  mjtNum* d = model_->eq_data + mjNEQDATA * eq;
+  for (int i = 0; i < 3; ++i) d[i] = 0.0;
+  geometry::poseToMujoco(world_T_1.inverse() * world_T_2, d + 3, d + 6);
+  d[10] = 1.0;
+  model_->eq_active[eq] = 1;
+  attached_ = arm;
+  attached_jaw_ = jawAngle(arm);
+  jaw_target_[static_cast<std::size_t>(arm)] = attached_jaw_;
+  setInsertContacts(arm, false);
+}
+
+void World::detachNeedle() {
+  if (attached_ < 0) return;
+  model_->eq_active[index().arm[static_cast<std::size_t>(attached_)].attach_weld] = 0;
+  attached_ = -1;
+}
+
+void World::setInsertContacts(int arm, bool on) {
+  const auto a = static_cast<std::size_t>(arm);
+  const mjModel* nominal = scene_->model();
+  // The bits through which the inserts meet any needle geom.
+  int needle_type = 0, needle_affinity = 0;
+  for (int g : index().needle_geoms) {
+    needle_type |= nominal->geom_contype[g];
+    needle_affinity |= nominal->geom_conaffinity[g];
+  }
+  for (const auto& blade : index().arm[a].blade_geoms) {
+    for (int g : blade) {
+      model_->geom_contype[g] =
+          on ? nominal->geom_contype[g] : nominal->geom_contype[g] & ~needle_affinity;
+      model_->geom_conaffinity[g] =
+          on ? nominal->geom_conaffinity[g] : nominal->geom_conaffinity[g] & ~needle_type;
+    }
+  }
+  inserts_off_[a] = !on;
+}
+
+void World::restoreInsertContactsWhenClear() {
+  for (int arm = 0; arm < kArms; ++arm) {
+    const auto a = static_cast<std::size_t>(arm);
+    if (!inserts_off_[a] || arm == attached_) continue;
+    const double jaw = jawAngle(arm);
+    const double target = jaw_target_[a];
+    const bool closing = target < released_jaw_[a];
+    const bool clear = jaw >= std::min(target - 0.01, released_jaw_[a] + kAttachClearance);
+    if (closing || clear) setInsertContacts(arm, true);
+  }
 }
 
 Pose World::rcmPose(int arm) const {

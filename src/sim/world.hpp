@@ -29,6 +29,7 @@ struct ArmIndex {
   int tip_site = -1;
   int rcm_body = -1;
   int yaw_body = -1;       // the distal wrist link carrying the jaws
+  int attach_weld = -1;    // equality psmN_attach (World::attachNeedle); -1 in a scene without
   std::vector<int> geoms;  // every collision geom of the arm
 };
 
@@ -132,6 +133,23 @@ class World {
   // Largest deviation (m) of a segment origin from where the rigid rest shape would put it.
   double needleShapeError() const;
 
+  // Kinematic attachment (perturbation.hold: attach, the paper's simulator's way of holding a
+  // perturbed needle): welds the needle's middle segment to `arm`'s distal wrist link at their
+  // current relative pose (equality psmN_attach, sim/physics.hpp AttachmentPhysics) and turns
+  // off the contacts of that arm's jaw inserts with the needle, so that the needle stays where
+  // it is in the jaws whatever the pads would do to it; sim::holdsNeedle counts it as held.
+  // The jaws keep their present opening: a command to close further is held there while
+  // attached (the blades would close through the wire). Released when the jaw is next
+  // commanded to open (setJawTarget above that opening); the inserts' contacts come back once
+  // the jaw has opened to its command or by kAttachClearance, clear of the wire, or when it is
+  // commanded to close again. Replaces an attachment to the other arm. Throws std::logic_error
+  // for a scene without the arm's weld (a hand-edited MJCF).
+  void attachNeedle(int arm);
+  int attachedArm() const { return attached_; }  // -1: none
+  // Whether `arm`'s inserts touch the needle (false while attached and until they are clear).
+  bool insertContactsOn(int arm) const { return !inserts_off_[static_cast<std::size_t>(arm)]; }
+  static constexpr double kAttachClearance = 0.3;  // rad of jaw opening past the held one
+
   // Called after every physics step (e.g. a frame recorder); empty by default.
   using StepObserver = std::function<void(const World&)>;
   void setStepObserver(StepObserver observer) { observer_ = std::move(observer); }
@@ -149,6 +167,9 @@ class World {
  private:
   void checkHealth() const;
   void applyControls();
+  void detachNeedle();
+  void setInsertContacts(int arm, bool on);
+  void restoreInsertContactsWhenClear();
   std::shared_ptr<const SceneModel> scene_;
   mjModel* model_ = nullptr;
   mjData* data_ = nullptr;
@@ -156,6 +177,10 @@ class World {
   std::array<robot::JointVector, kArms> target_velocity_{};
   std::array<double, kArms> jaw_target_{};
   std::array<ArmError, kArms> error_{};
+  int attached_ = -1;
+  double attached_jaw_ = 0.0;  // rad, the jaw opening held while attached
+  std::array<bool, kArms> inserts_off_{};
+  std::array<double, kArms> released_jaw_{};  // rad, the opening at which the arm let go
   long steps_ = 0;
   StepObserver observer_;
 };

@@ -32,6 +32,22 @@ void PerturbationSpec::validate() const {
   }
 }
 
+const char* toString(PerturbationHold hold) {
+  return hold == PerturbationHold::kAttach ? "attach" : "contact";
+}
+
+AxisMask heldAxes(const geometry::Pose& world_T_graspframe, const geometry::Vec3& out_of_plane) {
+  const double limit = std::sin(kMaxHeldTilt);
+  const geometry::Mat3& r = world_T_graspframe.linear();
+  // Mask order Z_p, R_p, T_p; frame columns x = T_p, y = inward radial, z = Z_p.
+  const std::array<int, 3> column{2, 1, 0};
+  AxisMask held{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    held[i] = std::abs(r.col(column[i]).normalized().dot(out_of_plane)) <= limit;
+  }
+  return held;
+}
+
 const char* toString(PerturbationAxis axis) {
   switch (axis) {
     case PerturbationAxis::kNormal:
@@ -45,15 +61,24 @@ const char* toString(PerturbationAxis axis) {
 }
 
 Perturbation drawPerturbation(const PerturbationSpec& spec,
-                              const geometry::Pose& world_T_graspframe, util::Rng& rng) {
+                              const geometry::Pose& world_T_graspframe, util::Rng& rng,
+                              const AxisMask& allowed) {
   spec.validate();
   Perturbation result;
   result.point = world_T_graspframe.translation();
   result.world_axis = world_T_graspframe.linear().col(2).normalized();
   if (!spec.enabled) return result;
+  const double w_normal = allowed[0] ? spec.p_normal : 0.0;
+  const double w_radial = allowed[1] ? spec.p_radial : 0.0;
+  const double w_tangent = allowed[2] ? spec.p_tangent : 0.0;
+  if (!(w_normal + w_radial + w_tangent > 0.0)) {
+    result.none_held = true;
+    return result;
+  }
 
-  // Fixed draw order (axis, sign, jitter) is part of the reproducibility contract.
-  std::discrete_distribution<int> pick_axis({spec.p_normal, spec.p_radial, spec.p_tangent});
+  // Fixed draw order (axis, sign, jitter) is part of the reproducibility contract. The
+  // distribution normalises the masked weights itself (the renormalisation).
+  std::discrete_distribution<int> pick_axis({w_normal, w_radial, w_tangent});
   std::bernoulli_distribution positive(0.5);
   std::uniform_real_distribution<double> jitter(-spec.jitter, spec.jitter);
   const int axis = pick_axis(rng);

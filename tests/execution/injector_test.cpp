@@ -1,13 +1,15 @@
-// The injected perturbation applied in the physics, the park checked against the perturbed
-// needle, the tracker, and the physical snap that calibration error causes at a release.
+// The injected perturbation applied in the physics in both holds, the park checked against the
+// perturbed needle, the tracker, and the physical snap that calibration error causes at a release.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 #include "execution/executor.hpp"
 #include "execution/segments.hpp"
 #include "motion/handoff.hpp"
 #include "motion/scene_validity.hpp"
+#include "motion/trajectory.hpp"
 #include "planning/planner.hpp"
 #include "scene_bench.hpp"
 #include "sim/grip.hpp"
@@ -33,57 +35,183 @@ motion::HandoffResult handoff(Bench& b, std::uint64_t seed, const motion::Handof
   return motion::runHandoff(b.world, b.setup, plan, t.arm, b.grasps, b.closure, hooks);
 }
 
-// The injected rotation is what the jaws admit of the drawn one (pivot about the pad normal and
-// roll about the wire), applied exactly; the wire stays between the pads without interpenetration
-// beyond 0.1 mm, and the receiving jaws still hold the needle after the giving arm parked.
-TEST(PerturbationInjector, AppliesWhatTheJawsAdmitAndKeepsTheWireBetweenThePads) {
-  int checked = 0, pivots = 0;
-  double worst_penetration = 0.0;
-  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+uncertainty::PerturbationSpec paperSpec(uncertainty::PerturbationHold hold,
+                                        double magnitude = 0.2) {
+  return uncertainty::PerturbationSpec{true, magnitude, 0.01, 0.5, 0.25, 0.25, hold};
+}
+
+// The needle in the receiving arm's jaws (tip_T_needle), from the current state's poses.
+Pose inJaws(sim::World& w, int arm) {
+  w.forward();  // poses of the current state (a step leaves them one integration behind)
+  return w.toolTipPose(arm).inverse() * w.needlePose();
+}
+
+double rotationBetween(const Pose& a, const Pose& b) {
+  return geometry::rotationAngle(a.linear().transpose() * b.linear());
+}
+
+// In both holds the full drawn angle is applied outside obstacle stops, and the jaws keep it:
+// measured as the needle's rotation in the receiving jaws from just before the injection to
+// 100 ms after it, over several handoffs (grasps of different rolls). With contact the axis is
+// one the pads hold (at most 30 deg out of their plane), the wire stays between the pads
+// without interpenetration beyond 0.1 mm and the jaws still hold it after the giving arm parked.
+TEST(PerturbationInjector, BothHoldsApplyTheFullDrawnAngleAndKeepIt) {
+  for (const auto hold :
+       {uncertainty::PerturbationHold::kContact, uncertainty::PerturbationHold::kAttach}) {
+    int free = 0;
+    double worst = 0.0;
+    std::set<long> rolls;
+    for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+      Bench b;
+      util::Rng rng(seed);
+      PerturbationInjector injector(paperSpec(hold), PerturbationMode::kInjected, rng);
+      EventLog log;
+      planning::HybridState t;
+      double turned = 0.0, penetration = 0.0;
+      motion::HandoffHooks hooks;
+      hooks.after_release = [&](sim::World& w, const grasp::ClosureReport& closure) {
+        const Pose before = inJaws(w, t.arm);
+        injector.onRelease(w, t.arm, b.grasps, closure.arc_angle, false, log);
+        w.step(100);
+        turned = rotationBetween(before, inJaws(w, t.arm));
+        penetration = sim::readGrip(w, t.arm).maxPenetration();
+      };
+      const auto result = handoff(b, seed, hooks, &t);
+      ASSERT_EQ(result.closure.kind, grasp::ClosureKind::kHeld) << result.closure.reason;
+      ASSERT_TRUE(result.released);
+      ASSERT_EQ(injector.count(), 1);
+      const auto& applied = injector.applied().front();
+      const auto& drawn = injector.drawn().front();
+      rolls.insert(std::lround(b.grasps[t.grasp].roll * 180.0 / 3.14159265358979323846));
+      std::printf(
+          "%s, seed %llu, roll %.0f deg: drawn %.4f rad (%s), applied %.4f, kept %.4f%s%s\n",
+          uncertainty::toString(hold), static_cast<unsigned long long>(seed),
+          b.grasps[t.grasp].roll * 180.0 / 3.14159265358979323846, applied.drawn,
+          uncertainty::toString(drawn.axis), applied.applied, turned,
+          applied.stopped_by.empty() ? "" : ", stopped by ", applied.stopped_by.c_str());
+      EXPECT_NEAR(applied.drawn, 0.2, 0.01 + 1e-12);
+      EXPECT_LE(applied.applied, applied.drawn + 1e-12);
+      if (applied.stopped_by.empty()) {
+        ++free;
+        EXPECT_EQ(applied.applied, applied.drawn) << "seed " << seed;
+        // The pose the jaws keep: the drawn angle, within what 100 ms of holding moves it.
+        EXPECT_NEAR(turned, applied.drawn, 0.01) << "seed " << seed;
+        worst = std::max(worst, std::abs(turned - applied.drawn));
+      }
+      if (hold == uncertainty::PerturbationHold::kContact) {
+        EXPECT_LE(applied.axis_tilt, uncertainty::kMaxHeldTilt + 1e-12);
+        EXPECT_LT(penetration, 1e-4) << "seed " << seed;
+        EXPECT_EQ(b.world.attachedArm(), -1);
+        EXPECT_TRUE(sim::holdsNeedle(b.world, t.arm, b.closure.min_normal_force))
+            << "seed " << seed;
+      } else {
+        EXPECT_EQ(applied.axis_tilt, 0.0);
+        EXPECT_EQ(b.world.attachedArm(), t.arm);
+        EXPECT_FALSE(b.world.insertContactsOn(t.arm));
+        EXPECT_EQ(sim::readGrip(b.world, t.arm).squeeze(), 0.0);  // the pads are off
+      }
+    }
+    EXPECT_GE(free, 4) << uncertainty::toString(hold);
+    EXPECT_GE(rolls.size(), 2u) << "the seeds cover grasps of more than one roll";
+    std::printf("%s: %d of 6 free, worst |kept - drawn| %.5f rad\n", uncertainty::toString(hold),
+                free, worst);
+  }
+}
+
+// Hold attach: the needle stays at the perturbed pose in the receiving jaws through a transfer
+// (the receiving arm moves, the giving arm parked), until those jaws open: then it is released
+// and the jaws' contacts come back once they are open.
+TEST(PerturbationInjector, AttachKeepsThePerturbedPoseThroughATransferUntilTheJawOpens) {
+  int checked = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     Bench b;
     util::Rng rng(seed);
-    PerturbationInjector injector(uncertainty::PerturbationSpec{true, 0.2, 0.01, 0.5, 0.25, 0.25},
+    PerturbationInjector injector(paperSpec(uncertainty::PerturbationHold::kAttach),
                                   PerturbationMode::kInjected, rng);
     EventLog log;
     planning::HybridState t;
-    Pose before, after;
-    double penetration = 0.0;
+    Pose perturbed;
+    double turned = 0.0;
     motion::HandoffHooks hooks;
     hooks.after_release = [&](sim::World& w, const grasp::ClosureReport& closure) {
-      w.forward();  // poses of the current state (a step leaves them one integration behind)
-      before = w.toolTipPose(t.arm).inverse() * w.needlePose();
+      const Pose before = inJaws(w, t.arm);
       injector.onRelease(w, t.arm, b.grasps, closure.arc_angle, false, log);
-      after = w.toolTipPose(t.arm).inverse() * w.needlePose();
-      penetration = sim::readGrip(w, t.arm).maxPenetration();
+      perturbed = inJaws(w, t.arm);
+      turned = rotationBetween(before, perturbed);
     };
     const auto result = handoff(b, seed, hooks, &t);
-    ASSERT_EQ(result.closure.kind, grasp::ClosureKind::kHeld) << result.closure.reason;
     ASSERT_TRUE(result.released);
-    ASSERT_EQ(injector.count(), 1);
     const auto& applied = injector.applied().front();
-    const double turned = geometry::rotationAngle(before.linear().transpose() * after.linear());
-    EXPECT_NEAR(turned, applied.applied, 1e-6) << "seed " << seed;
-    EXPECT_LE(applied.applied, applied.drawn + 1e-9);
-    // What the jaws admit plus what they cannot hold is the drawn rotation (orthogonal parts).
-    if (applied.stopped_by.empty()) {
-      EXPECT_NEAR(std::hypot(applied.applied, applied.dropped), applied.drawn, 1e-9);
-    }
-    EXPECT_LT(penetration, 1e-4) << "seed " << seed;
-    worst_penetration = std::max(worst_penetration, penetration);
-    const sim::Grip grip = sim::readGrip(b.world, t.arm);
-    EXPECT_LT(grip.maxPenetration(), 1e-4);
-    EXPECT_TRUE(sim::holdsNeedle(b.world, t.arm, b.closure.min_normal_force)) << "seed " << seed;
-    std::printf(
-        "seed %llu: drawn %.4f rad (%s), applied %.4f, not held %.4f, penetration %.4f mm\n",
-        static_cast<unsigned long long>(seed), applied.drawn,
-        uncertainty::toString(injector.drawn().front().axis), applied.applied, applied.dropped,
-        1e3 * penetration);
-    pivots += applied.applied > 0.1 ? 1 : 0;
+    if (!applied.stopped_by.empty()) continue;
+    EXPECT_NEAR(turned, applied.drawn, 1e-6);
+    ASSERT_EQ(b.world.attachedArm(), t.arm);
+    // The transfer: every joint of the receiving arm moves, over about half a second.
+    const robot::JointVector q0 = b.world.armJoints(t.arm);
+    robot::JointVector q1 = q0;
+    q1(0) += 0.08;
+    q1(1) -= 0.06;
+    q1(2) += 0.01;
+    q1(3) += 0.4;
+    q1(4) += 0.3;
+    q1(5) -= 0.3;
+    double worst_rotation = 0.0, worst_position = 0.0;
+    auto drift = [&](const sim::World& w) {
+      const Pose now = w.toolTipPose(t.arm).inverse() * w.needlePose();
+      worst_rotation = std::max(worst_rotation, rotationBetween(perturbed, now));
+      worst_position =
+          std::max(worst_position, (now.translation() - perturbed.translation()).norm());
+      return true;
+    };
+    ASSERT_TRUE(motion::execute(b.world, motion::timeJointMove(t.arm, q0, q1, b.setup.limits),
+                                b.setup.limits, drift));
+    EXPECT_LT(worst_rotation, 2e-3) << "seed " << seed;
+    EXPECT_LT(worst_position, 2e-5) << "seed " << seed;
+    EXPECT_EQ(b.world.attachedArm(), t.arm) << "still attached: the jaws have not opened";
+    EXPECT_TRUE(sim::holdsNeedle(b.world, t.arm, b.closure.min_normal_force));
+    // A command to close further does not release it either.
+    b.world.setJawTarget(t.arm, b.closure.close_command);
+    b.world.step(20);
+    EXPECT_EQ(b.world.attachedArm(), t.arm);
+    EXPECT_FALSE(b.world.insertContactsOn(t.arm));
+    // The jaws open: released, and their contacts are back once they are open.
+    grasp::openJaws(b.world, t.arm, b.closure);
+    EXPECT_EQ(b.world.attachedArm(), -1);
+    EXPECT_TRUE(b.world.insertContactsOn(t.arm));
+    EXPECT_FALSE(sim::holdsNeedle(b.world, t.arm, b.closure.min_normal_force));
+    std::printf("seed %llu: drawn %.4f rad, through the transfer %.2e rad / %.2e mm off\n",
+                static_cast<unsigned long long>(seed), applied.drawn, worst_rotation,
+                1e3 * worst_position);
     ++checked;
   }
-  EXPECT_EQ(checked, 6);
-  EXPECT_GE(pivots, 2) << "most drawn rotations have a large admitted part";
-  std::printf("worst interpenetration after injection: %.4f mm\n", 1e3 * worst_penetration);
+  EXPECT_GE(checked, 2);
+}
+
+// The weld's relative pose is the present one: attaching moves nothing (residual within the
+// solver's tolerance), and reset() detaches and puts the contacts back.
+TEST(PerturbationInjector, AttachingMovesNothingAndResetDetaches) {
+  Bench b;
+  const auto [s, t] = b.handoffSituation(2);
+  b.place(s);
+  const Pose before = inJaws(b.world, s.arm);
+  b.world.attachNeedle(s.arm);
+  b.world.forward();
+  const mjData* d = b.world.data();
+  int rows = 0;
+  for (int i = 0; i < d->nefc; ++i) {
+    if (d->efc_type[i] != mjCNSTR_EQUALITY) continue;
+    ++rows;
+    EXPECT_LT(std::abs(d->efc_pos[i]), 1e-9) << "row " << i;
+  }
+  EXPECT_EQ(rows, 6);  // one weld: 3 position + 3 rotation rows
+  b.world.step(50);
+  EXPECT_LT(rotationBetween(before, inJaws(b.world, s.arm)), 1e-4);
+  EXPECT_EQ(sim::readGrip(b.world, s.arm).squeeze(), 0.0);
+  b.world.reset();
+  EXPECT_EQ(b.world.attachedArm(), -1);
+  EXPECT_TRUE(b.world.insertContactsOn(s.arm));
+  EXPECT_EQ(
+      b.world.model()->eq_active[b.world.index().arm[static_cast<std::size_t>(s.arm)].attach_weld],
+      0);
 }
 
 // A flat pair of pads cannot hold a wire turned out of their plane: turned by 0.1 rad about the
@@ -123,7 +251,7 @@ TEST(PerturbationInjector, NeverAtTheLastHandoffNorWhenDisabledNorInPhysicalMode
   b.place(s);
   util::Rng rng(1);
   EventLog log;
-  const uncertainty::PerturbationSpec on_spec{true, 0.2, 0.01, 0.5, 0.25, 0.25};
+  const uncertainty::PerturbationSpec on_spec = paperSpec(uncertainty::PerturbationHold::kContact);
   PerturbationInjector on(on_spec, PerturbationMode::kInjected, rng);
   const Pose before = b.world.needlePose();
   on.onRelease(b.world, s.arm, b.grasps, b.grasps[s.grasp].arc_angle, /*last_handoff=*/true, log);

@@ -267,6 +267,19 @@ TEST_F(BatchTest, RecordJsonRoundTrip) {
   r.wall_time = 3.25;
   r.planning_time = 0.75;
   r.replanning_time = 0.125;
+  ReleaseMotion injected;
+  injected.handoff = 1;
+  injected.injected = true;
+  injected.angle = 0.21;
+  injected.axis = "radial";
+  injected.drawn = 0.205;
+  injected.applied = 0.125;
+  injected.axis_tilt = 0.003;
+  injected.stopped_by = "psm2_clevis";
+  ReleaseMotion physical;
+  physical.handoff = 2;
+  physical.angle = 0.002;
+  r.releases = {injected, physical};
   const std::string line = trialRecordJson(r, "exp", "0.2 ± 0.01");
   EXPECT_EQ(line.find('\n'), std::string::npos);
   EXPECT_NE(line.find("\"outcome\":\"I\""), std::string::npos);
@@ -286,6 +299,16 @@ TEST_F(BatchTest, RecordJsonRoundTrip) {
   EXPECT_EQ(back.handoffs, 3);
   EXPECT_EQ(back.corrections, 1);
   EXPECT_EQ(back.replanning_time, r.replanning_time);
+  ASSERT_EQ(back.releases.size(), 2u);
+  EXPECT_EQ(back.releases[0].axis, "radial");
+  EXPECT_EQ(back.releases[0].drawn, 0.205);
+  EXPECT_EQ(back.releases[0].applied, 0.125);
+  EXPECT_EQ(back.releases[0].axis_tilt, 0.003);
+  EXPECT_EQ(back.releases[0].stopped_by, "psm2_clevis");
+  EXPECT_FALSE(back.releases[1].injected);
+  EXPECT_EQ(back.releases[1].axis, "");
+  EXPECT_EQ(line.find("\"perturbation\"", line.find("\"handoff\":2")), std::string::npos)
+      << "a physical release has no perturbation";
   EXPECT_THROW(parseTrialRecord("{\"condition\": 1}"), std::runtime_error);
   EXPECT_THROW(parseTrialRecord("[1,2"), std::runtime_error);
 }

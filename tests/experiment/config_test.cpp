@@ -182,6 +182,29 @@ TEST_F(ConfigTest, NewSectionsAreCheckedStrictly) {
   EXPECT_NE(m.find("key 'grasp.slip_rotation': must be > 0"), std::string::npos) << m;
 }
 
+// perturbation.hold: contact by default, attach when asked (per condition too); anything else is
+// one line with the file, line:column and key.
+TEST_F(ConfigTest, PerturbationHoldIsContactOrAttach) {
+  const ExperimentConfig c = loadExperiment(write("h.yaml", R"(name: h
+perturbation: {hold: attach}
+conditions:
+  - label: attached
+  - label: by contact
+    perturbation: {hold: contact}
+)"));
+  EXPECT_EQ(c.conditions[0].perturbation.hold, uncertainty::PerturbationHold::kAttach);
+  EXPECT_EQ(c.conditions[1].perturbation.hold, uncertainty::PerturbationHold::kContact);
+  EXPECT_EQ(ResolvedCondition{}.perturbation.hold, uncertainty::PerturbationHold::kContact);
+  const std::string m =
+      errorOf("name: t\nconditions:\n  - label: a\n    perturbation: {hold: weld}\n");
+  EXPECT_NE(m.find("e.yaml:4:"), std::string::npos) << m;
+  EXPECT_NE(m.find("key 'conditions[0].perturbation.hold': expected contact or attach, got 'weld'"),
+            std::string::npos)
+      << m;
+  expectError("name: t\nperturbation: {hold: [contact]}\nconditions:\n  - label: a\n",
+              "key 'perturbation.hold'");
+}
+
 TEST_F(ConfigTest, UnknownNestedKeyNamesFileLineColumnAndKey) {
   const std::string path = write("u.yaml", R"(name: t
 conditions:

@@ -261,14 +261,40 @@ TEST(Metadata, CollectFillsVersions) {
   EXPECT_FALSE(m.git_revision.empty());
 }
 
+ReleaseMotion physicalRelease(int handoff, int arm, double angle, double normal, double radial,
+                              double tangent, double displacement) {
+  ReleaseMotion m;
+  m.handoff = handoff;
+  m.arm = arm;
+  m.angle = angle;
+  m.normal = normal;
+  m.radial = radial;
+  m.tangent = tangent;
+  m.displacement = displacement;
+  return m;
+}
+
+ReleaseMotion injectedRelease(const std::string& axis, double drawn, double applied,
+                              const std::string& stopped_by = "") {
+  ReleaseMotion m = physicalRelease(1, 1, applied, 0, 0, 1, 0.0);
+  m.injected = true;
+  m.axis = axis;
+  m.drawn = drawn;
+  m.applied = applied;
+  m.stopped_by = stopped_by;
+  return m;
+}
+
 // Releases without an injected perturbation make the snap statistics; injected ones are only
 // counted. Shares are angle-weighted.
 TEST(ReleaseStats, PhysicalReleasesOnlyWithAngleWeightedShares) {
   ExperimentConfig c = tableTwoConfig();
   std::vector<TrialRecord> records = recordsOf(0, "SSF");
-  records[0].releases = {{1, 1, false, 0.01, 1, 0, 0, 0.0001}, {2, 0, true, 0.2, 0, 1, 0, 0.001}};
-  records[1].releases = {{1, 0, false, 0.03, 0, 0, 1, 0.0003}};
-  records[2].releases = {{1, 1, false, 0.02, 0.5, 0.5, 0, 0.0002}};
+  records[0].releases = {physicalRelease(1, 1, 0.01, 1, 0, 0, 0.0001),
+                         injectedRelease("radial", 0.2, 0.2)};
+  records[0].releases[1].handoff = 2;
+  records[1].releases = {physicalRelease(1, 0, 0.03, 0, 0, 1, 0.0003)};
+  records[2].releases = {physicalRelease(1, 1, 0.02, 0.5, 0.5, 0, 0.0002)};
   const ExperimentSummary s = summarize(c, records, Metadata{});
   const ReleaseStats& r = s.conditions[0].releases;
   EXPECT_EQ(r.n, 3);
@@ -289,6 +315,45 @@ TEST(ReleaseStats, PhysicalReleasesOnlyWithAngleWeightedShares) {
   EXPECT_EQ(j["conditions"][0]["releases"]["injected"], 1);
   // A summary without any physical release has no snap table.
   EXPECT_EQ(markdownSummary(summarize(c, recordsOf(0, "SS"), Metadata{})).find("physical snap"),
+            std::string::npos);
+}
+
+// The injected perturbations as applied, per condition: median, the share below theta/2 (all,
+// and of those no obstacle stopped), the share stopped and the axis shares; in all three writers.
+TEST(PerturbationStats, AppliedAnglesStopsAndAxes) {
+  ExperimentConfig c = tableTwoConfig();
+  c.conditions[0].perturbation.magnitude = 0.2;
+  std::vector<TrialRecord> records = recordsOf(0, "SSF");
+  records[0].releases = {injectedRelease("normal", 0.205, 0.205),
+                         injectedRelease("tangent", 0.195, 0.05, "psm1_clevis")};
+  records[1].releases = {injectedRelease("normal", 0.199, 0.199),
+                         physicalRelease(2, 0, 0.001, 1, 0, 0, 0.0)};
+  records[2].releases = {injectedRelease("radial", 0.21, 0.09),
+                         injectedRelease("tangent", 0.2, 0.2)};
+  const ExperimentSummary s = summarize(c, records, Metadata{});
+  const PerturbationStats& p = s.conditions[0].perturbation;
+  EXPECT_EQ(p.n, 5);
+  EXPECT_DOUBLE_EQ(p.median_applied, 0.199);
+  EXPECT_DOUBLE_EQ(p.below_half, 2.0 / 5.0);  // 0.05 (stopped) and 0.09
+  EXPECT_DOUBLE_EQ(p.stopped, 1.0 / 5.0);
+  EXPECT_DOUBLE_EQ(p.below_half_free, 1.0 / 4.0);  // 0.09 of the four free ones
+  EXPECT_DOUBLE_EQ(p.normal, 2.0 / 5.0);
+  EXPECT_DOUBLE_EQ(p.radial, 1.0 / 5.0);
+  EXPECT_DOUBLE_EQ(p.tangent, 2.0 / 5.0);
+  EXPECT_EQ(s.conditions[0].releases.n, 1);  // the physical one
+  EXPECT_EQ(s.conditions[1].perturbation.n, 0);
+  const std::string md = markdownSummary(s);
+  EXPECT_NE(md.find(" | contact | 5 | 0.1990 | 40.0 % | 20.0 % | 25.0 % | 0.40 / 0.20 / 0.40 |"),
+            std::string::npos)
+      << md;
+  const auto j = nlohmann::json::parse(jsonSummary(s));
+  EXPECT_EQ(j["conditions"][0]["perturbation"]["n"], 5);
+  EXPECT_DOUBLE_EQ(j["conditions"][0]["perturbation"]["share_below_half_free"].get<double>(), 0.25);
+  EXPECT_EQ(j["conditions"][0]["config"]["perturbation"]["hold"], "contact");
+  const std::string csv = csvSummary(s);
+  EXPECT_NE(csv.find(",contact,5,0.199,0.4,0.2,0.25,0.4,0.2,0.4\n"), std::string::npos) << csv;
+  // Without injected perturbations there is no such table.
+  EXPECT_EQ(markdownSummary(summarize(c, recordsOf(0, "SS"), Metadata{})).find("as applied"),
             std::string::npos);
 }
 

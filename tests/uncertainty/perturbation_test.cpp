@@ -66,12 +66,12 @@ struct Tally {
   double max_abs = -1e9;
 };
 
-Tally drawMany(const PerturbationSpec& spec, std::uint64_t seed) {
+Tally drawMany(const PerturbationSpec& spec, std::uint64_t seed, const AxisMask& mask = kAllAxes) {
   util::Rng rng(seed);
   const Pose frame = graspFrame(needlePose());
   Tally t;
   for (int i = 0; i < kDraws; ++i) {
-    const Perturbation p = drawPerturbation(spec, frame, rng);
+    const Perturbation p = drawPerturbation(spec, frame, rng, mask);
     switch (p.axis) {
       case PerturbationAxis::kNormal:
         ++t.normal;
@@ -256,10 +256,82 @@ TEST(Perturbation, ValidateRejectsBadSpecs) {
   EXPECT_THROW(drawPerturbation(s, graspFrame(needlePose()), rng), std::invalid_argument);
 }
 
+// Hold contact: the axis is drawn among the held ones with the paper's weights renormalised over
+// them (R_p and T_p held: 1/2 each; Z_p and T_p: 2/3 and 1/3), never an unheld one.
+TEST(Perturbation, MaskedAxesAreDrawnWithRenormalisedWeights) {
+  const Tally radial_tangent = drawMany(paperSpec(0.2), 20240601, {false, true, true});
+  EXPECT_EQ(radial_tangent.normal, 0);
+  EXPECT_EQ(radial_tangent.radial + radial_tangent.tangent, kDraws);
+  expectBinomial(radial_tangent.radial, kDraws, 0.5, "radial of R_p, T_p");
+  const Tally normal_tangent = drawMany(paperSpec(0.2), 20240602, {true, false, true});
+  EXPECT_EQ(normal_tangent.radial, 0);
+  EXPECT_EQ(normal_tangent.normal + normal_tangent.tangent, kDraws);
+  expectBinomial(normal_tangent.normal, kDraws, 2.0 / 3.0, "normal of Z_p, T_p");
+  // The angle is the full theta +- jitter whatever the mask.
+  EXPECT_GE(radial_tangent.min_abs, 0.19);
+  EXPECT_LE(radial_tangent.max_abs, 0.21);
+  std::cout << "[ measured ] R_p/T_p " << radial_tangent.radial << '/' << radial_tangent.tangent
+            << ", Z_p/T_p " << normal_tangent.normal << '/' << normal_tangent.tangent << "\n";
+#ifdef __GLIBCXX__
+  EXPECT_EQ(radial_tangent.radial, 5003);
+  EXPECT_EQ(normal_tangent.normal, 6597);
+#endif
+}
+
+// The mask changes which axis a draw lands on, not how many numbers it takes: the same seed
+// leaves the generator in the same state, so a trial's later draws do not depend on the rolls.
+TEST(Perturbation, MaskDoesNotChangeTheDrawCount) {
+  util::Rng a(5), b(5);
+  const Pose frame = graspFrame(needlePose());
+  for (int i = 0; i < 100; ++i) {
+    const Perturbation pa = drawPerturbation(paperSpec(0.2), frame, a);
+    const Perturbation pb = drawPerturbation(paperSpec(0.2), frame, b, {false, true, true});
+    EXPECT_EQ(pa.angle, pb.angle);  // same sign and jitter draws
+    EXPECT_NE(pb.axis, PerturbationAxis::kNormal);
+  }
+  EXPECT_EQ(a(), b());
+}
+
+TEST(Perturbation, NoHeldAxisWithWeightDrawsNothing) {
+  PerturbationSpec spec = paperSpec(0.2);
+  spec.p_normal = 0.5;
+  spec.p_radial = 0.5;
+  spec.p_tangent = 0.0;
+  util::Rng rng(3), fresh(3);
+  const Perturbation p =
+      drawPerturbation(spec, graspFrame(needlePose()), rng, {false, false, true});
+  EXPECT_TRUE(p.none_held);
+  EXPECT_EQ(p.angle, 0.0);
+  EXPECT_EQ(rng(), fresh());
+}
+
+// The rule: an axis within 30 deg of the pad plane is held. The pad normal and the axis across
+// the wire (out_of_plane) turn with the grasp's roll about T_p: at roll 0 out_of_plane is Z_p.
+TEST(Perturbation, HeldAxesFollowTheRoll) {
+  const Pose frame = graspFrame(needlePose());
+  const Vec3 r = frame.linear().col(1), z = frame.linear().col(2);
+  auto across = [&](double roll_deg) {
+    const double a = roll_deg * 3.14159265358979323846 / 180.0;
+    return Vec3(std::cos(a) * z + std::sin(a) * r);
+  };
+  EXPECT_EQ(heldAxes(frame, across(0)), (AxisMask{false, true, true}));
+  EXPECT_EQ(heldAxes(frame, across(180)), (AxisMask{false, true, true}));
+  EXPECT_EQ(heldAxes(frame, across(90)), (AxisMask{true, false, true}));
+  EXPECT_EQ(heldAxes(frame, across(270)), (AxisMask{true, false, true}));
+  EXPECT_EQ(heldAxes(frame, across(45)), (AxisMask{false, false, true}));
+  EXPECT_EQ(heldAxes(frame, across(25)), (AxisMask{false, true, true}));   // R_p 25 deg out
+  EXPECT_EQ(heldAxes(frame, across(65)), (AxisMask{true, false, true}));   // Z_p 25 deg out
+  EXPECT_EQ(heldAxes(frame, across(35)), (AxisMask{false, false, true}));  // R_p 35 deg out
+  // A grasp a few mrad off its nominal roll keeps its axes.
+  EXPECT_EQ(heldAxes(frame, across(0.3)), (AxisMask{false, true, true}));
+}
+
 TEST(Perturbation, AxisNames) {
   EXPECT_STREQ(toString(PerturbationAxis::kNormal), "normal");
   EXPECT_STREQ(toString(PerturbationAxis::kRadial), "radial");
   EXPECT_STREQ(toString(PerturbationAxis::kTangent), "tangent");
+  EXPECT_STREQ(toString(PerturbationHold::kContact), "contact");
+  EXPECT_STREQ(toString(PerturbationHold::kAttach), "attach");
 }
 
 }  // namespace
