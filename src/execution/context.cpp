@@ -218,6 +218,10 @@ void ExecutionContext::recordRelease(const motion::HandoffResult& r, int receivi
   rec.motion = r.snap;
   rec.closure = r.closure_in_jaws;
   rec.closure_world = r.closure_in_world;
+  if (rec.injected && !wiring_.perturbation.drawn().empty()) {
+    rec.axis = wiring_.perturbation.drawn().back().axis;
+    rec.perturbation = wiring_.perturbation.applied().back();
+  }
   releases_.push_back(rec);
   log(std::string("closure PSM") + std::to_string(receiving + 1) + " re-oriented the needle " +
       format("%.4f rad in its jaws (Z_p %.2f, R_p %.2f, ", rec.closure.angle, rec.closure.normal,

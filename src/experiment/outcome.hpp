@@ -63,7 +63,9 @@ struct AxisMotion {
 
 // One handoff's closure and release (execution::ReleaseRecord), recorded at every handoff that
 // reached its closure: the snap (how the needle moved in the receiving jaws across the release)
-// and, beside it, the receiving closure's own re-orientation of the needle.
+// and, beside it, the receiving closure's own re-orientation of the needle. At an injected
+// release, also the perturbation: its axis, the drawn and the applied angle
+// (motion::AppliedPerturbation).
 struct ReleaseMotion {
   int handoff = 0;  // 1-based
   int arm = 0;      // receiving arm, 0-based
@@ -75,6 +77,12 @@ struct ReleaseMotion {
   std::string stopped;       // "" the handoff ran to its end; "I", "D", "M" or "E" what ended it
   AxisMotion closure;        // during the receiving closure, in the receiving jaw frame
   AxisMotion closure_world;  // the same closure's motion of the needle in the world
+  // Injected releases only.
+  std::string axis;        // "normal", "radial", "tangent" (Z_p, R_p, T_p)
+  double drawn = 0;        // rad, magnitude
+  double applied = 0;      // rad, magnitude
+  double axis_tilt = 0;    // rad, the drawn axis out of the pad plane (hold contact)
+  std::string stopped_by;  // the obstacle that stopped it ("" when free)
 };
 
 struct TrialRecord {

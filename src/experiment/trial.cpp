@@ -289,7 +289,8 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
     world.setStepObserver(observer ? observer->on_step : nullptr);
     const uncertainty::PerturbationSpec pert{c.perturbation.enabled,  c.perturbation.magnitude,
                                              c.perturbation.jitter,   c.perturbation.p_normal,
-                                             c.perturbation.p_radial, c.perturbation.p_tangent};
+                                             c.perturbation.p_radial, c.perturbation.p_tangent,
+                                             c.perturbation.hold};
     const execution::PerturbationMode mode = c.perturbation.mode == PerturbationMode::kPhysical
                                                  ? execution::PerturbationMode::kPhysical
                                                  : execution::PerturbationMode::kInjected;
@@ -361,6 +362,13 @@ void TrialSession::addReleases(TrialRecord& rec) const {
     m.stopped = r.stopped;
     m.closure = axisMotion(r.closure);
     m.closure_world = axisMotion(r.closure_world);
+    if (r.injected) {
+      m.axis = uncertainty::toString(r.axis);
+      m.drawn = r.perturbation.drawn;
+      m.applied = r.perturbation.applied;
+      m.axis_tilt = r.perturbation.axis_tilt;
+      m.stopped_by = r.perturbation.stopped_by;
+    }
     rec.releases.push_back(m);
   }
 }
