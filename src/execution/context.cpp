@@ -1,5 +1,6 @@
 // ExecutionContext: the executor interface over the trial's wiring.
 #include <chrono>
+#include <cmath>
 
 #include "execution/executor.hpp"
 #include "execution/observation.hpp"
@@ -258,7 +259,13 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
   } catch (const util::SimulationError&) {
     // The release is recorded whatever ended it: here the trial ends E.
     if (r.giver_opened) {
-      r.snap = motion::snapNow(wiring_.world, receiving, r, wiring_.grasps);
+      // Measured in the state the error left; an unstable state that measures no finite motion
+      // is recorded as none (the record says E).
+      const grasp::AxisSplit snap = motion::snapNow(wiring_.world, receiving, r, wiring_.grasps);
+      const bool finite = std::isfinite(snap.angle) && std::isfinite(snap.displacement) &&
+                          std::isfinite(snap.normal) && std::isfinite(snap.radial) &&
+                          std::isfinite(snap.tangent);
+      r.snap = finite ? snap : grasp::AxisSplit{};
       recordRelease(r, receiving, injects, "E", closures_ + 1);
     }
     throw;
