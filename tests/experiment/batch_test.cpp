@@ -290,6 +290,44 @@ TEST_F(BatchTest, RecordJsonRoundTrip) {
   EXPECT_THROW(parseTrialRecord("[1,2"), std::runtime_error);
 }
 
+// A release entry keeps how its handoff ended and the closure's own re-orientation; an entry of
+// a file written before those were logged reads as a release that ran to its end.
+TEST(TrialRecordJson, ReleasesRoundTripWithTheClosuresReorientation) {
+  TrialRecord r;
+  ReleaseMotion m;
+  m.handoff = 2;
+  m.arm = 1;
+  m.angle = 0.03;
+  m.normal = 0.9;
+  m.displacement = 2e-4;
+  m.released = true;
+  m.stopped = "I";
+  m.closure = {0.004, 0.7, 0.2, 0.1, 5e-5};
+  m.closure_world = {0.002, 0.1, 0.3, 0.6, 1e-5};
+  ReleaseMotion missed;
+  missed.released = false;
+  missed.stopped = "M";
+  r.releases = {m, missed};
+  const TrialRecord back = parseTrialRecord(trialRecordJson(r, "exp", "x"));
+  ASSERT_EQ(back.releases.size(), 2u);
+  EXPECT_EQ(back.releases[0].stopped, "I");
+  EXPECT_TRUE(back.releases[0].released);
+  EXPECT_EQ(back.releases[0].angle, 0.03);
+  EXPECT_EQ(back.releases[0].closure.angle, 0.004);
+  EXPECT_EQ(back.releases[0].closure.tangent, 0.1);
+  EXPECT_EQ(back.releases[0].closure_world.displacement, 1e-5);
+  EXPECT_FALSE(back.releases[1].released);
+  EXPECT_EQ(back.releases[1].stopped, "M");
+  const TrialRecord old = parseTrialRecord(
+      "{\"experiment\":\"e\",\"label\":\"l\",\"condition\":0,\"trial\":0,\"seed\":1,"
+      "\"outcome\":\"S\",\"releases\":[{\"handoff\":1,\"arm\":0,\"injected\":false,"
+      "\"angle\":0.01,\"normal\":1,\"radial\":0,\"tangent\":0,\"displacement\":0.0001}]}");
+  ASSERT_EQ(old.releases.size(), 1u);
+  EXPECT_TRUE(old.releases[0].released);
+  EXPECT_EQ(old.releases[0].stopped, "");
+  EXPECT_EQ(old.releases[0].closure.angle, 0.0);
+}
+
 TEST_F(BatchTest, RunExperimentsWritesLayoutAndMeasuredControl) {
   ExperimentConfig control = testConfig(5);
   control.name = "control_exp";
