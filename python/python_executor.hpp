@@ -5,8 +5,11 @@
 //
 // A Python executor is a class with `__init__(self, params)` (params: a dict of the section's
 // values, plus "seed", the trial's executor seed) and `run(self, plan, ctx)` returning a
-// needlebench.Status (or its name, e.g. "completed"); `ctx` is a needlebench.Context, valid
-// during run() only. One instance per trial, made on the worker thread running it; the GIL is
+// needlebench.Status (or its name, e.g. "completed"): COMPLETED or CORRECTION_FAILED, or a
+// command's INSECURE_GRASP / MISSED_GRASP / DROPPED passed on. As for a C++ executor the trial
+// takes I, M and D from the context's physics record alone (ExecutionContext::physicsEvent):
+// one returned without such an event is F. `ctx` is a needlebench.Context, valid during run()
+// only. One instance per trial, made on the worker thread running it; the GIL is
 // held while Python code runs and released while a command moves the physics, so trials on
 // other workers go on meanwhile. Results depend only on the trial (not on --jobs) provided the
 // class keeps no state between instances (module-level variables, the `random` module).
