@@ -72,13 +72,15 @@ std::string outcomes(const std::vector<TrialRecord>& records) {
 void expectSameRecords(const std::vector<TrialRecord>& a, const std::vector<TrialRecord>& b) {
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].seed, b[i].seed);
-    EXPECT_EQ(a[i].outcome, b[i].outcome) << "trial " << a[i].condition << "/" << a[i].trial;
-    EXPECT_EQ(a[i].final_position_error, b[i].final_position_error);
-    EXPECT_EQ(a[i].final_rotation_error, b[i].final_rotation_error);
-    EXPECT_EQ(a[i].handoffs, b[i].handoffs);
-    EXPECT_EQ(a[i].corrections, b[i].corrections);
-    EXPECT_EQ(a[i].sim_time, b[i].sim_time);
+    const std::string which = "trial " + std::to_string(a[i].condition) + "/" +
+                              std::to_string(a[i].trial) + ": " + a[i].detail + " | " + b[i].detail;
+    EXPECT_EQ(a[i].seed, b[i].seed) << which;
+    EXPECT_EQ(a[i].outcome, b[i].outcome) << which;
+    EXPECT_EQ(a[i].final_position_error, b[i].final_position_error) << which;
+    EXPECT_EQ(a[i].final_rotation_error, b[i].final_rotation_error) << which;
+    EXPECT_EQ(a[i].handoffs, b[i].handoffs) << which;
+    EXPECT_EQ(a[i].corrections, b[i].corrections) << which;
+    EXPECT_EQ(a[i].sim_time, b[i].sim_time) << which;
   }
 }
 
