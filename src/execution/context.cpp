@@ -236,6 +236,7 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
     return ExecutionStatus::kMissedGrasp;
   }
   result.releases.push_back({result.handoffs, receiving, injects, r.snap});
+  releases_.push_back(result.releases.back());
   log("release: needle moved " +
       format("%.4f rad in the receiving jaws (Z_p %.2f, R_p %.2f, ", r.snap.angle, r.snap.normal,
              r.snap.radial) +

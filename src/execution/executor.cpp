@@ -200,8 +200,10 @@ class GlobalReplanExecutor : public Executor {
 }  // namespace
 
 void EventLog::add(const sim::World& world, std::string text) {
-  events_.push_back({world.time(), std::move(text)});
+  add(world.time(), std::move(text));
 }
+
+void EventLog::add(double time, std::string text) { events_.push_back({time, std::move(text)}); }
 
 const char* toString(PerturbationMode mode) {
   return mode == PerturbationMode::kPhysical ? "physical" : "injected";

@@ -56,6 +56,7 @@ struct Event {
 class EventLog {
  public:
   void add(const sim::World& world, std::string text);
+  void add(double time, std::string text);  // stamped with `time` (s), e.g. before a reset
   const std::vector<Event>& events() const { return events_; }
 
  private:
@@ -295,6 +296,10 @@ class ExecutionContext {
   // A line of the event log, stamped with the simulated time.
   void log(std::string text);
 
+  // Every release recorded so far in this context (the same records commands add to their
+  // result): what an E record keeps when a simulation error ends run() early.
+  const std::vector<ReleaseRecord>& releases() const { return releases_; }
+
   // The trial's wiring, for needlebench's own building blocks (segments.hpp, lpc.hpp).
   // Executors use the methods above.
   ExecutionWiring& wiring() { return wiring_; }
@@ -307,6 +312,7 @@ class ExecutionContext {
   int target_index_ = -1;
   std::optional<planning::HybridState> target_;
   bool extra_grasp_set_ = false;
+  std::vector<ReleaseRecord> releases_;
 };
 
 // Carries out a plan through the context, from the plan's start state (the needle held by

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <limits>
 #include <mutex>
+#include <new>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -140,6 +141,13 @@ std::string trialRecordJson(const TrialRecord& r, const std::string& experiment,
                         {"displacement", m.displacement}});
   }
   j["releases"] = releases;
+  if (!r.error_kind.empty()) {
+    // Only E records from a simulation error carry these: every other line is unchanged.
+    j["error"] = {{"kind", r.error_kind}, {"dof", r.error_dof}, {"joint", r.error_joint}};
+    json events = json::array();
+    for (const TrialEvent& e : r.events) events.push_back({{"t", e.time}, {"text", e.text}});
+    j["events"] = events;
+  }
   // Replace invalid UTF-8 in the detail rather than failing the whole run.
   return j.dump(-1, ' ', false, json::error_handler_t::replace);
 }
@@ -188,6 +196,17 @@ TrialRecord parseTrialRecord(const std::string& line, std::string* experiment, s
         motion.tangent = m.at("tangent").get<double>();
         motion.displacement = m.at("displacement").get<double>();
         r.releases.push_back(motion);
+      }
+    }
+    if (j.contains("error")) {
+      const json& e = j.at("error");
+      r.error_kind = e.at("kind").get<std::string>();
+      r.error_dof = e.at("dof").get<int>();
+      r.error_joint = e.at("joint").get<std::string>();
+    }
+    if (j.contains("events")) {
+      for (const json& e : j.at("events")) {
+        r.events.push_back({e.at("t").get<double>(), e.at("text").get<std::string>()});
       }
     }
     if (experiment) *experiment = j.at("experiment").get<std::string>();
@@ -272,20 +291,30 @@ std::vector<TrialRecord> readTrials(const std::filesystem::path& file,
 }
 
 TrialRecord runOneTrial(TrialRunner& runner, const ResolvedCondition& condition, int trial_index,
-                        std::uint64_t seed) {
+                        std::uint64_t seed, bool* runner_failed) {
   const Clock::time_point start = Clock::now();
   TrialRecord r;
+  bool failed = true;
   try {
     r = runner.run(condition, trial_index, seed);
+    failed = false;
+  } catch (const std::bad_alloc& e) {
+    r = TrialRecord{};
+    r.outcome = Outcome::kSimulationError;
+    r.detail = std::string("out of memory: ") + e.what();
+    r.error_kind = "out of memory";
   } catch (const std::exception& e) {
     r = TrialRecord{};
     r.outcome = Outcome::kSimulationError;
     r.detail = std::string("exception: ") + e.what();
+    r.error_kind = "exception";
   } catch (...) {
     r = TrialRecord{};
     r.outcome = Outcome::kSimulationError;
     r.detail = "exception: (not a std::exception)";
+    r.error_kind = "exception";
   }
+  if (runner_failed) *runner_failed = failed;
   r.condition = condition.index;
   r.trial = trial_index;
   r.seed = seed;
@@ -392,7 +421,11 @@ BatchResult runBatch(const ExperimentConfig& config_in, const TrialRunnerFactory
         }
         const auto [k, i] = work[w];
         const ResolvedCondition& condition = config.conditions[static_cast<std::size_t>(k)];
-        TrialRecord r = runOneTrial(*runner, condition, i, seedOf(config, k, i));
+        bool runner_failed = false;
+        TrialRecord r = runOneTrial(*runner, condition, i, seedOf(config, k, i), &runner_failed);
+        // A runner that threw may hold the failed trial's half-updated state: the worker's next
+        // trial gets a new one, as a fresh worker would.
+        if (runner_failed) runner.reset();
         const std::string line = trialRecordJson(r, config.name, condition.label);
         std::lock_guard<std::mutex> lock(mutex);
         log.append(line);

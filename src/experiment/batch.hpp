@@ -15,6 +15,8 @@
 //    "final_position_error":...,"final_rotation_error":...,"grasp_position_error":...,
 //    "grasp_rotation_error":...,"handoffs":3,"perturbations":2,"corrections":2,"sim_time":...,
 //    "wall_time":...,"planning_time":...,"replanning_time":...}
+// and, on an E line from a simulation error only, "error":{"kind":"bad qacc","dof":19,
+// "joint":"needle_free"} and "events":[{"t":...,"text":"..."},...] (TrialRecord).
 #pragma once
 
 #include <atomic>
@@ -77,14 +79,17 @@ struct BatchResult {
 // util::InputError for unusable options or an existing trials.jsonl (without resume) or one
 // written by a different experiment or seed (with resume). When `stop` becomes true, workers
 // finish their current trial and return. Exceptions from TrialRunner::run become outcome E;
+// a runner that threw is replaced by a new one from the factory before the worker's next trial;
 // exceptions from the factory or from writing the file end the run and are rethrown.
 BatchResult runBatch(const ExperimentConfig& config, const TrialRunnerFactory& factory,
                      const BatchOptions& options, std::atomic<bool>* stop = nullptr);
 
-// Runs one trial with the runner, turning an exception into outcome E (message in detail) and
-// filling condition, trial and seed. Also what re-running a single trial from its index uses.
+// Runs one trial with the runner, turning an exception into outcome E (message in detail, kind
+// "out of memory" for std::bad_alloc, "exception" otherwise) and filling condition, trial and
+// seed. Also what re-running a single trial from its index uses. `runner_failed` (when given) is
+// set when the runner threw: runBatch then replaces that worker's runner.
 TrialRecord runOneTrial(TrialRunner& runner, const ResolvedCondition& condition, int trial_index,
-                        std::uint64_t seed);
+                        std::uint64_t seed, bool* runner_failed = nullptr);
 
 // The seed of trial `trial` of condition `condition` under the configuration's master seed.
 std::uint64_t seedOf(const ExperimentConfig& config, int condition, int trial);

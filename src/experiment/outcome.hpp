@@ -50,6 +50,12 @@ struct ReleaseMotion {
   double displacement = 0;  // m
 };
 
+// A line of a trial's event log, as an E record keeps it.
+struct TrialEvent {
+  double time = 0;  // s of simulated time
+  std::string text;
+};
+
 struct TrialRecord {
   int condition = 0;
   int trial = 0;
@@ -79,6 +85,14 @@ struct TrialRecord {
   double tracking_lateral_error = 0;   // m
   double tracking_rotation_error = 0;  // rad
   std::vector<ReleaseMotion> releases;
+  // E from a simulation error (util::SimulationFault): its kind ("bad qacc", "mju_error",
+  // "exception", "out of memory", ...), the DOF MuJoCo named and that DOF's joint (-1 and "" when
+  // none), and the trial's event log up to it, MuJoCo's messages included. sim_time is the time
+  // before MuJoCo reset the state. Empty for every other record.
+  std::string error_kind;
+  int error_dof = -1;
+  std::string error_joint;
+  std::vector<TrialEvent> events;
 };
 
 }  // namespace needlebench::experiment

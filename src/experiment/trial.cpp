@@ -1,7 +1,9 @@
 #include "experiment/trial.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <new>
 
 #include "execution/observation.hpp"
 #include "experiment/tracker_audit.hpp"
@@ -10,6 +12,7 @@
 #include "motion/scene_validity.hpp"
 #include "planning/planner.hpp"
 #include "sim/grip.hpp"
+#include "sim/mujoco_messages.hpp"
 #include "uncertainty/calibration.hpp"
 #include "util/error.hpp"
 
@@ -61,6 +64,19 @@ Outcome outcomeOf(execution::ExecutionStatus s) {
 
 uncertainty::CalibrationSpec calibrationSpecFor(const CalibrationConfig& c) {
   return {c.sigma_base_rotation, c.sigma_base_translation, c.sigma_joint_offset};
+}
+
+util::SimulationFault faultOf(const char* kind) {
+  util::SimulationFault fault;
+  fault.kind = kind;
+  return fault;
+}
+
+void addReleases(const std::vector<execution::ReleaseRecord>& releases, TrialRecord& rec) {
+  for (const execution::ReleaseRecord& r : releases) {
+    rec.releases.push_back({r.handoff, r.receiving_arm, r.injected, r.motion.angle, r.motion.normal,
+                            r.motion.radial, r.motion.tangent, r.motion.displacement});
+  }
 }
 
 // Problems whose plan fails are redrawn (from the same stream) this many times.
@@ -163,7 +179,7 @@ std::unique_ptr<TrialSession> PhysicsTrialRunner::start(const ResolvedCondition&
                                                         const TrialObserver* observer) {
   Setup& s = setupFor(c);
   return std::unique_ptr<TrialSession>(
-      new TrialSession(s, render_rig_, c, trial_index, seed, observer));
+      new TrialSession(s, render_rig_, c, trial_index, seed, observer, fault_hook_));
 }
 
 TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_index,
@@ -171,6 +187,7 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
                                           const TrialObserver* observer) {
   std::unique_ptr<TrialSession> session = start(c, trial_index, seed, observer);
   TrialRecord rec;
+  bool faulted = false;
   if (!session->ready()) {
     rec = session->record({});
   } else {
@@ -188,18 +205,35 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
         result.detail = lost.what();
       }
       rec = session->record(result);
+    } catch (const sim::MujocoError& e) {
+      rec = session->recordError(e);
+      faulted = true;
     } catch (const util::SimulationError& e) {
-      rec = session->recordError(e.what());
+      rec = session->recordError(e);
+    } catch (const std::bad_alloc& e) {
+      rec = session->recordError(util::SimulationError(std::string("out of memory: ") + e.what(),
+                                                       faultOf("out of memory")));
+      faulted = true;
+    } catch (const std::exception& e) {
+      rec = session->recordError(
+          util::SimulationError(std::string("exception: ") + e.what(), faultOf("exception")));
+      faulted = true;
     }
   }
   if (trace) session->fillTrace(*trace);
+  session.reset();
+  // A trial that failed outside the physics' own checks may have left its world (or anything
+  // else the setup holds) half-updated: the next trial gets freshly built ones, as a new worker
+  // would, so that no other trial's result depends on the fault.
+  if (faulted) setups_.clear();
   return rec;
 }
 
 TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
                            std::shared_ptr<render::RenderRig>& render_rig,
                            const ResolvedCondition& c, int trial_index, std::uint64_t seed,
-                           const TrialObserver* observer)
+                           const TrialObserver* observer,
+                           const PhysicsTrialRunner::FaultHook& fault_hook)
     : setup_(setup),
       condition_(c),
       t0_(Clock::now()),
@@ -220,7 +254,14 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
   // A worker's validity outlives its trials: no grasp left over from an earlier trial's global
   // replanning (even one that ended in an exception) may change this trial's problem.
   s.validity->setExtraGrasp(std::nullopt);
-  world.setStepObserver(observer ? observer->on_step : nullptr);
+  sim::World::StepObserver on_step = observer ? observer->on_step : nullptr;
+  if (fault_hook) {
+    on_step = [on_step, fault_hook, condition = c.index, trial_index](sim::World& w) {
+      if (on_step) on_step(w);
+      fault_hook(condition, trial_index, w);
+    };
+  }
+  world.setStepObserver(on_step);
 
   // Problem and plan, as in the paper's Section VI.
   for (int attempt = 0; attempt < kProblemAttempts && !plan_.solved; ++attempt) {
@@ -264,7 +305,7 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
           std::max(rec.calibration_tip_error,
                    (world.toolTipPose(arm).translation() - believed.translation()).norm());
     }
-    world.setStepObserver(observer ? observer->on_step : nullptr);
+    world.setStepObserver(on_step);
     const uncertainty::PerturbationSpec pert{c.perturbation.enabled,  c.perturbation.magnitude,
                                              c.perturbation.jitter,   c.perturbation.p_normal,
                                              c.perturbation.p_radial, c.perturbation.p_tangent};
@@ -293,7 +334,7 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
     }
     context_ = std::make_unique<execution::ExecutionContext>(wiring, executorParamsFor(c.executor));
   } catch (const util::SimulationError& e) {
-    ended_ = recordError(e.what());
+    ended_ = recordError(e);
   }
 }
 
@@ -312,10 +353,27 @@ const sim::World& TrialSession::world() const { return *setup_.world; }
 sim::World& TrialSession::world() { return *setup_.world; }
 
 TrialRecord TrialSession::recordError(const std::string& what) {
+  return recordError(util::SimulationError(what));
+}
+
+TrialRecord TrialSession::recordError(const util::SimulationError& error) {
+  const util::SimulationFault& fault = error.fault();
+  // The time before MuJoCo reset the state (the world's clock restarted at the reset).
+  const double time = std::isfinite(fault.time) ? fault.time : setup_.world->time();
+  std::vector<std::string> messages = fault.messages;
+  for (std::string& m : sim::takeMujocoMessages()) messages.push_back(std::move(m));
+  for (const std::string& m : messages) log_.add(time, "MuJoCo: " + m);
+  log_.add(time, std::string("simulation error: ") + error.what());
   TrialRecord rec = base_;
   rec.outcome = Outcome::kSimulationError;
-  rec.detail = what;
-  rec.sim_time = setup_.world->time();
+  rec.detail = error.what();
+  rec.sim_time = time;
+  rec.error_kind = fault.kind.empty() ? "simulation error" : fault.kind;
+  rec.error_dof = fault.dof;
+  rec.error_joint = fault.joint;
+  for (const execution::Event& e : log_.events()) rec.events.push_back({e.time, e.text});
+  if (context_) addReleases(context_->releases(), rec);
+  if (injector_) rec.perturbations = injector_->count();
   rec.wall_time = since(t0_);
   return rec;
 }
@@ -341,10 +399,7 @@ TrialRecord TrialSession::record(const execution::ExecutionResult& result) {
   rec.perturbations = injector_->count();
   rec.outcome = outcomeOf(result.status);
   rec.detail = result.detail;
-  for (const execution::ReleaseRecord& r : result.releases) {
-    rec.releases.push_back({r.handoff, r.receiving_arm, r.injected, r.motion.angle, r.motion.normal,
-                            r.motion.radial, r.motion.tangent, r.motion.displacement});
-  }
+  addReleases(result.releases, rec);
 
   // Final state against the goal (ground truth): who holds the needle, its pose, the grasp.
   const planning::HybridState& goal = problem_.goal;

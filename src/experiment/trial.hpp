@@ -17,6 +17,7 @@
 #include "motion/scene_validity.hpp"
 #include "render/render_rig.hpp"
 #include "sim/world.hpp"
+#include "util/error.hpp"
 
 namespace needlebench::experiment {
 
@@ -71,6 +72,12 @@ class PhysicsTrialRunner : public TrialRunner {
   std::unique_ptr<TrialSession> start(const ResolvedCondition& c, int trial_index,
                                       std::uint64_t seed, const TrialObserver* observer = nullptr);
 
+  // Test-only fault injection: called after every physics step of every trial this runner runs,
+  // with the condition's and the trial's index; it may throw or corrupt the world
+  // (tests/experiment/fault_test.cpp). Nothing in the CLI or the experiment files sets it.
+  using FaultHook = std::function<void(int condition, int trial, sim::World& world)>;
+  void setFaultHook(FaultHook hook) { fault_hook_ = std::move(hook); }
+
   struct Setup;
 
  private:
@@ -80,6 +87,7 @@ class PhysicsTrialRunner : public TrialRunner {
   // The stereo tracker's GL context and renderer, made once per worker (thread) when a
   // condition first asks for it.
   std::shared_ptr<render::RenderRig> render_rig_;
+  FaultHook fault_hook_;
 };
 
 // One trial set up and under way: its seed streams, problem, plan, start state, tracker,
@@ -109,7 +117,9 @@ class TrialSession {
   // a failure status maps to its outcome class; kCompleted is judged on the final state (S, T
   // or D, experiment/outcome.hpp). May be called more than once.
   TrialRecord record(const execution::ExecutionResult& result);
-  // The trial ended by a simulation error (E).
+  // The trial ended by a simulation error (E): its kind, DOF and joint, the time before MuJoCo's
+  // reset, the event log with MuJoCo's messages, and the releases and perturbations so far.
+  TrialRecord recordError(const util::SimulationError& error);
   TrialRecord recordError(const std::string& what);
   // Fills trace (events, plan, problem).
   void fillTrace(TrialTrace& trace) const;
@@ -118,7 +128,7 @@ class TrialSession {
   friend class PhysicsTrialRunner;
   TrialSession(PhysicsTrialRunner::Setup& setup, std::shared_ptr<render::RenderRig>& render_rig,
                const ResolvedCondition& c, int trial_index, std::uint64_t seed,
-               const TrialObserver* observer);
+               const TrialObserver* observer, const PhysicsTrialRunner::FaultHook& fault_hook);
   PhysicsTrialRunner::Setup& setup_;
   ResolvedCondition condition_;
   std::chrono::steady_clock::time_point t0_;

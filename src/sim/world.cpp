@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "sim/mujoco_messages.hpp"
 #include "util/error.hpp"
 
 namespace needlebench::sim {
@@ -24,6 +25,7 @@ int requireId(const mjModel* m, mjtObj type, const std::string& name) {
 }
 
 mjModel* compileXml(const std::string& xml, const std::string& origin) {
+  installMujocoHandlers();
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
   const char* name = "needlebench_scene.xml";
@@ -143,6 +145,7 @@ SceneModel::~SceneModel() {
 }
 
 World::World(std::shared_ptr<const SceneModel> scene) : scene_(std::move(scene)) {
+  installMujocoHandlers();
   model_ = mj_copyModel(nullptr, scene_->model());
   data_ = mj_makeData(model_);
   reset();
@@ -206,18 +209,44 @@ void World::step(int n) {
   for (int i = 0; i < n; ++i) {
     applyControls();
     const double before = data_->time;
-    mj_step(model_, data_);
-    ++steps_;
-    if (data_->time <= before) {
-      throw util::SimulationError("MuJoCo reset the simulation (bad acceleration) at t=" +
-                                  std::to_string(before));
+    try {
+      mj_step(model_, data_);
+    } catch (const MujocoError& e) {
+      // The failed call left the data's stack in use: reset it so that the data stays usable.
+      mj_resetData(model_, data_);
+      util::SimulationFault fault;
+      fault.kind = "mju_error";
+      fault.time = before;
+      fault.messages = takeMujocoMessages();
+      fault.messages.emplace_back(e.what());
+      throw MujocoError(std::string(e.what()) + " at t=" + std::to_string(before),
+                        std::move(fault));
     }
-    checkHealth();
+    ++steps_;
+    checkHealth(before);
     if (observer_) observer_(*this);
   }
 }
 
-void World::checkHealth() const {
+namespace {
+
+// The joint that owns qpos address (qpos) or degree of freedom (dof) `index`, "" when none.
+std::string jointOf(const mjModel* m, int index, bool qpos) {
+  for (int j = 0; j < m->njnt; ++j) {
+    const int begin = qpos ? m->jnt_qposadr[j] : m->jnt_dofadr[j];
+    const int end = j + 1 < m->njnt ? (qpos ? m->jnt_qposadr[j + 1] : m->jnt_dofadr[j + 1])
+                                    : (qpos ? m->nq : m->nv);
+    if (index >= begin && index < end) {
+      const char* name = mj_id2name(m, mjOBJ_JOINT, j);
+      return name ? name : "joint " + std::to_string(j);
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
+void World::checkHealth(double before) const {
   static const char* kNames[] = {"near-singular inertia",
                                  "contact buffer full",
                                  "constraint buffer full",
@@ -226,16 +255,46 @@ void World::checkHealth() const {
                                  "bad qvel",
                                  "bad qacc",
                                  "bad ctrl"};
-  for (int w = 0; w < mjNWARNING; ++w) {
+  static_assert(sizeof(kNames) / sizeof(kNames[0]) == mjNWARNING, "one name per MuJoCo warning");
+  util::SimulationFault fault;
+  fault.time = before;
+  fault.messages = takeMujocoMessages();
+  std::string what;
+  for (int w = 0; w < mjNWARNING && fault.kind.empty(); ++w) {
     if (w == mjWARN_VGEOMFULL) continue;  // a rendering matter, not physics
-    if (data_->warning[w].number > 0) {
-      throw util::SimulationError(std::string("MuJoCo warning: ") + kNames[w] + " (info " +
-                                  std::to_string(data_->warning[w].lastinfo) +
-                                  ") at t=" + std::to_string(data_->time));
+    if (data_->warning[w].number == 0) continue;
+    fault.kind = kNames[w];
+    const int info = data_->warning[w].lastinfo;
+    what = std::string("MuJoCo warning: ") + kNames[w];
+    if (w == mjWARN_BADQPOS || w == mjWARN_BADQVEL || w == mjWARN_BADQACC || w == mjWARN_INERTIA) {
+      // MuJoCo's info is the first bad qpos address or DOF.
+      fault.dof = info;
+      fault.joint = jointOf(model_, info, w == mjWARN_BADQPOS);
+      what += std::string(" at ") + (w == mjWARN_BADQPOS ? "qpos " : "DOF ") +
+              std::to_string(info) + " (" + fault.joint + ")";
+    } else {
+      what += " (info " + std::to_string(info) + ")";
     }
   }
+  const bool reset = data_->time <= before;
+  if (fault.kind.empty()) {
+    if (reset) {
+      fault.kind = "reset";
+      what = "MuJoCo reset the simulation";
+    } else if (!std::isfinite(data_->time)) {
+      fault.kind = "non-finite state";
+      what = "non-finite simulated time";
+    } else if (!fault.messages.empty()) {
+      fault.kind = "MuJoCo warning";
+      what = "MuJoCo warning: " + fault.messages.front();
+    } else {
+      return;
+    }
+  }
+  if (reset) what += "; MuJoCo reset the state";
+  what += " at t=" + std::to_string(before);
+  throw util::SimulationError(what, std::move(fault));
 }
-
 robot::JointVector World::armJoints(int arm) const {
   const ArmIndex& a = index().arm[static_cast<std::size_t>(arm)];
   robot::JointVector q;

@@ -95,7 +95,9 @@ class World {
   const ArmError& armError(int arm) const { return error_[static_cast<std::size_t>(arm)]; }
 
   // Advances n physics steps with gravity compensation of the arms. Throws util::SimulationError
-  // on any MuJoCo warning (instability, contact buffer full, bad qacc) or a non-finite state.
+  // on any MuJoCo warning (instability, contact buffer full, bad qacc) or a non-finite state, with
+  // its kind, DOF and joint, the time before MuJoCo's reset and MuJoCo's messages (fault()); an
+  // mju_error inside the step throws sim::MujocoError after resetting the data.
   void step(int n = 1);
   double time() const { return data_->time; }
   double timestep() const { return model_->opt.timestep; }
@@ -132,8 +134,8 @@ class World {
   // Largest deviation (m) of a segment origin from where the rigid rest shape would put it.
   double needleShapeError() const;
 
-  // Called after every physics step (e.g. a frame recorder); empty by default.
-  using StepObserver = std::function<void(const World&)>;
+  // Called after every physics step (e.g. a frame recorder, a test's fault hook); empty by default.
+  using StepObserver = std::function<void(World&)>;
   void setStepObserver(StepObserver observer) { observer_ = std::move(observer); }
 
   // Recomputes derived quantities (poses, contacts) after direct state writes.
@@ -147,7 +149,9 @@ class World {
   const SceneIndex& index() const { return scene_->index(); }
 
  private:
-  void checkHealth() const;
+  // Throws util::SimulationError (kind, DOF, joint, messages) when the step from `before` (s)
+  // raised a MuJoCo warning, reset the state or left it non-finite.
+  void checkHealth(double before) const;
   void applyControls();
   std::shared_ptr<const SceneModel> scene_;
   mjModel* model_ = nullptr;
