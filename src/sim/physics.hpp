@@ -92,4 +92,25 @@ struct ArmPhysics {
   double blade_kp = 1.0;         // N*m/rad: saturates at the squeeze torque once on the wire
 };
 
+// How MuJoCo advances the scene in time (fixed).
+struct Integration {
+  // MuJoCo 2.2.2's "implicit" integrator: velocity-implicit Euler with the derivatives of the
+  // damping and of the Coriolis and centripetal forces (dense RNE derivatives; MuJoCo 2.3.3
+  // split the latter off as "implicitfast", which drops them). Joint springs stay explicit, as
+  // with "Euler" (design card).
+  //
+  // Why not "Euler" (explicit in the Coriolis terms): the committed runs had 31 E
+  // (results/*/trials.jsonl), all MuJoCo's bad-qacc reset on the needle's free joint. The two
+  // traced step by step were the same two-step event. (1) A needle squeezed out of the jaws, or
+  // knocked by the other arm's wrist while held, leaves with the elastic energy of its contacts'
+  // penetration (0.25-1 mm deep just before) spinning at 650-830 rad/s. (2) In free flight, no
+  // contact near it, explicit integration of the spinning chain's gyroscopic terms gains energy at
+  // omega*dt ~ 0.5-1 (dt 1 ms): |omega| grew 827 -> 1.1e7 rad/s in 18 steps (depth surface,
+  // condition 19, trial 9) until the reset. The implicit integrator keeps the spin's energy
+  // bounded (tests/sim/needle_test.cpp, SpinsFreelyAtEightHundredRadPerSecondWithoutBlowingUp);
+  // the needle then flies off or drops, which the hold rules classify: all 31 seeds end I, D or T.
+  // Contacts, solref/solimp and impratio are unchanged.
+  const char* integrator = "implicit";
+};
+
 }  // namespace needlebench::sim

@@ -365,8 +365,8 @@ std::string buildSceneXml(const SceneSpec& spec, NeedleGeometry needle_geometry)
   x << "<mujoco model=\"needlebench_dual_psm\">\n";
   x << "  <compiler angle=\"radian\"/>\n";
   x << "  <option timestep=\"" << num(spec.timestep) << "\" iterations=\"" << spec.solver_iterations
-    << "\" tolerance=\"" << num(spec.solver_tolerance)
-    << "\" integrator=\"Euler\" cone=\"elliptic\" impratio=\"" << num(grip.impratio)
+    << "\" tolerance=\"" << num(spec.solver_tolerance) << "\" integrator=\""
+    << spec.integration.integrator << "\" cone=\"elliptic\" impratio=\"" << num(grip.impratio)
     << "\" gravity=\"0 0 -9.81\"/>\n";
   x << "  <size njmax=\"3000\" nconmax=\"600\"/>\n";
   x << "  <visual>\n    <global offwidth=\"1280\" offheight=\"1024\"/>\n"

@@ -42,6 +42,7 @@ struct SceneSpec {
   NeedleModel needle;
   GripPhysics grip;
   ArmPhysics arm;
+  Integration integration;
   double timestep = 1.0e-3;        // s (stable with the needle armature and solref 2 dt)
   int solver_iterations = 100;     // MuJoCo's Newton solver: at most this many iterations
   double solver_tolerance = 1e-8;  // and its tolerance (MuJoCo's defaults)

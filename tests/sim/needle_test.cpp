@@ -3,10 +3,14 @@
 // tolerances.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
+#include <utility>
 
 #include "robot/psm_kinematics.hpp"
 #include "sim/world.hpp"
+#include "util/error.hpp"
 
 namespace needlebench::sim {
 namespace {
@@ -99,6 +103,64 @@ TEST(Needle, SpringsBackFromABendAndSettles) {
 
 // The controller sees readings (true joints minus offsets) and the nominal base; the physics moves
 // the true arm: its tool tip is where the erroneous base and the offset joints put it.
+// What ended every E of the committed runs: a needle squeezed out of the jaws or knocked by the
+// other arm leaves spinning at 650-830 rad/s, and in free flight explicit integration of its
+// gyroscopic (Coriolis) terms gains energy at omega*dt ~ 0.5-1 until MuJoCo's bad-qacc reset
+// (tens of steps). With the scene's implicit integrator the needle flies 0.2 s without a
+// simulation error and its energy stays bounded: measured 0.64-1.19 of the start (at
+// omega*dt 0.8 the implicit step's error is large but dissipative), limit 1.3.
+// The needle spun at 800 rad/s about an oblique axis in free flight for 0.2 s with `integrator`:
+// the kinetic energy's range over it as a fraction of the start, or nullopt when the
+// simulation failed (MuJoCo's bad-qacc reset).
+std::optional<std::pair<double, double>> freeSpinEnergy(mjtIntegrator integrator) {
+  World world(defaultScene());
+  world.model()->opt.gravity[2] = 0.0;
+  world.model()->opt.integrator = integrator;
+  world.model()->opt.enableflags |= mjENBL_ENERGY;
+  world.setNeedlePose(geometry::makePose(Vec3(0, 0, 0.05), geometry::Mat3::Identity()));
+  world.forward();
+  const Vec3 spin = 800.0 * Vec3(1.0, 2.0, 3.0).normalized();  // rad/s, in the needle frame
+  const int dof = world.index().needle_dof;
+  for (int j = 0; j < 3; ++j) world.data()->qvel[dof + 3 + j] = spin(j);
+  auto energy = [&] {
+    world.forward();  // computes the energies (mjENBL_ENERGY)
+    return world.data()->energy[0] + world.data()->energy[1];  // bending springs + kinetic
+  };
+  const double start = energy();
+  double lowest = start, highest = start;
+  const int steps = static_cast<int>(0.2 / world.timestep());
+  try {
+    for (int i = 0; i < steps; ++i) {
+      world.step();
+      const double e = energy();
+      lowest = std::min(lowest, e);
+      highest = std::max(highest, e);
+    }
+  } catch (const util::SimulationError& e) {
+    std::printf("free spin, integrator %d: %s\n", static_cast<int>(integrator), e.what());
+    return std::nullopt;
+  }
+  std::printf(
+      "free spin 800 rad/s for 0.2 s, integrator %d: energy %.3g J, %.3f .. %.3f "
+      "of it\n",
+      static_cast<int>(integrator), start, lowest / start, highest / start);
+  return std::make_pair(lowest / start, highest / start);
+}
+
+TEST(Needle, SpinsFreelyAtEightHundredRadPerSecondWithoutBlowingUp) {
+  ASSERT_EQ(defaultScene()->model()->opt.integrator, mjINT_IMPLICIT);
+  const auto range = freeSpinEnergy(mjINT_IMPLICIT);
+  ASSERT_TRUE(range.has_value()) << "simulation error";
+  EXPECT_LT(range->second, 1.3);
+  EXPECT_GT(range->first, 0.5);
+}
+
+// The cause, measured: the same spin with explicit Euler gains energy until MuJoCo resets it.
+TEST(Needle, ExplicitEulerBlowsTheSameSpinUp) {
+  const auto range = freeSpinEnergy(mjINT_EULER);
+  EXPECT_TRUE(!range.has_value() || range->second > 2.0);
+}
+
 TEST(ArmError, MovesTheTrueArmNotItsReadings) {
   World world(defaultScene());
   const robot::PsmKinematics kin;
