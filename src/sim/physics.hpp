@@ -108,8 +108,8 @@ struct Integration {
   // omega*dt ~ 0.5-1 (dt 1 ms): |omega| grew 827 -> 1.1e7 rad/s in 18 steps (depth surface,
   // condition 19, trial 9) until the reset. The implicit integrator keeps the spin's energy
   // bounded (tests/sim/needle_test.cpp, SpinsFreelyAtEightHundredRadPerSecondWithoutBlowingUp);
-  // the needle then flies off or drops, which the hold rules classify: all 31 seeds end I, D or T.
-  // Contacts, solref/solimp and impratio are unchanged.
+  // the needle then flies off or drops, which the hold rules classify: all 31 seeds end I, D, T or
+  // F. Contacts, solref/solimp and impratio are unchanged.
   const char* integrator = "implicit";
 };
 
