@@ -59,6 +59,7 @@ struct Event {
 class EventLog {
  public:
   void add(const sim::World& world, std::string text);
+  void add(double time, std::string text);  // stamped with `time` (s), e.g. before a reset
   const std::vector<Event>& events() const { return events_; }
 
  private:

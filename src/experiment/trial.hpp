@@ -17,6 +17,7 @@
 #include "motion/scene_validity.hpp"
 #include "render/render_rig.hpp"
 #include "sim/world.hpp"
+#include "util/error.hpp"
 
 namespace needlebench::experiment {
 
@@ -71,6 +72,12 @@ class PhysicsTrialRunner : public TrialRunner {
   std::unique_ptr<TrialSession> start(const ResolvedCondition& c, int trial_index,
                                       std::uint64_t seed, const TrialObserver* observer = nullptr);
 
+  // Test-only fault injection: called after every physics step of every trial this runner runs,
+  // with the condition's and the trial's index; it may throw or corrupt the world
+  // (tests/experiment/fault_test.cpp). Nothing in the CLI or the experiment files sets it.
+  using FaultHook = std::function<void(int condition, int trial, sim::World& world)>;
+  void setFaultHook(FaultHook hook) { fault_hook_ = std::move(hook); }
+
   struct Setup;
 
  private:
@@ -80,6 +87,7 @@ class PhysicsTrialRunner : public TrialRunner {
   // The stereo tracker's GL context and renderer, made once per worker (thread) when a
   // condition first asks for it.
   std::shared_ptr<render::RenderRig> render_rig_;
+  FaultHook fault_hook_;
 };
 
 // One trial set up and under way: its seed streams, problem, plan, start state, tracker,
@@ -112,7 +120,9 @@ class TrialSession {
   // It reads the state at this instant: the batch runner first gives a completed run the
   // end-of-trial drop window (ExecutionContext::awaitHold). May be called more than once.
   TrialRecord record(const execution::ExecutionResult& result);
-  // The trial ended by a simulation error (E), with the release records made so far.
+  // The trial ended by a simulation error (E): its kind, DOF and joint, the time before MuJoCo's
+  // reset, the event log with MuJoCo's messages, and the releases and perturbations so far.
+  TrialRecord recordError(const util::SimulationError& error);
   TrialRecord recordError(const std::string& what);
   // Fills trace (events, plan, problem).
   void fillTrace(TrialTrace& trace) const;
@@ -122,7 +132,7 @@ class TrialSession {
   friend class PhysicsTrialRunner;
   TrialSession(PhysicsTrialRunner::Setup& setup, std::shared_ptr<render::RenderRig>& render_rig,
                const ResolvedCondition& c, int trial_index, std::uint64_t seed,
-               const TrialObserver* observer);
+               const TrialObserver* observer, const PhysicsTrialRunner::FaultHook& fault_hook);
   PhysicsTrialRunner::Setup& setup_;
   ResolvedCondition condition_;
   std::chrono::steady_clock::time_point t0_;

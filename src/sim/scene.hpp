@@ -43,6 +43,7 @@ struct SceneSpec {
   GripPhysics grip;
   ArmPhysics arm;
   AttachmentPhysics attachment;
+  Integration integration;
   double timestep = 1.0e-3;        // s (stable with the needle armature and solref 2 dt)
   int solver_iterations = 100;     // MuJoCo's Newton solver: at most this many iterations
   double solver_tolerance = 1e-8;  // and its tolerance (MuJoCo's defaults)

@@ -96,7 +96,9 @@ class World {
   const ArmError& armError(int arm) const { return error_[static_cast<std::size_t>(arm)]; }
 
   // Advances n physics steps with gravity compensation of the arms. Throws util::SimulationError
-  // on any MuJoCo warning (instability, contact buffer full, bad qacc) or a non-finite state.
+  // on any MuJoCo warning (instability, contact buffer full, bad qacc) or a non-finite state, with
+  // its kind, DOF and joint, the time before MuJoCo's reset and MuJoCo's messages (fault()); an
+  // mju_error inside the step throws sim::MujocoError after resetting the data.
   void step(int n = 1);
   double time() const { return data_->time; }
   double timestep() const { return model_->opt.timestep; }
@@ -150,8 +152,8 @@ class World {
   bool insertContactsOn(int arm) const { return !inserts_off_[static_cast<std::size_t>(arm)]; }
   static constexpr double kAttachClearance = 0.3;  // rad of jaw opening past the held one
 
-  // Called after every physics step (e.g. a frame recorder); empty by default.
-  using StepObserver = std::function<void(const World&)>;
+  // Called after every physics step (e.g. a frame recorder, a test's fault hook); empty by default.
+  using StepObserver = std::function<void(World&)>;
   void setStepObserver(StepObserver observer) { observer_ = std::move(observer); }
 
   // Recomputes derived quantities (poses, contacts) after direct state writes.
@@ -165,7 +167,9 @@ class World {
   const SceneIndex& index() const { return scene_->index(); }
 
  private:
-  void checkHealth() const;
+  // Throws util::SimulationError (kind, DOF, joint, messages) when the step from `before` (s)
+  // raised a MuJoCo warning, reset the state or left it non-finite.
+  void checkHealth(double before) const;
   void applyControls();
   void detachNeedle();
   void setInsertContacts(int arm, bool on);
