@@ -67,6 +67,17 @@ target_include_directories(needlebench_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 # Third-party headers are system includes so their warnings are not ours.
 target_include_directories(needlebench_lib SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS} ${MUJOCO_INCLUDE_DIR})
 target_compile_options(needlebench_lib PRIVATE ${NB_WARNINGS})
+# The revision and source state the library is built from (util/build_info.hpp): regenerated at
+# every build, rewritten only when it changes, so that an unchanged tree rebuilds nothing.
+set(NB_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
+add_custom_target(nb_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${NB_GENERATED_DIR}/nb_build_info.hpp
+          -P ${CMAKE_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${NB_GENERATED_DIR}/nb_build_info.hpp
+  VERBATIM)
+file(MAKE_DIRECTORY ${NB_GENERATED_DIR})
+add_dependencies(needlebench_lib nb_build_info)
+target_include_directories(needlebench_lib PRIVATE ${NB_GENERATED_DIR})
 target_compile_definitions(needlebench_lib PUBLIC
   NB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   NB_COMPILER="${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}")

@@ -5,8 +5,12 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstring>
+#include <exception>
 #include <optional>
+#include <thread>
 
 #include "context_handle.hpp"
 #include "execution/lpc.hpp"
@@ -59,7 +63,6 @@ py::dict contactDict(const execution::ContactSummary& c) {
   d["holds"] = py::make_tuple(c.holds[0], c.holds[1]);
   d["squeeze"] = py::make_tuple(c.squeeze[0], c.squeeze[1]);
   d["jaw"] = py::make_tuple(c.jaw[0], c.jaw[1]);
-  d["other_contacts"] = c.other_contacts;
   return d;
 }
 
@@ -266,6 +269,7 @@ void defineModule(py::module_& m) {
   py::register_exception<util::SimulationError>(m, "SimulationError", PyExc_RuntimeError);
   // Every look of the tracker lost the needle: uncaught in a Python executor, the trial ends F.
   py::register_exception<execution::TrackingLost>(m, "TrackingLost", PyExc_RuntimeError);
+  py::register_exception<execution::PrivilegedAccess>(m, "PrivilegedAccess", PyExc_RuntimeError);
 
   py::enum_<ExecutionStatus>(m, "Status", "What an executor or a command reports")
       .value("COMPLETED", ExecutionStatus::kCompleted)
@@ -377,6 +381,15 @@ void defineModule(py::module_& m) {
           "joints", [](H& h, int arm) { return Eigen::VectorXd(h.get().joints(arm)); },
           py::arg("arm"))
       .def("contacts", [](H& h) { return contactDict(h.get().contacts()); })
+      // The simulation's truth: only where the experiment asks for it (executor: {privileged:
+      // true}); PrivilegedAccess otherwise.
+      .def_property_readonly("privileged", [](H& h) { return h.get().privileged(); })
+      .def(
+          "true_needle_pose", [](H& h) { return toMatrix(h.get().trueNeedlePose()); },
+          "The true world_T_needle (privileged)")
+      .def(
+          "true_contacts", [](H& h) { return h.get().trueContacts(); },
+          "What else touches the needle, e.g. 'table' (privileged)")
       .def_property_readonly("time", [](H& h) { return h.get().time(); })
       .def_property_readonly("params", [](H& h) { return paramsDict(h.get().params()); })
       .def_property_readonly("holding_arm", [](H& h) { return h.get().holdingArm(); })
@@ -596,17 +609,48 @@ void defineModule(py::module_& m) {
         o.trials_override = trials;
         o.seed_override = seed;
         o.only_conditions = std::move(conditions);
-        experiment::BatchResult result;
-        {
-          // Workers take the GIL only while a Python executor decides. The run directory gets
-          // what `needlebench run` writes: trials.jsonl, the summaries and README.md.
-          py::gil_scoped_release release;
-          experiment::RunResult run = experiment::runExperiments(
-              {config},
-              [&registry] { return std::make_unique<experiment::PhysicsTrialRunner>(registry); }, o,
-              experiment::collectMetadata());
-          result = std::move(run.batches.front());
+        o.registry = &registry;
+        // Workers take the GIL only while a Python executor decides. The run directory gets
+        // what `needlebench run` writes: trials.jsonl, the summaries and README.md. The run goes
+        // on a thread of its own while this one looks for Ctrl-C (Python's signal handler runs
+        // only on the main thread, with the GIL): then, as the CLI does, the workers finish
+        // their trials, the summaries are written (incomplete) and KeyboardInterrupt is raised.
+        std::atomic<bool> stop{false};
+        std::atomic<bool> done{false};
+        experiment::RunResult run;
+        std::exception_ptr failure;
+        const experiment::Metadata metadata = experiment::collectMetadata();
+        std::thread runner([&] {
+          try {
+            run = experiment::runExperiments(
+                {config},
+                [&registry] { return std::make_unique<experiment::PhysicsTrialRunner>(registry); },
+                o, metadata, &stop);
+          } catch (...) {
+            failure = std::current_exception();
+          }
+          done = true;
+        });
+        std::optional<py::error_already_set> interrupted;
+        while (!done) {
+          {
+            py::gil_scoped_release release;
+            for (int i = 0; i < 10 && !done; ++i) {
+              std::this_thread::sleep_for(std::chrono::milliseconds(10));
+            }
+          }
+          if (!interrupted && PyErr_CheckSignals() != 0) {
+            interrupted.emplace();  // takes the KeyboardInterrupt, raised after the join
+            stop = true;
+          }
         }
+        {
+          py::gil_scoped_release release;
+          runner.join();
+        }
+        if (failure) std::rethrow_exception(failure);
+        if (interrupted) throw *interrupted;
+        experiment::BatchResult result = std::move(run.batches.front());
         py::list records;
         for (const auto& r : result.records) {
           records.append(

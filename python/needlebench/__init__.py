@@ -23,6 +23,7 @@ from ._core import (  # noqa: F401
     JointTrajectory,
     MotionPlan,
     Observation,
+    PrivilegedAccess,
     Segment,
     SimulationError,
     Status,

@@ -16,7 +16,9 @@ state's needle pose, 4x4) and "goal_arm"; when the tracker lost the needle on ev
 "needle" is None and "lost" says why (the episode then terminates, as the trial would, F). Reward: 1 when an episode ends in success (the
 runner's classification, outcome "S"), else 0. An episode terminates at the first failed
 command or once the runner would classify the trial a success; it is truncated after
-max_steps actions. info holds the runner's record of the trial as it stands.
+max_steps actions. info holds the last command's status; the runner's record of the trial
+(its errors are measured on the true needle, which no robot sees) only once the episode has
+ended, or at every step when the environment is made with privileged=True, by name.
 
 With gymnasium installed, one line makes it a gymnasium.Env:
     class Env(needlebench.HandoffEnv, gymnasium.Env): pass
@@ -26,9 +28,10 @@ from . import _core
 
 
 class HandoffEnv:
-    def __init__(self, experiment, condition=0, max_steps=50):
+    def __init__(self, experiment, condition=0, max_steps=50, privileged=False):
         self.trial = _core.Trial(experiment, condition)
         self.max_steps = max_steps
+        self.privileged = privileged  # the runner's record (the truth) in every step's info
         self.steps = 0
 
     def _observation(self):
@@ -46,7 +49,10 @@ class HandoffEnv:
         trial = (options or {}).get("trial", 0)
         self.trial.reset(seed=seed, trial=trial)
         self.steps = 0
-        return self._observation(), {"record": self.trial.outcome(), "ready": self.trial.ready}
+        info = {"ready": self.trial.ready}
+        if self.privileged or not self.trial.ready:
+            info["record"] = self.trial.outcome()
+        return self._observation(), info
 
     def step(self, action):
         kind = action.get("type")
@@ -69,7 +75,10 @@ class HandoffEnv:
         terminated = failed or success
         truncated = not terminated and self.steps >= self.max_steps
         reward = 1.0 if success else 0.0
-        return obs, reward, terminated, truncated, {"record": record, "status": status.name}
+        info = {"status": status.name}
+        if self.privileged or terminated or truncated:
+            info["record"] = record
+        return obs, reward, terminated, truncated, info
 
     def render(self, camera="endo_left", width=640, height=480):
         return self.trial.render(camera, width, height)

@@ -129,9 +129,11 @@ def test_env_is_gym_style():
     action = {"type": "joints", "arm": arm, "q": obs["joints"][arm], "steps": 20}
     obs, reward, terminated, truncated, info = env.step(action)
     assert reward in (0.0, 1.0) and not terminated and not truncated
-    assert info["status"] == "COMPLETED" and info["record"]["outcome"] in "SFIMDTE"
+    # The runner's record measures the true needle: not in a running episode's info ...
+    assert info["status"] == "COMPLETED" and "record" not in info
     obs, reward, terminated, truncated, info = env.step(action)
     assert truncated  # max_steps reached without an end
+    assert info["record"]["outcome"] in "SFIMDTE"  # ... once it has ended
     with pytest.raises(ValueError):
         env.step({"type": "fly"})
 
@@ -140,7 +142,7 @@ def test_env_episode_through_the_plan_ends_with_the_runners_verdict():
     # The plan's primitives as actions: the episode terminates when the runner's classification
     # says S (reward 1) or a command fails; the reward is never the policy's own claim.
     exp = nb.load_experiment(SMOKE)
-    env = nb.HandoffEnv(exp, condition=1)
+    env = nb.HandoffEnv(exp, condition=1, privileged=True)  # the record at every step
     env.reset(seed=exp.seed_of(1, 0))
     plan = env.trial.plan
     n = len(plan.primitives)
@@ -163,6 +165,20 @@ def test_env_episode_through_the_plan_ends_with_the_runners_verdict():
     assert record == {**env.trial.outcome(), "wall_time": record["wall_time"]}
 
 
+def test_the_truth_is_privileged():
+    # An executor's context has no sensor of what touches the needle, and the truth only where
+    # the experiment asks for it by name.
+    exp = nb.load_experiment(SMOKE)
+    t = nb.Trial(exp, condition=1)
+    t.reset(trial=0)
+    ctx = t.context
+    assert "other_contacts" not in ctx.contacts() and not ctx.privileged
+    with pytest.raises(nb.PrivilegedAccess, match="privileged: true"):
+        ctx.true_needle_pose()
+    with pytest.raises(nb.PrivilegedAccess):
+        ctx.true_contacts()
+
+
 def test_context_plans_with_the_nominal_kinematics_and_follows():
     exp = nb.load_experiment(SMOKE)
     t = nb.Trial(exp, condition=1)
@@ -183,3 +199,29 @@ def test_context_plans_with_the_nominal_kinematics_and_follows():
     assert position < 0.5e-3
     with pytest.raises(ValueError, match="6 numbers"):
         ctx.tool_tip(arm, [0.0, 1.0])
+
+
+def test_run_batch_stops_on_ctrl_c_as_the_cli_does(tmp_path):
+    # SIGINT during a batch: the workers finish their trials, the summaries are written (marked
+    # incomplete) and KeyboardInterrupt reaches the caller; --resume would continue it.
+    import json
+    import os
+    import signal
+    import threading
+    import time
+
+    exp = nb.load_experiment(SMOKE)
+    out = tmp_path / "run"
+    timer = threading.Timer(3.0, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            nb.run_batch(exp, str(out), jobs=2, trials=40)  # 120 trials: minutes, not 3 s
+    finally:
+        timer.cancel()
+    assert time.monotonic() - start < 60
+    summary = json.loads((out / "smoke" / "summary.json").read_text())
+    assert summary["experiment"]["complete"] is False
+    assert len((out / "smoke" / "trials.jsonl").read_text().splitlines()) < 120
+    assert not list(out.rglob("*.tmp.*"))  # no temporary file left behind

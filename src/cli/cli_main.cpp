@@ -18,6 +18,7 @@ int main(int argc, char** argv, const execution::ExecutorRegistry& registry) {
   addTrialCommand(app, registry);
   addPlanCommand(app, registry);
   addBenchCommand(app, registry);
+  addResultsCommands(app, registry);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -65,7 +65,10 @@ void runCommand(RunOptions o, const execution::ExecutorRegistry& registry) {
     for (const auto& s : o.settings) experiment::applySetting(e, s, registry);
   }
   o.batch.out_dir = o.out;
+  o.batch.registry = &registry;
   const experiment::BatchOptions& batch = o.batch;
+  experiment::Metadata metadata = experiment::collectMetadata();
+  metadata.settings = o.settings;
   std::atomic<bool> stop{false};
   experiment::RunResult result;
   {
@@ -73,7 +76,7 @@ void runCommand(RunOptions o, const execution::ExecutorRegistry& registry) {
     result = experiment::runExperiments(
         experiments,
         [&registry] { return std::make_unique<experiment::PhysicsTrialRunner>(registry); }, batch,
-        experiment::collectMetadata(), &stop);
+        metadata, &stop);
   }
   for (const auto& summary : result.summaries) {
     std::cout << experiment::markdownSummary(summary) << "\n";

@@ -184,7 +184,7 @@ void renderStates(const std::string& dir, const std::string& camera_name,
 }
 
 void planCommand(const PlanOptions& o, const execution::ExecutorRegistry& registry) {
-  if (!o.seed && !o.trial) throw util::InputError("plan: give --seed (trial seed) or --trial");
+  if (!o.seed && !o.trial) throw util::InputError("plan: give --trial-seed S or --trial I");
   if (o.trial && *o.trial < 0) throw util::InputError("--trial must be >= 0");
   if (o.file.empty() && (o.condition != 0 || !o.name.empty())) {
     throw util::InputError("--condition and --name need --experiment FILE");
@@ -300,8 +300,9 @@ void addPlanCommand(CLI::App& app, const execution::ExecutorRegistry& registry) 
                                "Experiment YAML (default: built-in defaults)");
   cmd->add_option("--name", o->name, "Experiment name within a list file")->needs(file);
   cmd->add_option("--condition", o->condition, "Condition index")->capture_default_str();
-  auto* seed = cmd->add_option(
-      "--seed", o->seed, "Trial seed, as `needlebench trial` prints it (not the master seed)");
+  auto* seed = cmd->add_option("--trial-seed", o->seed,
+                               "Trial seed, as `needlebench trial` prints it (run and trial take "
+                               "the master seed as --seed)");
   cmd->add_option("--trial", o->trial, "Trial index: seed from the file's master seed instead")
       ->excludes(seed);
   cmd->add_option("--json", o->json, "Write problem, states and primitives as JSON");

@@ -96,9 +96,27 @@ ContactSummary ExecutionContext::contacts() const {
     c.squeeze[a] = sim::readGrip(wiring_.world, arm).squeeze();
     c.jaw[a] = wiring_.world.jawAngle(arm);
   }
-  const int holding = holdingArm() >= 0 ? holdingArm() : (c.holds[1] && !c.holds[0] ? 1 : 0);
-  c.other_contacts = sim::otherNeedleContacts(wiring_.world, holding);
   return c;
+}
+
+void ExecutionContext::requirePrivilege(const char* call) const {
+  if (!wiring_.privileged) {
+    throw PrivilegedAccess(std::string("privileged access: ") + call +
+                           " reads the simulation's truth, which a real robot does not have; "
+                           "an experiment that means it says so (executor: {privileged: true})");
+  }
+}
+
+geometry::Pose ExecutionContext::trueNeedlePose() const {
+  requirePrivilege("trueNeedlePose");
+  return wiring_.world.needlePose();
+}
+
+std::string ExecutionContext::trueContacts() const {
+  requirePrivilege("trueContacts");
+  const ContactSummary c = contacts();
+  const int holding = holdingArm() >= 0 ? holdingArm() : (c.holds[1] && !c.holds[0] ? 1 : 0);
+  return sim::otherNeedleContacts(wiring_.world, holding);
 }
 
 double ExecutionContext::time() const { return wiring_.world.time(); }
@@ -165,6 +183,15 @@ planning::PlanResult ExecutionContext::replan(const planning::HybridState& from,
 
 std::string ExecutionContext::whyInvalid(const planning::HybridState& s) const {
   return wiring_.validity.whyInvalid(s);
+}
+
+motion::MotionPlan ExecutionContext::planJointMove(int arm, const robot::JointVector& q_from,
+                                                   const robot::JointVector& q_to,
+                                                   const motion::SceneConfiguration& scene) {
+  motion::CheckContext check;
+  check.checker = &wiring_.validity.checker();
+  check.scene = scene;
+  return motion::planJointMove(wiring_.setup, arm, q_from, q_to, check);
 }
 
 void ExecutionContext::holdWith(int arm) { wiring_.watch.arm(wiring_.world, arm); }

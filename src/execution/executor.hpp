@@ -20,6 +20,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -153,12 +154,18 @@ struct Observation {
   int attempts = 1;             // tracker looks it took (more than one: the track was lost)
 };
 
-// What the jaws' pads feel (the force sensing a real gripper would report), per arm.
+// What the jaws' pads feel (the force sensing a real gripper would report), per arm. What else
+// touches the needle is the simulation's truth, not a sensor's: ExecutionContext::trueContacts.
 struct ContactSummary {
   std::array<bool, sim::kArms> holds{};      // both blades press with >= min_normal_force
   std::array<double, sim::kArms> squeeze{};  // N, the smaller blade's total normal force
   std::array<double, sim::kArms> jaw{};      // rad, jaw opening reading
-  std::string other_contacts;  // what else touches the needle ("" when nothing), e.g. "table"
+};
+
+// A privileged call (the simulation's truth) by an executor of a condition that did not ask for
+// it (`executor: {privileged: true}`). Out of run(), it ends the trial E with this message.
+struct PrivilegedAccess : std::logic_error {
+  using std::logic_error::logic_error;
 };
 
 // The trial's side of an execution: everything the context hands out or drives. Built by the
@@ -181,6 +188,9 @@ struct ExecutionWiring {
   RetryPolicy tracking_retry{};
   // Told every observation the executor makes (frame dumps draw the estimate).
   std::function<void(const NeedleObservation&)> on_observation;
+  // The condition asked for the truth by name (`executor: {privileged: true}`): the context's
+  // privileged calls answer instead of throwing PrivilegedAccess.
+  bool privileged = false;
 };
 
 // How a handoff treats the giving arm's way back to park once it has let go.
@@ -189,7 +199,12 @@ enum class RetreatPolicy {
   kCheckObservedNeedle,  // checked against the observed needle, replanned if it would hit it
 };
 
-// The executor's handle on the trial. Contract:
+// The executor's handle on the trial, and its only one: it holds the trial's wiring privately
+// and hands out what a real robot has (tracker observations, joint and jaw readings, the jaws'
+// force sensing, its own commands, the plan, the nominal models to plan with). No public member
+// returns the World, the tracker or the wiring (tests/execution/firewall_test.cpp checks that at
+// compile time); the truth is reachable only through the privileged calls, which throw unless
+// the condition asked for them by name. Contract:
 // - Observing never changes the simulated needle, but estimateNeedle/observe draw from the
 //   tracker's generator (one draw per look), so the number and order of observations is part of
 //   a trial's result. A tracker that loses the needle (the stereo one) is asked again after a
@@ -259,6 +274,11 @@ class ExecutionContext {
                               const std::optional<geometry::Pose>& observed_grasp);
   // Why a state is invalid for the planner ("" when valid).
   std::string whyInvalid(const planning::HybridState& s) const;
+  // A straight joint-space move of `arm` from q_from to q_to, collision-checked against
+  // `scene` (the other arm and the needle where it puts them; `arm`'s entry is replaced).
+  motion::MotionPlan planJointMove(int arm, const robot::JointVector& q_from,
+                                   const robot::JointVector& q_to,
+                                   const motion::SceneConfiguration& scene);
 
   // ---- Commands (the physics moves) ---------------------------------------------------------
   // Arms the hold watch on `arm`, which holds the needle, from its current grasp.
@@ -295,11 +315,17 @@ class ExecutionContext {
   // A line of the event log, stamped with the simulated time.
   void log(std::string text);
 
-  // The trial's wiring, for needlebench's own building blocks (segments.hpp, lpc.hpp).
-  // Executors use the methods above.
-  ExecutionWiring& wiring() { return wiring_; }
+  // ---- Privileged: the simulation's truth (no real robot has it) ----------------------------
+  // Whether the condition asked for it (`executor: {privileged: true}`, flagged in the summary).
+  bool privileged() const { return wiring_.privileged; }
+  // The true world_T_needle. Throws PrivilegedAccess unless privileged().
+  geometry::Pose trueNeedlePose() const;
+  // What else touches the needle besides the holding jaws ("" when nothing), e.g. "table".
+  // Throws PrivilegedAccess unless privileged().
+  std::string trueContacts() const;
 
  private:
+  void requirePrivilege(const char* call) const;
   // One observation through the tracker with its retries (TrackingLost when all were lost).
   NeedleObservation look(int holding_arm, std::optional<int> planned_grasp, int* attempts);
   ExecutionWiring wiring_;

@@ -80,12 +80,8 @@ ParkCheck recheckPark(ExecutionContext& ctx, int giving, motion::HandoffPlan& pl
     }
   }
   if (clear) return ParkCheck::kClear;
-  motion::CheckContext check;
-  check.checker = &ctx.wiring().validity.checker();
-  check.scene = scene;
-  const motion::MotionPlan park =
-      motion::planJointMove(ctx.arms(), giving, ctx.joints(giving),
-                            ctx.arms().park[static_cast<std::size_t>(giving)], check);
+  const motion::MotionPlan park = ctx.planJointMove(
+      giving, ctx.joints(giving), ctx.arms().park[static_cast<std::size_t>(giving)], scene);
   if (!park.ok()) {
     ctx.log("park would hit the observed needle; no clear straight park (" + park.detail +
             "), parking as planned");

@@ -21,6 +21,7 @@
 #include <thread>
 #include <utility>
 
+#include "execution/registry.hpp"
 #include "util/duration.hpp"
 #include "util/error.hpp"
 #include "util/seed.hpp"
@@ -57,6 +58,7 @@ class TrialLog {
     if (fd_ < 0) {
       throw util::InputError(path.string() + ": cannot open for writing: " + std::strerror(errno));
     }
+    syncDirectory(path.parent_path());  // the new file's entry
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
       ::close(fd_);
       throw util::InputError(path.string() + ": another needlebench process is writing it");
@@ -69,17 +71,12 @@ class TrialLog {
   TrialLog& operator=(const TrialLog&) = delete;
 
   void append(const std::string& line) {
-    std::string data = line + "\n";
-    const char* p = data.data();
-    std::size_t left = data.size();
-    while (left > 0) {
-      const ssize_t written = ::write(fd_, p, left);
-      if (written < 0) {
-        if (errno == EINTR) continue;
-        throw std::runtime_error(path_.string() + ": write failed: " + std::strerror(errno));
-      }
-      p += written;
-      left -= static_cast<std::size_t>(written);
+    if (!writeAll(fd_, line + "\n")) {
+      throw std::runtime_error(path_.string() + ": write failed: " + std::strerror(errno));
+    }
+    // A finished trial is on disk before the next one starts (a trial takes ~1 s; this ~ms).
+    if (::fdatasync(fd_) != 0) {
+      throw std::runtime_error(path_.string() + ": fdatasync failed: " + std::strerror(errno));
     }
   }
 
@@ -448,36 +445,84 @@ int workerCount(const BatchOptions& options) {
   return options.jobs == 0 ? static_cast<int>(std::thread::hardware_concurrency()) : options.jobs;
 }
 
+bool holdsTrials(const std::filesystem::path& log) {
+  std::error_code ec;
+  return std::filesystem::exists(log, ec) && std::filesystem::file_size(log, ec) > 0;
+}
+
+const execution::ExecutorRegistry& registryOf(const BatchOptions& options) {
+  return options.registry != nullptr ? *options.registry : execution::ExecutorRegistry::builtins();
+}
+
+// Unsharded: checks each experiment's directory against the run about to start, before anything
+// is written, then writes their manifests (wall times carried over from the run being resumed).
+std::vector<ShardManifest> prepareUnshardedRun(const std::filesystem::path& run_dir,
+                                               const std::vector<ExperimentConfig>& effective,
+                                               const BatchOptions& options,
+                                               const Metadata& metadata) {
+  std::vector<ShardManifest> manifests;
+  for (const ExperimentConfig& config : effective) {
+    const std::filesystem::path dir = run_dir / config.name;
+    const std::filesystem::path log = dir / "trials.jsonl";
+    ShardManifest manifest = makeShardManifest(ShardSpec{}, {config}, metadata,
+                                               workerCount(options), registryOf(options));
+    if (holdsTrials(log)) {
+      if (!options.resume) {
+        throw util::InputError(log.string() +
+                               " already holds trials of an earlier run: pass --resume to "
+                               "continue it, or choose another --out");
+      }
+      const std::string path = runManifestPath(dir).string();
+      const std::optional<ShardManifest> recorded = readRunManifest(dir);
+      if (!recorded) {
+        throw util::InputError(log.string() + ": trials without " + path +
+                               " (an older needlebench's run): nothing to check them against; "
+                               "choose another --out");
+      }
+      const std::string difference =
+          manifestDifference(manifest, "this run", *recorded, path, /*compare_trials=*/false);
+      if (!difference.empty()) {
+        throw util::InputError(path + ": another run's trials: " + difference +
+                               "; choose another --out");
+      }
+      manifest.experiments.front().wall_time = recorded->experiments.front().wall_time;
+    }
+    manifests.push_back(std::move(manifest));
+  }
+  for (std::size_t e = 0; e < effective.size(); ++e) {
+    writeRunManifest(run_dir / effective[e].name, manifests[e]);
+  }
+  return manifests;
+}
+
 // Checks run_dir against the shard about to run, or an unsharded run against a shard's
 // directory, before anything is written; then writes run_dir/shard.json (wall times carried over
-// from the run being resumed).
-std::optional<ShardManifest> prepareShardRun(const std::filesystem::path& run_dir,
-                                             const std::vector<ExperimentConfig>& experiments,
-                                             const BatchOptions& options,
-                                             const Metadata& metadata) {
+// from the run being resumed), or each experiment's manifest.json for an unsharded run.
+std::vector<ShardManifest> prepareRun(const std::filesystem::path& run_dir,
+                                      const std::vector<ExperimentConfig>& experiments,
+                                      const BatchOptions& options, const Metadata& metadata) {
   const std::string path = shardManifestPath(run_dir).string();
   const std::optional<ShardManifest> recorded = readShardManifest(run_dir);
+  std::vector<ExperimentConfig> effective = experiments;
+  for (ExperimentConfig& config : effective) {
+    applyOverrides(config, options.trials_override, options.seed_override);
+  }
   if (!options.shard) {
     if (recorded) {
       throw util::InputError(path + ": this directory holds shard " + shardText(recorded->shard) +
                              ": pass --shard " + shardText(recorded->shard) +
                              " (and --resume to continue it), or choose another --out");
     }
-    return std::nullopt;
+    return prepareUnshardedRun(run_dir, effective, options, metadata);
   }
-  std::vector<ExperimentConfig> effective = experiments;
-  for (ExperimentConfig& config : effective) {
-    applyOverrides(config, options.trials_override, options.seed_override);
-  }
-  ShardManifest manifest =
-      makeShardManifest(*options.shard, effective, metadata, workerCount(options));
+  ShardManifest manifest = makeShardManifest(*options.shard, effective, metadata,
+                                             workerCount(options), registryOf(options));
   // As with trials.jsonl, a directory without trials holds no earlier run.
   bool any_trials = false;
   std::string unsharded_log;
   for (const ExperimentConfig& config : effective) {
     const std::filesystem::path log = run_dir / config.name / "trials.jsonl";
-    std::error_code ec;
-    if (std::filesystem::exists(log, ec) && std::filesystem::file_size(log, ec) > 0) {
+    if (holdsTrials(log)) {
       any_trials = true;
       if (unsharded_log.empty()) unsharded_log = log.string();
     }
@@ -508,7 +553,7 @@ std::optional<ShardManifest> prepareShardRun(const std::filesystem::path& run_di
                            shardText(manifest.shard));
   }
   writeShardManifest(run_dir, manifest);
-  return manifest;
+  return {manifest};
 }
 
 }  // namespace
@@ -519,16 +564,19 @@ RunResult runExperiments(const std::vector<ExperimentConfig>& experiments,
   RunResult run;
   const std::filesystem::path out(options.out_dir);
   if (options.out_dir.empty()) throw util::InputError("no output directory given");
-  std::optional<ShardManifest> manifest = prepareShardRun(out, experiments, options, metadata);
+  std::vector<ShardManifest> manifests = prepareRun(out, experiments, options, metadata);
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     if (stop != nullptr && stop->load()) {
       run.stopped = true;
       break;
     }
     BatchResult batch = runBatch(experiments[e], factory, options, stop);
-    if (manifest) {
-      manifest->experiments[e].wall_time += batch.wall_time;
-      writeShardManifest(out, *manifest);
+    if (options.shard) {
+      manifests.front().experiments[e].wall_time += batch.wall_time;
+      writeShardManifest(out, manifests.front());
+    } else {
+      manifests[e].experiments.front().wall_time += batch.wall_time;
+      writeRunManifest(batch.dir, manifests[e]);
     }
     Metadata m = metadata;
     m.jobs = workerCount(options);

@@ -7,6 +7,7 @@
 //   OUT/README.md                        every experiment's table
 //   OUT/plots/*.png                      scripts/plot OUT
 //   OUT/shard.json                       with BatchOptions::shard (experiment/shard.hpp)
+//   OUT/<experiment name>/manifest.json  without it: what ran (experiment/shard.hpp)
 //
 // A line of trials.jsonl holds every TrialRecord field plus the experiment name, the condition's
 // label and the outcome code and name:
@@ -30,6 +31,10 @@
 #include "experiment/outcome.hpp"
 #include "experiment/report.hpp"
 #include "experiment/shard.hpp"
+
+namespace needlebench::execution {
+class ExecutorRegistry;
+}  // namespace needlebench::execution
 
 namespace needlebench::experiment {
 
@@ -59,6 +64,9 @@ struct BatchOptions {
   // Only the trials of this shard (experiment/shard.hpp); runExperiments also writes and checks
   // OUT/shard.json.
   std::optional<ShardSpec> shard;
+  // The registry that names the experiments' executor types, for the manifests' executor files
+  // (null: the built-ins). It must outlive the call.
+  const execution::ExecutorRegistry* registry = nullptr;
 };
 
 struct BatchResult {
@@ -117,7 +125,10 @@ struct RunResult {
 // With options.shard, OUT/shard.json is written before the first trial (and its wall times
 // updated after each experiment); a directory holding another shard or run, or an unsharded run's
 // trials, is refused (util::InputError) before anything is written. Without options.shard, a
-// shard's directory is refused.
+// shard's directory is refused, and each experiment's OUT/<name>/manifest.json is checked and
+// written the same way: --resume refuses (util::InputError, one line naming the difference) a
+// run of another experiment text, --set, seed, physics fingerprint, executor file, git revision,
+// source state or library version, and trials without a manifest.
 RunResult runExperiments(const std::vector<ExperimentConfig>& experiments,
                          const TrialRunnerFactory& factory, const BatchOptions& options,
                          const Metadata& metadata, std::atomic<bool>* stop = nullptr);

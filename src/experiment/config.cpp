@@ -359,15 +359,16 @@ void parseExecutor(const Section& s, ExecutorConfig& c, const execution::Executo
   const bool type_given = s.readString("type", type);
   const execution::ExecutorDescription* d = reg.find(type);
   if (!d) s.fail("type", "expected one of " + joined(reg.names()) + ", got '" + type + "'");
-  std::vector<std::string> allowed{"type"};
+  std::vector<std::string> allowed{"type", "privileged"};
   for (const execution::ParameterSpec& p : d->parameters) allowed.push_back(p.name);
   for (const auto& entry : s.node()) {
     const std::string& key = entry.first.Scalar();
-    if (key != "type" && !d->parameter(key)) {
+    if (key != "type" && key != "privileged" && !d->parameter(key)) {
       failAt(s.file(), entry.first.Mark(), s.keyPath(key),
              "unknown key (expected one of: " + joined(allowed) + ")");
     }
   }
+  s.readBool("privileged", c.privileged);
   execution::ExecutorParameters values = c.parameters;
   if (type_given && type != c.type) {
     values = d->defaults();

@@ -43,6 +43,9 @@
 //                                       each type takes its own keys, checked as strictly. The
 //                                       built-ins (open_loop, lpc, global_replan) take these:
 //     type: open_loop | lpc | global_replan | ... (lpc)
+//     privileged: bool (false)          the executor may read the simulation's truth (the true
+//                                       needle pose, what touches it): no real robot can; the
+//                                       summary flags the condition
 //     epsilon_position: m (0.001) > 0
 //     epsilon_rotation: rad (0.02) > 0
 //     same_rs_rotation: rad (0.02) > 0  SameRS tolerance of the revolute joints
@@ -232,6 +235,7 @@ struct ExecutorConfig {
   ExecutorConfig();  // lpc with its defaults
   std::string type = "lpc";
   execution::ExecutorParameters parameters;
+  bool privileged = false;  // ExecutionContext's privileged calls answer (execution/executor.hpp)
 };
 
 enum class PerturbationMode { kInjected, kPhysical };

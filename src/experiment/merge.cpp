@@ -15,6 +15,7 @@
 
 #include "execution/registry.hpp"
 #include "experiment/batch.hpp"
+#include "experiment/provenance.hpp"
 #include "experiment/shard.hpp"
 #include "util/error.hpp"
 
@@ -178,8 +179,17 @@ BatchResult gatherExperiment(const ShardExperiment& e, const std::vector<Shard>&
                              const execution::ExecutorRegistry& registry) {
   BatchResult batch;
   batch.config = parseExperimentText(e.source, e.source_text, registry);
+  for (const std::string& setting : e.settings) applySetting(batch.config, setting, registry);
   applyOverrides(batch.config, e.trials, e.master_seed);
   ExperimentConfig& config = batch.config;
+  // The summaries are written by this binary: its physics must be the shards'.
+  const std::string fingerprint = experimentFingerprint(config);
+  if (fingerprint != e.physics_fingerprint) {
+    throw util::InputError("merge: physics fingerprint of '" + e.name +
+                           "': " + e.physics_fingerprint + " in the shards, " + fingerprint +
+                           " in this needlebench (different physics): merge with the "
+                           "needlebench that ran them");
+  }
   const int conditions = static_cast<int>(config.conditions.size());
   const int count = shards.front().manifest.shard.count;
 
@@ -279,6 +289,8 @@ MergeResult mergeShards(const fs::path& out, const std::vector<fs::path>& shard_
   StagingDir staging(out);
   Metadata metadata;
   metadata.git_revision = first.git_revision;
+  metadata.source_state = first.source_state;
+  if (!first.experiments.empty()) metadata.settings = first.experiments.front().settings;
   metadata.mujoco_version = first.mujoco_version;
   metadata.ompl_version = first.ompl_version;
   metadata.compiler = first.compiler;
@@ -308,6 +320,7 @@ MergeResult mergeShards(const fs::path& out, const std::vector<fs::path>& shard_
   record["dirs"] = json::array();
   for (const Shard& s : shards) record["dirs"].push_back(s.dir.string());
   record["git_revision"] = first.git_revision;
+  record["source_state"] = first.source_state;
   record["date"] = metadata.date;
   writeFileAtomic(staging.path() / "merge.json", record.dump(2) + "\n");
   staging.commit();

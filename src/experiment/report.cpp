@@ -1,12 +1,15 @@
 #include "experiment/report.hpp"
 
+#include <fcntl.h>
 #include <mujoco/mujoco.h>
 #include <ompl/config.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <map>
@@ -17,12 +20,11 @@
 #include <system_error>
 #include <variant>
 
+#include "experiment/provenance.hpp"
+#include "util/build_info.hpp"
 #include "util/duration.hpp"
 #include "util/error.hpp"
 
-#ifndef NB_SOURCE_DIR
-#define NB_SOURCE_DIR "."
-#endif
 #ifndef NB_COMPILER
 #define NB_COMPILER "unknown"
 #endif
@@ -88,17 +90,6 @@ std::string number(double value) {
   return buffer;
 }
 
-std::string runCommand(const std::string& command) {
-  std::string out;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return out;
-  char buffer[256];
-  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) out += buffer;
-  ::pclose(pipe);
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out;
-}
-
 json failuresJson(const FailureCounts& failures) {
   json j = json::object();
   for (std::size_t i = 0; i < kFailureCodes.size(); ++i) {
@@ -145,7 +136,7 @@ json conditionConfigJson(const ResolvedCondition& c) {
                   {"handoff_probability", c.planner.handoff_probability},
                   {"simplify", c.planner.simplify},
                   {"workspace_half_extent", c.planner.workspace_half_extent}};
-  j["executor"] = {{"type", c.executor.type}};
+  j["executor"] = {{"type", c.executor.type}, {"privileged", c.executor.privileged}};
   for (const auto& [key, value] : c.executor.parameters.values()) {
     std::visit([&j, &key = key](const auto& v) { j["executor"][key] = v; }, value);
   }
@@ -185,6 +176,8 @@ json conditionConfigJson(const ResolvedCondition& c) {
 
 json metadataJson(const Metadata& m) {
   return {{"git_revision", m.git_revision},
+          {"source_state", m.source_state},
+          {"settings", m.settings},
           {"mujoco_version", m.mujoco_version},
           {"ompl_version", m.ompl_version},
           {"compiler", m.compiler},
@@ -311,9 +304,8 @@ std::string utcNow() {
 
 Metadata collectMetadata() {
   Metadata m;
-  m.git_revision = runCommand(std::string("git -C '") + NB_SOURCE_DIR +
-                              "' describe --always --dirty --abbrev=12 2>/dev/null");
-  if (m.git_revision.empty()) m.git_revision = "unknown";
+  m.git_revision = util::buildInfo().revision;
+  m.source_state = util::buildInfo().source_state;
   m.mujoco_version = mj_versionString();
   m.ompl_version = std::to_string(OMPL_MAJOR_VERSION) + "." + std::to_string(OMPL_MINOR_VERSION) +
                    "." + std::to_string(OMPL_PATCH_VERSION);
@@ -384,7 +376,13 @@ ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<Tr
     c.trials = config.trials;
     c.paper = rc.paper;
     c.config = rc;
+    c.physics_fingerprint = conditionFingerprint(rc);
     s.conditions.push_back(std::move(c));
+  }
+  {
+    std::vector<std::string> fingerprints;
+    for (const ConditionSummary& c : s.conditions) fingerprints.push_back(c.physics_fingerprint);
+    s.physics_fingerprint = experimentFingerprint(fingerprints);
   }
   // Count each (condition, trial) once.
   std::set<std::pair<int, int>> seen;
@@ -577,13 +575,28 @@ std::string markdownSummary(const ExperimentSummary& s) {
   }
   out << "Failures: F correction failed, I insecure grasp (the grasp slipped), M missed grasp, "
          "D dropped, T out of tolerance, E simulation error.\n";
+  std::string privileged;
+  for (const ConditionSummary& c : s.conditions) {
+    if (c.config.executor.privileged) privileged += (privileged.empty() ? "" : ", ") + c.label;
+  }
+  if (!privileged.empty()) {
+    out << "**Privileged**: the executor of " << markdownCell(privileged)
+        << " read the simulation's truth (`executor: {privileged: true}`), which no real robot "
+           "has.\n";
+  }
   out << releaseTable(s);
   out << trackingTable(s);
   const Metadata& m = s.metadata;
-  out << "Run: git " << m.git_revision << ", MuJoCo " << m.mujoco_version << ", OMPL "
-      << m.ompl_version << ", " << m.compiler << ", " << m.jobs << " job"
-      << (m.jobs == 1 ? "" : "s") << ", wall time " << duration(m.wall_time) << ", " << m.date
-      << ".\n";
+  out << "Run: git " << m.git_revision;
+  if (!m.source_state.empty() && m.source_state != "clean") out << " (" << m.source_state << ")";
+  out << ", physics " << s.physics_fingerprint;
+  if (!m.settings.empty()) {
+    out << ", --set";
+    for (const std::string& setting : m.settings) out << " " << setting;
+  }
+  out << ", MuJoCo " << m.mujoco_version << ", OMPL " << m.ompl_version << ", " << m.compiler
+      << ", " << m.jobs << " job" << (m.jobs == 1 ? "" : "s") << ", wall time "
+      << duration(m.wall_time) << ", " << m.date << ".\n";
   return out.str();
 }
 
@@ -596,7 +609,8 @@ std::string csvSummary(const ExperimentSummary& s) {
          "paper_trials,paper_successes";
   for (char code : kFailureCodes) out << ",paper_" << code;
   out << ",paper_rate,paper_change_pp,mean_handoffs,mean_perturbations,mean_corrections,"
-         "mean_final_position_error,mean_final_rotation_error,mean_wall_time\n";
+         "mean_final_position_error,mean_final_rotation_error,mean_wall_time,physics_fingerprint,"
+         "privileged\n";
   for (const ConditionSummary& c : s.conditions) {
     out << csvField(s.name) << ',' << c.index << ',' << csvField(c.label) << ',' << c.trials << ','
         << c.n << ',' << c.successes;
@@ -618,12 +632,18 @@ std::string csvSummary(const ExperimentSummary& s) {
     out << ',' << (c.paper_change_pp ? number(*c.paper_change_pp) : "") << ','
         << number(c.means.handoffs) << ',' << number(c.means.perturbations) << ','
         << number(c.means.corrections) << ',' << number(c.means.final_position_error) << ','
-        << number(c.means.final_rotation_error) << ',' << number(c.means.wall_time) << '\n';
+        << number(c.means.final_rotation_error) << ',' << number(c.means.wall_time) << ','
+        << c.physics_fingerprint << ',' << (c.config.executor.privileged ? "true" : "false")
+        << '\n';
   }
   return out.str();
 }
 
 std::string jsonSummary(const ExperimentSummary& s) {
+  bool privileged = false;  // some condition's executor read the truth
+  for (const ConditionSummary& c : s.conditions) {
+    privileged = privileged || c.config.executor.privileged;
+  }
   json j;
   j["format"] = "needlebench-summary-1";
   j["experiment"] = {{"name", s.name},
@@ -633,7 +653,9 @@ std::string jsonSummary(const ExperimentSummary& s) {
                      {"master_seed", s.master_seed},
                      {"trials", s.trials},
                      {"complete", s.complete},
-                     {"change_column", s.change_column}};
+                     {"change_column", s.change_column},
+                     {"physics_fingerprint", s.physics_fingerprint},
+                     {"privileged", privileged}};
   // Only for grids, so that other experiments' summaries keep their shape. Condition k is the
   // cell whose index along axis a is (k / product of the later axes' sizes) % size of a.
   if (!s.grid.empty()) {
@@ -700,6 +722,7 @@ std::string jsonSummary(const ExperimentSummary& s) {
                        {"depth_error", c.tracking.depth_error},
                        {"lateral_error", c.tracking.lateral_error},
                        {"rotation_error", c.tracking.rotation_error}};
+    row["physics_fingerprint"] = c.physics_fingerprint;
     row["config"] = conditionConfigJson(c.config);
     conditions.push_back(std::move(row));
   }
@@ -732,19 +755,49 @@ std::string runReadme(const std::vector<ExperimentSummary>& summaries,
 void writeFileAtomic(const std::filesystem::path& path, const std::string& content) {
   std::filesystem::path tmp = path;
   tmp += ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
-    out << content;
-    out.flush();
-    if (!out) throw std::runtime_error(tmp.string() + ": write failed");
-  }
+  // Any failure (a full disk) removes the temporary file: nothing is left behind but the old
+  // `path`, untouched.
+  auto fail = [&tmp](const std::string& what, int fd) {
+    const std::string reason = std::strerror(errno);
+    if (fd >= 0) ::close(fd);
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(tmp.string() + ": " + what + ": " + reason);
+  };
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail("cannot write", -1);
+  if (!writeAll(fd, content)) fail("write failed", fd);
+  // On disk before it replaces `path`, so that a crash leaves the old file or the new one.
+  if (::fsync(fd) != 0) fail("fsync failed", fd);
+  if (::close(fd) != 0) fail("close failed", -1);
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     std::filesystem::remove(tmp, ec);
     throw std::runtime_error(path.string() + ": cannot replace: " + ec.message());
   }
+  syncDirectory(path.parent_path());
+}
+
+bool writeAll(int fd, const std::string& data) {
+  const char* p = data.data();
+  std::size_t left = data.size();
+  while (left > 0) {
+    const ssize_t written = ::write(fd, p, left);
+    if (written < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    p += written;
+    left -= static_cast<std::size_t>(written);
+  }
+  return true;
+}
+
+void syncDirectory(const std::filesystem::path& dir) {
+  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;  // best effort: the file itself is on disk
+  ::fsync(fd);
+  ::close(fd);
 }
 
 void writeSummaries(const std::filesystem::path& experiment_dir, const ExperimentSummary& summary) {

@@ -19,7 +19,11 @@ namespace needlebench::experiment {
 
 // Where and how the results were produced; written into every summary.
 struct Metadata {
-  std::string git_revision;  // `git describe --always --dirty` of the source tree
+  // The build's (util/build_info.hpp): `git describe --always --dirty` of the tree it was built
+  // from, and "clean" or a hash of the uncommitted diff ("diff:...") or of the tree ("tree:...").
+  std::string git_revision;
+  std::string source_state;
+  std::vector<std::string> settings;  // the --set assignments applied to every condition
   std::string mujoco_version;
   std::string ompl_version;
   std::string compiler;
@@ -31,7 +35,8 @@ struct Metadata {
   std::string command;   // command line, if the caller sets it
 };
 
-// Fills git revision, MuJoCo and OMPL versions, compiler and the current date.
+// Fills git revision and source state (baked in at build time), MuJoCo and OMPL versions,
+// compiler and the current date.
 Metadata collectMetadata();
 std::string utcNow();  // "2024-05-01T12:34:56Z"
 
@@ -89,6 +94,7 @@ struct ConditionSummary {
   ReleaseStats releases;
   TrackingStats tracking;
   ResolvedCondition config;
+  std::string physics_fingerprint;  // conditionFingerprint (experiment/provenance.hpp)
 };
 
 struct ControlSummary {
@@ -116,7 +122,8 @@ struct ExperimentSummary {
   bool change_column = false;  // the configuration names a control (report.control[_condition])
   std::optional<ControlSummary> control;
   std::vector<ConditionSummary> conditions;
-  std::vector<GridAxis> grid;  // the experiment's grid axes, if its conditions came from one
+  std::vector<GridAxis> grid;       // the experiment's grid axes, if its conditions came from one
+  std::string physics_fingerprint;  // experimentFingerprint of the conditions'
   Metadata metadata;
 };
 
@@ -149,8 +156,15 @@ std::string jsonSummary(const ExperimentSummary& summary);  // pretty-printed
 std::string runReadme(const std::vector<ExperimentSummary>& summaries,
                       const std::vector<std::string>& other_tables);
 
-// Writes `content` to a temporary file next to `path`, then renames it over `path`.
+// Writes `content` to a temporary file next to `path`, fsyncs it, renames it over `path` and
+// fsyncs the directory: after a crash `path` holds the old content or the new. On any failure
+// (a full disk) the temporary file is removed and std::runtime_error names it.
 void writeFileAtomic(const std::filesystem::path& path, const std::string& content);
+// Writes all of `data` to the descriptor `fd`, through short writes and EINTR; false (errno set)
+// on an error.
+bool writeAll(int fd, const std::string& data);
+// fsync of a directory (its entries: a rename, a new file), best effort.
+void syncDirectory(const std::filesystem::path& dir);
 
 // experiment_dir/summary.{md,csv,json}.
 void writeSummaries(const std::filesystem::path& experiment_dir, const ExperimentSummary& summary);

@@ -15,10 +15,15 @@
 // A shard's run directory OUT holds what any run writes (OUT/<experiment>/trials.jsonl, partial
 // summaries) plus the manifest OUT/shard.json, which lets merge and --resume check that shards
 // belong together:
-//   {"format": "needlebench-shard-1", "shard": {"index": K, "count": N},
-//    "git_revision": ..., "mujoco_version": ..., "ompl_version": ..., "compiler": ...,
-//    "jobs": J, "experiments": [{"name": ..., "source": ..., "source_text": <the file's
-//    content>, "master_seed": ..., "trials": ..., "conditions": ..., "wall_time": s}, ...]}
+//   {"format": "needlebench-shard-2", "shard": {"index": K, "count": N},
+//    "git_revision": ..., "source_state": ..., "mujoco_version": ..., "ompl_version": ...,
+//    "compiler": ..., "jobs": J, "experiments": [{"name": ..., "source": ..., "source_text": <the
+//    file's content>, "settings": [--set assignments], "master_seed": ..., "trials": ...,
+//    "conditions": ..., "physics_fingerprint": ..., "executor_files": [{"path": ..., "hash":
+//    ...}], "wall_time": s}, ...]}
+// An unsharded run writes the same manifest for each experiment, OUT/<experiment>/manifest.json
+// (format "needlebench-run-1", no "shard", one experiment), so that its --resume is checked too.
+// Git revision and source state are the binary's (util/build_info.hpp), baked in at build time.
 #pragma once
 
 #include <cstdint>
@@ -28,6 +33,7 @@
 #include <vector>
 
 #include "experiment/config.hpp"
+#include "experiment/provenance.hpp"
 #include "experiment/report.hpp"
 
 namespace needlebench::experiment {
@@ -57,15 +63,19 @@ struct ShardExperiment {
   std::string name;
   std::string source;
   std::string source_text;
+  std::vector<std::string> settings;  // --set SECTION.KEY=VALUE, applied after loading
   std::uint64_t master_seed = 0;
   int trials = 0;
   int conditions = 0;
-  double wall_time = 0;  // s, summed over this shard's runs (resumes included)
+  std::string physics_fingerprint;       // experimentFingerprint (experiment/provenance.hpp)
+  std::vector<FileHash> executor_files;  // executorFiles: e.g. a Python executor's module
+  double wall_time = 0;                  // s, summed over this shard's runs (resumes included)
 };
 
 struct ShardManifest {
-  ShardSpec shard;
+  ShardSpec shard;  // 0/1 in an unsharded run's manifest
   std::string git_revision;
+  std::string source_state;
   std::string mujoco_version;
   std::string ompl_version;
   std::string compiler;
@@ -73,10 +83,12 @@ struct ShardManifest {
   std::vector<ShardExperiment> experiments;
 };
 
-// The manifest of `shard` for experiments whose overrides are already applied.
+// The manifest of `shard` for experiments whose overrides and settings (metadata.settings) are
+// already applied; `registry` names their executor types (for executor_files).
 ShardManifest makeShardManifest(const ShardSpec& shard,
                                 const std::vector<ExperimentConfig>& experiments,
-                                const Metadata& metadata, int jobs);
+                                const Metadata& metadata, int jobs,
+                                const execution::ExecutorRegistry& registry);
 
 std::filesystem::path shardManifestPath(
     const std::filesystem::path& run_dir);  // run_dir/shard.json
@@ -84,9 +96,15 @@ void writeShardManifest(const std::filesystem::path& run_dir, const ShardManifes
 // Absent: nullopt. Unreadable or malformed: util::InputError naming the file.
 std::optional<ShardManifest> readShardManifest(const std::filesystem::path& run_dir);
 
+// An unsharded run's manifest of one experiment: experiment_dir/manifest.json.
+std::filesystem::path runManifestPath(const std::filesystem::path& experiment_dir);
+void writeRunManifest(const std::filesystem::path& experiment_dir, const ShardManifest& manifest);
+std::optional<ShardManifest> readRunManifest(const std::filesystem::path& experiment_dir);
+
 // The first way in which run `a` (called `a_name` in the text) differs from run `b`: shard
-// count, experiments, their sources and contents, master seeds, trials (if `compare_trials`),
-// code revision and library versions. Shard index, jobs and wall times do not count. Empty when
+// count, experiments, their sources and contents, --set settings, master seeds, trials (if
+// `compare_trials`), physics fingerprints, executor files, code revision, source state and
+// library versions. Shard index, jobs and wall times do not count. Empty when
 // they are runs of the same thing. E.g. "master seed of 'smoke': 7 in B, 2020 in A (a different
 // --seed)".
 std::string manifestDifference(const ShardManifest& a, const std::string& a_name,

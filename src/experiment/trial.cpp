@@ -1,5 +1,7 @@
 #include "experiment/trial.hpp"
 
+#include <algorithm>
+
 #include <chrono>
 #include <cstdio>
 
@@ -146,9 +148,14 @@ PhysicsTrialRunner::PhysicsTrialRunner(const execution::ExecutorRegistry& regist
 PhysicsTrialRunner::~PhysicsTrialRunner() = default;
 
 PhysicsTrialRunner::Setup& PhysicsTrialRunner::setupFor(const ResolvedCondition& c) {
-  for (auto& s : setups_) {
-    if (sameSetup(c, s->made_for) && sameGrasps(s->made_for.grasp_set, c.grasp_set)) return *s;
+  // Most recently used last; a hit moves to the back, a miss evicts the front when full.
+  for (auto it = setups_.begin(); it != setups_.end(); ++it) {
+    if (sameSetup(c, (*it)->made_for) && sameGrasps((*it)->made_for.grasp_set, c.grasp_set)) {
+      std::rotate(it, it + 1, setups_.end());
+      return *setups_.back();
+    }
   }
+  if (setups_.size() >= kMaxSetups) setups_.erase(setups_.begin());
   setups_.push_back(std::make_unique<Setup>(c));
   return *setups_.back();
 }
@@ -287,6 +294,7 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
                                       *s.validity,   *audited_, *injector_, log_,     planner_,
                                       &planner_rng_, {},        {},         {}};
     wiring.tracking_retry = retryPolicyFor(c.tracker, world.timestep());
+    wiring.privileged = c.executor.privileged;
     if (observer) {
       wiring.on_segment = observer->on_segment;
       wiring.on_observation = observer->on_observation;

@@ -1,5 +1,7 @@
 #include "util/seed.hpp"
 
+#include "util/hash.hpp"
+
 namespace needlebench::util {
 
 std::uint64_t mix64(std::uint64_t x) {
@@ -15,10 +17,7 @@ std::uint64_t trialSeed(std::uint64_t master, int condition, int trial) {
 }
 
 Rng makeStream(std::uint64_t trial_seed, std::string_view stream) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a of the stream name
-  for (char c : stream) {
-    h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
-  }
+  const std::uint64_t h = fnv1a64(stream);  // of the stream name
   std::seed_seq seq{static_cast<std::uint32_t>(mix64(trial_seed ^ h)),
                     static_cast<std::uint32_t>(mix64(trial_seed ^ h) >> 32),
                     static_cast<std::uint32_t>(mix64(h))};

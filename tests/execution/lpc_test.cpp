@@ -184,21 +184,10 @@ TEST(Observe, ALostTrackIsRetriedThenEndsTheExecutionWithTheReason) {
   Bench b;
   BlindTracker blind;
   // The bench's world and setup, another tracker, two retries 10 steps apart.
-  ExecutionWiring wiring = b.ctx.wiring();
-  ExecutionWiring blind_wiring{wiring.world,
-                               wiring.setup,
-                               wiring.grasps,
-                               wiring.closure,
-                               wiring.watch,
-                               wiring.validity,
-                               blind,
-                               wiring.perturbation,
-                               wiring.log,
-                               wiring.planner,
-                               nullptr,
-                               {},
-                               RetryPolicy{2, 10},
-                               {}};
+  ExecutionWiring blind_wiring{
+      b.world,    b.setup, b.grasps,           b.closure, b.watch,
+      b.validity, blind,   b.injector,         b.log,     planning::PlannerConfig{},
+      nullptr,    {},      RetryPolicy{2, 10}, {}};
   ExecutionContext blind_ctx(blind_wiring, ExecutorParams{});
   const double t0 = b.world.time();
   try {

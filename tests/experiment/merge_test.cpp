@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "experiment/batch.hpp"
+#include "experiment/provenance.hpp"
 #include "experiment/shard.hpp"
 #include "run_fixture.hpp"
 #include "util/error.hpp"
@@ -144,6 +145,43 @@ TEST_F(MergeTest, RefusesShardsOfDifferentRuns) {
             std::string::npos);
   EXPECT_NE(refusal({}).find("no shard directories given"), std::string::npos);
   EXPECT_FALSE(fs::exists(dir_ / "merged"));
+}
+
+// Shards run with --set merge with the same settings; merge refuses shards of other physics
+// (each other's, or this binary's) and of another uncommitted tree.
+TEST_F(MergeTest, AppliesTheShardsSettingsAndRefusesOtherPhysicsOrTrees) {
+  metadata_.settings = {"grasp.squeeze=8"};
+  for (ExperimentConfig& e : experiments_) applySetting(e, "grasp.squeeze=8");
+  const std::vector<fs::path> dirs = runShards(2);
+  const MergeResult merged = mergeShards(dir_ / "merged", dirs);
+  EXPECT_EQ(merged.summaries[0].conditions[0].config.grasp.squeeze, 8.0);
+  EXPECT_EQ(merged.summaries[0].metadata.settings, metadata_.settings);
+  EXPECT_EQ(merged.summaries[0].physics_fingerprint, experimentFingerprint(experiments_[0]));
+
+  metadata_.source_state = "diff:0000111122223333";
+  const fs::path dirty = runShard("dirty", 1, 2);
+  EXPECT_NE(refusal({dirs[0], dirty}, "m2").find("(a different uncommitted tree)"),
+            std::string::npos);
+
+  auto setPhysics = [](const fs::path& dir, const std::string& fingerprint) {
+    const fs::path manifest = shardManifestPath(dir);
+    nlohmann::json j = nlohmann::json::parse(textOf(manifest));
+    for (auto& e : j["experiments"]) e["physics_fingerprint"] = fingerprint;
+    std::ofstream(manifest) << j.dump(2);
+  };
+  setPhysics(dirs[1], "fedcba9876543210");
+  EXPECT_NE(refusal(dirs, "m3")
+                .find("shards of different runs: physics fingerprint of "
+                      "'control_exp': "),
+            std::string::npos);
+  setPhysics(dirs[0], "fedcba9876543210");
+  EXPECT_NE(refusal(dirs, "m3")
+                .find("merge: physics fingerprint of 'control_exp': "
+                      "fedcba9876543210 in the shards, " +
+                      experimentFingerprint(experiments_[0]) +
+                      " in this needlebench (different physics)"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_ / "m3"));
 }
 
 TEST_F(MergeTest, RefusesMissingDuplicatedAndMisplacedTrials) {

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <string>
 
+#include "experiment/provenance.hpp"
+
 namespace needlebench::experiment {
 namespace {
 
@@ -158,10 +160,36 @@ TEST(Writers, MarkdownShapedLikeThePaper) {
   EXPECT_NE(md.find("| 0.01 | 19 (1 F) | 95 | [76.4, 99.1] | +5 | 19 (1 F) | 95 |"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("git 0123abcd, MuJoCo 2.2.2, OMPL 1.5.2, GNU-12.2.0, 4 jobs, wall time 1:15"),
+  const std::string physics = experimentFingerprint(tableTwoConfig());
+  EXPECT_NE(md.find("git 0123abcd, physics " + physics +
+                    ", MuJoCo 2.2.2, OMPL 1.5.2, GNU-12.2.0, 4 jobs, wall time 1:15"),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("as published (18 of 20, 90%)"), std::string::npos) << md;
+  EXPECT_EQ(md.find("Privileged"), std::string::npos) << md;
+
+  // An uncommitted tree, --set settings and a privileged condition are said.
+  m.source_state = "diff:00ff00ff00ff00ff";
+  m.settings = {"simulation.timestep=0.0005"};
+  ExperimentConfig privileged = tableTwoConfig();
+  privileged.conditions[1].executor.privileged = true;
+  const ExperimentSummary s = summarize(privileged, tableTwoRecords(), m);
+  const std::string md2 = markdownSummary(s);
+  EXPECT_NE(md2.find("git 0123abcd (diff:00ff00ff00ff00ff), physics " + physics +
+                     ", --set simulation.timestep=0.0005, MuJoCo"),
+            std::string::npos)
+      << md2;
+  EXPECT_NE(md2.find("**Privileged**: the executor of 0.03 read the simulation's truth"),
+            std::string::npos)
+      << md2;
+  const nlohmann::json j = nlohmann::json::parse(jsonSummary(s));
+  EXPECT_EQ(j["experiment"]["physics_fingerprint"], physics);
+  EXPECT_EQ(j["experiment"]["privileged"], true);
+  EXPECT_EQ(j["conditions"][1]["config"]["executor"]["privileged"], true);
+  EXPECT_EQ(j["conditions"][0]["physics_fingerprint"],
+            conditionFingerprint(s.conditions[0].config));
+  EXPECT_EQ(j["metadata"]["source_state"], "diff:00ff00ff00ff00ff");
+  EXPECT_EQ(j["metadata"]["settings"][0], "simulation.timestep=0.0005");
 }
 
 TEST(Writers, IncompleteRowsAndNoPaper) {

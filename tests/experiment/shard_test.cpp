@@ -10,9 +10,15 @@
 #include <string>
 #include <vector>
 
+#include <functional>
+#include <nlohmann/json.hpp>
+
+#include "execution/registry.hpp"
 #include "experiment/batch.hpp"
+#include "experiment/provenance.hpp"
 #include "run_fixture.hpp"
 #include "util/error.hpp"
+#include "util/hash.hpp"
 #include "util/seed.hpp"
 
 namespace needlebench::experiment {
@@ -237,7 +243,18 @@ TEST(ManifestDifference, NamesTheFirstDifference) {
   ShardManifest a;
   a.shard = {0, 4};
   a.git_revision = "abc";
-  a.experiments.push_back({"smoke", "experiments/smoke.yaml", "name: smoke\n", 2020, 6, 3, 1.0});
+  ShardExperiment smoke;
+  smoke.name = "smoke";
+  smoke.source = "experiments/smoke.yaml";
+  smoke.source_text = "name: smoke\n";
+  smoke.master_seed = 2020;
+  smoke.trials = 6;
+  smoke.conditions = 3;
+  smoke.physics_fingerprint = "0123456789abcdef";
+  smoke.executor_files = {{"/x/as_planned.py", "00000000000000aa"}};
+  smoke.wall_time = 1.0;
+  a.source_state = "clean";
+  a.experiments.push_back(smoke);
   ShardManifest b = a;
   b.shard.index = 3;
   b.jobs = 8;
@@ -274,6 +291,126 @@ TEST(ManifestDifference, NamesTheFirstDifference) {
   ShardManifest path = b;
   path.experiments[0].source = "/abs/smoke.yaml";
   EXPECT_NE(manifestDifference(path, "B", a, "A", true).find("path of 'smoke'"), std::string::npos);
+  ShardManifest settings = b;
+  settings.experiments[0].settings = {"grasp.squeeze=8"};
+  EXPECT_EQ(manifestDifference(settings, "B", a, "A", true),
+            "--set of 'smoke': ['grasp.squeeze=8'] in B, [] in A (different settings)");
+  ShardManifest physics = b;
+  physics.experiments[0].physics_fingerprint = "fedcba9876543210";
+  EXPECT_EQ(manifestDifference(physics, "B", a, "A", true),
+            "physics fingerprint of 'smoke': fedcba9876543210 in B, 0123456789abcdef in A "
+            "(different physics)");
+  ShardManifest module = b;
+  module.experiments[0].executor_files[0].hash = "00000000000000bb";
+  EXPECT_EQ(manifestDifference(module, "B", a, "A", true),
+            "executor file '/x/as_planned.py' of 'smoke': 00000000000000bb in B, "
+            "00000000000000aa in A (the file changed)");
+  ShardManifest moved = b;  // the same module elsewhere (another host's checkout)
+  moved.experiments[0].executor_files[0].path = "/y/as_planned.py";
+  EXPECT_EQ(manifestDifference(moved, "B", a, "A", true), "");
+  ShardManifest state = b;
+  state.source_state = "diff:1111222233334444";
+  EXPECT_EQ(manifestDifference(state, "B", a, "A", true),
+            "source state: diff:1111222233334444 in B, clean in A (a different uncommitted tree)");
+}
+
+// An unsharded run's manifest: --resume refuses every difference with one line, before touching
+// the trials.
+class UnshardedRun : public ShardRun {
+ protected:
+  std::string refusal(const std::function<void()>& change) {
+    const std::string before = textOf(dir_ / "u" / "exp" / "trials.jsonl");
+    const std::string message = inputErrorOf(change);
+    EXPECT_EQ(textOf(dir_ / "u" / "exp" / "trials.jsonl"), before);
+    return message;
+  }
+  BatchOptions resume() const {
+    BatchOptions o = options("u", 2);
+    o.resume = true;
+    return o;
+  }
+};
+
+TEST_F(UnshardedRun, WritesAManifestAndResumesOnlyTheSameRun) {
+  metadata_.source_state = "clean";
+  run(options("u", 2));
+  const std::optional<ShardManifest> m = readRunManifest(dir_ / "u" / "exp");
+  ASSERT_TRUE(m.has_value());
+  ASSERT_EQ(m->experiments.size(), 1u);
+  EXPECT_EQ(m->experiments[0].source_text, experiments_[0].source_text);
+  EXPECT_EQ(m->experiments[0].physics_fingerprint, experimentFingerprint(experiments_[0]));
+  EXPECT_EQ(m->experiments[0].physics_fingerprint.size(), 16u);
+  EXPECT_EQ(m->source_state, "clean");
+  EXPECT_FALSE(fs::exists(dir_ / "u" / "shard.json"));
+  EXPECT_FALSE(run(resume()).stopped);  // the same run resumes
+
+  EXPECT_NE(refusal([&] { run(options("u", 2)); }).find("pass --resume"), std::string::npos);
+  Metadata newer = metadata_;
+  newer.git_revision = "def";
+  EXPECT_NE(refusal([&] { runExperiments(experiments_, fakeFactory(), resume(), newer); })
+                .find("exp/manifest.json: another run's trials: git revision: def in this run, "
+                      "abc in"),
+            std::string::npos);
+  Metadata dirty = metadata_;
+  dirty.source_state = "diff:0000111122223333";
+  EXPECT_NE(refusal([&] {
+              runExperiments(experiments_, fakeFactory(), resume(), dirty);
+            }).find("source state: diff:0000111122223333 in this run, clean in"),
+            std::string::npos);
+  Metadata set = metadata_;
+  set.settings = {"grasp.squeeze=8"};
+  std::vector<ExperimentConfig> squeezed = experiments_;
+  applySetting(squeezed[0], "grasp.squeeze=8");
+  EXPECT_NE(refusal([&] {
+              runExperiments(squeezed, fakeFactory(), resume(), set);
+            }).find("--set of 'exp': ['grasp.squeeze=8'] in this run, [] in"),
+            std::string::npos);
+  std::ofstream(dir_ / "exp.yaml", std::ios::app) << "title: edited\n";
+  const auto edited = loadExperimentList((dir_ / "exp.yaml").string());
+  EXPECT_NE(refusal([&] {
+              runExperiments(edited, fakeFactory(), resume(), metadata_);
+            }).find("differs from that of"),
+            std::string::npos);
+  // Another binary's physics (the text and settings the same): as if the physics had changed.
+  const fs::path manifest = runManifestPath(dir_ / "u" / "exp");
+  nlohmann::json j = nlohmann::json::parse(textOf(manifest));
+  j["experiments"][0]["physics_fingerprint"] = "fedcba9876543210";
+  std::ofstream(manifest) << j.dump(2);
+  EXPECT_NE(refusal([&] { run(resume()); })
+                .find("physics fingerprint of 'exp': " + experimentFingerprint(experiments_[0]) +
+                      " in this run, fedcba9876543210 in"),
+            std::string::npos);
+  fs::remove(manifest);
+  EXPECT_NE(refusal([&] { run(resume()); }).find("trials without"), std::string::npos);
+}
+
+// A file an executor parameter names (a Python module) is hashed into the manifest; a changed
+// file is refused on --resume.
+TEST_F(UnshardedRun, RefusesAChangedExecutorFile) {
+  execution::ExecutorRegistry registry = execution::ExecutorRegistry::withBuiltins();
+  execution::ExecutorDescription d = *registry.find("open_loop");
+  d.name = "scripted";
+  d.parameters.push_back(execution::ParameterSpec::path("module", "the script"));
+  registry.add(d);
+  std::ofstream(dir_ / "policy.py") << "x = 1\n";
+  std::ofstream(dir_ / "scripted.yaml")
+      << "name: exp\nmaster_seed: 42\ntrials: 2\nexecutor: {type: scripted, module: policy.py}\n"
+         "conditions: [{label: a}]\n";
+  experiments_ = loadExperimentList((dir_ / "scripted.yaml").string(), registry);
+  BatchOptions o = options("u", 2);
+  o.registry = &registry;
+  run(o);
+  const std::optional<ShardManifest> m = readRunManifest(dir_ / "u" / "exp");
+  ASSERT_TRUE(m.has_value());
+  ASSERT_EQ(m->experiments[0].executor_files.size(), 1u);
+  EXPECT_EQ(m->experiments[0].executor_files[0].path, (dir_ / "policy.py").string());
+  EXPECT_EQ(m->experiments[0].executor_files[0].hash, util::contentHash("x = 1\n"));
+  std::ofstream(dir_ / "policy.py") << "x = 2\n";
+  o.resume = true;
+  EXPECT_NE(refusal([&] {
+              run(o);
+            }).find("executor file '" + (dir_ / "policy.py").string() + "' of 'exp'"),
+            std::string::npos);
 }
 
 }  // namespace

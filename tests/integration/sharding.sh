@@ -8,6 +8,11 @@
 #   killed     shard 1/4 interrupted (SIGINT, exit 130) and resumed ends as the uninterrupted one,
 #              and merged with the other three equals the reference
 #   plot_grid  a 2 x 2 grid in 2 shards, merged and drawn by scripts/plot as a heat map
+#   provenance --resume of the unsharded reference refuses, with exit status 2 and one line, a
+#              manifest of another git revision, source state or physics, other --set settings,
+#              and trials without a manifest; merge refuses shards of another source state and
+#              of physics other than its own; check-results passes a fresh result, fails a stale
+#              one (exit 1) and passes it again as a historical record
 # Usage: sharding.sh KIND WORK NEEDLEBENCH SOURCE_DIR
 set -euo pipefail
 kind=$1
@@ -105,6 +110,65 @@ case "$kind" in
       echo "FAIL: no heat map $png" >&2
       exit 1
     fi
+    ;;
+  provenance)
+    dir=$work/provenance
+    rm -rf "$dir"
+    mkdir -p "$dir"
+    # setjson FILE PYTHON: runs PYTHON on the JSON object j of FILE and writes it back.
+    setjson() {
+      python3 -c 'import json, sys
+j = json.load(open(sys.argv[1]))
+exec(sys.argv[2])
+json.dump(j, open(sys.argv[1], "w"), indent=2)' "$1" "$2"
+    }
+    fresh() { rm -rf "$dir/run" && cp -r "$work/reference" "$dir/run"; }
+    resume=("$nb" run "$smoke" --jobs 2 --quiet --out "$dir/run" --resume)
+    fresh
+    setjson "$dir/run/smoke/manifest.json" 'j["git_revision"] = "000000000000-other"'
+    "${expect[@]}" -m "another run's trials: git revision: " 2 "${resume[@]}"
+    fresh
+    setjson "$dir/run/smoke/manifest.json" 'j["source_state"] = "diff:0123456789abcdef"'
+    "${expect[@]}" -m "source state: " 2 "${resume[@]}"
+    fresh
+    setjson "$dir/run/smoke/manifest.json" \
+      'j["experiments"][0]["physics_fingerprint"] = "fedcba9876543210"'
+    "${expect[@]}" -m "physics fingerprint of 'smoke': " 2 "${resume[@]}"
+    fresh
+    "${expect[@]}" -m "--set of 'smoke': ['grasp.squeeze=8'] in this run, [] in" 2 \
+      "${resume[@]}" --set grasp.squeeze=8
+    rm "$dir/run/smoke/manifest.json"
+    "${expect[@]}" -m "trials without" 2 "${resume[@]}"
+    if ! cmp -s "$dir/run/smoke/trials.jsonl" "$work/reference/smoke/trials.jsonl"; then
+      echo "FAIL: a refused --resume changed trials.jsonl" >&2
+      exit 1
+    fi
+
+    shards=$work/merged.shards
+    for k in 0 1 2 3; do cp -r "$shards/$k" "$dir/shard$k"; done
+    setjson "$dir/shard3/shard.json" 'j["source_state"] = "diff:0123456789abcdef"'
+    "${expect[@]}" -m "(a different uncommitted tree)" 2 \
+      "$nb" merge "$dir/merged" "$dir/shard0" "$dir/shard1" "$dir/shard2" "$dir/shard3"
+    for k in 0 1 2 3; do
+      setjson "$dir/shard$k/shard.json" \
+        'j["source_state"] = "clean"; j["experiments"][0]["physics_fingerprint"] = "fedcba9876543210"'
+    done
+    "${expect[@]}" -m "fedcba9876543210 in the shards, " 2 \
+      "$nb" merge "$dir/merged" "$dir/shard0" "$dir/shard1" "$dir/shard2" "$dir/shard3"
+    [ ! -e "$dir/merged" ] || { echo "FAIL: a refused merge wrote $dir/merged" >&2; exit 1; }
+
+    mkdir -p "$dir/results/kept"
+    cp -r "$work/reference/smoke" "$dir/results/kept/smoke"
+    out=$("$nb" check-results "$dir/results" --root /)
+    echo "$out" | grep -q "^1 fresh, 0 historical, 0 stale"
+    setjson "$dir/results/kept/smoke/summary.json" \
+      'j["experiment"]["physics_fingerprint"] = "fedcba9876543210"'
+    "${expect[@]}" -m "results are older than this needlebench's physics" 1 \
+      "$nb" check-results "$dir/results" --root /
+    printf '# kept\n\nHistorical record: a test of the marker.\n' >"$dir/results/kept/README.md"
+    out=$("$nb" check-results "$dir/results" --root /)
+    echo "$out" | grep -q "^0 fresh, 1 historical, 0 stale"
+    echo "--resume, merge and check-results refused or passed each case as they should"
     ;;
   *)
     echo "unknown kind '$kind'" >&2

@@ -22,7 +22,7 @@ add_test(NAME it_malformed_yaml
 add_test(NAME it_unknown_key
          COMMAND ${NB_BASH} ${NB_IT_DIR}/bad_experiment.sh unknown_key ${CMAKE_BINARY_DIR}
                  ${NB_EXE})
-add_test(NAME it_plan_without_seed COMMAND ${NB_EXPECT} -m --seed 2 ${NB_EXE} plan)
+add_test(NAME it_plan_without_seed COMMAND ${NB_EXPECT} -m --trial-seed 2 ${NB_EXE} plan)
 
 # (c) The generated scene compiles with MuJoCo's own tool (libmujoco-samples).
 add_test(NAME it_model_write
@@ -42,7 +42,7 @@ endif()
 # The plan command and the frame recorder, on the built-in defaults and the smoke experiment.
 add_test(NAME it_plan_json
          COMMAND ${NB_EXPECT} -f ${CMAKE_BINARY_DIR}/it_plan.json 0
-                 ${NB_EXE} plan --seed 1 --json ${CMAKE_BINARY_DIR}/it_plan.json)
+                 ${NB_EXE} plan --trial-seed 1 --json ${CMAKE_BINARY_DIR}/it_plan.json)
 add_test(NAME it_trial_frames
          COMMAND ${NB_EXPECT} -f ${CMAKE_BINARY_DIR}/it_frames/trial.mp4 0
                  ${NB_EXE} trial -f ${CMAKE_SOURCE_DIR}/experiments/smoke.yaml --condition 0
@@ -68,6 +68,9 @@ add_test(NAME it_shard_parallel_merge COMMAND ${NB_SHARDING} parallel ${NB_SHARD
 add_test(NAME it_merge_refusals COMMAND ${NB_SHARDING} refusals ${NB_SHARDING_ARGS})
 add_test(NAME it_shard_killed_resumed COMMAND ${NB_SHARDING} killed ${NB_SHARDING_ARGS})
 add_test(NAME it_plot_grid COMMAND ${NB_SHARDING} plot_grid ${NB_SHARDING_ARGS})
+add_test(NAME it_provenance COMMAND ${NB_SHARDING} provenance ${NB_SHARDING_ARGS})
+set_tests_properties(it_provenance PROPERTIES
+                     FIXTURES_REQUIRED "nb_smoke_reference;nb_smoke_shards")
 set_tests_properties(it_smoke_reference PROPERTIES FIXTURES_SETUP nb_smoke_reference)
 set_tests_properties(it_shard_parallel_merge PROPERTIES
                      FIXTURES_REQUIRED nb_smoke_reference FIXTURES_SETUP nb_smoke_shards)
@@ -105,9 +108,17 @@ if(NB_PYTHON)
   list(APPEND NB_IT_EXECUTOR_TESTS it_python_executor it_python_bad_module)
 endif()
 
+# (f) No committed result older than its physics (experiment/results_check.hpp): every summary
+# under results/ carries this binary's physics fingerprint, or its README keeps it as a
+# historical record ("Historical record: <why>", results/README.md).
+add_test(NAME results_fingerprints
+         COMMAND ${NB_EXE} check-results ${CMAKE_SOURCE_DIR}/results --root ${CMAKE_SOURCE_DIR})
+set_tests_properties(results_fingerprints PROPERTIES LABELS results TIMEOUT 300)
+
 set(NB_IT_TESTS ${NB_IT_EXECUTOR_TESTS} it_render_frame it_bad_camera it_missing_model it_malformed_yaml it_unknown_key
     it_plan_without_seed it_model_write it_plan_json it_trial_frames it_smoke_reference
-    it_shard_parallel_merge it_merge_refusals it_shard_killed_resumed it_plot_grid it_bad_shard
+    it_shard_parallel_merge it_merge_refusals it_shard_killed_resumed it_plot_grid it_provenance
+    it_bad_shard
     it_malformed_shard it_bad_grid_value it_stereo_jobs)
 if(NB_MUJOCO_COMPILE)
   list(APPEND NB_IT_TESTS it_model_mujoco_compile)

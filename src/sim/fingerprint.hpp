@@ -1,0 +1,27 @@
+// The physics fingerprint: one hash of everything that sets the simulated physics of a scene,
+// so that a result can say which physics produced it and a check can tell a result older than
+// the physics (needlebench check-results).
+//
+// What it covers: the generated MJCF of the scene (buildSceneXml), both the physics' own and the
+// collision-check twin with the coarse needle. Every value of the physics table
+// (sim/physics.hpp: needle material, grip, arm drives) and of SceneSpec (jaw geometry, needle
+// shape, timestep, solver iterations and tolerance, RCMs, table, endoscope) is written into
+// that text (tests/sim/fingerprint_test.cpp changes each one and sees the fingerprint change),
+// and so is the MuJoCo version that compiles and steps it. What it does not cover: the code
+// that drives the model (servo, gravity compensation, hold rules, executors); the git revision
+// and source state of the build (experiment/provenance.hpp) name that.
+#pragma once
+
+#include <string>
+
+#include "sim/scene.hpp"
+
+namespace needlebench::sim {
+
+// The text the fingerprint hashes (exposed for tests and for explaining a difference).
+std::string physicsFingerprintText(const SceneSpec& spec);
+
+// 16 hex digits (util::contentHash of physicsFingerprintText).
+std::string physicsFingerprint(const SceneSpec& spec);
+
+}  // namespace needlebench::sim
