@@ -39,7 +39,7 @@ BAD_EXECUTORS = [
     ("{type: python, class: Other}",
      "key 'executor.module': required key missing (executor type 'python')"),
     ("{type: python, module: ex.py, class: Other, bogus: 1}",
-     ":2:55: key 'executor.bogus': unknown key (expected one of: type, module, class,"),
+     ":2:55: key 'executor.bogus': unknown key (expected one of: type, privileged, module, class,"),
     ("{type: python, module: broken.py, class: X}",
      ":2:34: key 'executor.module': cannot import"),
 ]
@@ -48,8 +48,9 @@ BAD_EXECUTORS = [
 def test_bad_input_raises_with_file_line_column_and_key(write, tmp_path):
     p = write("bad.yaml", "name: b\nconditions:\n  - label: a\n    executor: {type: lpc, bogus: 1}\n")
     assert error_of(p) == p + (":4:27: key 'conditions[0].executor.bogus': unknown key (expected "
-                               "one of: type, epsilon_position, epsilon_rotation, same_rs_rotation, "
-                               "same_rs_insertion, step_length, step_rotation, max_iterations)")
+                               "one of: type, privileged, epsilon_position, epsilon_rotation, "
+                               "same_rs_rotation, same_rs_insertion, step_length, step_rotation, "
+                               "max_iterations)")
     (tmp_path / "ex.py").write_text("class Other:\n    def run(self, plan, ctx):\n        pass\n")
     (tmp_path / "broken.py").write_text("import nonexistent_module_xyz\n")
     for section, expected in BAD_EXECUTORS:

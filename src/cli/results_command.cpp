@@ -39,6 +39,7 @@ void checkCommand(const CheckOptions& o, const execution::ExecutorRegistry& regi
   }
   const int fresh = static_cast<int>(statuses.size()) - stale - historical;
   std::printf("%d fresh, %d historical, %d stale\n", fresh, historical, stale);
+  std::fflush(stdout);  // the listing before the error line
   if (stale > 0) {
     throw std::runtime_error(std::to_string(stale) + " of " + std::to_string(statuses.size()) +
                              " results are older than this needlebench's physics: re-run them, "

@@ -6,10 +6,12 @@
 // date, the jobs (the shards' sum) and the wall time (the longest shard's).
 //
 // Refused with util::InputError (exit 2) before OUT is touched: a directory without a shard
-// manifest; shards of different runs (experiment files, paths, master seeds, trials, shard
-// counts, code revisions or library versions); a shard given twice or a trial present in two
-// shards; a trial in the wrong shard; missing trials (listed compactly); an OUT that exists, is
-// not empty and was not written by merge, or that contains a shard directory.
+// manifest; shards of different runs (experiment files, paths, --set settings, master seeds,
+// trials, shard counts, physics fingerprints, executor files, code revisions, source states or
+// library versions); shards whose physics fingerprint is not this binary's (it writes the
+// summaries); a shard given twice or a trial present in two shards; a trial in the wrong shard;
+// missing trials (listed compactly); an OUT that exists, is not empty and was not written by
+// merge, or that contains a shard directory. The shards' --set settings are applied again.
 //
 // OUT is built in a temporary sibling directory and renamed into place (swapped atomically with
 // an earlier merge's OUT), so OUT is never a partial result. OUT/merge.json records the shards.
