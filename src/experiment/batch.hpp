@@ -1,5 +1,6 @@
 // The Monte Carlo batch runner: runs every (condition, trial) of an experiment on worker threads,
-// appends one flushed JSON line per finished trial, resumes killed runs, and stops cleanly.
+// appends one JSON line per finished trial (on disk, fdatasync, before the next), resumes killed
+// runs, and stops cleanly.
 //
 // Layout of a run directory OUT (BatchOptions::out_dir):
 //   OUT/<experiment name>/trials.jsonl   one JSON object per finished trial, append-only

@@ -147,6 +147,13 @@ PhysicsTrialRunner::PhysicsTrialRunner(const execution::ExecutorRegistry& regist
     : registry_(registry) {}
 PhysicsTrialRunner::~PhysicsTrialRunner() = default;
 
+namespace {
+// Scenes (compiled model, collision twin, world, validity: ~200 MB) a runner keeps. A batch
+// visits the conditions in order, so a worker needs one at a time; two spare a recompile when
+// two conditions alternate (the step API, hand-made lists).
+constexpr std::size_t kMaxSetups = 2;
+}  // namespace
+
 PhysicsTrialRunner::Setup& PhysicsTrialRunner::setupFor(const ResolvedCondition& c) {
   // Most recently used last; a hit moves to the back, a miss evicts the front when full.
   for (auto it = setups_.begin(); it != setups_.end(); ++it) {

@@ -55,8 +55,8 @@ planning::PlannerConfig plannerConfigFor(const PlannerConfig& c);
 class TrialSession;
 
 // A TrialRunner that simulates: one per worker thread, owning its worlds (one per distinct
-// scene and motion among the conditions it has seen, the kMaxSetups most recently used: a grid
-// over the physics keeps at most that many scenes per worker). Executors come from `registry`
+// scene and motion among the conditions it has seen, the two most recently used: a grid over
+// the physics keeps at most two scenes per worker, ~200 MB each). Executors come from `registry`
 // by the condition's executor type; the registry must outlive the runner.
 class PhysicsTrialRunner : public TrialRunner {
  public:
@@ -73,8 +73,6 @@ class PhysicsTrialRunner : public TrialRunner {
                                       std::uint64_t seed, const TrialObserver* observer = nullptr);
 
   struct Setup;
-  // Compiled scenes, worlds and collision twins kept per runner (least recently used evicted).
-  static constexpr std::size_t kMaxSetups = 4;
 
  private:
   Setup& setupFor(const ResolvedCondition& c);

@@ -1,15 +1,19 @@
 #include "experiment/report.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "experiment/provenance.hpp"
+#include "util/build_info.hpp"
 
 namespace needlebench::experiment {
 namespace {
@@ -280,6 +284,40 @@ TEST(Writers, AtomicWriteReplacesWithoutLeftovers) {
   fs::remove_all(dir);
 }
 
+// A write that cannot finish (here the file-size limit, as a full disk would) leaves the old
+// file as it was and no temporary file behind.
+TEST(Writers, AFailedAtomicWriteLeavesNoTemporaryFile) {
+  const fs::path dir = fs::temp_directory_path() / ("nb_report_full_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  writeFileAtomic(dir / "x.md", "old");
+  struct rlimit saved {};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &saved), 0);
+  const auto previous = std::signal(SIGXFSZ, SIG_IGN);  // EFBIG instead of the signal
+  struct rlimit small = saved;
+  small.rlim_cur = 1024;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  std::string error;
+  try {
+    writeFileAtomic(dir / "x.md", std::string(64 * 1024, 'x'));
+  } catch (const std::runtime_error& e) {
+    error = e.what();
+  }
+  ::setrlimit(RLIMIT_FSIZE, &saved);
+  std::signal(SIGXFSZ, previous);
+  EXPECT_NE(error.find("write failed"), std::string::npos) << error;
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    names.push_back(entry.path().filename().string());
+  }
+  EXPECT_EQ(names, std::vector<std::string>{"x.md"});
+  std::ifstream in(dir / "x.md");
+  std::string text;
+  std::getline(in, text);
+  EXPECT_EQ(text, "old");
+  fs::remove_all(dir);
+}
+
 TEST(Metadata, CollectFillsVersions) {
   const Metadata m = collectMetadata();
   EXPECT_FALSE(m.mujoco_version.empty());
@@ -287,6 +325,12 @@ TEST(Metadata, CollectFillsVersions) {
   EXPECT_FALSE(m.compiler.empty());
   EXPECT_EQ(m.date.size(), 20u);
   EXPECT_FALSE(m.git_revision.empty());
+  // Baked in at build time (cmake/build_info.cmake), not read from the checkout at run time.
+  EXPECT_EQ(m.git_revision, util::buildInfo().revision);
+  EXPECT_EQ(m.source_state, util::buildInfo().source_state);
+  const std::string& state = m.source_state;
+  EXPECT_TRUE(state == "clean" || state.rfind("diff:", 0) == 0 || state.rfind("tree:", 0) == 0)
+      << state;
 }
 
 // Releases without an injected perturbation make the snap statistics; injected ones are only
