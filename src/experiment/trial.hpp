@@ -56,8 +56,9 @@ planning::PlannerConfig plannerConfigFor(const PlannerConfig& c);
 class TrialSession;
 
 // A TrialRunner that simulates: one per worker thread, owning its worlds (one per distinct
-// needle model among the conditions it has seen). Executors come from `registry` by the
-// condition's executor type; the registry must outlive the runner.
+// scene and motion among the conditions it has seen, the two most recently used: a grid over
+// the physics keeps at most two scenes per worker, ~200 MB each). Executors come from `registry`
+// by the condition's executor type; the registry must outlive the runner.
 class PhysicsTrialRunner : public TrialRunner {
  public:
   PhysicsTrialRunner();

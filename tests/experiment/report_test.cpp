@@ -1,13 +1,19 @@
 #include "experiment/report.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
+
+#include "experiment/provenance.hpp"
+#include "util/build_info.hpp"
 
 namespace needlebench::experiment {
 namespace {
@@ -158,10 +164,36 @@ TEST(Writers, MarkdownShapedLikeThePaper) {
   EXPECT_NE(md.find("| 0.01 | 19 (1 F) | 95 | [76.4, 99.1] | +5 | 19 (1 F) | 95 |"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("git 0123abcd, MuJoCo 2.2.2, OMPL 1.5.2, GNU-12.2.0, 4 jobs, wall time 1:15"),
+  const std::string physics = experimentFingerprint(tableTwoConfig());
+  EXPECT_NE(md.find("git 0123abcd, physics " + physics +
+                    ", MuJoCo 2.2.2, OMPL 1.5.2, GNU-12.2.0, 4 jobs, wall time 1:15"),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("as published (18 of 20, 90%)"), std::string::npos) << md;
+  EXPECT_EQ(md.find("Privileged"), std::string::npos) << md;
+
+  // An uncommitted tree, --set settings and a privileged condition are said.
+  m.source_state = "diff:00ff00ff00ff00ff";
+  m.settings = {"simulation.timestep=0.0005"};
+  ExperimentConfig privileged = tableTwoConfig();
+  privileged.conditions[1].executor.privileged = true;
+  const ExperimentSummary s = summarize(privileged, tableTwoRecords(), m);
+  const std::string md2 = markdownSummary(s);
+  EXPECT_NE(md2.find("git 0123abcd (diff:00ff00ff00ff00ff), physics " + physics +
+                     ", --set simulation.timestep=0.0005, MuJoCo"),
+            std::string::npos)
+      << md2;
+  EXPECT_NE(md2.find("**Privileged**: the executor of 0.03 read the simulation's truth"),
+            std::string::npos)
+      << md2;
+  const nlohmann::json j = nlohmann::json::parse(jsonSummary(s));
+  EXPECT_EQ(j["experiment"]["physics_fingerprint"], physics);
+  EXPECT_EQ(j["experiment"]["privileged"], true);
+  EXPECT_EQ(j["conditions"][1]["config"]["executor"]["privileged"], true);
+  EXPECT_EQ(j["conditions"][0]["physics_fingerprint"],
+            conditionFingerprint(s.conditions[0].config));
+  EXPECT_EQ(j["metadata"]["source_state"], "diff:00ff00ff00ff00ff");
+  EXPECT_EQ(j["metadata"]["settings"][0], "simulation.timestep=0.0005");
 }
 
 TEST(Writers, IncompleteRowsAndNoPaper) {
@@ -252,6 +284,40 @@ TEST(Writers, AtomicWriteReplacesWithoutLeftovers) {
   fs::remove_all(dir);
 }
 
+// A write that cannot finish (here the file-size limit, as a full disk would) leaves the old
+// file as it was and no temporary file behind.
+TEST(Writers, AFailedAtomicWriteLeavesNoTemporaryFile) {
+  const fs::path dir = fs::temp_directory_path() / ("nb_report_full_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  writeFileAtomic(dir / "x.md", "old");
+  struct rlimit saved {};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &saved), 0);
+  const auto previous = std::signal(SIGXFSZ, SIG_IGN);  // EFBIG instead of the signal
+  struct rlimit small = saved;
+  small.rlim_cur = 1024;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  std::string error;
+  try {
+    writeFileAtomic(dir / "x.md", std::string(64 * 1024, 'x'));
+  } catch (const std::runtime_error& e) {
+    error = e.what();
+  }
+  ::setrlimit(RLIMIT_FSIZE, &saved);
+  std::signal(SIGXFSZ, previous);
+  EXPECT_NE(error.find("write failed"), std::string::npos) << error;
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    names.push_back(entry.path().filename().string());
+  }
+  EXPECT_EQ(names, std::vector<std::string>{"x.md"});
+  std::ifstream in(dir / "x.md");
+  std::string text;
+  std::getline(in, text);
+  EXPECT_EQ(text, "old");
+  fs::remove_all(dir);
+}
+
 TEST(Metadata, CollectFillsVersions) {
   const Metadata m = collectMetadata();
   EXPECT_FALSE(m.mujoco_version.empty());
@@ -259,6 +325,12 @@ TEST(Metadata, CollectFillsVersions) {
   EXPECT_FALSE(m.compiler.empty());
   EXPECT_EQ(m.date.size(), 20u);
   EXPECT_FALSE(m.git_revision.empty());
+  // Baked in at build time (cmake/build_info.cmake), not read from the checkout at run time.
+  EXPECT_EQ(m.git_revision, util::buildInfo().revision);
+  EXPECT_EQ(m.source_state, util::buildInfo().source_state);
+  const std::string& state = m.source_state;
+  EXPECT_TRUE(state == "clean" || state.rfind("diff:", 0) == 0 || state.rfind("tree:", 0) == 0)
+      << state;
 }
 
 ReleaseMotion physicalRelease(int handoff, int arm, double angle, double normal, double radial,
