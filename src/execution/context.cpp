@@ -235,18 +235,18 @@ ExecutionStatus ExecutionContext::handoffTo(int grasp, bool last_handoff, bool l
                     RetreatPolicy::kCheckObservedNeedle, result);
 }
 
-void ExecutionContext::recordRelease(const motion::HandoffResult& r, int receiving, bool injects,
+void ExecutionContext::recordRelease(const motion::HandoffResult& r, int receiving, bool injected,
                                      std::string stopped, int handoff) {
   ReleaseRecord rec;
   rec.handoff = handoff;
   rec.receiving_arm = receiving;
-  rec.injected = injects && r.giver_opened;
+  rec.injected = injected;
   rec.released = r.giver_opened;
   rec.stopped = std::move(stopped);
   rec.motion = r.snap;
   rec.closure = r.closure_in_jaws;
   rec.closure_world = r.closure_in_world;
-  if (rec.injected && !wiring_.perturbation.drawn().empty()) {
+  if (rec.injected) {
     rec.axis = wiring_.perturbation.drawn().back().axis;
     rec.perturbation = wiring_.perturbation.applied().back();
   }
@@ -270,7 +270,10 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
   if (stop_) return refuse(result);
   const int giving = otherArm(receiving);
   holdWith(giving);
-  const bool injects = !last_handoff && wiring_.perturbation.injects();
+  // Whether this handoff's release got an injected perturbation: the injector counted one since
+  // it began (a handoff stopped between the giver's opening and the injection got none).
+  const int injected_before = wiring_.perturbation.count();
+  auto injected = [&] { return wiring_.perturbation.count() > injected_before; };
   motion::HandoffHooks hooks;
   hooks.park_giver = !last_segment;
   hooks.monitor = [&](const sim::World& w, int holding) { return wiring_.watch.check(w, holding); };
@@ -297,7 +300,7 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
                           std::isfinite(snap.normal) && std::isfinite(snap.radial) &&
                           std::isfinite(snap.tangent);
       r.snap = finite ? snap : grasp::AxisSplit{};
-      recordRelease(r, receiving, injects, "E", closures_ + 1);
+      recordRelease(r, receiving, injected(), "E", closures_ + 1);
     }
     throw;
   }
@@ -310,7 +313,7 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
       format(", squeeze %.1f N, depth %.2f mm", r.closure.squeeze,
              1e3 * r.closure.depth_from_jaw_tip));
   if (r.closure.kind == grasp::ClosureKind::kMissed) {
-    recordRelease(r, receiving, injects, "M", handoff);
+    recordRelease(r, receiving, injected(), "M", handoff);
     result.detail = "missed grasp: " + r.closure.reason;
     missed_ = PhysicsEvent{ExecutionStatus::kMissedGrasp, result.detail, time()};
     return ExecutionStatus::kMissedGrasp;
@@ -318,10 +321,10 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
   missed_.reset();  // a closure that holds makes a missed one good
   if (r.stopped) {
     const ExecutionStatus st = watchStatus(result);
-    recordRelease(r, receiving, injects, st == ExecutionStatus::kDropped ? "D" : "I", handoff);
+    recordRelease(r, receiving, injected(), st == ExecutionStatus::kDropped ? "D" : "I", handoff);
     return st;
   }
-  recordRelease(r, receiving, injects, "", handoff);
+  recordRelease(r, receiving, injected(), "", handoff);
   return ExecutionStatus::kCompleted;
 }
 

@@ -392,8 +392,9 @@ class ExecutionContext {
   NeedleObservation look(int holding_arm, std::optional<int> planned_grasp, int* attempts);
   // After a slip or drop: the recorded status, the event's detail in result.detail.
   ExecutionStatus refuse(ExecutionResult& result) const;
-  // The release record of handoff `r` (closure held or missed), told how it ended.
-  void recordRelease(const motion::HandoffResult& r, int receiving, bool injects,
+  // The release record of handoff `r` (closure held or missed), told how it ended and whether a
+  // perturbation was injected at its release.
+  void recordRelease(const motion::HandoffResult& r, int receiving, bool injected,
                      std::string stopped, int handoff);
   ExecutionWiring wiring_;
   ExecutorParams params_;
