@@ -435,7 +435,7 @@ TEST(PerturbationStats, AppliedAnglesStopsAndAxes) {
   EXPECT_DOUBLE_EQ(j["conditions"][0]["perturbation"]["share_below_half_free"].get<double>(), 0.25);
   EXPECT_EQ(j["conditions"][0]["config"]["perturbation"]["hold"], "contact");
   const std::string csv = csvSummary(s);
-  EXPECT_NE(csv.find(",contact,5,0.199,0.4,0.2,0.25,0.4,0.2,0.4\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",contact,5,0.199,0.4,0.2,0.25,0.4,0.2,0.4,"), std::string::npos) << csv;
   // Without injected perturbations there is no such table.
   EXPECT_EQ(markdownSummary(summarize(c, recordsOf(0, "SS"), Metadata{})).find("as applied"),
             std::string::npos);
