@@ -19,6 +19,7 @@ int main(int argc, char** argv, const execution::ExecutorRegistry& registry) {
   addPlanCommand(app, registry);
   addBenchCommand(app, registry);
   addResultsCommands(app, registry);
+  addSchemaCommand(app, registry);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -25,6 +25,7 @@ void addTrialCommand(CLI::App& app, const execution::ExecutorRegistry& registry)
 void addPlanCommand(CLI::App& app, const execution::ExecutorRegistry& registry);
 void addBenchCommand(CLI::App& app, const execution::ExecutorRegistry& registry);
 void addResultsCommands(CLI::App& app, const execution::ExecutorRegistry& registry);
+void addSchemaCommand(CLI::App& app, const execution::ExecutorRegistry& registry);
 
 // The whole command line: parses argv, runs the subcommand and returns the exit status (2 for
 // bad input, with one line on stderr; 130 when interrupted; 1 for other errors).

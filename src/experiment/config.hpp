@@ -1,136 +1,15 @@
-// Experiment files: the strict YAML loader and the resolved, SI-unit configuration every trial
-// receives. Nothing here runs a trial.
+// Experiment files: the resolved, SI-unit configuration every trial receives, and the loader's
+// entry points. Nothing here runs a trial.
 //
-// Schema of an experiment file (every key optional unless marked "required"; defaults in
-// parentheses; ranges are checked and a value outside them is an error). Units in the file are
-// those named by the key (deg, mm) or SI; the loader converts to SI (rad, m) and the structs
-// below hold SI values only.
+// The keys of an experiment file, with their types, units, defaults and ranges, are described
+// once, in the schema (experiment/schema.hpp, the table in schema.cpp); experiments/README.md
+// shows it (`needlebench schema --markdown`). Units in the file are those named by the key
+// (deg, mm) or SI; the loader converts to SI (rad, m) and the structs below hold SI values only.
+// Their fields' initialisers are the defaults of the keys.
 //
-//   name: string (required)             directory name of the results, [A-Za-z0-9_.-]+
-//   title: string ("" -> name)          table caption
-//   master_seed: uint64 (2020)          seed of (condition k, trial i) = trialSeed(master, k, i)
-//   trials: int 1..100000 (20)          trials per condition
-//   needle:
-//     radius: m (0.0125) 0.004..0.03
-//     arc_deg: deg (180) 90..300
-//     wire_diameter: m (0.0008) 0.0002..0.002
-//     segments: int (10) 4..64
-//     youngs_modulus_gpa: GPa (200) > 0    steel; the chain's joints get E*I/L (sim/physics.hpp)
-//   grasp:                              closure, hold and jaw (sim/physics.hpp for the sources)
-//     squeeze: N (10) 0.1..50           jaw force on the wire at 4 mm from the jaw tip
-//     friction: (0.5) 0.05..2           wire on the jaw insert
-//     min_normal_force: N (0.5) > 0     on each blade, for a closure to hold the wire
-//     close_command: rad (-0.2) -0.7..0 jaw target while squeezing
-//     open_command: rad (0.6) 0.1..1.396
-//     close_time: s (0.3) > 0           longest closure (it ends when the jaws stop)
-//     open_time: s (0.15) > 0
-//     jaw_still_angle: rad (0.0002) > 0 the jaw-stop rule that ends a closure: the jaw angle
-//     jaw_still_time: s (0.02) > 0        within jaw_still_angle of one reading this long
-//     slip_position: m (0.001) > 0      a grasp point moving more in the jaws is I
-//     slip_rotation: rad (0.1) > 0      a needle turning more in the jaws is I
-//     drop_time: s (0.02) > 0           held by no arm this long is D
-//   grasp_set:                          D_grasp, the discrete grid of grasps (lists non-empty)
-//     depth_mm: [mm] ([4]) each 0..5
-//     tilt_deg: [deg] ([-30, 0, 30]) each -90..90
-//     roll_deg: [deg] ([0, 90, 180, 270]) each 0..360
-//     arc_deg: [deg] ([30, 50, 70, 90, 110, 130, 150]) each 0..needle.arc_deg
-//   planner:
-//     time_limit: s (10.0) > 0, a safety net: a plan cut by it is not reproducible
-//     max_iterations: int (3000) 10..1e7, the planning budget (reproducible)
-//     range: m (0.01) > 0               object-transfer step
-//     handoff_probability: (0.3) 0..1
-//     simplify: bool (true)
-//     workspace_half_extent: m (0.03) > 0
-//   executor:                          the executor, by registry name (execution/registry.hpp);
-//                                       each type takes its own keys, checked as strictly. The
-//                                       built-ins (open_loop, lpc, global_replan) take these:
-//     type: open_loop | lpc | global_replan | ... (lpc)
-//     privileged: bool (false)          the executor may read the simulation's truth (the true
-//                                       needle pose, what touches it): no real robot can; the
-//                                       summary flags the condition
-//     epsilon_position: m (0.001) > 0
-//     epsilon_rotation: rad (0.02) > 0
-//     same_rs_rotation: rad (0.02) > 0  SameRS tolerance of the revolute joints
-//     same_rs_insertion: m (0.001) > 0  SameRS tolerance of the insertion joint
-//     step_length: m (0.01) > 0
-//     step_rotation: rad (0.25) > 0
-//     max_iterations: int (50) 1..1000
-//   simulation:                         the physics engine (changing it changes the physics)
-//     timestep: s (0.001) 0.0001..0.002
-//     solver_iterations: int (100) 1..1000
-//     solver_tolerance: (1e-8) > 0
-//   motion:                             speeds the arms move at (dVRK-realistic defaults)
-//     linear_speed: m/s (0.04) 0.001..0.2      tool tip (or needle, in transfers)
-//     angular_speed: rad/s (1.0) 0.01..5
-//     outer_joint_speed: rad/s (1.0) 0.01..5   outer yaw and pitch in joint moves
-//     insertion_speed: m/s (0.16) 0.001..0.5
-//     wrist_joint_speed: rad/s (3.0) 0.01..10
-//     settle_time: s (0.01) 0..1               held at the end of each trajectory
-//   calibration:                        per-trial error of the true arms, from the trial's stream
-//     sigma_base_rotation: rad (0) 0..0.2     each arm's base: Gaussian angle, random axis
-//     sigma_base_translation: m (0) 0..0.02   each arm's base: Gaussian per axis
-//     sigma_joint_offset: [6 numbers] ([0,0,0,0,0,0])  per joint, rad (insertion: m), <= 0.2
-//   perturbation:
-//     mode: injected | physical (injected)  physical: nothing is injected, releases are logged
-//     hold: contact | attach (contact)  how the receiving jaws keep the perturbed pose:
-//                                       contact: by the pads, the axis drawn among those the
-//                                       grasp holds (weights renormalised), the full angle;
-//                                       attach: the paper's simulator: all three axes, the
-//                                       needle attached to the jaws until they next open
-//     enabled: bool (true)
-//     magnitude: rad (0.2) 0..1.5
-//     jitter: rad (0.01) 0..0.5         angle = sign * (magnitude + U(-jitter, jitter))
-//     p_normal: (0.5) 0..1              axis Z_p
-//     p_radial: (0.25) 0..1             axis R_p
-//     p_tangent: (0.25) 0..1            axis T_p; the three must sum to 1
-//   tracker:
-//     type: gaussian | stereo (gaussian)
-//     sigma_rotation: rad (0) 0..0.5    gaussian only
-//     sigma_depth: m (0) 0..0.02        gaussian only, along the camera's depth axis
-//     sigma_lateral: m (0) 0..0.02      gaussian only, perpendicular to it
-//     width: px (640) 64..1280, height: px (480) 48..1024      stereo only, from here on
-//     image_noise: grey levels (0) 0..64
-//     blur: px (0) 0..10
-//     specular: (unset: the scene's) 0..1, shininess: (0.8) 0..1
-//     hand_eye_rotation: rad (0) 0..0.2, hand_eye_translation: m (0) 0..0.02
-//     mask_instruments: bool (true)
-//     particles: int (24) 1..4096
-//     lost_below: (0.5) 0..1
-//     retries: int (3) 0..100, retry_wait: s (0.05) 0..10
-//     A key of the other type in the same mapping as `type` is an error; inherited ones are
-//     ignored.
-//   tolerance:
-//     position: m (0.002) > 0
-//     rotation: rad (0.1) > 0
-//   report:
-//     column: string ("Condition")     label of the varied quantity, e.g. "Pert. (rad)"
-//     control:                          external control row for the %-points column
-//       label: string (required)
-//       successes: int >= 0 (required)
-//       trials: int >= 1 (required), successes <= trials
-//       experiment: string (optional)   if that experiment's results are in the same run
-//       condition: int >= 0 (0)         directory, its measured row is used instead
-//     control_condition: int            index into conditions (exclusive with control)
-//   conditions: list of 1..100 (required unless grid is given)
-//     - label: string (required)
-//       needle, grasp, grasp_set, planner, executor, simulation, motion, calibration,
-//       perturbation, tracker, tolerance:
-//             partial overrides of the experiment-level sections, same keys and checks
-//       paper:                          the paper's figures, for the side-by-side columns
-//         successes: int (required) 0..trials
-//         trials: int >= 1 (the experiment's trials)
-//         failures: {F, I, M, D, T, E: int >= 0} sum <= trials - successes
-//   grid:                               instead of conditions (not with it): the Cartesian
-//     section.key: [value, ...]         product of the lists, first key varying slowest, at most
-//                                       100 cells. section.key is a key a condition may
-//                                       override (e.g. perturbation.magnitude); each value is
-//                                       checked as that key written in a condition. Cell labels
-//                                       read "perturbation.magnitude=0.2, tracker.sigma_depth=0".
-//   paper_points:                       with grid only: the paper's figures at some cells
-//     - at: {section.key: value, ...}   one value of every grid key (required)
-//       successes, trials, failures:    as a condition's paper
-//
-// A list file holds only `include: [file, ...]` (paths relative to the list file).
+// The loader, by job: the strict YAML reader (yaml_reader.hpp), the condition sections and
+// their cross-key checks (schema.hpp), the document around them (config.cpp, document.hpp),
+// grids (grid.hpp), list files (experiment_list.cpp) and command-line overrides (overrides.cpp).
 #pragma once
 
 #include <array>

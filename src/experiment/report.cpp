@@ -21,6 +21,7 @@
 #include <variant>
 
 #include "experiment/provenance.hpp"
+#include "experiment/schema.hpp"
 #include "util/build_info.hpp"
 #include "util/duration.hpp"
 #include "util/error.hpp"
@@ -98,82 +99,26 @@ json failuresJson(const FailureCounts& failures) {
   return j;
 }
 
+json schemaValueJson(const SchemaValue& v) {
+  struct Visitor {
+    json operator()(std::monostate) const { return nullptr; }
+    json operator()(double x) const { return x; }
+    json operator()(long long x) const { return x; }
+    json operator()(bool x) const { return x; }
+    json operator()(const std::string& x) const { return x; }
+    json operator()(const std::vector<double>& x) const { return x; }
+  };
+  return std::visit(Visitor{}, v);
+}
+
+// Every key the schema echoes (experiment/schema.hpp), by section, in SI units.
 json conditionConfigJson(const ResolvedCondition& c) {
-  json j;
-  j["needle"] = {{"radius", c.needle.radius},
-                 {"arc_rad", c.needle.arc_rad},
-                 {"wire_diameter", c.needle.wire_diameter},
-                 {"segments", c.needle.segments},
-                 {"youngs_modulus", c.needle.youngs_modulus}};
-  j["grasp"] = {{"squeeze", c.grasp.squeeze},
-                {"friction", c.grasp.friction},
-                {"min_normal_force", c.grasp.min_normal_force},
-                {"close_command", c.grasp.close_command},
-                {"open_command", c.grasp.open_command},
-                {"close_time", c.grasp.close_time},
-                {"open_time", c.grasp.open_time},
-                {"jaw_still_angle", c.grasp.jaw_still_angle},
-                {"jaw_still_time", c.grasp.jaw_still_time},
-                {"slip_position", c.grasp.slip_position},
-                {"slip_rotation", c.grasp.slip_rotation},
-                {"drop_time", c.grasp.drop_time}};
-  j["simulation"] = {{"timestep", c.simulation.timestep},
-                     {"solver_iterations", c.simulation.solver_iterations},
-                     {"solver_tolerance", c.simulation.solver_tolerance}};
-  j["motion"] = {{"linear_speed", c.motion.linear_speed},
-                 {"angular_speed", c.motion.angular_speed},
-                 {"outer_joint_speed", c.motion.outer_joint_speed},
-                 {"insertion_speed", c.motion.insertion_speed},
-                 {"wrist_joint_speed", c.motion.wrist_joint_speed},
-                 {"settle_time", c.motion.settle_time}};
-  j["calibration"] = {{"sigma_base_rotation", c.calibration.sigma_base_rotation},
-                      {"sigma_base_translation", c.calibration.sigma_base_translation},
-                      {"sigma_joint_offset", c.calibration.sigma_joint_offset}};
-  j["grasp_set"] = {{"depths_m", c.grasp_set.depths_m},
-                    {"tilts_rad", c.grasp_set.tilts_rad},
-                    {"rolls_rad", c.grasp_set.rolls_rad},
-                    {"arc_positions_rad", c.grasp_set.arc_positions_rad}};
-  j["planner"] = {{"time_limit", c.planner.time_limit},
-                  {"range", c.planner.range},
-                  {"handoff_probability", c.planner.handoff_probability},
-                  {"simplify", c.planner.simplify},
-                  {"workspace_half_extent", c.planner.workspace_half_extent}};
-  j["executor"] = {{"type", c.executor.type}, {"privileged", c.executor.privileged}};
-  for (const auto& [key, value] : c.executor.parameters.values()) {
-    std::visit([&j, &key = key](const auto& v) { j["executor"][key] = v; }, value);
+  json j = json::object();
+  for (const EchoedSection& section : echoCondition(c)) {
+    json values = json::object();
+    for (const auto& [key, value] : section.values) values[key] = schemaValueJson(value);
+    j[section.name] = std::move(values);
   }
-  j["perturbation"] = {
-      {"mode", c.perturbation.mode == PerturbationMode::kPhysical ? "physical" : "injected"},
-      {"hold", uncertainty::toString(c.perturbation.hold)},
-      {"enabled", c.perturbation.enabled},
-      {"magnitude", c.perturbation.magnitude},
-      {"jitter", c.perturbation.jitter},
-      {"p_normal", c.perturbation.p_normal},
-      {"p_radial", c.perturbation.p_radial},
-      {"p_tangent", c.perturbation.p_tangent}};
-  const TrackerConfig& t = c.tracker;
-  if (t.type == TrackerType::kStereo) {
-    j["tracker"] = {{"type", trackerTypeName(t.type)},
-                    {"width", t.width},
-                    {"height", t.height},
-                    {"image_noise", t.image_noise},
-                    {"blur", t.blur},
-                    {"specular", t.specular ? json(*t.specular) : json(nullptr)},
-                    {"shininess", t.shininess},
-                    {"hand_eye_rotation", t.hand_eye_rotation},
-                    {"hand_eye_translation", t.hand_eye_translation},
-                    {"mask_instruments", t.mask_instruments},
-                    {"particles", t.particles},
-                    {"lost_below", t.lost_below},
-                    {"retries", t.retries},
-                    {"retry_wait", t.retry_wait}};
-  } else {
-    j["tracker"] = {{"type", trackerTypeName(t.type)},
-                    {"sigma_rotation", t.sigma_rotation},
-                    {"sigma_depth", t.sigma_depth},
-                    {"sigma_lateral", t.sigma_lateral}};
-  }
-  j["tolerance"] = {{"position", c.tolerance.position}, {"rotation", c.tolerance.rotation}};
   return j;
 }
 

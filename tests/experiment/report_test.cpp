@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "experiment/provenance.hpp"
+#include "experiment/schema.hpp"
 #include "util/build_info.hpp"
 
 namespace needlebench::experiment {
@@ -261,6 +262,62 @@ TEST(Writers, JsonHoldsEverything) {
   ASSERT_EQ(g["experiment"]["grid"].size(), 1u);
   EXPECT_EQ(g["experiment"]["grid"][0]["key"], "tracker.sigma_rotation");
   EXPECT_EQ(g["experiment"]["grid"][0]["values"][2], "0.07");
+}
+
+// The value at `path` of `j` ("a.b", "conditions[].config" = the first element), or null.
+const nlohmann::json* at(const nlohmann::json& j, const std::string& path) {
+  const nlohmann::json* node = &j;
+  std::size_t start = 0;
+  while (start <= path.size()) {
+    const std::size_t dot = path.find('.', start);
+    std::string part =
+        path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    const bool first = part.size() > 2 && part.compare(part.size() - 2, 2, "[]") == 0;
+    if (first) part.resize(part.size() - 2);
+    if (!node->is_object() || !node->contains(part)) return nullptr;
+    node = &(*node)[part];
+    if (first) {
+      if (!node->is_array() || node->empty()) return nullptr;
+      node = &(*node)[0];
+    }
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return node;
+}
+
+// summary.json holds what the schema says it echoes, under the names it gives: every key of
+// every condition section (planner.max_iterations included, issue 18), with the value the
+// condition has, and every document key at its path.
+TEST(Writers, JsonEchoesEverySchemaKey) {
+  ExperimentConfig config = tableTwoConfig();
+  config.grid = {{"tracker.sigma_rotation", {"0.01", "0.03", "0.07"}}};
+  config.conditions[0].planner.max_iterations = 1234;
+  config.conditions[0].needle.arc_rad = 3.0;
+  const nlohmann::json j =
+      nlohmann::json::parse(jsonSummary(summarize(config, tableTwoRecords(), Metadata{})));
+  const nlohmann::json& echoed = j["conditions"][0]["config"];
+  EXPECT_EQ(echoed["planner"]["max_iterations"], 1234);
+  EXPECT_EQ(echoed["needle"]["arc_rad"], 3.0);  // SI, under the SI name
+  int keys = 0;
+  for (const SectionSpec& spec : conditionSchema()) {
+    ASSERT_TRUE(echoed.contains(spec.name)) << spec.name;
+    for (const KeySpec& k : spec.keys) {
+      if (!k.belongsTo("gaussian")) {
+        EXPECT_FALSE(echoed[spec.name].contains(k.echo)) << k.echo;  // a stereo key
+        continue;
+      }
+      ASSERT_TRUE(echoed[spec.name].contains(k.echo)) << spec.name << "." << k.echo;
+      ++keys;
+    }
+  }
+  EXPECT_GE(keys, 50);
+  for (const SectionSpec& spec : documentSchema()) {
+    for (const KeySpec& k : spec.keys) {
+      if (k.echo.empty()) continue;
+      EXPECT_NE(at(j, k.echo), nullptr) << spec.name << "." << k.key << " -> " << k.echo;
+    }
+  }
 }
 
 TEST(Writers, AtomicWriteReplacesWithoutLeftovers) {

@@ -22,6 +22,9 @@ add_test(NAME it_malformed_yaml
 add_test(NAME it_unknown_key
          COMMAND ${NB_BASH} ${NB_IT_DIR}/bad_experiment.sh unknown_key ${CMAKE_BINARY_DIR}
                  ${NB_EXE})
+add_test(NAME it_utf8_label
+         COMMAND ${NB_BASH} ${NB_IT_DIR}/bad_experiment.sh utf8_label ${CMAKE_BINARY_DIR}
+                 ${NB_EXE} ${CMAKE_SOURCE_DIR})
 add_test(NAME it_plan_without_seed COMMAND ${NB_EXPECT} -m --trial-seed 2 ${NB_EXE} plan)
 
 # (c) The generated scene compiles with MuJoCo's own tool (libmujoco-samples).
@@ -89,6 +92,15 @@ add_test(NAME it_bad_grid_value
          COMMAND ${NB_BASH} ${NB_IT_DIR}/bad_experiment.sh grid_value ${CMAKE_BINARY_DIR}
                  ${NB_EXE})
 
+# (d2) The key reference in experiments/README.md is the schema's (experiment/schema.hpp). It
+# lists the executor types of this binary: the examples' and the Python one included.
+if(NB_EXAMPLES AND NB_PYTHON)
+  add_test(NAME it_schema_doc
+           COMMAND ${NB_BASH} ${NB_IT_DIR}/schema_doc.sh ${NB_EXE}
+                   ${CMAKE_SOURCE_DIR}/experiments/README.md)
+  set(NB_IT_SCHEMA_TESTS it_schema_doc)
+endif()
+
 # (e) Executors chosen by name in YAML: the C++ example, a Python executor in the CLI.
 set(NB_EXECUTORS ${NB_BASH} ${NB_IT_DIR}/executors.sh)
 set(NB_IT_EXECUTOR_TESTS "")
@@ -115,7 +127,8 @@ add_test(NAME results_fingerprints
          COMMAND ${NB_EXE} check-results ${CMAKE_SOURCE_DIR}/results --root ${CMAKE_SOURCE_DIR})
 set_tests_properties(results_fingerprints PROPERTIES LABELS results TIMEOUT 300)
 
-set(NB_IT_TESTS ${NB_IT_EXECUTOR_TESTS} it_render_frame it_bad_camera it_missing_model it_malformed_yaml it_unknown_key
+set(NB_IT_TESTS ${NB_IT_EXECUTOR_TESTS} ${NB_IT_SCHEMA_TESTS} it_render_frame it_bad_camera
+    it_missing_model it_malformed_yaml it_unknown_key it_utf8_label
     it_plan_without_seed it_model_write it_plan_json it_trial_frames it_smoke_reference
     it_shard_parallel_merge it_merge_refusals it_shard_killed_resumed it_plot_grid it_provenance
     it_bad_shard

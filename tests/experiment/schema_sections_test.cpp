@@ -1,0 +1,81 @@
+// schema.cpp through the loader: the tracker section and its type.
+#include "experiment/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "config_fixture.hpp"
+#include "util/error.hpp"
+
+namespace needlebench::experiment {
+namespace {
+
+class SectionsTest : public ConfigTest {};
+
+TEST_F(SectionsTest, StereoTrackerKeysAreReadAndGaussianRowsInheritThemUnused) {
+  const ExperimentConfig c = loadExperiment(
+      write("t.yaml",
+            "name: v\n"
+            "tracker: {type: stereo, width: 320, height: 240, image_noise: 4, blur: 0.8,\n"
+            "          specular: 0.9, shininess: 0.7, hand_eye_rotation: 0.005,\n"
+            "          hand_eye_translation: 0.001, mask_instruments: false, particles: 64,\n"
+            "          lost_below: 0.4, retries: 2, retry_wait: 0.1}\n"
+            "conditions:\n"
+            "  - label: stereo\n"
+            "  - label: gaussian\n"
+            "    tracker: {type: gaussian, sigma_depth: 0.0006}\n"));
+  const TrackerConfig& s = c.conditions[0].tracker;
+  EXPECT_EQ(s.type, TrackerType::kStereo);
+  EXPECT_EQ(s.width, 320);
+  EXPECT_EQ(s.height, 240);
+  EXPECT_DOUBLE_EQ(s.image_noise, 4.0);
+  EXPECT_DOUBLE_EQ(s.blur, 0.8);
+  ASSERT_TRUE(s.specular.has_value());
+  EXPECT_DOUBLE_EQ(*s.specular, 0.9);
+  EXPECT_DOUBLE_EQ(s.shininess, 0.7);
+  EXPECT_DOUBLE_EQ(s.hand_eye_rotation, 0.005);
+  EXPECT_DOUBLE_EQ(s.hand_eye_translation, 0.001);
+  EXPECT_FALSE(s.mask_instruments);
+  EXPECT_EQ(s.particles, 64);
+  EXPECT_DOUBLE_EQ(s.lost_below, 0.4);
+  EXPECT_EQ(s.retries, 2);
+  EXPECT_DOUBLE_EQ(s.retry_wait, 0.1);
+  const TrackerConfig& g = c.conditions[1].tracker;
+  EXPECT_EQ(g.type, TrackerType::kGaussian);
+  EXPECT_DOUBLE_EQ(g.sigma_depth, 0.0006);
+  EXPECT_EQ(g.width, 320);  // inherited, unused by the Gaussian tracker
+}
+
+TEST_F(SectionsTest, TrackerDefaultsToTodaysGaussianTracker) {
+  const ExperimentConfig c = loadExperiment(write("d.yaml", "name: d\nconditions: [{label: a}]\n"));
+  const TrackerConfig& t = c.conditions[0].tracker;
+  EXPECT_EQ(t.type, TrackerType::kGaussian);
+  EXPECT_FALSE(t.specular.has_value());
+  EXPECT_EQ(t.width, 640);
+  EXPECT_EQ(t.height, 480);
+  EXPECT_EQ(std::string(trackerTypeName(t.type)), "gaussian");
+}
+
+TEST_F(SectionsTest, BadTrackerKeysNameFileLineColumnAndKey) {
+  std::string m =
+      errorOf("name: t\ntracker: {type: stereo, sigma_depth: 0.001}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find(":2:38: key 'tracker.sigma_depth': not a key of the stereo tracker"),
+            std::string::npos)
+      << m;
+  m = errorOf("name: t\nconditions:\n  - label: a\n    tracker: {type: gaussian, blur: 1}\n");
+  EXPECT_NE(m.find("key 'conditions[0].tracker.blur': not a key of the gaussian tracker"),
+            std::string::npos)
+      << m;
+  m = errorOf("name: t\ntracker: {type: sterio}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'tracker.type': expected one of gaussian, stereo, got 'sterio'"),
+            std::string::npos)
+      << m;
+  m = errorOf("name: t\ntracker: {width: 2000}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'tracker.width': must be in [64, 1280], got 2000"), std::string::npos) << m;
+  m = errorOf("name: t\ntracker: {hand_eye_rotation: -0.1}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'tracker.hand_eye_rotation'"), std::string::npos) << m;
+}
+
+}  // namespace
+}  // namespace needlebench::experiment
