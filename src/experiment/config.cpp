@@ -125,6 +125,10 @@ ExperimentConfig parseExperimentNode(const std::string& file, const std::string&
                            ": expected a mapping with 'name' and 'conditions', got " +
                            describe(root));
   }
+  if (invalidUtf8At(file)) {
+    // The summaries (JSON) name the file they came from.
+    throw util::InputError(file + ": the file name is not valid UTF-8");
+  }
   const Section top(file, root, "", documentKeys(""));
   ExperimentConfig config;
   config.source = file;

@@ -170,6 +170,8 @@ struct EchoedSection {
   std::vector<std::pair<std::string, SchemaValue>> values;
 };
 std::vector<EchoedSection> echoCondition(const ConditionSettings& c);
+// An executor parameter's value as a SchemaValue.
+SchemaValue schemaValue(const execution::ParameterValue& v);
 
 // The key reference of experiments/README.md (a Markdown table), for the executor types of
 // `registry` (schema_markdown.cpp).

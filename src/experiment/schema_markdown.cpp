@@ -45,8 +45,8 @@ std::string defaultOf(const KeySpec& k) {
   return "";
 }
 
-std::string keyCell(const KeySpec& k, const std::string& prefix) {
-  std::string text = prefix + code(k.key);
+std::string keyCell(const KeySpec& k) {
+  std::string text = code(k.key);
   if (k.required) text += " **required**";
   return text;
 }
@@ -66,8 +66,7 @@ std::string variantsText(const KeySpec& k) {
 
 std::string parameterDefault(const execution::ParameterSpec& p) {
   if (!p.default_value) return "";
-  return fileValue(std::visit([](const auto& x) -> SchemaValue { return x; }, *p.default_value),
-                   1.0);
+  return fileValue(schemaValue(*p.default_value), 1.0);
 }
 
 const char* parameterType(const execution::ParameterSpec& p) {
@@ -102,8 +101,8 @@ void documentRows(std::ostringstream& out, const std::string& name,
                              : "partial overrides of the experiment level, same keys and checks"});
     }
     const KeySpec& k = spec.keys[i];
-    row(out, {keyCell(k, ""), keyTypeName(k.type), defaultOf(k), k.unit, k.allowedText(),
-              code(k.echo), k.doc});
+    row(out, {keyCell(k), keyTypeName(k.type), defaultOf(k), k.unit, k.allowedText(), code(k.echo),
+              k.doc});
   }
 }
 
@@ -121,7 +120,7 @@ std::string schemaMarkdown(const execution::ExecutorRegistry& registry) {
     for (const KeySpec& k : spec.keys) {
       std::string allowed = k.allowedText();
       if (spec.registry_keys && k.key == spec.discriminator) allowed = joined(registry.names());
-      row(out, {keyCell(k, ""), keyTypeName(k.type), defaultOf(k), k.unit, allowed, code(k.echo),
+      row(out, {keyCell(k), keyTypeName(k.type), defaultOf(k), k.unit, allowed, code(k.echo),
                 variantsText(k) + k.doc});
     }
     if (!spec.registry_keys) continue;
@@ -139,7 +138,7 @@ std::string schemaMarkdown(const execution::ExecutorRegistry& registry) {
         KeySpec k;
         k.key = p.name;
         k.required = !p.default_value.has_value();
-        row(out, {keyCell(k, ""), parameterType(p), parameterDefault(p), "", p.rangeText(),
+        row(out, {keyCell(k), parameterType(p), parameterDefault(p), "", p.rangeText(),
                   code(p.name), (all ? "" : joined(takers) + " only: ") + p.doc});
       }
     }

@@ -75,6 +75,16 @@ TEST_F(ExperimentListTest, TextLoadsLikeTheFileAndKeepsItsContent) {
             "name: a\nconditions: [{label: x}]\n");
 }
 
+TEST_F(ExperimentListTest, AFileNameThatIsNotUtf8IsRefused) {
+  const std::string path = write("bad\xB1.yaml", "name: a\nconditions: [{label: x}]\n");
+  try {
+    loadExperimentList(path);
+    FAIL();
+  } catch (const util::InputError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": the file name is not valid UTF-8");
+  }
+}
+
 TEST(ShippedExperiments, EveryFileLoads) {
   const fs::path dir = sourceDir() / "experiments";
   int files = 0;
