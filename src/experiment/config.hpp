@@ -2,8 +2,8 @@
 // entry points. Nothing here runs a trial.
 //
 // The keys of an experiment file, with their types, units, defaults and ranges, are described
-// once, in the schema (experiment/schema.hpp, the table in schema.cpp); experiments/README.md
-// shows it (`needlebench schema --markdown`). Units in the file are those named by the key
+// once, in the schema (experiment/schema.hpp, the table in schema_table.cpp);
+// experiments/README.md shows it (`needlebench schema --markdown`). Units in the file are those named by the key
 // (deg, mm) or SI; the loader converts to SI (rad, m) and the structs below hold SI values only.
 // Their fields' initialisers are the defaults of the keys.
 //

@@ -1,6 +1,6 @@
 // The schema of experiment files: one table of key descriptors, the only list of the keys.
 //
-// Contract. Every key an experiment file may hold is described once, here (schema.cpp), by a
+// Contract. Every key an experiment file may hold is described once, in schema_table.cpp, by a
 // KeySpec: its section and name, type, unit, default, allowed values, one line of
 // documentation and the name under which summary.json echoes it. The table drives
 //   - the strict reader: which keys a mapping may hold (unknown key: exit 2, file:line:col and
@@ -14,11 +14,11 @@
 //
 // Adding a key to a section a condition may override (needle, grasp, ..., tracker):
 //   1. add the field, with its default, to the section's struct in config.hpp;
-//   2. add one line to that section's table in schema.cpp (conditionSchema()), e.g.
+//   2. add one line to that section's function in schema_table.cpp (conditionSchema()), e.g.
 //        k.number("shininess", &TrackerConfig::shininess, "", Range::closed(0, 1), "doc")
 //            .only({"stereo"});
 //      `.only({...})` restricts a key to some values of the section's discriminator
-//      (tracker.type); `.scale(f)` and `.echoAs("name_si")` convert a file unit (deg, mm) to the
+//      (tracker.type); `.scaled(f)` and `.echoAs("name_si")` convert a file unit (deg, mm) to the
 //      SI unit the struct holds; `.defaultText()`/`.rangeText()` document what the value cannot;
 //   3. run `needlebench schema --markdown` into experiments/README.md between the markers
 //      (scripts/update_schema_doc does it), and use the field where it has its effect.
