@@ -15,7 +15,7 @@ using geometry::Pose;
 using geometry::Vec3;
 
 // Reports the needle shifted by `offset` for the first `wrong` observations, then the truth.
-class FlakyTracker : public execution::NeedleTracker {
+class FlakyTracker : public vision::NeedleTracker {
  public:
   Pose observe(const sim::World& world) override {
     Pose p = world.needlePose();

@@ -56,7 +56,7 @@ experiment::TrialObserver FrameRecorder::observer() {
   o.on_segment = [this](int state_index, const planning::HybridState& target) {
     onSegment(state_index, target);
   };
-  o.on_observation = [this](const execution::NeedleObservation& obs) { onObservation(obs); };
+  o.on_observation = [this](const vision::NeedleObservation& obs) { onObservation(obs); };
   return o;
 }
 
@@ -100,7 +100,7 @@ void FrameRecorder::onSegment(int state_index, const planning::HybridState& targ
   }
 }
 
-void FrameRecorder::onObservation(const execution::NeedleObservation& observation) {
+void FrameRecorder::onObservation(const vision::NeedleObservation& observation) {
   estimate_ = observation;
 }
 

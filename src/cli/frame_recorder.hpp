@@ -40,7 +40,7 @@ class FrameRecorder {
   void onStep(const sim::World& world);
   void onPlan(const planning::HybridPath& path, const sim::SceneSpec& spec);
   void onSegment(int state_index, const planning::HybridState& target);
-  void onObservation(const execution::NeedleObservation& observation);
+  void onObservation(const vision::NeedleObservation& observation);
   void ensureRenderer(const mjModel* m);
   std::string framePath(int frame) const;
 
@@ -56,7 +56,7 @@ class FrameRecorder {
   int state_ = 0;                      // state the current segment works toward
   std::vector<geometry::Pose> ghost_;  // planned segment poses of that state, world frame
   // The tracker's last report, drawn as a contour until the next one.
-  std::optional<execution::NeedleObservation> estimate_;
+  std::optional<vision::NeedleObservation> estimate_;
 
   // Declared in this order so the renderer (GL objects) goes before its context.
   std::unique_ptr<render::OffscreenContext> context_;

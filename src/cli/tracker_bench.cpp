@@ -20,7 +20,6 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "execution/stereo_tracker.hpp"
 #include "experiment/config.hpp"
 #include "experiment/tracker_factory.hpp"
 #include "experiment/trial.hpp"
@@ -28,9 +27,7 @@
 #include "motion/handoff.hpp"
 #include "planning/planner.hpp"
 #include "render/image_io.hpp"
-#include "render/needle_fit.hpp"
 #include "render/needle_overlay.hpp"
-#include "render/needle_segmentation.hpp"
 #include "render/offscreen_context.hpp"
 #include "render/render_rig.hpp"
 #include "render/renderer.hpp"
@@ -38,6 +35,9 @@
 #include "util/error.hpp"
 #include "util/seed.hpp"
 #include "util/timing.hpp"
+#include "vision/needle_fit.hpp"
+#include "vision/needle_segmentation.hpp"
+#include "vision/stereo_tracker.hpp"
 
 namespace needlebench::cli {
 namespace {
@@ -68,9 +68,9 @@ double quantile(std::vector<double> v, double q) {
 // behind anything (the truth renderer's depth) and clear of the tracker's instrument mask; the
 // smaller of the two views.
 double visibleFraction(render::Renderer& truth_renderer, sim::World& world,
-                       const execution::StereoObservationDetail& d,
-                       const geometry::NeedleShape& shape, const Pose& truth) {
-  const render::NeedleModelPoints model = render::sampleNeedle(shape, 48, 0);
+                       const vision::StereoObservationDetail& d, const geometry::NeedleShape& shape,
+                       const Pose& truth) {
+  const vision::NeedleModelPoints model = vision::sampleNeedle(shape, 48, 0);
   double worst = 1.0;
   for (std::size_t v = 0; v < 2; ++v) {
     const int camera = world.index().camera[v];
@@ -98,7 +98,7 @@ double visibleFraction(render::Renderer& truth_renderer, sim::World& world,
 cv::Rect needleBox(const render::PinholeCamera& camera, const geometry::NeedleShape& shape,
                    const Pose& needle, int margin) {
   std::vector<cv::Point> points;
-  for (const Vec3& p : render::sampleNeedle(shape, 24, 0).wire) {
+  for (const Vec3& p : vision::sampleNeedle(shape, 24, 0).wire) {
     const auto uv = camera.project(needle * p);
     if (uv) points.emplace_back(static_cast<int>(uv->x()), static_cast<int>(uv->y()));
   }
@@ -113,7 +113,7 @@ cv::Rect needleBox(const render::PinholeCamera& camera, const geometry::NeedleSh
 // Per view: the frame with the prior (orange), the truth (green) and the estimate (magenta),
 // and the masks (wire white, tip blue, instruments grey); each cropped around the needle and
 // enlarged 3x, side by side.
-void dumpObservation(const std::string& dir, int index, const execution::StereoObservationDetail& d,
+void dumpObservation(const std::string& dir, int index, const vision::StereoObservationDetail& d,
                      const geometry::NeedleShape& shape, const Pose& truth, const Pose& estimate,
                      const Pose& prior) {
   constexpr int kZoom = 3;
@@ -210,7 +210,7 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
   // One rig (GL context, renderer) for all; a tracker per pose, seeded as a trial's, so that
   // each pose gets its own calibration error.
   const auto rig = std::make_shared<render::RenderRig>();
-  const execution::StereoTrackerSettings settings =
+  const vision::StereoTrackerSettings settings =
       experiment::stereoTrackerSettingsFor(tracker_config);
   std::fprintf(stderr, "needlebench bench: stereo tracker on %d random held-needle poses...\n",
                o.poses);
@@ -222,13 +222,13 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
   std::vector<Sample> held, clear;
   int placed = 0;
   double first_s = 0.0;
-  const auto observe = [&](const Pose& truth, const execution::TrackingHint& hint,
+  const auto observe = [&](const Pose& truth, const vision::TrackingHint& hint,
                            std::vector<Sample>& out, const Pose& prior, std::uint64_t seed) {
     util::Rng tracker_rng = util::makeStream(seed, "tracker");
-    execution::StereoTracker tracker(settings, shape, tracker_rng, rig);
+    vision::StereoTracker tracker(settings, shape, tracker_rng, rig);
     const double cpu0 = util::processCpuSeconds();
     const auto t0 = util::WallClock::now();
-    const execution::NeedleObservation obs = tracker.track(world, hint);
+    const vision::NeedleObservation obs = tracker.track(world, hint);
     const double wall = util::secondsSince(t0);
     const double cpu = util::processCpuSeconds() - cpu0;
     if (first_s == 0.0) {
@@ -236,7 +236,7 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
       first_s = wall;
       return;
     }
-    const execution::StereoObservationDetail& d = tracker.lastDetail();
+    const vision::StereoObservationDetail& d = tracker.lastDetail();
     Sample s;
     const Vec3 axis = -d.believed_cameras[0].world_T_camera.linear().col(2);
     const Vec3 error = obs.needle.translation() - truth.translation();
@@ -273,7 +273,7 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
     const Pose grasp_frame = truth * geometry::arcFrame(shape, g.arc_angle);
     const Pose prior = uncertainty::applyPerturbation(
         truth, uncertainty::drawPerturbation(prior_spec, grasp_frame, prior_rng));
-    execution::TrackingHint hint;
+    vision::TrackingHint hint;
     hint.prior = prior;
     hint.holding_arm = problem->start.arm;
     observe(truth, hint, held, prior, seed);

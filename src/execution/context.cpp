@@ -43,9 +43,9 @@ ExecutionContext::~ExecutionContext() {
   if (extra_grasp_set_) wiring_.validity.setExtraGrasp(std::nullopt);
 }
 
-NeedleObservation ExecutionContext::look(int holding_arm, std::optional<int> planned_grasp,
-                                         int* attempts) {
-  TrackingHint hint;
+vision::NeedleObservation ExecutionContext::look(int holding_arm, std::optional<int> planned_grasp,
+                                                 int* attempts) {
+  vision::TrackingHint hint;
   if (holding_arm >= 0) {
     const geometry::Pose believed_tip =
         wiring_.setup.base[static_cast<std::size_t>(holding_arm)] *
@@ -77,7 +77,7 @@ geometry::Pose ExecutionContext::estimateNeedle() {
 Observation ExecutionContext::observe(int arm, std::optional<int> planned_grasp) {
   Observation o;
   o.arm = arm;
-  const NeedleObservation seen = look(arm, planned_grasp, &o.attempts);
+  const vision::NeedleObservation seen = look(arm, planned_grasp, &o.attempts);
   o.q = wiring_.world.armJoints(arm);
   o.needle = seen.needle;
   o.confidence = seen.confidence;

@@ -27,7 +27,6 @@
 #include <string>
 #include <vector>
 
-#include "execution/tracker.hpp"
 #include "grasp/closure.hpp"
 #include "grasp/grasp_set.hpp"
 #include "motion/handoff.hpp"
@@ -36,6 +35,7 @@
 #include "planning/planner.hpp"
 #include "uncertainty/perturbation.hpp"
 #include "util/seed.hpp"
+#include "vision/tracker.hpp"
 
 namespace needlebench::execution {
 
@@ -210,6 +210,13 @@ struct PrivilegedAccess : std::logic_error {
   using std::logic_error::logic_error;
 };
 
+// What to do when a track is lost: re-observe `retries` more times, `wait_steps` physics steps
+// apart (the world keeps stepping in between).
+struct RetryPolicy {
+  int retries = 3;       // re-observations after the first lost one
+  int wait_steps = 100;  // physics steps between observations
+};
+
 // The trial's side of an execution: everything the context hands out or drives. Built by the
 // trial (experiment/trial.cpp) or a test; executors never see it.
 struct ExecutionWiring {
@@ -219,7 +226,7 @@ struct ExecutionWiring {
   const grasp::ClosureSettings& closure;
   HoldWatch& watch;
   motion::SceneValidity& validity;
-  NeedleTracker& tracker;
+  vision::NeedleTracker& tracker;
   PerturbationInjector& perturbation;
   EventLog& log;
   planning::PlannerConfig planner;   // for replanning
@@ -229,7 +236,7 @@ struct ExecutionWiring {
   // Lost-track handling of every observation (the Gaussian tracker is never lost).
   RetryPolicy tracking_retry{};
   // Told every observation the executor makes (frame dumps draw the estimate).
-  std::function<void(const NeedleObservation&)> on_observation;
+  std::function<void(const vision::NeedleObservation&)> on_observation;
   // The condition asked for the truth by name (`executor: {privileged: true}`): the context's
   // privileged calls answer instead of throwing PrivilegedAccess.
   bool privileged = false;
@@ -389,7 +396,7 @@ class ExecutionContext {
  private:
   void requirePrivilege(const char* call) const;
   // One observation through the tracker with its retries (TrackingLost when all were lost).
-  NeedleObservation look(int holding_arm, std::optional<int> planned_grasp, int* attempts);
+  vision::NeedleObservation look(int holding_arm, std::optional<int> planned_grasp, int* attempts);
   // After a slip or drop: the recorded status, the event's detail in result.detail.
   ExecutionStatus refuse(ExecutionResult& result) const;
   // The release record of handoff `r` (closure held or missed), told how it ended and whether a

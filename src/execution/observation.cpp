@@ -4,8 +4,8 @@
 
 namespace needlebench::execution {
 
-RetriedObservation observeWithRetries(NeedleTracker& tracker, const sim::World& world,
-                                      const TrackingHint& hint, const RetryPolicy& policy,
+RetriedObservation observeWithRetries(vision::NeedleTracker& tracker, const sim::World& world,
+                                      const vision::TrackingHint& hint, const RetryPolicy& policy,
                                       const WaitSteps& wait, EventLog* log) {
   if (policy.retries < 0 || policy.wait_steps < 0) {
     throw std::invalid_argument("RetryPolicy: retries and wait_steps must be >= 0");

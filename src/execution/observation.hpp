@@ -9,13 +9,13 @@
 #include <string>
 
 #include "execution/executor.hpp"
-#include "execution/tracker.hpp"
+#include "vision/tracker.hpp"
 
 namespace needlebench::execution {
 
 struct RetriedObservation {
-  NeedleObservation observation;  // the last one; observation.lost: every attempt was lost
-  int attempts = 1;               // observations made
+  vision::NeedleObservation observation;  // the last one; observation.lost: every attempt was lost
+  int attempts = 1;                       // observations made
 };
 
 // Advances the world by the given number of physics steps (e.g. sim::World::step).
@@ -23,8 +23,8 @@ using WaitSteps = std::function<void(int steps)>;
 
 // Observes; while lost and retries remain, logs the loss (when `log` is given), waits and
 // observes again. The hint is passed on unchanged.
-RetriedObservation observeWithRetries(NeedleTracker& tracker, const sim::World& world,
-                                      const TrackingHint& hint, const RetryPolicy& policy,
+RetriedObservation observeWithRetries(vision::NeedleTracker& tracker, const sim::World& world,
+                                      const vision::TrackingHint& hint, const RetryPolicy& policy,
                                       const WaitSteps& wait, EventLog* log = nullptr);
 
 // "needle tracking lost after 4 observations: <the tracker's reason>", for the failure detail.

@@ -267,7 +267,7 @@ const char* trackerTypeName(TrackerType type);  // "gaussian", "stereo"
 
 struct TrackerConfig {
   // gaussian: the truth plus noise (the paper's tracker); stereo: renders the endoscope pair and
-  // fits the needle to the images (execution::StereoTracker).
+  // fits the needle to the images (vision::StereoTracker).
   TrackerType type = TrackerType::kGaussian;
   // type gaussian only.
   double sigma_rotation = 0;  // rad, Gaussian angle about a random axis

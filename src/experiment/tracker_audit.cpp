@@ -6,21 +6,21 @@
 
 namespace needlebench::experiment {
 
-AuditedTracker::AuditedTracker(execution::NeedleTracker& inner, const geometry::Vec3& viewing_axis)
+AuditedTracker::AuditedTracker(vision::NeedleTracker& inner, const geometry::Vec3& viewing_axis)
     : inner_(inner), axis_(viewing_axis.normalized()) {}
 
 geometry::Pose AuditedTracker::observe(const sim::World& world) {
-  return track(world, execution::TrackingHint{}).needle;
+  return track(world, vision::TrackingHint{}).needle;
 }
 
-execution::NeedleObservation AuditedTracker::track(const sim::World& world,
-                                                   const execution::TrackingHint& hint) {
-  const execution::NeedleObservation o = inner_.track(world, hint);
+vision::NeedleObservation AuditedTracker::track(const sim::World& world,
+                                                const vision::TrackingHint& hint) {
+  const vision::NeedleObservation o = inner_.track(world, hint);
   record(world, o);
   return o;
 }
 
-void AuditedTracker::record(const sim::World& world, const execution::NeedleObservation& o) {
+void AuditedTracker::record(const sim::World& world, const vision::NeedleObservation& o) {
   ++sums_.observations;
   if (o.lost) {
     ++sums_.lost;

@@ -2,8 +2,8 @@
 // measurement of the tracker in the loop (the executor never sees it).
 #pragma once
 
-#include "execution/tracker.hpp"
 #include "geometry/pose.hpp"
+#include "vision/tracker.hpp"
 
 namespace needlebench::experiment {
 
@@ -18,19 +18,19 @@ struct TrackingAudit {
 };
 
 // Forwards to `inner` and records each report against world.needlePose().
-class AuditedTracker : public execution::NeedleTracker {
+class AuditedTracker : public vision::NeedleTracker {
  public:
   // `viewing_axis`: the true endoscope's axis in the world frame (unit).
-  AuditedTracker(execution::NeedleTracker& inner, const geometry::Vec3& viewing_axis);
+  AuditedTracker(vision::NeedleTracker& inner, const geometry::Vec3& viewing_axis);
   geometry::Pose observe(const sim::World& world) override;
-  execution::NeedleObservation track(const sim::World& world,
-                                     const execution::TrackingHint& hint) override;
+  vision::NeedleObservation track(const sim::World& world,
+                                  const vision::TrackingHint& hint) override;
   // The means so far.
   TrackingAudit audit() const;
 
  private:
-  void record(const sim::World& world, const execution::NeedleObservation& o);
-  execution::NeedleTracker& inner_;
+  void record(const sim::World& world, const vision::NeedleObservation& o);
+  vision::NeedleTracker& inner_;
   geometry::Vec3 axis_;
   TrackingAudit sums_;
 };

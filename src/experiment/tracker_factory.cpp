@@ -4,8 +4,8 @@
 
 namespace needlebench::experiment {
 
-execution::StereoTrackerSettings stereoTrackerSettingsFor(const TrackerConfig& config) {
-  execution::StereoTrackerSettings s;
+vision::StereoTrackerSettings stereoTrackerSettingsFor(const TrackerConfig& config) {
+  vision::StereoTrackerSettings s;
   s.width = config.width;
   s.height = config.height;
   s.effects.noise_sigma = config.image_noise;
@@ -22,16 +22,16 @@ execution::StereoTrackerSettings stereoTrackerSettingsFor(const TrackerConfig& c
   return s;
 }
 
-std::unique_ptr<execution::NeedleTracker> makeTracker(const TrackerConfig& config,
-                                                      const sim::SceneSpec& scene, util::Rng& rng,
-                                                      std::shared_ptr<render::RenderRig> rig) {
+std::unique_ptr<vision::NeedleTracker> makeTracker(const TrackerConfig& config,
+                                                   const sim::SceneSpec& scene, util::Rng& rng,
+                                                   std::shared_ptr<render::RenderRig> rig) {
   if (config.type == TrackerType::kStereo) {
-    return std::make_unique<execution::StereoTracker>(stereoTrackerSettingsFor(config),
-                                                      scene.needle.shape, rng, std::move(rig));
+    return std::make_unique<vision::StereoTracker>(stereoTrackerSettingsFor(config),
+                                                   scene.needle.shape, rng, std::move(rig));
   }
   const uncertainty::TrackingNoiseSpec noise{config.sigma_rotation, config.sigma_depth,
                                              config.sigma_lateral};
-  return std::make_unique<execution::NoisyTracker>(noise, sim::endoscopeCameraPose(scene, 0), rng);
+  return std::make_unique<vision::NoisyTracker>(noise, sim::endoscopeCameraPose(scene, 0), rng);
 }
 
 execution::RetryPolicy retryPolicyFor(const TrackerConfig& config, double timestep) {

@@ -5,25 +5,25 @@
 #include <memory>
 
 #include "execution/observation.hpp"
-#include "execution/stereo_tracker.hpp"
-#include "execution/tracker.hpp"
 #include "experiment/config.hpp"
 #include "render/render_rig.hpp"
 #include "sim/scene.hpp"
 #include "util/seed.hpp"
+#include "vision/stereo_tracker.hpp"
+#include "vision/tracker.hpp"
 
 namespace needlebench::experiment {
 
-// gaussian: execution::NoisyTracker along endo_left's axes (what trials use today); stereo:
-// execution::StereoTracker, rendering through `rig` when given (the worker's, so that its GL
+// gaussian: vision::NoisyTracker along endo_left's axes (what trials use today); stereo:
+// vision::StereoTracker, rendering through `rig` when given (the worker's, so that its GL
 // context is made once per worker rather than once per trial; ~0.5 s), else its own. The
 // tracker keeps a reference to `rng`, which must outlive it.
-std::unique_ptr<execution::NeedleTracker> makeTracker(
+std::unique_ptr<vision::NeedleTracker> makeTracker(
     const TrackerConfig& config, const sim::SceneSpec& scene, util::Rng& rng,
     std::shared_ptr<render::RenderRig> rig = nullptr);
 
 // The stereo tracker's settings from the configuration (the rest at their defaults).
-execution::StereoTrackerSettings stereoTrackerSettingsFor(const TrackerConfig& config);
+vision::StereoTrackerSettings stereoTrackerSettingsFor(const TrackerConfig& config);
 
 // Lost-track handling: `retries` re-observations, `retry_wait` seconds apart (in steps of
 // `timestep`). The Gaussian tracker is never lost, so for it this never waits.

@@ -35,7 +35,7 @@ struct TrialObserver {
   std::function<void(const planning::HybridPath&, const sim::SceneSpec&)> on_plan;
   std::function<void(int state_index, const planning::HybridState& target)> on_segment;
   // Each observation the executor makes through the tracker (e.g. to draw its estimate).
-  std::function<void(const execution::NeedleObservation&)> on_observation;
+  std::function<void(const vision::NeedleObservation&)> on_observation;
 };
 
 sim::SceneSpec sceneSpecFor(const ResolvedCondition& c);
@@ -147,7 +147,7 @@ class TrialSession {
   grasp::ClosureSettings closure_;
   execution::EventLog log_;
   std::unique_ptr<execution::PerturbationInjector> injector_;
-  std::unique_ptr<execution::NeedleTracker> tracker_;
+  std::unique_ptr<vision::NeedleTracker> tracker_;
   std::unique_ptr<AuditedTracker> audited_;  // tracker_ as the executor sees it, audited
   std::unique_ptr<execution::HoldWatch> watch_;
   std::unique_ptr<execution::ExecutionContext> context_;

@@ -54,7 +54,7 @@ static_assert(
 static_assert(!std::is_base_of_v<sim::World, motion::ArmSetup>);
 
 struct Firewall : SceneBench {
-  struct Truth : NeedleTracker {
+  struct Truth : vision::NeedleTracker {
     geometry::Pose observe(const sim::World& w) override { return w.needlePose(); }
   } truth;
   util::Rng rng{1};

@@ -1,5 +1,5 @@
 // The injected perturbation applied in the physics in both holds, the park checked against the
-// perturbed needle, the tracker, and the physical snap that calibration error causes at a release.
+// perturbed needle, and the physical snap that calibration error causes at a release.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -275,8 +275,8 @@ TEST(ParkCheck, AParkThroughTheObservedNeedleIsReplanned) {
   const int giving = t.arm;  // parked, free: it plays the arm that just let go
   util::Rng rng(1);
   PerturbationInjector injector(uncertainty::PerturbationSpec{}, PerturbationMode::kInjected, rng);
-  NoisyTracker tracker(uncertainty::TrackingNoiseSpec{},
-                       sim::endoscopeCameraPose(b.scene->spec(), 0), rng);
+  vision::NoisyTracker tracker(uncertainty::TrackingNoiseSpec{},
+                               sim::endoscopeCameraPose(b.scene->spec(), 0), rng);
   EventLog log;
   HoldWatch watch(b.closure, grasp::SlipTolerance{}, b.grasps);
   ExecutionContext ctx{b.wiring(watch, tracker, injector, log), ExecutorParams{}};
@@ -292,28 +292,6 @@ TEST(ParkCheck, AParkThroughTheObservedNeedleIsReplanned) {
                 .maxCoeff(),
             1e-12);
   EXPECT_EQ(recheckPark(ctx, giving, plan), ParkCheck::kClear);
-}
-
-TEST(NoisyTracker, NoiselessReportsTheTruthAndDepthNoiseIsAlongTheCameraAxis) {
-  Bench b;
-  const auto [s, t] = b.handoffSituation(2);
-  b.place(s);
-  const Pose camera = sim::endoscopeCameraPose(b.scene->spec(), 0);
-  util::Rng rng(99);
-  NoisyTracker exact(uncertainty::TrackingNoiseSpec{}, camera, rng);
-  EXPECT_EQ(exact.observe(b.world).matrix(), b.world.needlePose().matrix());
-  NoisyTracker noisy(uncertainty::TrackingNoiseSpec{0.0, 0.002, 0.0}, camera, rng);
-  const Vec3 depth_axis = -camera.linear().col(2);
-  double sum2 = 0.0, lateral2 = 0.0;
-  const int n = 10000;
-  for (int i = 0; i < n; ++i) {
-    const Vec3 d = noisy.observe(b.world).translation() - b.world.needlePose().translation();
-    sum2 += std::pow(d.dot(depth_axis), 2);
-    lateral2 += (d - d.dot(depth_axis) * depth_axis).squaredNorm();
-  }
-  // Sample sd within 4 sigma of its sampling distribution (sd of s/sigma ~ 1/sqrt(2n)).
-  EXPECT_NEAR(std::sqrt(sum2 / n) / 0.002, 1.0, 4.0 / std::sqrt(2.0 * n));
-  EXPECT_LT(lateral2, 1e-20);
 }
 
 // The needle stores what two grasps disagree about. With exact arms, a release moves the needle

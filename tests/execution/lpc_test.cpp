@@ -15,7 +15,7 @@ using geometry::Pose;
 using geometry::Vec3;
 
 // Reports the true needle pose shifted by a fixed offset: a constructed tracking error.
-class OffsetTracker : public NeedleTracker {
+class OffsetTracker : public vision::NeedleTracker {
  public:
   Pose observe(const sim::World& world) override {
     Pose p = world.needlePose();
@@ -26,13 +26,14 @@ class OffsetTracker : public NeedleTracker {
 };
 
 // Never finds the needle.
-class BlindTracker : public NeedleTracker {
+class BlindTracker : public vision::NeedleTracker {
  public:
   Pose observe(const sim::World& world) override { return world.needlePose(); }
-  NeedleObservation track(const sim::World& world, const TrackingHint& hint) override {
+  vision::NeedleObservation track(const sim::World& world,
+                                  const vision::TrackingHint& hint) override {
     ++calls;
     prior = hint.prior;
-    NeedleObservation o;
+    vision::NeedleObservation o;
     o.needle = observe(world);
     o.lost = true;
     o.why = "needle not seen";

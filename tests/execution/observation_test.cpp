@@ -6,21 +6,21 @@
 
 #include <gtest/gtest.h>
 
-#include "execution/tracker.hpp"
 #include "sim/world.hpp"
+#include "vision/tracker.hpp"
 
 namespace needlebench::execution {
 namespace {
 
 // Lost for its first `lost_for` observations, then found; counts what it was asked.
-class FlakyTracker : public NeedleTracker {
+class FlakyTracker : public vision::NeedleTracker {
  public:
   explicit FlakyTracker(int lost_for) : lost_for_(lost_for) {}
   geometry::Pose observe(const sim::World&) override { return geometry::Pose::Identity(); }
-  NeedleObservation track(const sim::World&, const TrackingHint& hint) override {
+  vision::NeedleObservation track(const sim::World&, const vision::TrackingHint& hint) override {
     ++calls;
     last_hint_arm = hint.holding_arm;
-    NeedleObservation o;
+    vision::NeedleObservation o;
     o.lost = calls <= lost_for_;
     o.confidence = o.lost ? 0.1 : 0.9;
     o.why = "needle not seen in endo_left";
@@ -50,7 +50,7 @@ struct RetryBench {
 TEST(ObserveWithRetries, WaitsAndLooksAgainUntilTheNeedleIsFound) {
   RetryBench b;
   FlakyTracker tracker(2);
-  TrackingHint hint;
+  vision::TrackingHint hint;
   hint.holding_arm = 1;
   const RetriedObservation r =
       observeWithRetries(tracker, b.world, hint, RetryPolicy{3, 40}, b.wait, &b.log);
@@ -68,8 +68,8 @@ TEST(ObserveWithRetries, WaitsAndLooksAgainUntilTheNeedleIsFound) {
 TEST(ObserveWithRetries, GivesUpAfterTheRetriesWithTheTrackersReason) {
   RetryBench b;
   FlakyTracker tracker(100);
-  const RetriedObservation r =
-      observeWithRetries(tracker, b.world, TrackingHint{}, RetryPolicy{3, 10}, b.wait, &b.log);
+  const RetriedObservation r = observeWithRetries(tracker, b.world, vision::TrackingHint{},
+                                                  RetryPolicy{3, 10}, b.wait, &b.log);
   EXPECT_TRUE(r.observation.lost);
   EXPECT_EQ(r.attempts, 4);
   EXPECT_EQ(b.waits, 3);
@@ -78,13 +78,14 @@ TEST(ObserveWithRetries, GivesUpAfterTheRetriesWithTheTrackersReason) {
   // No retries: one look, no wait.
   FlakyTracker once(100);
   const RetriedObservation r0 =
-      observeWithRetries(once, b.world, TrackingHint{}, RetryPolicy{0, 10}, b.wait);
+      observeWithRetries(once, b.world, vision::TrackingHint{}, RetryPolicy{0, 10}, b.wait);
   EXPECT_EQ(r0.attempts, 1);
   EXPECT_EQ(b.waits, 3);
   EXPECT_EQ(lostTrackReason(r0),
             "needle tracking lost after 1 observation: needle not seen in endo_left");
-  EXPECT_THROW(observeWithRetries(once, b.world, TrackingHint{}, RetryPolicy{-1, 10}, b.wait),
-               std::invalid_argument);
+  EXPECT_THROW(
+      observeWithRetries(once, b.world, vision::TrackingHint{}, RetryPolicy{-1, 10}, b.wait),
+      std::invalid_argument);
 }
 
 TEST(ObserveWithRetries, TheGaussianTrackerIsNeverLost) {
@@ -92,10 +93,10 @@ TEST(ObserveWithRetries, TheGaussianTrackerIsNeverLost) {
   uncertainty::TrackingNoiseSpec noise;
   noise.sigma_depth = 0.001;
   util::Rng rng(9), same(9);
-  NoisyTracker tracker(noise, sim::endoscopeCameraPose(b.scene->spec(), 0), rng);
-  NoisyTracker twin(noise, sim::endoscopeCameraPose(b.scene->spec(), 0), same);
+  vision::NoisyTracker tracker(noise, sim::endoscopeCameraPose(b.scene->spec(), 0), rng);
+  vision::NoisyTracker twin(noise, sim::endoscopeCameraPose(b.scene->spec(), 0), same);
   const RetriedObservation r =
-      observeWithRetries(tracker, b.world, TrackingHint{}, RetryPolicy{}, b.wait, &b.log);
+      observeWithRetries(tracker, b.world, vision::TrackingHint{}, RetryPolicy{}, b.wait, &b.log);
   EXPECT_FALSE(r.observation.lost);
   EXPECT_EQ(r.observation.confidence, 1.0);
   EXPECT_EQ(r.attempts, 1);

@@ -10,7 +10,7 @@
 namespace needlebench::execution {
 namespace {
 
-class TruthTracker : public NeedleTracker {
+class TruthTracker : public vision::NeedleTracker {
  public:
   geometry::Pose observe(const sim::World& world) override { return world.needlePose(); }
 };

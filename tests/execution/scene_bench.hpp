@@ -40,8 +40,8 @@ struct SceneBench {
   }
 
   // A context's wiring on this bench: no planner generator (replan() says so), no hooks.
-  ExecutionWiring wiring(HoldWatch& watch, NeedleTracker& tracker, PerturbationInjector& injector,
-                         EventLog& log) {
+  ExecutionWiring wiring(HoldWatch& watch, vision::NeedleTracker& tracker,
+                         PerturbationInjector& injector, EventLog& log) {
     return ExecutionWiring{world,    setup,   grasps,   closure, watch,
                            validity, tracker, injector, log,     planning::PlannerConfig{},
                            nullptr,  {},      {},       {}};

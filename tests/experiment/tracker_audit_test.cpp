@@ -16,13 +16,12 @@ using geometry::Pose;
 using geometry::Vec3;
 
 // Reports the truth moved by a fixed offset; every third observation is lost (and wildly off).
-class OffsetTracker : public execution::NeedleTracker {
+class OffsetTracker : public vision::NeedleTracker {
  public:
   explicit OffsetTracker(const Pose& offset) : offset_(offset) {}
   Pose observe(const sim::World& world) override { return world.needlePose() * offset_; }
-  execution::NeedleObservation track(const sim::World& world,
-                                     const execution::TrackingHint&) override {
-    execution::NeedleObservation o;
+  vision::NeedleObservation track(const sim::World& world, const vision::TrackingHint&) override {
+    vision::NeedleObservation o;
     o.lost = ++calls_ % 3 == 0;
     o.needle = o.lost
                    ? geometry::makePose(Vec3(1, 1, 1), geometry::Mat3::Identity())

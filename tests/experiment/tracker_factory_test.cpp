@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "execution/stereo_tracker.hpp"
+#include "vision/stereo_tracker.hpp"
 
 namespace needlebench::experiment {
 namespace {
@@ -22,7 +22,7 @@ TEST(TrackerFactory, MapsTheStereoSettings) {
   s.lost_below = 0.4;
   s.retries = 2;
   s.retry_wait = 0.1;
-  const execution::StereoTrackerSettings t = stereoTrackerSettingsFor(s);
+  const vision::StereoTrackerSettings t = stereoTrackerSettingsFor(s);
   EXPECT_EQ(t.width, 320);
   EXPECT_DOUBLE_EQ(t.effects.noise_sigma, 4.0);
   EXPECT_DOUBLE_EQ(t.effects.blur_sigma_px, 0.8);
@@ -44,12 +44,12 @@ TEST(TrackerFactory, MakesTheTrackerTheConfigurationNames) {
   config.sigma_depth = 0.002;
   util::Rng rng(3), stereo_rng(3);
   const auto gaussian = makeTracker(config, scene, rng);
-  ASSERT_NE(dynamic_cast<execution::NoisyTracker*>(gaussian.get()), nullptr);
+  ASSERT_NE(dynamic_cast<vision::NoisyTracker*>(gaussian.get()), nullptr);
   config.type = TrackerType::kStereo;
   const auto stereo = makeTracker(config, scene, stereo_rng);
-  ASSERT_NE(dynamic_cast<execution::StereoTracker*>(stereo.get()), nullptr);
+  ASSERT_NE(dynamic_cast<vision::StereoTracker*>(stereo.get()), nullptr);
   // No GL until the first observation: making one is cheap and needs no context.
-  EXPECT_TRUE(dynamic_cast<execution::StereoTracker*>(stereo.get())
+  EXPECT_TRUE(dynamic_cast<vision::StereoTracker*>(stereo.get())
                   ->handEyeError()
                   .isApprox(geometry::Pose::Identity(), 0.0));
 }

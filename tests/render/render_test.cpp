@@ -16,7 +16,9 @@
 
 #include "geometry/needle_arc.hpp"
 #include "render/camera.hpp"
+#include "render/image_effects.hpp"
 #include "render/image_io.hpp"
+#include "render/needle_overlay.hpp"
 #include "render/offscreen_context.hpp"
 #include "render/presentation.hpp"
 #include "sim/scene.hpp"
@@ -335,6 +337,59 @@ TEST(ImageIo, PngKeepsRgbOrderAndDepthIsMillimetres) {
   EXPECT_EQ(mm.at<std::uint16_t>(0, 1), 0);
   EXPECT_EQ(mm.at<std::uint16_t>(0, 2), 0);
   EXPECT_THROW(writePng("/nonexistent-dir/x.png", rgb), util::InputError);
+}
+
+TEST(ImageEffects, OffIsIdentityAndNoiseHasItsSigma) {
+  cv::Mat flat(120, 160, CV_8UC3, cv::Scalar(100, 120, 140));
+  util::Rng rng(5);
+  const util::Rng before = rng;
+  cv::Mat same = flat.clone();
+  applyImageEffects(same, ImageEffects{}, rng);
+  EXPECT_EQ(cv::norm(same, flat, cv::NORM_INF), 0.0);
+  EXPECT_EQ(rng, before) << "no draws when off";
+
+  ImageEffects noisy;
+  noisy.noise_sigma = 6.0;
+  cv::Mat a = flat.clone(), b = flat.clone();
+  applyImageEffects(a, noisy, rng);
+  applyImageEffects(b, noisy, rng);
+  cv::Mat diff;
+  a.convertTo(diff, CV_64FC3);
+  diff -= cv::Scalar(100, 120, 140);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(diff.reshape(1), mean, sd);
+  EXPECT_NEAR(sd[0], 6.0, 0.3);  // 57600 samples, rounding to whole levels
+  EXPECT_NEAR(mean[0], 0.0, 0.1);
+  EXPECT_GT(cv::norm(a, b, cv::NORM_L1), 0.0) << "each call draws new noise";
+
+  // Blur spreads an edge over a few pixels.
+  cv::Mat edge(40, 40, CV_8UC3, cv::Scalar::all(0));
+  edge.colRange(20, 40).setTo(cv::Scalar::all(200));
+  ImageEffects blur;
+  blur.blur_sigma_px = 2.0;
+  applyImageEffects(edge, blur, rng);
+  EXPECT_NEAR(edge.at<cv::Vec3b>(20, 19)[0], 100, 25);
+  EXPECT_LT(edge.at<cv::Vec3b>(20, 12)[0], 10);
+  EXPECT_THROW(applyImageEffects(edge, ImageEffects{-1.0, 0.0}, rng), std::invalid_argument);
+}
+
+TEST(NeedleOverlay, DrawsTheContourOnTheProjectedArc) {
+  Bench b;
+  const PinholeCamera cam = b.pinhole();
+  cv::Mat image(kHeight, kWidth, CV_8UC3, cv::Scalar::all(0));
+  drawNeedleContour(image, cam, b.scene->spec().needle.shape, b.world.needlePose(),
+                    cv::Scalar(255, 0, 255));
+  for (const double phi : {0.3, 1.5, 2.8}) {
+    const auto uv = cam.project(
+        b.world.needlePose() * geometry::arcFrame(b.scene->spec().needle.shape, phi).translation());
+    ASSERT_TRUE(uv.has_value());
+    const cv::Rect near(static_cast<int>(uv->x()) - 1, static_cast<int>(uv->y()) - 1, 3, 3);
+    EXPECT_GT(cv::countNonZero(image(near).reshape(1)), 0) << phi;
+  }
+  // Thin: a few pixels wide along ~125 px of arc.
+  cv::Mat grey;
+  cv::cvtColor(image, grey, cv::COLOR_RGB2GRAY);
+  EXPECT_LT(cv::countNonZero(grey), 2000);
 }
 
 }  // namespace

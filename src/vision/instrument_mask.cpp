@@ -1,11 +1,11 @@
-#include "render/instrument_mask.hpp"
+#include "vision/instrument_mask.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
 
-namespace needlebench::render {
+namespace needlebench::vision {
 namespace {
 
 bool isOnOrBeyond(const mjModel* m, int body, int ancestor) {
@@ -50,7 +50,7 @@ std::vector<int> distalInstrumentGeoms(const mjModel* m, const sim::SceneIndex& 
 }
 
 cv::Mat instrumentMask(const mjModel* m, const mjData* d, const std::vector<int>& geoms,
-                       const PinholeCamera& camera, int grow_px) {
+                       const render::PinholeCamera& camera, int grow_px) {
   cv::Mat mask = cv::Mat::zeros(camera.height, camera.width, CV_8U);
   const double f = camera.focalPixels();
   const auto pixel = [](const Eigen::Vector2d& uv) {
@@ -96,4 +96,4 @@ cv::Mat instrumentMask(const mjModel* m, const mjData* d, const std::vector<int>
   return mask;
 }
 
-}  // namespace needlebench::render
+}  // namespace needlebench::vision

@@ -1,4 +1,4 @@
-#include "render/needle_fit.hpp"
+#include "vision/needle_fit.hpp"
 
 #include "sim/scene.hpp"
 
@@ -12,7 +12,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-namespace needlebench::render {
+namespace needlebench::vision {
 namespace {
 
 using geometry::Mat3;
@@ -35,7 +35,7 @@ Mat3 skew(const Vec3& v) {
 
 // Pinhole projection of one view with its derivative, in the fit frame.
 struct ViewProjector {
-  explicit ViewProjector(const PinholeCamera& cam)
+  explicit ViewProjector(const render::PinholeCamera& cam)
       : camera_T_fit(cam.world_T_camera.inverse()),
         f(cam.focalPixels()),
         cx(0.5 * cam.width),
@@ -596,7 +596,7 @@ Pose mirrorNeedle(const Pose& fit_T_needle, const Vec3& centroid_local, const Ve
   return applyUpdate(fit_T_needle, centroid, axis.normalized() * (2.0 * tilt), Vec3::Zero());
 }
 
-ViewEvidence makeViewEvidence(const NeedleMasks& masks, const PinholeCamera& camera,
+ViewEvidence makeViewEvidence(const NeedleMasks& masks, const render::PinholeCamera& camera,
                               const cv::Mat& excluded, int margin_px, int max_samples,
                               double smoothing_px) {
   ViewEvidence e;
@@ -817,4 +817,4 @@ NeedleFit fitNeedle(const std::vector<ViewEvidence>& views, const geometry::Need
   return fit;
 }
 
-}  // namespace needlebench::render
+}  // namespace needlebench::vision

@@ -1,11 +1,11 @@
-#include "render/needle_segmentation.hpp"
+#include "vision/needle_segmentation.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
 
-namespace needlebench::render {
+namespace needlebench::vision {
 namespace {
 
 struct Hsv {
@@ -157,4 +157,4 @@ NeedleMasks segmentNeedle(const cv::Mat& rgb, const NeedleColours& colours,
   return masks;
 }
 
-}  // namespace needlebench::render
+}  // namespace needlebench::vision

@@ -11,7 +11,7 @@
 #include "render/camera.hpp"
 #include "sim/world.hpp"
 
-namespace needlebench::render {
+namespace needlebench::vision {
 
 // The geoms of both arms on the wrist pitch link and the bodies beyond it.
 std::vector<int> distalInstrumentGeoms(const mjModel* m, const sim::SceneIndex& index);
@@ -21,6 +21,6 @@ std::vector<int> distalInstrumentGeoms(const mjModel* m, const sim::SceneIndex& 
 // as thick segments and discs. Geom poses come from `d` (after mj_kinematics); `camera` is
 // where the caller believes the camera is (a calibration error shifts the mask accordingly).
 cv::Mat instrumentMask(const mjModel* m, const mjData* d, const std::vector<int>& geoms,
-                       const PinholeCamera& camera, int grow_px);
+                       const render::PinholeCamera& camera, int grow_px);
 
-}  // namespace needlebench::render
+}  // namespace needlebench::vision

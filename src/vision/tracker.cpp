@@ -1,6 +1,6 @@
-#include "execution/tracker.hpp"
+#include "vision/tracker.hpp"
 
-namespace needlebench::execution {
+namespace needlebench::vision {
 
 NeedleObservation NeedleTracker::track(const sim::World& world, const TrackingHint& /*hint*/) {
   NeedleObservation o;
@@ -18,4 +18,4 @@ geometry::Pose NoisyTracker::observe(const sim::World& world) {
   return uncertainty::addTrackingNoise(world.needlePose(), camera_, noise_, rng_);
 }
 
-}  // namespace needlebench::execution
+}  // namespace needlebench::vision

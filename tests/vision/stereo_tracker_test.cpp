@@ -1,7 +1,7 @@
 // The stereo tracker in the loop's terms: a held needle rendered from the physics state, fitted
 // and reported in the robot frame; lost when out of view; deterministic with the noise off; the
 // same in two threads as in one; and a calibration error moving the report as it should.
-#include "execution/stereo_tracker.hpp"
+#include "vision/stereo_tracker.hpp"
 
 #include <cstring>
 #include <thread>
@@ -9,14 +9,15 @@
 
 #include <gtest/gtest.h>
 
+#include "../execution/scene_bench.hpp"
 #include "geometry/needle_arc.hpp"
-#include "render/needle_segmentation.hpp"
-#include "scene_bench.hpp"
 #include "uncertainty/perturbation.hpp"
+#include "vision/needle_segmentation.hpp"
 
-namespace needlebench::execution {
+namespace needlebench::vision {
 namespace {
 
+using execution::SceneBench;
 using geometry::Pose;
 
 // A held start state from the problem generator (seed chosen for a needle ~85 % in view; the
@@ -162,4 +163,4 @@ TEST(StereoTracker, HandEyeErrorMovesTheReportWithTheBelievedCamera) {
 }
 
 }  // namespace
-}  // namespace needlebench::execution
+}  // namespace needlebench::vision

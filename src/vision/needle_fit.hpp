@@ -21,10 +21,10 @@
 #include "geometry/needle_arc.hpp"
 #include "geometry/pose.hpp"
 #include "render/camera.hpp"
-#include "render/needle_segmentation.hpp"
 #include "util/seed.hpp"
+#include "vision/needle_segmentation.hpp"
 
-namespace needlebench::render {
+namespace needlebench::vision {
 
 // Points along the needle in the needle frame: `wire` spans it base to tip, `tip` its last
 // segment (arc angles from arc * (segments - 1) / segments on). With `as_drawn` the points lie
@@ -55,11 +55,11 @@ geometry::Pose mirrorNeedle(const geometry::Pose& fit_T_needle,
 // What one camera saw, ready for the fit. Distance maps cover `roi` only (around the mask);
 // beyond it a model point counts as far from the needle.
 struct ViewEvidence {
-  PinholeCamera camera;   // world_T_camera is the camera's pose in the fit frame
-  cv::Rect roi;           // part of the image the distance maps cover; empty: nothing seen
-  cv::Mat wire_distance;  // CV_32F, signed distance (px) to the wire mask's edge, < 0 inside
-  cv::Mat tip_distance;   // the same for the tip mask; empty when the tip is not told apart
-  cv::Mat excluded;       // CV_8U full frame, nonzero where instruments hide the view; may be empty
+  render::PinholeCamera camera;  // world_T_camera is the camera's pose in the fit frame
+  cv::Rect roi;                  // part of the image the distance maps cover; empty: nothing seen
+  cv::Mat wire_distance;         // CV_32F, signed distance (px) to the wire mask's edge, < 0 inside
+  cv::Mat tip_distance;          // the same for the tip mask; empty when the tip is not told apart
+  cv::Mat excluded;  // CV_8U full frame, nonzero where instruments hide the view; may be empty
   std::vector<Eigen::Vector2d> wire_samples;  // centreline pixels (pixel centre coordinates)
   std::vector<Eigen::Vector2d> tip_samples;
   // Measured half widths of the masks (median distance from centreline to edge), px.
@@ -71,7 +71,7 @@ struct ViewEvidence {
 // `margin_px` of image around the mask get distances (at least the fit's truncation); at most
 // `max_samples` centreline pixels of each mask are kept, evenly spread. The distance maps are
 // smoothed by a Gaussian of `smoothing_px` (0: not).
-ViewEvidence makeViewEvidence(const NeedleMasks& masks, const PinholeCamera& camera,
+ViewEvidence makeViewEvidence(const NeedleMasks& masks, const render::PinholeCamera& camera,
                               const cv::Mat& excluded, int margin_px, int max_samples,
                               double smoothing_px = 1.0);
 
@@ -148,4 +148,4 @@ NeedleFit fitNeedle(const std::vector<ViewEvidence>& views, const geometry::Need
 NeedleFit scoreNeedle(const std::vector<ViewEvidence>& views, const geometry::NeedleShape& shape,
                       const geometry::Pose& pose, const NeedleFitSettings& settings);
 
-}  // namespace needlebench::render
+}  // namespace needlebench::vision

@@ -1,7 +1,7 @@
 // A needle tracker that looks: at every observation it renders the stereo endoscope (endo_left,
 // endo_right) off-screen from the current physics state, applies the camera realism knobs,
 // segments the needle by colour, fits the known arc's 6-DoF pose to both images
-// (render::fitNeedle) and reports it in the robot (world) frame through the camera-to-robot
+// (fitNeedle) and reports it in the robot (world) frame through the camera-to-robot
 // (hand-eye) transform it believes, which is off by a calibration error drawn once per tracker.
 //
 // Each tracker renders through a render::RenderRig (GL context, renderer, scratch copy of the
@@ -25,16 +25,16 @@
 
 #include <mujoco/mujoco.h>
 
-#include "execution/tracker.hpp"
 #include "render/image_effects.hpp"
-#include "render/needle_fit.hpp"
-#include "render/needle_segmentation.hpp"
 #include "render/render_rig.hpp"
 #include "render/renderer.hpp"
 #include "sim/scene.hpp"
 #include "util/timing.hpp"
+#include "vision/needle_fit.hpp"
+#include "vision/needle_segmentation.hpp"
+#include "vision/tracker.hpp"
 
-namespace needlebench::execution {
+namespace needlebench::vision {
 
 struct StereoTrackerSettings {
   int width = 640;  // rendered resolution of each view
@@ -58,8 +58,8 @@ struct StereoTrackerSettings {
   // Render and segment only around the seeds' projections, grown by this many pixels (the whole
   // image when there are no seeds or the track is lost there). < 0: always the whole image.
   int window_margin_px = 40;
-  render::SegmentationSettings segmentation;  // wire_width_px is set per observation
-  render::NeedleFitSettings fit;
+  SegmentationSettings segmentation;  // wire_width_px is set per observation
+  NeedleFitSettings fit;
 
   // Throws std::invalid_argument naming the field.
   void validate() const;
@@ -75,11 +75,11 @@ struct StereoObservationDetail {
   // What the tracker saw (effects applied), full size; black beyond the rendered windows.
   std::array<render::Frame, 2> frames;
   std::array<cv::Rect, 2> windows;
-  std::array<render::NeedleMasks, 2> masks;
+  std::array<NeedleMasks, 2> masks;
   std::array<cv::Mat, 2> excluded;  // instrument masks (empty when not masking)
   std::array<render::PinholeCamera, 2> believed_cameras;  // in the world, hand-eye error included
-  std::vector<render::ViewEvidence> views;  // what the fit saw, in the left camera frame
-  render::NeedleFit fit;                    // in the left camera frame
+  std::vector<ViewEvidence> views;  // what the fit saw, in the left camera frame
+  NeedleFit fit;                    // in the left camera frame
 };
 
 class StereoTracker : public NeedleTracker {
@@ -138,10 +138,10 @@ class StereoTracker : public NeedleTracker {
   const mjModel* model_ = nullptr;  // the model the indices below belong to
   std::array<int, 2> camera_ids_{};
   std::vector<int> instrument_geoms_;
-  render::NeedleColours colours_;
-  render::NeedleFitSettings fit_settings_;  // settings_.fit with the model's needle pieces
-  double nominal_depth_ = 0.13;             // m, endoscope to workspace centre
+  NeedleColours colours_;
+  NeedleFitSettings fit_settings_;  // settings_.fit with the model's needle pieces
+  double nominal_depth_ = 0.13;     // m, endoscope to workspace centre
   StereoObservationDetail detail_;
 };
 
-}  // namespace needlebench::execution
+}  // namespace needlebench::vision

@@ -12,7 +12,7 @@
 
 #include "sim/world.hpp"
 
-namespace needlebench::render {
+namespace needlebench::vision {
 
 // RGB in [0, 1].
 using Colour = std::array<double, 3>;
@@ -60,4 +60,4 @@ struct NeedleMasks {
 NeedleMasks segmentNeedle(const cv::Mat& rgb, const NeedleColours& colours,
                           const SegmentationSettings& settings, const cv::Mat& excluded = {});
 
-}  // namespace needlebench::render
+}  // namespace needlebench::vision

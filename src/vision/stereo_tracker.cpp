@@ -1,4 +1,4 @@
-#include "execution/stereo_tracker.hpp"
+#include "vision/stereo_tracker.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -7,11 +7,11 @@
 #include <string>
 
 #include "render/camera.hpp"
-#include "render/instrument_mask.hpp"
 #include "util/checks.hpp"
 #include "util/timing.hpp"
+#include "vision/instrument_mask.hpp"
 
-namespace needlebench::execution {
+namespace needlebench::vision {
 namespace {
 
 using geometry::Pose;
@@ -131,7 +131,7 @@ render::Renderer& StereoTracker::prepareRenderer(const sim::World& world) {
     camera_ids_ = {world.index().camera[0], world.index().camera[1]};
     const sim::SceneSpec& spec = world.scene().spec();
     nominal_depth_ = (spec.workspace_centre - spec.endoscope_position).norm();
-    instrument_geoms_ = render::distalInstrumentGeoms(m, world.index());
+    instrument_geoms_ = distalInstrumentGeoms(m, world.index());
     fit_settings_ = settings_.fit;
   }
   return renderer;
@@ -144,7 +144,7 @@ NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHi
   render::Renderer& renderer = prepareRenderer(world);
   const mjModel* m = world.model();
   mjData* scratch = rig_->scratch();
-  colours_ = render::needleColours(m, world.index());
+  colours_ = needleColours(m, world.index());
 
   // The fit works in the left camera's frame; the stereo pair's relative pose is calibrated
   // exactly, the pair's pose in the robot frame (hand-eye) is not.
@@ -236,34 +236,34 @@ NeedleObservation StereoTracker::lookAndFit(const sim::World& world, render::Ren
   // Expected wire width, for telling wire from wider bright things: at the first seed's depth,
   // or the workspace centre's.
   const double depth = seeds.empty() ? nominal_depth_ : -(seeds.front().translation().z());
-  render::SegmentationSettings segmentation = settings_.segmentation;
+  SegmentationSettings segmentation = settings_.segmentation;
   segmentation.wire_width_px = cameras[0].focalPixels() * 2.0 * shape_.wire_radius / depth;
 
-  std::vector<render::ViewEvidence> views;
+  std::vector<ViewEvidence> views;
   const int margin = static_cast<int>(std::ceil(settings_.fit.truncation_px)) + 2;
   for (std::size_t v = 0; v < 2; ++v) {
     cv::Mat excluded;
     if (settings_.instrument_margin_px >= 0) {
-      excluded = render::instrumentMask(m, scratch, instrument_geoms_, d.believed_cameras[v],
-                                        settings_.instrument_margin_px);
+      excluded = instrumentMask(m, scratch, instrument_geoms_, d.believed_cameras[v],
+                                settings_.instrument_margin_px);
     }
     d.excluded[v] = excluded;
-    const render::NeedleMasks in_window =
-        render::segmentNeedle(d.frames[v].rgb(windows[v]), colours_, segmentation,
-                              excluded.empty() ? cv::Mat() : excluded(windows[v]));
-    render::NeedleMasks& masks = d.masks[v];
+    const NeedleMasks in_window =
+        segmentNeedle(d.frames[v].rgb(windows[v]), colours_, segmentation,
+                      excluded.empty() ? cv::Mat() : excluded(windows[v]));
+    NeedleMasks& masks = d.masks[v];
     masks.wire = cv::Mat::zeros(settings_.height, settings_.width, CV_8U);
     masks.tip = cv::Mat::zeros(settings_.height, settings_.width, CV_8U);
     in_window.wire.copyTo(masks.wire(windows[v]));
     in_window.tip.copyTo(masks.tip(windows[v]));
     masks.wire_pixels = in_window.wire_pixels;
     masks.tip_pixels = in_window.tip_pixels;
-    views.push_back(render::makeViewEvidence(masks, cameras[v], excluded, margin,
-                                             settings_.fit.samples_per_view));
+    views.push_back(
+        makeViewEvidence(masks, cameras[v], excluded, margin, settings_.fit.samples_per_view));
   }
 
   NeedleObservation o;
-  d.fit = render::NeedleFit{};
+  d.fit = NeedleFit{};
   if (d.masks[0].wire_pixels == 0 || d.masks[1].wire_pixels == 0) {
     const bool left = d.masks[0].wire_pixels == 0, right = d.masks[1].wire_pixels == 0;
     o.confidence = 0.0;
@@ -275,7 +275,7 @@ NeedleObservation StereoTracker::lookAndFit(const sim::World& world, render::Ren
     return o;
   }
   util::Rng fit_rng(fit_seed_);
-  d.fit = render::fitNeedle(views, shape_, seeds, fit_settings_, fit_rng, prior);
+  d.fit = fitNeedle(views, shape_, seeds, fit_settings_, fit_rng, prior);
   d.views = views;
   o.confidence = d.fit.confidence;
   o.lost = d.fit.lost;
@@ -292,4 +292,4 @@ NeedleObservation StereoTracker::lookAndFit(const sim::World& world, render::Ren
   return o;
 }
 
-}  // namespace needlebench::execution
+}  // namespace needlebench::vision

@@ -9,7 +9,7 @@
 #include "uncertainty/tracking_noise.hpp"
 #include "util/seed.hpp"
 
-namespace needlebench::execution {
+namespace needlebench::vision {
 
 // One observation of the needle as a tracker reports it.
 struct NeedleObservation {
@@ -30,13 +30,6 @@ struct TrackingHint {
   // that believed tip since then.
   int holding_arm = -1;
   std::optional<geometry::Pose> holding_tip;
-};
-
-// What to do when a track is lost: re-observe `retries` more times, `wait_steps` physics steps
-// apart (the world keeps stepping in between).
-struct RetryPolicy {
-  int retries = 3;       // re-observations after the first lost one
-  int wait_steps = 100;  // physics steps between observations
 };
 
 class NeedleTracker {
@@ -63,4 +56,4 @@ class NoisyTracker : public NeedleTracker {
   util::Rng& rng_;
 };
 
-}  // namespace needlebench::execution
+}  // namespace needlebench::vision

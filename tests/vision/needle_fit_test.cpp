@@ -1,7 +1,6 @@
-// The vision pieces of the stereo tracker on rendered frames of known needle poses: windowed
-// rendering, segmentation, the instrument mask, the fit and its ambiguities, image effects and
-// the contour overlay.
-#include "render/needle_fit.hpp"
+// The vision pieces of the stereo tracker on rendered frames of known needle poses:
+// segmentation, the instrument mask, the fit and its ambiguities.
+#include "vision/needle_fit.hpp"
 
 #include <cmath>
 #include <memory>
@@ -11,21 +10,27 @@
 #include <opencv2/imgproc.hpp>
 
 #include "render/camera.hpp"
-#include "render/image_effects.hpp"
-#include "render/instrument_mask.hpp"
-#include "render/needle_overlay.hpp"
-#include "render/needle_segmentation.hpp"
 #include "render/offscreen_context.hpp"
 #include "render/presentation.hpp"
 #include "render/renderer.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
+#include "vision/instrument_mask.hpp"
+#include "vision/needle_segmentation.hpp"
 
-namespace needlebench::render {
+namespace needlebench::vision {
 namespace {
 
 using geometry::Pose;
 using geometry::Vec3;
+using render::applyPresentationPose;
+using render::defaultNeedlePose;
+using render::Frame;
+using render::OffscreenContext;
+using render::PinholeCamera;
+using render::presentationPose;
+using render::Renderer;
+using render::RenderOptions;
 
 constexpr int kWidth = 640;
 constexpr int kHeight = 480;
@@ -225,56 +230,5 @@ TEST(NeedleFit, NothingInViewIsLost) {
   EXPECT_LT(fit.confidence, 0.1);
 }
 
-TEST(ImageEffects, OffIsIdentityAndNoiseHasItsSigma) {
-  cv::Mat flat(120, 160, CV_8UC3, cv::Scalar(100, 120, 140));
-  util::Rng rng(5);
-  const util::Rng before = rng;
-  cv::Mat same = flat.clone();
-  applyImageEffects(same, ImageEffects{}, rng);
-  EXPECT_EQ(cv::norm(same, flat, cv::NORM_INF), 0.0);
-  EXPECT_EQ(rng, before) << "no draws when off";
-
-  ImageEffects noisy;
-  noisy.noise_sigma = 6.0;
-  cv::Mat a = flat.clone(), b = flat.clone();
-  applyImageEffects(a, noisy, rng);
-  applyImageEffects(b, noisy, rng);
-  cv::Mat diff;
-  a.convertTo(diff, CV_64FC3);
-  diff -= cv::Scalar(100, 120, 140);
-  cv::Scalar mean, sd;
-  cv::meanStdDev(diff.reshape(1), mean, sd);
-  EXPECT_NEAR(sd[0], 6.0, 0.3);  // 57600 samples, rounding to whole levels
-  EXPECT_NEAR(mean[0], 0.0, 0.1);
-  EXPECT_GT(cv::norm(a, b, cv::NORM_L1), 0.0) << "each call draws new noise";
-
-  // Blur spreads an edge over a few pixels.
-  cv::Mat edge(40, 40, CV_8UC3, cv::Scalar::all(0));
-  edge.colRange(20, 40).setTo(cv::Scalar::all(200));
-  ImageEffects blur;
-  blur.blur_sigma_px = 2.0;
-  applyImageEffects(edge, blur, rng);
-  EXPECT_NEAR(edge.at<cv::Vec3b>(20, 19)[0], 100, 25);
-  EXPECT_LT(edge.at<cv::Vec3b>(20, 12)[0], 10);
-  EXPECT_THROW(applyImageEffects(edge, ImageEffects{-1.0, 0.0}, rng), std::invalid_argument);
-}
-
-TEST(NeedleOverlay, DrawsTheContourOnTheProjectedArc) {
-  VisionBench b;
-  const PinholeCamera cam = b.camera(0);
-  cv::Mat image(kHeight, kWidth, CV_8UC3, cv::Scalar::all(0));
-  drawNeedleContour(image, cam, b.shape, b.needle, cv::Scalar(255, 0, 255));
-  for (const double phi : {0.3, 1.5, 2.8}) {
-    const auto uv = cam.project(b.needle * geometry::arcFrame(b.shape, phi).translation());
-    ASSERT_TRUE(uv.has_value());
-    const cv::Rect near(static_cast<int>(uv->x()) - 1, static_cast<int>(uv->y()) - 1, 3, 3);
-    EXPECT_GT(cv::countNonZero(image(near).reshape(1)), 0) << phi;
-  }
-  // Thin: a few pixels wide along ~250 px of arc.
-  cv::Mat grey;
-  cv::cvtColor(image, grey, cv::COLOR_RGB2GRAY);
-  EXPECT_LT(cv::countNonZero(grey), 2000);
-}
-
 }  // namespace
-}  // namespace needlebench::render
+}  // namespace needlebench::vision
