@@ -49,6 +49,28 @@ std::vector<int> distalInstrumentGeoms(const mjModel* m, const sim::SceneIndex& 
   return geoms;
 }
 
+ArmReadings readArms(const sim::World& world) {
+  ArmReadings r;
+  for (int arm = 0; arm < sim::kArms; ++arm) {
+    r.q[static_cast<std::size_t>(arm)] = world.armJoints(arm);
+    r.jaw[static_cast<std::size_t>(arm)] = world.jawAngle(arm);
+  }
+  return r;
+}
+
+void poseBelievedArms(const mjModel* nominal, mjData* d, const sim::SceneIndex& index,
+                      const ArmReadings& readings) {
+  for (int arm = 0; arm < sim::kArms; ++arm) {
+    const auto k = static_cast<std::size_t>(arm);
+    const sim::ArmIndex& a = index.arm[k];
+    for (int i = 0; i < robot::kArmJoints; ++i) {
+      d->qpos[a.qpos[static_cast<std::size_t>(i)]] = readings.q[k](i);
+    }
+    for (const int jaw : a.jaw_qpos) d->qpos[jaw] = 0.5 * readings.jaw[k];
+  }
+  mj_kinematics(nominal, d);
+}
+
 cv::Mat instrumentMask(const mjModel* m, const mjData* d, const std::vector<int>& geoms,
                        const render::PinholeCamera& camera, int grow_px) {
   cv::Mat mask = cv::Mat::zeros(camera.height, camera.width, CV_8U);

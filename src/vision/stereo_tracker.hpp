@@ -52,8 +52,9 @@ struct StereoTrackerSettings {
   // a uniformly random axis and N(0, sigma) along each axis of the left camera.
   double hand_eye_sigma_rotation = 0.0;     // rad
   double hand_eye_sigma_translation = 0.0;  // m
-  // Blank out the instruments' wrists and jaws (projected from the kinematics) before
-  // segmenting; grown by this many pixels. < 0: do not.
+  // Blank out the instruments' wrists and jaws before segmenting, where the robot believes them
+  // (joint readings through the nominal kinematics and bases, vision/instrument_mask.hpp);
+  // grown by this many pixels. < 0: do not.
   int instrument_margin_px = 3;
   // Render and segment only around the seeds' projections, grown by this many pixels (the whole
   // image when there are no seeds or the track is lost there). < 0: always the whole image.
@@ -136,6 +137,12 @@ class StereoTracker : public NeedleTracker {
 
   std::shared_ptr<render::RenderRig> rig_;
   const mjModel* model_ = nullptr;  // the model the indices below belong to
+  // The arms as the robot believes them (readings through the nominal model) for the mask.
+  struct DataDeleter {
+    void operator()(mjData* d) const { mj_deleteData(d); }
+  };
+  const mjModel* nominal_ = nullptr;
+  std::unique_ptr<mjData, DataDeleter> belief_;
   std::array<int, 2> camera_ids_{};
   std::vector<int> instrument_geoms_;
   NeedleColours colours_;

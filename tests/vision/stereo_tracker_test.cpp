@@ -1,6 +1,7 @@
 // The stereo tracker in the loop's terms: a held needle rendered from the physics state, fitted
 // and reported in the robot frame; lost when out of view; deterministic with the noise off; the
-// same in two threads as in one; and a calibration error moving the report as it should.
+// same in two threads as in one; a calibration error moving the report as it should; and the
+// instrument mask drawn where the robot believes its tools are.
 #include "vision/stereo_tracker.hpp"
 
 #include <cstring>
@@ -12,6 +13,7 @@
 #include "../execution/scene_bench.hpp"
 #include "geometry/needle_arc.hpp"
 #include "uncertainty/perturbation.hpp"
+#include "vision/instrument_mask.hpp"
 #include "vision/needle_segmentation.hpp"
 
 namespace needlebench::vision {
@@ -160,6 +162,46 @@ TEST(StereoTracker, HandEyeErrorMovesTheReportWithTheBelievedCamera) {
   EXPECT_LT(geometry::poseError(o.needle, expected).rotation, 0.04);
   // And the calibration error shows against the truth: measured 4.2 mm (0.4 mm from expected).
   EXPECT_GT(geometry::poseError(o.needle, h.truth).position, 0.002);
+}
+
+// The instruments are masked where the robot believes its tools are (joint readings through the
+// nominal kinematics and bases), not where they truly are: a calibration error of the holding
+// arm's base, 8 mm across the view (~35 px), moves the true instrument and leaves the mask.
+TEST(StereoTracker, TheInstrumentMaskSitsWhereTheRobotBelievesItsToolsAre) {
+  HeldNeedle h;
+  sim::World& world = h.bench.world;
+  const int arm = h.state.arm;
+  util::Rng rng = util::makeStream(6, "tracker");
+  StereoTracker tracker(StereoTrackerSettings{}, h.bench.grasps.shape(), rng);
+  const std::vector<int> geoms = distalInstrumentGeoms(world.model(), world.index());
+  const auto trueMask = [&] {
+    return instrumentMask(world.model(), world.data(), geoms,
+                          tracker.lastDetail().believed_cameras[0], 3);
+  };
+  const auto overlap = [](const cv::Mat& a, const cv::Mat& b) {
+    return static_cast<double>(cv::countNonZero(a & b)) / cv::countNonZero(a | b);
+  };
+  tracker.track(world, h.hint());
+  const cv::Mat exact = tracker.lastDetail().excluded[0].clone();
+  ASSERT_GT(cv::countNonZero(exact), 500);
+  // Exact calibration: belief and truth agree.
+  EXPECT_GT(overlap(exact, trueMask()), 0.99);
+
+  // The true base moves 8 mm along the camera's image x axis; the readings stay.
+  const Pose camera = tracker.lastDetail().believed_cameras[0].world_T_camera;
+  const Pose rcm = world.rcmPose(arm);
+  sim::ArmError error;
+  error.base.translation() = rcm.linear().transpose() * camera.linear().col(0) * 0.008;
+  const robot::JointVector readings = world.armJoints(arm);
+  world.setArmError(arm, error);
+  ASSERT_EQ(world.armJoints(arm), readings);
+  ASSERT_GT((world.rcmPose(arm).translation() - rcm.translation()).norm(), 0.0079);
+  tracker.track(world, h.hint());
+  const cv::Mat believed = tracker.lastDetail().excluded[0];
+  // The mask is where it was (the robot believes nothing moved) ...
+  EXPECT_EQ(cv::countNonZero(believed != exact), 0);
+  // ... and off the true instruments (both arms' are in the mask; one of them moved).
+  EXPECT_LT(overlap(believed, trueMask()), 0.8);
 }
 
 }  // namespace
