@@ -326,6 +326,8 @@ void defineModule(py::module_& m) {
       .def_property_readonly("q",
                              [](const execution::Observation& o) { return Eigen::VectorXd(o.q); })
       .def_readonly("confidence", &execution::Observation::confidence)
+      .def_readonly("sigma_position", &execution::Observation::sigma_position)
+      .def_readonly("sigma_rotation", &execution::Observation::sigma_rotation)
       .def_readonly("attempts", &execution::Observation::attempts);
   py::class_<motion::MotionPlan>(m, "MotionPlan")
       .def_property_readonly("ok", &motion::MotionPlan::ok)

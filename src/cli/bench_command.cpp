@@ -365,8 +365,9 @@ void addBenchCommand(CLI::App& app, const execution::ExecutorRegistry& registry)
                   "Instead: plan this many random problems on the real scene and report times");
   o->tracker.poses = 0;
   cmd->add_option("--tracker", o->tracker.poses,
-                  "Instead: the stereo needle tracker on this many random held-needle poses "
-                  "(accuracy against the truth, lost rate, cost per observation)");
+                  "Instead: the stereo needle tracker (or --condition's stereo or fused one) on "
+                  "this many random held-needle poses (accuracy against the truth, lost rate, "
+                  "cost per observation)");
   cmd->add_option("--condition", o->tracker.condition,
                   "With --tracker: the tracker settings of this condition of --experiment");
   cmd->add_option("--tracker-prior-error", o->tracker.prior_error,

@@ -1,10 +1,13 @@
-// `needlebench bench --tracker N`: the stereo tracker against the truth. Each pose is the start
-// state of a random problem (planning::generateProblem on the default condition's scene): the
-// needle placed in the holding jaws, the other arm parked, nothing stepped. It is observed
+// `needlebench bench --tracker N`: the stereo or the fused tracker against the truth. Each pose is
+// the start state of a random problem (planning::generateProblem on the default condition's scene):
+// the needle placed in the holding jaws, the other arm parked, nothing stepped. It is observed
 // twice: so, and with both arms drawn back out of the view (the same needle unoccluded). The
 // tracker is seeded as an executor would seed it after a perturbed handoff: from the holding
 // jaw and the planned grasp, i.e. the truth turned about the grasp point by the perturbation
-// (paper VI-A) of `prior_error` rad. Cost is per observation, render and fit.
+// (paper VI-A) of `prior_error` rad. The fused tracker is also told the holding jaw's believed
+// tip (joint readings through the nominal kinematics) and looks kFusedLooks times at each held
+// pose, the last look counted: the grasp offset it carries from the first looks on is what
+// lets it keep a mostly hidden needle. Cost is per observation (the last look), render and fit.
 #include "cli/tracker_bench.hpp"
 
 #include <stdlib.h>
@@ -35,12 +38,15 @@
 #include "util/error.hpp"
 #include "util/seed.hpp"
 #include "util/timing.hpp"
+#include "vision/fused_tracker.hpp"
 #include "vision/needle_fit.hpp"
 #include "vision/needle_segmentation.hpp"
 #include "vision/stereo_tracker.hpp"
 
 namespace needlebench::cli {
 namespace {
+
+constexpr int kFusedLooks = 3;  // looks of the fused tracker at each held pose
 
 using geometry::Pose;
 using geometry::Vec3;
@@ -169,9 +175,10 @@ experiment::TrackerConfig trackerConfigOf(const TrackerBenchOptions& o,
                            std::to_string(conditions.size()) + " conditions)");
   }
   config = conditions[static_cast<std::size_t>(*o.condition)].tracker;
-  if (config.type != experiment::TrackerType::kStereo) {
+  if (!experiment::looksAtImages(config.type)) {
     throw util::InputError(o.file + ": condition " + std::to_string(*o.condition) +
-                           " has a gaussian tracker; bench --tracker measures the stereo one");
+                           " has a gaussian tracker; bench --tracker measures the stereo and "
+                           "fused ones");
   }
   return config;
 }
@@ -210,10 +217,10 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
   // One rig (GL context, renderer) for all; a tracker per pose, seeded as a trial's, so that
   // each pose gets its own calibration error.
   const auto rig = std::make_shared<render::RenderRig>();
-  const vision::StereoTrackerSettings settings =
-      experiment::stereoTrackerSettingsFor(tracker_config);
-  std::fprintf(stderr, "needlebench bench: stereo tracker on %d random held-needle poses...\n",
-               o.poses);
+  const bool fused = tracker_config.type == experiment::TrackerType::kFused;
+  const char* type_name = experiment::trackerTypeName(tracker_config.type);
+  std::fprintf(stderr, "needlebench bench: %s tracker on %d random held-needle poses...\n",
+               type_name, o.poses);
   const uncertainty::PerturbationSpec prior_spec{
       true, o.prior_error, 0.01, 0.5, 0.25, 0.25, uncertainty::PerturbationHold::kContact};
 
@@ -225,10 +232,15 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
   const auto observe = [&](const Pose& truth, const vision::TrackingHint& hint,
                            std::vector<Sample>& out, const Pose& prior, std::uint64_t seed) {
     util::Rng tracker_rng = util::makeStream(seed, "tracker");
-    vision::StereoTracker tracker(settings, shape, tracker_rng, rig);
+    const std::unique_ptr<vision::NeedleTracker> tracker =
+        experiment::makeTracker(tracker_config, setup.scene->spec(), tracker_rng, rig);
+    // The fused tracker's first looks at a held needle, uncounted.
+    for (int look = 1; fused && hint.holding_tip && look < kFusedLooks; ++look) {
+      tracker->track(world, hint);
+    }
     const double cpu0 = util::processCpuSeconds();
     const auto t0 = util::WallClock::now();
-    const vision::NeedleObservation obs = tracker.track(world, hint);
+    const vision::NeedleObservation obs = tracker->track(world, hint);
     const double wall = util::secondsSince(t0);
     const double cpu = util::processCpuSeconds() - cpu0;
     if (first_s == 0.0) {
@@ -236,7 +248,9 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
       first_s = wall;
       return;
     }
-    const vision::StereoObservationDetail& d = tracker.lastDetail();
+    const vision::StereoObservationDetail& d =
+        fused ? dynamic_cast<const vision::FusedTracker&>(*tracker).stereo().lastDetail()
+              : dynamic_cast<const vision::StereoTracker&>(*tracker).lastDetail();
     Sample s;
     const Vec3 axis = -d.believed_cameras[0].world_T_camera.linear().col(2);
     const Vec3 error = obs.needle.translation() - truth.translation();
@@ -276,6 +290,10 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
     vision::TrackingHint hint;
     hint.prior = prior;
     hint.holding_arm = problem->start.arm;
+    if (fused) {
+      hint.holding_tip = setup.arms.base[static_cast<std::size_t>(hint.holding_arm)] *
+                         setup.arms.kinematics.forward(world.armJoints(hint.holding_arm));
+    }
     observe(truth, hint, held, prior, seed);
     // Insertion 0 (qpos0) draws both tools back to their RCMs, above the view.
     for (int arm = 0; arm < sim::kArms; ++arm) {
@@ -283,6 +301,7 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
     }
     world.forward();
     hint.holding_arm = -1;
+    hint.holding_tip.reset();
     observe(truth, hint, clear, prior, seed);
   }
   if (held.empty() || clear.empty()) throw std::runtime_error("bench: no pose could be placed");
@@ -291,12 +310,18 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
   double load[1] = {0.0};
   const bool have_load = getloadavg(load, 1) == 1;
   std::printf(
-      "stereo tracker: %d random held-needle poses (of %d drawn), each observed held and with "
+      "%s tracker: %d random held-needle poses (of %d drawn), each observed held and with "
       "the arms retracted; %dx%d; prior: the truth turned %.2f rad about the grasp point\n",
-      placed, o.poses, tracker_config.width, tracker_config.height, o.prior_error);
+      type_name, placed, o.poses, tracker_config.width, tracker_config.height, o.prior_error);
   std::printf("  image noise %.1f, blur %.1f px, hand-eye %.4f rad / %.4f m, particles %d\n",
               tracker_config.image_noise, tracker_config.blur, tracker_config.hand_eye_rotation,
               tracker_config.hand_eye_translation, tracker_config.particles);
+  if (fused) {
+    std::printf(
+        "  fused: %d looks at each held pose, the last counted; the retracted one is a free "
+        "needle (tracked as by the stereo tracker)\n",
+        kFusedLooks);
+  }
   std::printf(
       "  %u hardware threads, LP_NUM_THREADS=%s, load average %s; the first "
       "observation (%.0f ms, GL setup) is not counted\n\n",

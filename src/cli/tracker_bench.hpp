@@ -1,5 +1,5 @@
-// `needlebench bench --tracker N`: accuracy and cost of the stereo needle tracker over N random
-// held-needle poses from the problem generator.
+// `needlebench bench --tracker N`: accuracy and cost of the stereo (or fused) needle tracker over N
+// random held-needle poses from the problem generator.
 #pragma once
 
 #include <optional>
@@ -12,7 +12,7 @@ namespace needlebench::cli {
 struct TrackerBenchOptions {
   int poses = 1000;
   // Tracker settings from condition `condition` of this experiment file (its tracker section,
-  // stereo or not); without a condition, the stereo tracker's defaults.
+  // stereo or fused, not gaussian); without a condition, the stereo tracker's defaults.
   std::string file;
   std::optional<int> condition;
   double prior_error = 0.2;  // rad, the prior's perturbation about the grasp point

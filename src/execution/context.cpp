@@ -43,13 +43,16 @@ ExecutionContext::~ExecutionContext() {
   if (extra_grasp_set_) wiring_.validity.setExtraGrasp(std::nullopt);
 }
 
+geometry::Pose ExecutionContext::believedTip(int arm) const {
+  return wiring_.setup.base[static_cast<std::size_t>(arm)] *
+         wiring_.setup.kinematics.forward(wiring_.world.armJoints(arm));
+}
+
 vision::NeedleObservation ExecutionContext::look(int holding_arm, std::optional<int> planned_grasp,
                                                  int* attempts) {
   vision::TrackingHint hint;
   if (holding_arm >= 0) {
-    const geometry::Pose believed_tip =
-        wiring_.setup.base[static_cast<std::size_t>(holding_arm)] *
-        wiring_.setup.kinematics.forward(wiring_.world.armJoints(holding_arm));
+    const geometry::Pose believed_tip = believedTip(holding_arm);
     if (planned_grasp) {
       hint.prior = believed_tip * wiring_.validity.graspTransform(*planned_grasp).inverse();
     }
@@ -81,9 +84,9 @@ Observation ExecutionContext::observe(int arm, std::optional<int> planned_grasp)
   o.q = wiring_.world.armJoints(arm);
   o.needle = seen.needle;
   o.confidence = seen.confidence;
-  const geometry::Pose tip =
-      wiring_.setup.base[static_cast<std::size_t>(arm)] * wiring_.setup.kinematics.forward(o.q);
-  o.tip_T_needle = tip.inverse() * o.needle;
+  o.sigma_position = seen.sigma_position;
+  o.sigma_rotation = seen.sigma_rotation;
+  o.tip_T_needle = believedTip(arm).inverse() * o.needle;
   return o;
 }
 
@@ -278,6 +281,13 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
   hooks.park_giver = !last_segment;
   hooks.monitor = [&](const sim::World& w, int holding) { return wiring_.watch.check(w, holding); };
   hooks.after_release = [&](sim::World& w, const grasp::ClosureReport& closure) {
+    // The tracker learns of the handoff as the robot knows it: both tips from the readings.
+    vision::HandoffNotice notice;
+    notice.giving = giving;
+    notice.receiving = receiving;
+    notice.giving_tip = believedTip(giving);
+    notice.receiving_tip = believedTip(receiving);
+    wiring_.tracker.handedOff(notice);
     wiring_.perturbation.onRelease(w, receiving, wiring_.grasps, closure.arc_angle, last_handoff,
                                    wiring_.log);
     // The receiving grasp is watched from here on: the release and the injection are not slip.

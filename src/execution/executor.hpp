@@ -191,6 +191,9 @@ struct Observation {
   geometry::Pose tip_T_needle;  // the grasp: nominal FK of q, inverted, times the estimate
   robot::JointVector q;         // joint readings
   double confidence = 1.0;      // the tracker's, in [0, 1]
+  // The tracker's 1-sigma uncertainty of `needle` (0: it does not say), vision::NeedleObservation.
+  double sigma_position = 0.0;  // m
+  double sigma_rotation = 0.0;  // rad
   int attempts = 1;             // tracker looks it took (more than one: the track was lost)
 };
 
@@ -395,6 +398,8 @@ class ExecutionContext {
 
  private:
   void requirePrivilege(const char* call) const;
+  // `arm`'s tool tip as the robot believes it: joint readings through the nominal kinematics.
+  geometry::Pose believedTip(int arm) const;
   // One observation through the tracker with its retries (TrackingLost when all were lost).
   vision::NeedleObservation look(int holding_arm, std::optional<int> planned_grasp, int* attempts);
   // After a slip or drop: the recorded status, the event's detail in result.detail.

@@ -22,6 +22,7 @@ ExecutorConfig::ExecutorConfig()
     : parameters(execution::ExecutorRegistry::builtins().find("lpc")->defaults()) {}
 
 const char* trackerTypeName(TrackerType type) {
+  if (type == TrackerType::kFused) return "fused";
   return type == TrackerType::kStereo ? "stereo" : "gaussian";
 }
 
@@ -487,6 +488,11 @@ std::vector<std::string> stereoTrackerKeys() {
           "retries",
           "retry_wait"};
 }
+// The fused tracker reads the stereo tracker's keys and these.
+std::vector<std::string> fusedOnlyTrackerKeys() {
+  return {"min_confidence",         "max_sigma_position",     "max_sigma_rotation",
+          "process_sigma_position", "process_sigma_rotation", "handoff_sigma_rotation"};
+}
 
 void parseTracker(const Section& s, TrackerConfig& c) {
   std::string type;
@@ -495,12 +501,17 @@ void parseTracker(const Section& s, TrackerConfig& c) {
       c.type = TrackerType::kGaussian;
     } else if (type == "stereo") {
       c.type = TrackerType::kStereo;
+    } else if (type == "fused") {
+      c.type = TrackerType::kFused;
     } else {
-      s.fail("type", "expected one of gaussian, stereo, got '" + type + "'");
+      s.fail("type", "expected one of gaussian, stereo, fused, got '" + type + "'");
     }
     // Keys of the other tracker beside an explicit type are a mistake; inherited ones are not.
-    const std::vector<std::string> foreign =
-        c.type == TrackerType::kStereo ? gaussianTrackerKeys() : stereoTrackerKeys();
+    std::vector<std::string> foreign =
+        c.type == TrackerType::kGaussian ? stereoTrackerKeys() : gaussianTrackerKeys();
+    if (c.type != TrackerType::kFused) {
+      for (const std::string& key : fusedOnlyTrackerKeys()) foreign.push_back(key);
+    }
     for (const std::string& key : foreign) {
       if (s.has(key)) {
         s.fail(key, std::string("not a key of the ") + trackerTypeName(c.type) + " tracker");
@@ -524,6 +535,12 @@ void parseTracker(const Section& s, TrackerConfig& c) {
   s.readDouble("lost_below", c.lost_below, Range::closed(0, 1));
   s.readInt("retries", c.retries, 0, 100);
   s.readDouble("retry_wait", c.retry_wait, Range::closed(0, 10));
+  s.readDouble("min_confidence", c.min_confidence, Range::closed(0.01, 1));
+  s.readDouble("max_sigma_position", c.max_sigma_position, Range::closed(0.0001, 0.05));
+  s.readDouble("max_sigma_rotation", c.max_sigma_rotation, Range::closed(0.001, 1.5));
+  s.readDouble("process_sigma_position", c.process_sigma_position, Range::closed(0, 0.01));
+  s.readDouble("process_sigma_rotation", c.process_sigma_rotation, Range::closed(0, 0.5));
+  s.readDouble("handoff_sigma_rotation", c.handoff_sigma_rotation, Range::closed(0, 1.5));
 }
 
 void parseTolerance(const Section& s, ToleranceConfig& c) {
@@ -589,6 +606,7 @@ std::vector<std::string> sectionKeys(const std::string& section,
     std::vector<std::string> keys{"type"};
     for (const auto& k : gaussianTrackerKeys()) keys.push_back(k);
     for (const auto& k : stereoTrackerKeys()) keys.push_back(k);
+    for (const auto& k : fusedOnlyTrackerKeys()) keys.push_back(k);
     return keys;
   }
   if (section == "tolerance") return {"position", "rotation"};

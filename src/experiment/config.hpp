@@ -84,7 +84,7 @@
 //     p_radial: (0.25) 0..1             axis R_p
 //     p_tangent: (0.25) 0..1            axis T_p; the three must sum to 1
 //   tracker:
-//     type: gaussian | stereo (gaussian)
+//     type: gaussian | stereo | fused (gaussian)
 //     sigma_rotation: rad (0) 0..0.5    gaussian only
 //     sigma_depth: m (0) 0..0.02        gaussian only, along the camera's depth axis
 //     sigma_lateral: m (0) 0..0.02      gaussian only, perpendicular to it
@@ -97,6 +97,13 @@
 //     particles: int (24) 1..4096
 //     lost_below: (0.5) 0..1
 //     retries: int (3) 0..100, retry_wait: s (0.05) 0..10
+//     fused only (the stereo keys too): the held needle's grasp offset carried by the kinematics
+//     min_confidence: (0.3) 0.01..1      fits below are not used
+//     max_sigma_position: m (0.005) 0.0001..0.05, max_sigma_rotation: rad (0.3) 0.001..1.5
+//                                       lost beyond these (reported 1-sigma)
+//     process_sigma_position: m (0.0003) 0..0.01, process_sigma_rotation: rad (0.02) 0..0.5
+//                                       added at every look
+//     handoff_sigma_rotation: rad (0.2) 0..1.5   added at a handoff
 //     A key of the other type in the same mapping as `type` is an error; inherited ones are
 //     ignored.
 //   tolerance:
@@ -262,12 +269,13 @@ struct PerturbationConfig {
   double p_tangent = 0.25;  // axis T_p
 };
 
-enum class TrackerType { kGaussian, kStereo };
-const char* trackerTypeName(TrackerType type);  // "gaussian", "stereo"
+enum class TrackerType { kGaussian, kStereo, kFused };
+const char* trackerTypeName(TrackerType type);  // "gaussian", "stereo", "fused"
 
 struct TrackerConfig {
   // gaussian: the truth plus noise (the paper's tracker); stereo: renders the endoscope pair and
-  // fits the needle to the images (vision::StereoTracker).
+  // fits the needle to the images (vision::StereoTracker); fused: a held needle's grasp offset
+  // carried by the joint readings and corrected by stereo looks (vision::FusedTracker).
   TrackerType type = TrackerType::kGaussian;
   // type gaussian only.
   double sigma_rotation = 0;  // rad, Gaussian angle about a random axis
@@ -288,6 +296,13 @@ struct TrackerConfig {
   double lost_below = 0.5;          // confidence under which the track is lost
   int retries = 3;                  // re-observations of a lost track before failing (F)
   double retry_wait = 0.05;         // s of simulated time between them
+  // type fused only (with the stereo keys): vision::FusedTrackerSettings of the same names.
+  double min_confidence = 0.3;
+  double max_sigma_position = 0.005;       // m
+  double max_sigma_rotation = 0.3;         // rad
+  double process_sigma_position = 0.0003;  // m
+  double process_sigma_rotation = 0.02;    // rad
+  double handoff_sigma_rotation = 0.2;     // rad
 };
 
 struct ToleranceConfig {

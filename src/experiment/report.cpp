@@ -21,6 +21,7 @@
 #include <variant>
 
 #include "experiment/provenance.hpp"
+#include "experiment/tracker_factory.hpp"
 #include "util/build_info.hpp"
 #include "util/duration.hpp"
 #include "util/error.hpp"
@@ -152,7 +153,7 @@ json conditionConfigJson(const ResolvedCondition& c) {
       {"p_radial", c.perturbation.p_radial},
       {"p_tangent", c.perturbation.p_tangent}};
   const TrackerConfig& t = c.tracker;
-  if (t.type == TrackerType::kStereo) {
+  if (looksAtImages(t.type)) {
     j["tracker"] = {{"type", trackerTypeName(t.type)},
                     {"width", t.width},
                     {"height", t.height},
@@ -167,6 +168,14 @@ json conditionConfigJson(const ResolvedCondition& c) {
                     {"lost_below", t.lost_below},
                     {"retries", t.retries},
                     {"retry_wait", t.retry_wait}};
+    if (t.type == TrackerType::kFused) {
+      j["tracker"]["min_confidence"] = t.min_confidence;
+      j["tracker"]["max_sigma_position"] = t.max_sigma_position;
+      j["tracker"]["max_sigma_rotation"] = t.max_sigma_rotation;
+      j["tracker"]["process_sigma_position"] = t.process_sigma_position;
+      j["tracker"]["process_sigma_rotation"] = t.process_sigma_rotation;
+      j["tracker"]["handoff_sigma_rotation"] = t.handoff_sigma_rotation;
+    }
   } else {
     j["tracker"] = {{"type", trackerTypeName(t.type)},
                     {"sigma_rotation", t.sigma_rotation},
@@ -347,7 +356,7 @@ std::string releaseTable(const ExperimentSummary& s) {
 std::string trackingTable(const ExperimentSummary& s) {
   bool any = false;
   for (const ConditionSummary& c : s.conditions) {
-    any = any || c.config.tracker.type == TrackerType::kStereo;
+    any = any || looksAtImages(c.config.tracker.type);
   }
   if (!any) return "";
   std::ostringstream out;
@@ -361,9 +370,8 @@ std::string trackingTable(const ExperimentSummary& s) {
     const TrackingStats& t = c.tracking;
     const double lost = t.observations > 0 ? 100.0 * t.lost / t.observations : 0.0;
     std::snprintf(buf, sizeof buf, " | %s | %d | %.1f %% | %.2f | %.2f | %.4f |\n",
-                  c.config.tracker.type == TrackerType::kStereo ? "stereo" : "gaussian",
-                  t.observations, lost, 1e3 * t.depth_error, 1e3 * t.lateral_error,
-                  t.rotation_error);
+                  trackerTypeName(c.config.tracker.type), t.observations, lost, 1e3 * t.depth_error,
+                  1e3 * t.lateral_error, t.rotation_error);
     out << "| " << markdownCell(c.label) << buf;
   }
   return out.str();

@@ -25,6 +25,7 @@ class AuditedTracker : public vision::NeedleTracker {
   geometry::Pose observe(const sim::World& world) override;
   vision::NeedleObservation track(const sim::World& world,
                                   const vision::TrackingHint& hint) override;
+  void handedOff(const vision::HandoffNotice& notice) override { inner_.handedOff(notice); }
   // The means so far.
   TrackingAudit audit() const;
 

@@ -22,9 +22,27 @@ vision::StereoTrackerSettings stereoTrackerSettingsFor(const TrackerConfig& conf
   return s;
 }
 
+vision::FusedTrackerSettings fusedTrackerSettingsFor(const TrackerConfig& config) {
+  vision::FusedTrackerSettings s;
+  s.stereo = stereoTrackerSettingsFor(config);
+  s.min_confidence = config.min_confidence;
+  s.max_sigma_position = config.max_sigma_position;
+  s.max_sigma_rotation = config.max_sigma_rotation;
+  s.process_sigma_position = config.process_sigma_position;
+  s.process_sigma_rotation = config.process_sigma_rotation;
+  s.handoff_sigma_rotation = config.handoff_sigma_rotation;
+  return s;
+}
+
+bool looksAtImages(TrackerType type) { return type != TrackerType::kGaussian; }
+
 std::unique_ptr<vision::NeedleTracker> makeTracker(const TrackerConfig& config,
                                                    const sim::SceneSpec& scene, util::Rng& rng,
                                                    std::shared_ptr<render::RenderRig> rig) {
+  if (config.type == TrackerType::kFused) {
+    return std::make_unique<vision::FusedTracker>(fusedTrackerSettingsFor(config),
+                                                  scene.needle.shape, rng, std::move(rig));
+  }
   if (config.type == TrackerType::kStereo) {
     return std::make_unique<vision::StereoTracker>(stereoTrackerSettingsFor(config),
                                                    scene.needle.shape, rng, std::move(rig));

@@ -9,6 +9,7 @@
 #include "render/render_rig.hpp"
 #include "sim/scene.hpp"
 #include "util/seed.hpp"
+#include "vision/fused_tracker.hpp"
 #include "vision/stereo_tracker.hpp"
 #include "vision/tracker.hpp"
 
@@ -24,6 +25,11 @@ std::unique_ptr<vision::NeedleTracker> makeTracker(
 
 // The stereo tracker's settings from the configuration (the rest at their defaults).
 vision::StereoTrackerSettings stereoTrackerSettingsFor(const TrackerConfig& config);
+// The fused tracker's: the stereo ones and the fused keys (the rest at their defaults).
+vision::FusedTrackerSettings fusedTrackerSettingsFor(const TrackerConfig& config);
+
+// Whether the tracker renders and looks at images (stereo, fused): it needs a RenderRig.
+bool looksAtImages(TrackerType type);
 
 // Lost-track handling: `retries` re-observations, `retry_wait` seconds apart (in steps of
 // `timestep`). The Gaussian tracker is never lost, so for it this never waits.

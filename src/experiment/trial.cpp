@@ -343,7 +343,7 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
                                                  ? execution::PerturbationMode::kPhysical
                                                  : execution::PerturbationMode::kInjected;
     injector_ = std::make_unique<execution::PerturbationInjector>(pert, mode, perturbation_rng_);
-    if (c.tracker.type == TrackerType::kStereo && !render_rig) {
+    if (looksAtImages(c.tracker.type) && !render_rig) {
       render_rig = std::make_shared<render::RenderRig>();
     }
     tracker_ = makeTracker(c.tracker, s.scene->spec(), tracker_rng_, render_rig);

@@ -144,6 +144,33 @@ render::Renderer& StereoTracker::prepareRenderer(const sim::World& world) {
 Pose StereoTracker::observe(const sim::World& world) { return track(world).needle; }
 
 NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHint& hint) {
+  // Seeds, in the world: the prior, the last estimate carried along with the holding tip, the
+  // last estimate as it was.
+  std::vector<Pose> seeds;
+  if (hint.prior) seeds.push_back(*hint.prior);
+  if (last_world_ && last_tip_T_needle_ && hint.holding_tip && hint.holding_arm >= 0 &&
+      hint.holding_arm == last_arm_) {
+    seeds.push_back(*hint.holding_tip * *last_tip_T_needle_);
+  }
+  if (last_world_) seeds.push_back(*last_world_);
+  NeedleObservation o = look(world, seeds, hint.prior);
+  // Nothing to fit: the best guess there is.
+  if (detail_.fit.evaluations == 0) {
+    o.needle = last_world_ ? *last_world_ : (hint.prior ? *hint.prior : Pose::Identity());
+  }
+  if (!o.lost) {
+    last_world_ = o.needle;
+    last_arm_ = hint.holding_arm;
+    last_tip_T_needle_.reset();
+    if (hint.holding_arm >= 0 && hint.holding_tip) {
+      last_tip_T_needle_ = hint.holding_tip->inverse() * o.needle;
+    }
+  }
+  return o;
+}
+
+NeedleObservation StereoTracker::look(const sim::World& world, const std::vector<Pose>& seeds_world,
+                                      const std::optional<Pose>& prior_world) {
   const auto t0 = util::WallClock::now();
   render::Renderer& renderer = prepareRenderer(world);
   const mjModel* m = world.model();
@@ -170,14 +197,9 @@ NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHi
   }
 
   // Seeds, in the left camera frame.
-  std::vector<Pose> seeds;
   const Pose left_T_world = world_T_left.inverse();
-  if (hint.prior) seeds.push_back(left_T_world * *hint.prior);
-  if (last_world_ && last_tip_T_needle_ && hint.holding_tip && hint.holding_arm >= 0 &&
-      hint.holding_arm == last_arm_) {
-    seeds.push_back(left_T_world * *hint.holding_tip * *last_tip_T_needle_);
-  }
-  if (last_world_) seeds.push_back(left_T_world * *last_world_);
+  std::vector<Pose> seeds;
+  for (const Pose& seed : seeds_world) seeds.push_back(left_T_world * seed);
 
   // Look where the seeds say first; the whole image when there are none, or when the track is
   // lost and the needle may reach beyond the windows.
@@ -189,7 +211,7 @@ NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHi
     }
   }
   const std::optional<Pose> prior =
-      hint.prior ? std::optional<Pose>(left_T_world * *hint.prior) : std::nullopt;
+      prior_world ? std::optional<Pose>(left_T_world * *prior_world) : std::nullopt;
   NeedleObservation o = lookAndFit(world, renderer, windows, in_fit_frame, seeds, prior, t0);
   if (o.lost && (windows[0] != full || windows[1] != full) && maySpillOver(d, full)) {
     o = lookAndFit(world, renderer, {full, full}, in_fit_frame, seeds, prior,
@@ -197,17 +219,10 @@ NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHi
   }
   if (d.fit.evaluations > 0) {
     o.needle = world_T_left * d.fit.pose;
+    o.sigma_position = std::max(d.fit.sigma_depth, d.fit.sigma_lateral);
+    o.sigma_rotation = d.fit.sigma_rotation;
   } else {
-    // Nothing to fit: the best guess there is.
-    o.needle = last_world_ ? *last_world_ : (hint.prior ? *hint.prior : Pose::Identity());
-  }
-  if (!o.lost) {
-    last_world_ = o.needle;
-    last_arm_ = hint.holding_arm;
-    last_tip_T_needle_.reset();
-    if (hint.holding_arm >= 0 && hint.holding_tip) {
-      last_tip_T_needle_ = hint.holding_tip->inverse() * o.needle;
-    }
+    o.needle = seeds_world.empty() ? Pose::Identity() : seeds_world.front();
   }
   return o;
 }

@@ -101,6 +101,13 @@ class StereoTracker : public NeedleTracker {
   // alone.
   NeedleObservation track(const sim::World& world, const TrackingHint& hint = {}) override;
 
+  // One look, seeded from `seeds` (guesses of world_T_needle, best first) and with `prior` (in
+  // the world) in the fit's cost; the estimate even when lost (with nothing to fit: the first
+  // seed, or the identity). Leaves track()'s memory of the last estimate alone: for trackers
+  // that keep their own (vision::FusedTracker).
+  NeedleObservation look(const sim::World& world, const std::vector<geometry::Pose>& seeds,
+                         const std::optional<geometry::Pose>& prior);
+
   // Forgets the last estimate (e.g. before an unrelated scene); the next observation starts from
   // the hint or the images alone.
   void forget() {

@@ -1,4 +1,9 @@
-// The needle tracker the executors observe the needle through (the paper's UpdateNeedlePose).
+// The needle tracker the executors observe the needle through (the paper's UpdateNeedlePose):
+// the one interface execution/ talks to. Trackers: NoisyTracker (the truth plus Gaussian noise,
+// the paper's), StereoTracker (renders the endoscope pair and fits the needle), FusedTracker
+// (the held needle's grasp offset carried by the joint readings, corrected by stereo looks).
+// The image trackers learn the world only through rendered images, joint readings and what the
+// caller tells them (hints, handoff notices); they never read the true needle or arm poses.
 #pragma once
 
 #include <optional>
@@ -19,6 +24,10 @@ struct NeedleObservation {
   // best guess and must not be acted on; `why` says what went wrong.
   bool lost = false;
   std::string why;
+  // The tracker's own 1-sigma uncertainty of the report (largest axis; 0: it does not say): of
+  // the needle frame's origin (m) and of its orientation (rad).
+  double sigma_position = 0.0;
+  double sigma_rotation = 0.0;
 };
 
 // What the caller knows that can help a tracker find the needle.
@@ -32,6 +41,16 @@ struct TrackingHint {
   std::optional<geometry::Pose> holding_tip;
 };
 
+// A handoff as the robot knows it, told when the giving jaws open: which arm gave the needle and
+// which received it, and both tool tips as the robot believes them then (joint readings through
+// the nominal kinematics).
+struct HandoffNotice {
+  int giving = -1;
+  int receiving = -1;
+  geometry::Pose giving_tip = geometry::Pose::Identity();
+  geometry::Pose receiving_tip = geometry::Pose::Identity();
+};
+
 class NeedleTracker {
  public:
   virtual ~NeedleTracker() = default;
@@ -40,6 +59,8 @@ class NeedleTracker {
   // The reported pose with its confidence and whether the track is lost. By default observe()
   // with full confidence, never lost (a tracker that always sees the needle).
   virtual NeedleObservation track(const sim::World& world, const TrackingHint& hint = {});
+  // Told at every handoff's release (ExecutionContext::runHandoff); by default ignored.
+  virtual void handedOff(const HandoffNotice& /*notice*/) {}
 };
 
 // Truth from the simulation plus noise redrawn at each observation, expressed along the axes of
@@ -49,6 +70,8 @@ class NoisyTracker : public NeedleTracker {
   NoisyTracker(const uncertainty::TrackingNoiseSpec& noise, const geometry::Pose& world_T_camera,
                util::Rng& rng);
   geometry::Pose observe(const sim::World& world) override;
+  // observe(), never lost, with the noise's sigmas as its uncertainty.
+  NeedleObservation track(const sim::World& world, const TrackingHint& hint = {}) override;
 
  private:
   uncertainty::TrackingNoiseSpec noise_;

@@ -726,13 +726,45 @@ TEST_F(ConfigTest, BadTrackerKeysNameFileLineColumnAndKey) {
             std::string::npos)
       << m;
   m = errorOf("name: t\ntracker: {type: sterio}\nconditions: [{label: a}]\n");
-  EXPECT_NE(m.find("key 'tracker.type': expected one of gaussian, stereo, got 'sterio'"),
+  EXPECT_NE(m.find("key 'tracker.type': expected one of gaussian, stereo, fused, got 'sterio'"),
             std::string::npos)
       << m;
   m = errorOf("name: t\ntracker: {width: 2000}\nconditions: [{label: a}]\n");
   EXPECT_NE(m.find("key 'tracker.width': must be in [64, 1280], got 2000"), std::string::npos) << m;
   m = errorOf("name: t\ntracker: {hand_eye_rotation: -0.1}\nconditions: [{label: a}]\n");
   EXPECT_NE(m.find("key 'tracker.hand_eye_rotation'"), std::string::npos) << m;
+}
+
+TEST_F(ConfigTest, FusedTrackerReadsTheStereoKeysAndItsOwnStrictly) {
+  const ExperimentConfig c = loadExperiment(
+      write("f.yaml",
+            "name: f\n"
+            "tracker: {type: fused, width: 320, min_confidence: 0.4, max_sigma_position: 0.004,\n"
+            "          max_sigma_rotation: 0.25, process_sigma_position: 0.0005,\n"
+            "          process_sigma_rotation: 0.01, handoff_sigma_rotation: 0.3}\n"
+            "conditions: [{label: a}]\n"));
+  const TrackerConfig& t = c.conditions[0].tracker;
+  EXPECT_EQ(t.type, TrackerType::kFused);
+  EXPECT_EQ(std::string(trackerTypeName(t.type)), "fused");
+  EXPECT_EQ(t.width, 320);
+  EXPECT_DOUBLE_EQ(t.min_confidence, 0.4);
+  EXPECT_DOUBLE_EQ(t.max_sigma_position, 0.004);
+  EXPECT_DOUBLE_EQ(t.max_sigma_rotation, 0.25);
+  EXPECT_DOUBLE_EQ(t.process_sigma_position, 0.0005);
+  EXPECT_DOUBLE_EQ(t.process_sigma_rotation, 0.01);
+  EXPECT_DOUBLE_EQ(t.handoff_sigma_rotation, 0.3);
+  std::string m =
+      errorOf("name: t\ntracker: {type: stereo, min_confidence: 0.4}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'tracker.min_confidence': not a key of the stereo tracker"),
+            std::string::npos)
+      << m;
+  m = errorOf("name: t\ntracker: {type: fused, sigma_depth: 0.001}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'tracker.sigma_depth': not a key of the fused tracker"), std::string::npos)
+      << m;
+  m = errorOf("name: t\ntracker: {type: fused, max_sigma_rotation: 2}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("key 'tracker.max_sigma_rotation'"), std::string::npos) << m;
+  m = errorOf("name: t\ntracker: {type: fused, gate: 3}\nconditions: [{label: a}]\n");
+  EXPECT_NE(m.find("tracker.gate"), std::string::npos) << m;
 }
 
 }  // namespace

@@ -54,5 +54,31 @@ TEST(TrackerFactory, MakesTheTrackerTheConfigurationNames) {
                   .isApprox(geometry::Pose::Identity(), 0.0));
 }
 
+TEST(TrackerFactory, MapsAndMakesTheFusedTracker) {
+  TrackerConfig config;
+  config.type = TrackerType::kFused;
+  config.width = 320;
+  config.min_confidence = 0.4;
+  config.max_sigma_position = 0.004;
+  config.max_sigma_rotation = 0.25;
+  config.process_sigma_position = 0.0005;
+  config.process_sigma_rotation = 0.01;
+  config.handoff_sigma_rotation = 0.3;
+  const vision::FusedTrackerSettings f = fusedTrackerSettingsFor(config);
+  EXPECT_EQ(f.stereo.width, 320);
+  EXPECT_DOUBLE_EQ(f.min_confidence, 0.4);
+  EXPECT_DOUBLE_EQ(f.max_sigma_position, 0.004);
+  EXPECT_DOUBLE_EQ(f.max_sigma_rotation, 0.25);
+  EXPECT_DOUBLE_EQ(f.process_sigma_position, 0.0005);
+  EXPECT_DOUBLE_EQ(f.process_sigma_rotation, 0.01);
+  EXPECT_DOUBLE_EQ(f.handoff_sigma_rotation, 0.3);
+  EXPECT_TRUE(looksAtImages(TrackerType::kFused));
+  EXPECT_TRUE(looksAtImages(TrackerType::kStereo));
+  EXPECT_FALSE(looksAtImages(TrackerType::kGaussian));
+  util::Rng rng(3);
+  const auto fused = makeTracker(config, sim::SceneSpec{}, rng);
+  ASSERT_NE(dynamic_cast<vision::FusedTracker*>(fused.get()), nullptr);
+}
+
 }  // namespace
 }  // namespace needlebench::experiment

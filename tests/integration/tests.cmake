@@ -48,10 +48,13 @@ add_test(NAME it_trial_frames
                  ${NB_EXE} trial -f ${CMAKE_SOURCE_DIR}/experiments/smoke.yaml --condition 0
                  --trial 0 --frames ${CMAKE_BINARY_DIR}/it_frames --frames-every 500)
 
-# (c2) The stereo tracker in a batch: the same trials at --jobs 1 and 2.
+# (c2) The stereo and the fused tracker in a batch: the same trials at --jobs 1 and 2.
 add_test(NAME it_stereo_jobs
          COMMAND ${NB_BASH} ${NB_IT_DIR}/stereo_jobs.sh ${CMAKE_BINARY_DIR}/it_stereo_jobs ${NB_EXE}
                  ${CMAKE_SOURCE_DIR})
+add_test(NAME it_fused_jobs
+         COMMAND ${NB_BASH} ${NB_IT_DIR}/stereo_jobs.sh ${CMAKE_BINARY_DIR}/it_fused_jobs ${NB_EXE}
+                 ${CMAKE_SOURCE_DIR} tiny_fused)
 
 # (d) Sharding (tests/integration/sharding.sh): the smoke experiment unsharded (shared with
 # test_regression), in 4 shards through scripts/parallel (GNU parallel) and merged, compared
@@ -119,7 +122,7 @@ set(NB_IT_TESTS ${NB_IT_EXECUTOR_TESTS} it_render_frame it_bad_camera it_missing
     it_plan_without_seed it_model_write it_plan_json it_trial_frames it_smoke_reference
     it_shard_parallel_merge it_merge_refusals it_shard_killed_resumed it_plot_grid it_provenance
     it_bad_shard
-    it_malformed_shard it_bad_grid_value it_stereo_jobs)
+    it_malformed_shard it_bad_grid_value it_stereo_jobs it_fused_jobs)
 if(NB_MUJOCO_COMPILE)
   list(APPEND NB_IT_TESTS it_model_mujoco_compile)
 endif()

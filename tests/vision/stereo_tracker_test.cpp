@@ -10,8 +10,8 @@
 
 #include <gtest/gtest.h>
 
-#include "../execution/scene_bench.hpp"
 #include "geometry/needle_arc.hpp"
+#include "held_needle.hpp"
 #include "uncertainty/perturbation.hpp"
 #include "vision/instrument_mask.hpp"
 #include "vision/needle_segmentation.hpp"
@@ -19,37 +19,7 @@
 namespace needlebench::vision {
 namespace {
 
-using execution::SceneBench;
 using geometry::Pose;
-
-// A held start state from the problem generator (seed chosen for a needle ~85 % in view; the
-// scene draws its point blue), and the prior an executor would have after a 0.2 rad
-// perturbation about the grasp point.
-struct HeldNeedle {
-  SceneBench bench;
-  planning::HybridState state;
-  Pose truth = Pose::Identity();
-  Pose prior = Pose::Identity();
-
-  explicit HeldNeedle(std::uint64_t seed = kSeed) {
-    util::Rng r(seed);
-    const auto problem = planning::generateProblem(bench.validity, planning::PlannerConfig{}, r);
-    EXPECT_TRUE(problem.has_value());
-    state = problem->start;
-    bench.place(state);
-    truth = bench.world.needlePose();
-    const Pose grasp =
-        truth * geometry::arcFrame(bench.grasps.shape(), bench.grasps[state.grasp].arc_angle);
-    prior = geometry::rotateAboutWorldAxis(truth, grasp.translation(), grasp.linear().col(2), 0.2);
-  }
-  TrackingHint hint() const {
-    TrackingHint h;
-    h.prior = prior;
-    h.holding_arm = state.arm;
-    return h;
-  }
-  static constexpr std::uint64_t kSeed = 4;
-};
 
 bool samePose(const Pose& a, const Pose& b) {
   return std::memcmp(a.matrix().data(), b.matrix().data(), sizeof(double) * 16) == 0;
