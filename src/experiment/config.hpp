@@ -99,7 +99,7 @@
 //     retries: int (3) 0..100, retry_wait: s (0.05) 0..10
 //     fused only (the stereo keys too): the held needle's grasp offset carried by the kinematics
 //     min_confidence: (0.3) 0.01..1      fits below are not used
-//     max_sigma_position: m (0.005) 0.0001..0.05, max_sigma_rotation: rad (0.3) 0.001..1.5
+//     max_sigma_position: m (0.008) 0.0001..0.05, max_sigma_rotation: rad (0.3) 0.001..1.5
 //                                       lost beyond these (reported 1-sigma)
 //     process_sigma_position: m (0.0003) 0..0.01, process_sigma_rotation: rad (0.02) 0..0.5
 //                                       added at every look
@@ -298,7 +298,7 @@ struct TrackerConfig {
   double retry_wait = 0.05;         // s of simulated time between them
   // type fused only (with the stereo keys): vision::FusedTrackerSettings of the same names.
   double min_confidence = 0.3;
-  double max_sigma_position = 0.005;       // m
+  double max_sigma_position = 0.008;       // m
   double max_sigma_rotation = 0.3;         // rad
   double process_sigma_position = 0.0003;  // m
   double process_sigma_rotation = 0.02;    // rad

@@ -70,8 +70,9 @@ struct FusedTrackerSettings {
   double gate = 22.46;
   // Confident fits (not lost) rejected this many looks in a row restart the filter from the fit.
   int reacquire_after = 2;
-  // The reported uncertainty (1 sigma, largest axis) beyond which the track is lost.
-  double max_sigma_position = 0.005;  // m, of the needle frame's origin
+  // The reported uncertainty (1 sigma, largest axis) beyond which the track is lost. A turn of
+  // 0.3 rad about the grasp point alone moves the needle's origin 3.75 mm.
+  double max_sigma_position = 0.008;  // m, of the needle frame's origin
   double max_sigma_rotation = 0.3;    // rad
 
   // Throws std::invalid_argument naming the field.

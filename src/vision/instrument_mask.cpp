@@ -71,6 +71,24 @@ void poseBelievedArms(const mjModel* nominal, mjData* d, const sim::SceneIndex& 
   mj_kinematics(nominal, d);
 }
 
+BelievedArms::BelievedArms(const mjModel* nominal) : model_(mj_copyModel(nullptr, nominal)) {
+  // mj_kinematics needs no constraint rows, contacts or stack: without them the data is ~0.1 ms
+  // to make instead of ~0.5 s (the scene's njmax 3000 sizes dense njmax x njmax arrays).
+  model_->njmax = 1;
+  model_->nconmax = 1;
+  model_->nstack = 1000;
+  data_ = mj_makeData(model_);
+}
+
+BelievedArms::~BelievedArms() {
+  mj_deleteData(data_);
+  mj_deleteModel(model_);
+}
+
+void BelievedArms::pose(const sim::SceneIndex& index, const ArmReadings& readings) {
+  poseBelievedArms(model_, data_, index, readings);
+}
+
 cv::Mat instrumentMask(const mjModel* m, const mjData* d, const std::vector<int>& geoms,
                        const render::PinholeCamera& camera, int grow_px) {
   cv::Mat mask = cv::Mat::zeros(camera.height, camera.width, CV_8U);

@@ -34,6 +34,25 @@ ArmReadings readArms(const sim::World& world);
 void poseBelievedArms(const mjModel* nominal, mjData* d, const sim::SceneIndex& index,
                       const ArmReadings& readings);
 
+// A copy of the nominal model with its own data for poseBelievedArms, kept small: the scene's
+// constraint and contact buffers and solver stack (hundreds of MB, ~0.5-0.8 s to allocate) are
+// not sized in, kinematics needs none.
+class BelievedArms {
+ public:
+  explicit BelievedArms(const mjModel* nominal);
+  ~BelievedArms();
+  BelievedArms(const BelievedArms&) = delete;
+  BelievedArms& operator=(const BelievedArms&) = delete;
+  // Poses the arms at `readings`.
+  void pose(const sim::SceneIndex& index, const ArmReadings& readings);
+  const mjModel* model() const { return model_; }
+  const mjData* data() const { return data_; }
+
+ private:
+  mjModel* model_ = nullptr;
+  mjData* data_ = nullptr;
+};
+
 // CV_8U image of the camera's size, 255 on each geom's silhouette, grown by `grow_px`: boxes
 // (and other shapes) as the convex hull of their projected bounding box, capsules and spheres
 // as thick segments and discs. Geom poses come from `d` (after mj_kinematics: the believed arms

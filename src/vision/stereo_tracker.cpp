@@ -133,9 +133,8 @@ render::Renderer& StereoTracker::prepareRenderer(const sim::World& world) {
     nominal_depth_ = (spec.workspace_centre - spec.endoscope_position).norm();
     // The instruments are masked where the robot believes them: its readings on the nominal
     // model (nominal bases and kinematics), never the true arms of the world's model.
-    nominal_ = world.scene().model();
-    belief_.reset(mj_makeData(nominal_));
-    instrument_geoms_ = distalInstrumentGeoms(nominal_, world.index());
+    belief_ = std::make_unique<BelievedArms>(world.scene().model());
+    instrument_geoms_ = distalInstrumentGeoms(belief_->model(), world.index());
     fit_settings_ = settings_.fit;
   }
   return renderer;
@@ -261,13 +260,13 @@ NeedleObservation StereoTracker::lookAndFit(const sim::World& world, render::Ren
   std::vector<ViewEvidence> views;
   const int margin = static_cast<int>(std::ceil(settings_.fit.truncation_px)) + 2;
   if (settings_.instrument_margin_px >= 0) {
-    poseBelievedArms(nominal_, belief_.get(), world.index(), readArms(world));
+    belief_->pose(world.index(), readArms(world));
   }
   for (std::size_t v = 0; v < 2; ++v) {
     cv::Mat excluded;
     if (settings_.instrument_margin_px >= 0) {
-      excluded = instrumentMask(nominal_, belief_.get(), instrument_geoms_, d.believed_cameras[v],
-                                settings_.instrument_margin_px);
+      excluded = instrumentMask(belief_->model(), belief_->data(), instrument_geoms_,
+                                d.believed_cameras[v], settings_.instrument_margin_px);
     }
     d.excluded[v] = excluded;
     const NeedleMasks in_window =

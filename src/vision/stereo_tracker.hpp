@@ -30,6 +30,7 @@
 #include "render/renderer.hpp"
 #include "sim/scene.hpp"
 #include "util/timing.hpp"
+#include "vision/instrument_mask.hpp"
 #include "vision/needle_fit.hpp"
 #include "vision/needle_segmentation.hpp"
 #include "vision/tracker.hpp"
@@ -145,11 +146,7 @@ class StereoTracker : public NeedleTracker {
   std::shared_ptr<render::RenderRig> rig_;
   const mjModel* model_ = nullptr;  // the model the indices below belong to
   // The arms as the robot believes them (readings through the nominal model) for the mask.
-  struct DataDeleter {
-    void operator()(mjData* d) const { mj_deleteData(d); }
-  };
-  const mjModel* nominal_ = nullptr;
-  std::unique_ptr<mjData, DataDeleter> belief_;
+  std::unique_ptr<BelievedArms> belief_;
   std::array<int, 2> camera_ids_{};
   std::vector<int> instrument_geoms_;
   NeedleColours colours_;
