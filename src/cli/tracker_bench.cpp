@@ -1,10 +1,13 @@
-// `needlebench bench --tracker N`: the stereo tracker against the truth. Each pose is the start
-// state of a random problem (planning::generateProblem on the default condition's scene): the
-// needle placed in the holding jaws, the other arm parked, nothing stepped. It is observed
+// `needlebench bench --tracker N`: the stereo or the fused tracker against the truth. Each pose is
+// the start state of a random problem (planning::generateProblem on the default condition's scene):
+// the needle placed in the holding jaws, the other arm parked, nothing stepped. It is observed
 // twice: so, and with both arms drawn back out of the view (the same needle unoccluded). The
 // tracker is seeded as an executor would seed it after a perturbed handoff: from the holding
 // jaw and the planned grasp, i.e. the truth turned about the grasp point by the perturbation
-// (paper VI-A) of `prior_error` rad. Cost is per observation, render and fit.
+// (paper VI-A) of `prior_error` rad. The fused tracker is also told the holding jaw's believed
+// tip (joint readings through the nominal kinematics) and looks kFusedLooks times at each held
+// pose, the last look counted: the grasp offset it carries from the first looks on is what
+// lets it keep a mostly hidden needle. Cost is per observation (the last look), render and fit.
 #include "cli/tracker_bench.hpp"
 
 #include <stdlib.h>
@@ -20,7 +23,6 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "execution/stereo_tracker.hpp"
 #include "experiment/config.hpp"
 #include "experiment/tracker_factory.hpp"
 #include "experiment/trial.hpp"
@@ -28,9 +30,7 @@
 #include "motion/handoff.hpp"
 #include "planning/planner.hpp"
 #include "render/image_io.hpp"
-#include "render/needle_fit.hpp"
 #include "render/needle_overlay.hpp"
-#include "render/needle_segmentation.hpp"
 #include "render/offscreen_context.hpp"
 #include "render/render_rig.hpp"
 #include "render/renderer.hpp"
@@ -38,9 +38,15 @@
 #include "util/error.hpp"
 #include "util/seed.hpp"
 #include "util/timing.hpp"
+#include "vision/fused_tracker.hpp"
+#include "vision/needle_fit.hpp"
+#include "vision/needle_segmentation.hpp"
+#include "vision/stereo_tracker.hpp"
 
 namespace needlebench::cli {
 namespace {
+
+constexpr int kFusedLooks = 3;  // looks of the fused tracker at each held pose
 
 using geometry::Pose;
 using geometry::Vec3;
@@ -68,9 +74,9 @@ double quantile(std::vector<double> v, double q) {
 // behind anything (the truth renderer's depth) and clear of the tracker's instrument mask; the
 // smaller of the two views.
 double visibleFraction(render::Renderer& truth_renderer, sim::World& world,
-                       const execution::StereoObservationDetail& d,
-                       const geometry::NeedleShape& shape, const Pose& truth) {
-  const render::NeedleModelPoints model = render::sampleNeedle(shape, 48, 0);
+                       const vision::StereoObservationDetail& d, const geometry::NeedleShape& shape,
+                       const Pose& truth) {
+  const vision::NeedleModelPoints model = vision::sampleNeedle(shape, 48, 0);
   double worst = 1.0;
   for (std::size_t v = 0; v < 2; ++v) {
     const int camera = world.index().camera[v];
@@ -98,7 +104,7 @@ double visibleFraction(render::Renderer& truth_renderer, sim::World& world,
 cv::Rect needleBox(const render::PinholeCamera& camera, const geometry::NeedleShape& shape,
                    const Pose& needle, int margin) {
   std::vector<cv::Point> points;
-  for (const Vec3& p : render::sampleNeedle(shape, 24, 0).wire) {
+  for (const Vec3& p : vision::sampleNeedle(shape, 24, 0).wire) {
     const auto uv = camera.project(needle * p);
     if (uv) points.emplace_back(static_cast<int>(uv->x()), static_cast<int>(uv->y()));
   }
@@ -113,7 +119,7 @@ cv::Rect needleBox(const render::PinholeCamera& camera, const geometry::NeedleSh
 // Per view: the frame with the prior (orange), the truth (green) and the estimate (magenta),
 // and the masks (wire white, tip blue, instruments grey); each cropped around the needle and
 // enlarged 3x, side by side.
-void dumpObservation(const std::string& dir, int index, const execution::StereoObservationDetail& d,
+void dumpObservation(const std::string& dir, int index, const vision::StereoObservationDetail& d,
                      const geometry::NeedleShape& shape, const Pose& truth, const Pose& estimate,
                      const Pose& prior) {
   constexpr int kZoom = 3;
@@ -169,9 +175,10 @@ experiment::TrackerConfig trackerConfigOf(const TrackerBenchOptions& o,
                            std::to_string(conditions.size()) + " conditions)");
   }
   config = conditions[static_cast<std::size_t>(*o.condition)].tracker;
-  if (config.type != experiment::TrackerType::kStereo) {
+  if (!experiment::looksAtImages(config.type)) {
     throw util::InputError(o.file + ": condition " + std::to_string(*o.condition) +
-                           " has a gaussian tracker; bench --tracker measures the stereo one");
+                           " has a gaussian tracker; bench --tracker measures the stereo and "
+                           "fused ones");
   }
   return config;
 }
@@ -210,10 +217,10 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
   // One rig (GL context, renderer) for all; a tracker per pose, seeded as a trial's, so that
   // each pose gets its own calibration error.
   const auto rig = std::make_shared<render::RenderRig>();
-  const execution::StereoTrackerSettings settings =
-      experiment::stereoTrackerSettingsFor(tracker_config);
-  std::fprintf(stderr, "needlebench bench: stereo tracker on %d random held-needle poses...\n",
-               o.poses);
+  const bool fused = tracker_config.type == experiment::TrackerType::kFused;
+  const char* type_name = experiment::trackerTypeName(tracker_config.type);
+  std::fprintf(stderr, "needlebench bench: %s tracker on %d random held-needle poses...\n",
+               type_name, o.poses);
   const uncertainty::PerturbationSpec prior_spec{
       true, o.prior_error, 0.01, 0.5, 0.25, 0.25, uncertainty::PerturbationHold::kContact};
 
@@ -222,13 +229,18 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
   std::vector<Sample> held, clear;
   int placed = 0;
   double first_s = 0.0;
-  const auto observe = [&](const Pose& truth, const execution::TrackingHint& hint,
+  const auto observe = [&](const Pose& truth, const vision::TrackingHint& hint,
                            std::vector<Sample>& out, const Pose& prior, std::uint64_t seed) {
     util::Rng tracker_rng = util::makeStream(seed, "tracker");
-    execution::StereoTracker tracker(settings, shape, tracker_rng, rig);
+    const std::unique_ptr<vision::NeedleTracker> tracker =
+        experiment::makeTracker(tracker_config, setup.scene->spec(), tracker_rng, rig);
+    // The fused tracker's first looks at a held needle, uncounted.
+    for (int look = 1; fused && hint.holding_tip && look < kFusedLooks; ++look) {
+      tracker->track(world, hint);
+    }
     const double cpu0 = util::processCpuSeconds();
     const auto t0 = util::WallClock::now();
-    const execution::NeedleObservation obs = tracker.track(world, hint);
+    const vision::NeedleObservation obs = tracker->track(world, hint);
     const double wall = util::secondsSince(t0);
     const double cpu = util::processCpuSeconds() - cpu0;
     if (first_s == 0.0) {
@@ -236,7 +248,9 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
       first_s = wall;
       return;
     }
-    const execution::StereoObservationDetail& d = tracker.lastDetail();
+    const vision::StereoObservationDetail& d =
+        fused ? dynamic_cast<const vision::FusedTracker&>(*tracker).stereo().lastDetail()
+              : dynamic_cast<const vision::StereoTracker&>(*tracker).lastDetail();
     Sample s;
     const Vec3 axis = -d.believed_cameras[0].world_T_camera.linear().col(2);
     const Vec3 error = obs.needle.translation() - truth.translation();
@@ -273,9 +287,13 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
     const Pose grasp_frame = truth * geometry::arcFrame(shape, g.arc_angle);
     const Pose prior = uncertainty::applyPerturbation(
         truth, uncertainty::drawPerturbation(prior_spec, grasp_frame, prior_rng));
-    execution::TrackingHint hint;
+    vision::TrackingHint hint;
     hint.prior = prior;
     hint.holding_arm = problem->start.arm;
+    if (fused) {
+      hint.holding_tip = setup.arms.base[static_cast<std::size_t>(hint.holding_arm)] *
+                         setup.arms.kinematics.forward(world.armJoints(hint.holding_arm));
+    }
     observe(truth, hint, held, prior, seed);
     // Insertion 0 (qpos0) draws both tools back to their RCMs, above the view.
     for (int arm = 0; arm < sim::kArms; ++arm) {
@@ -283,6 +301,7 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
     }
     world.forward();
     hint.holding_arm = -1;
+    hint.holding_tip.reset();
     observe(truth, hint, clear, prior, seed);
   }
   if (held.empty() || clear.empty()) throw std::runtime_error("bench: no pose could be placed");
@@ -291,12 +310,18 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
   double load[1] = {0.0};
   const bool have_load = getloadavg(load, 1) == 1;
   std::printf(
-      "stereo tracker: %d random held-needle poses (of %d drawn), each observed held and with "
+      "%s tracker: %d random held-needle poses (of %d drawn), each observed held and with "
       "the arms retracted; %dx%d; prior: the truth turned %.2f rad about the grasp point\n",
-      placed, o.poses, tracker_config.width, tracker_config.height, o.prior_error);
+      type_name, placed, o.poses, tracker_config.width, tracker_config.height, o.prior_error);
   std::printf("  image noise %.1f, blur %.1f px, hand-eye %.4f rad / %.4f m, particles %d\n",
               tracker_config.image_noise, tracker_config.blur, tracker_config.hand_eye_rotation,
               tracker_config.hand_eye_translation, tracker_config.particles);
+  if (fused) {
+    std::printf(
+        "  fused: %d looks at each held pose, the last counted; the retracted one is a free "
+        "needle (tracked as by the stereo tracker)\n",
+        kFusedLooks);
+  }
   std::printf(
       "  %u hardware threads, LP_NUM_THREADS=%s, load average %s; the first "
       "observation (%.0f ms, GL setup) is not counted\n\n",

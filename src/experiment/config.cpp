@@ -18,6 +18,7 @@ ExecutorConfig::ExecutorConfig()
     : parameters(execution::ExecutorRegistry::builtins().find("lpc")->defaults()) {}
 
 const char* trackerTypeName(TrackerType type) {
+  if (type == TrackerType::kFused) return "fused";
   return type == TrackerType::kStereo ? "stereo" : "gaussian";
 }
 

@@ -141,12 +141,13 @@ struct PerturbationConfig {
   double p_tangent = 0.25;  // axis T_p
 };
 
-enum class TrackerType { kGaussian, kStereo };
-const char* trackerTypeName(TrackerType type);  // "gaussian", "stereo"
+enum class TrackerType { kGaussian, kStereo, kFused };
+const char* trackerTypeName(TrackerType type);  // "gaussian", "stereo", "fused"
 
 struct TrackerConfig {
   // gaussian: the truth plus noise (the paper's tracker); stereo: renders the endoscope pair and
-  // fits the needle to the images (execution::StereoTracker).
+  // fits the needle to the images (vision::StereoTracker); fused: a held needle's grasp offset
+  // carried by the joint readings and corrected by stereo looks (vision::FusedTracker).
   TrackerType type = TrackerType::kGaussian;
   // type gaussian only.
   double sigma_rotation = 0;  // rad, Gaussian angle about a random axis
@@ -167,6 +168,13 @@ struct TrackerConfig {
   double lost_below = 0.5;          // confidence under which the track is lost
   int retries = 3;                  // re-observations of a lost track before failing (F)
   double retry_wait = 0.05;         // s of simulated time between them
+  // type fused only (with the stereo keys): vision::FusedTrackerSettings of the same names.
+  double min_confidence = 0.3;
+  double max_sigma_position = 0.008;       // m
+  double max_sigma_rotation = 0.3;         // rad
+  double process_sigma_position = 0.0003;  // m
+  double process_sigma_rotation = 0.02;    // rad
+  double handoff_sigma_rotation = 0.2;     // rad
 };
 
 struct ToleranceConfig {

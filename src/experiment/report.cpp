@@ -22,6 +22,7 @@
 
 #include "experiment/provenance.hpp"
 #include "experiment/schema.hpp"
+#include "experiment/tracker_factory.hpp"
 #include "util/build_info.hpp"
 #include "util/duration.hpp"
 #include "util/error.hpp"
@@ -292,7 +293,7 @@ std::string releaseTable(const ExperimentSummary& s) {
 std::string trackingTable(const ExperimentSummary& s) {
   bool any = false;
   for (const ConditionSummary& c : s.conditions) {
-    any = any || c.config.tracker.type == TrackerType::kStereo;
+    any = any || looksAtImages(c.config.tracker.type);
   }
   if (!any) return "";
   std::ostringstream out;
@@ -306,9 +307,8 @@ std::string trackingTable(const ExperimentSummary& s) {
     const TrackingStats& t = c.tracking;
     const double lost = t.observations > 0 ? 100.0 * t.lost / t.observations : 0.0;
     std::snprintf(buf, sizeof buf, " | %s | %d | %.1f %% | %.2f | %.2f | %.4f |\n",
-                  c.config.tracker.type == TrackerType::kStereo ? "stereo" : "gaussian",
-                  t.observations, lost, 1e3 * t.depth_error, 1e3 * t.lateral_error,
-                  t.rotation_error);
+                  trackerTypeName(c.config.tracker.type), t.observations, lost, 1e3 * t.depth_error,
+                  1e3 * t.lateral_error, t.rotation_error);
     out << "| " << markdownCell(c.label) << buf;
   }
   return out.str();

@@ -302,11 +302,17 @@ SectionSpec trackerSection() {
   SectionKeys<T> k(&ConditionSettings::tracker);
   k.choice("type", &T::type,
            {{trackerTypeName(TrackerType::kGaussian), TrackerType::kGaussian},
-            {trackerTypeName(TrackerType::kStereo), TrackerType::kStereo}},
+            {trackerTypeName(TrackerType::kStereo), TrackerType::kStereo},
+            {trackerTypeName(TrackerType::kFused), TrackerType::kFused}},
            "`gaussian`: the truth plus noise (the paper's tracker); `stereo`: renders "
-           "`endo_left`/`endo_right`, segments the needle and fits its pose");
+           "`endo_left`/`endo_right`, segments the needle and fits its pose; `fused`: a held "
+           "needle's grasp offset in the holding jaw, carried between looks by the joint "
+           "readings and corrected by stereo looks (an EKF, `src/vision/fused_tracker.hpp`); a "
+           "free needle as `stereo`. The stereo keys apply to `fused` too");
   const std::vector<std::string> gaussian{"gaussian"};
-  const std::vector<std::string> stereo{"stereo"};
+  // The fused tracker looks through the stereo tracker, so it reads every stereo key too.
+  const std::vector<std::string> stereo{"stereo", "fused"};
+  const std::vector<std::string> fused{"fused"};
   k.number("sigma_rotation", &T::sigma_rotation, "rad", Range::closed(0, 0.5),
            "angle about a random axis")
       .only(gaussian);
@@ -343,7 +349,8 @@ SectionSpec trackerSection() {
            "sigma per axis of its translation error")
       .only(stereo);
   k.flag("mask_instruments", &T::mask_instruments,
-         "blank the tools' wrists and jaws (projected from the kinematics) before segmenting")
+         "blank the tools' wrists and jaws before segmenting, where the robot believes them "
+         "(joint readings through the nominal kinematics and bases)")
       .only(stereo);
   k.integer("particles", &T::particles, 1, 4096, "particle filter size").only(stereo);
   k.number("lost_below", &T::lost_below, "", Range::closed(0, 1),
@@ -354,6 +361,25 @@ SectionSpec trackerSection() {
       .only(stereo);
   k.number("retry_wait", &T::retry_wait, "s", Range::closed(0, 10), "simulated time between them")
       .only(stereo);
+  k.number("min_confidence", &T::min_confidence, "", Range::closed(0.01, 1),
+           "stereo fits below this confidence do not update the offset (the prediction is "
+           "reported)")
+      .only(fused);
+  k.number("max_sigma_position", &T::max_sigma_position, "m", Range::closed(0.0001, 0.05),
+           "the track is lost when the reported 1-sigma of the needle's origin exceeds this")
+      .only(fused);
+  k.number("max_sigma_rotation", &T::max_sigma_rotation, "rad", Range::closed(0.001, 1.5),
+           "likewise for its orientation")
+      .only(fused);
+  k.number("process_sigma_position", &T::process_sigma_position, "m", Range::closed(0, 0.01),
+           "added to the offset's uncertainty at every look (creep, small slips)")
+      .only(fused);
+  k.number("process_sigma_rotation", &T::process_sigma_rotation, "rad", Range::closed(0, 0.5),
+           "likewise, rotation")
+      .only(fused);
+  k.number("handoff_sigma_rotation", &T::handoff_sigma_rotation, "rad", Range::closed(0, 1.5),
+           "added at a handoff (the snap and the perturbation at the release)")
+      .only(fused);
   return sectionOf(
       "tracker",
       "how the executor sees the needle; a key of another type than an explicit `type` in "

@@ -4,8 +4,8 @@
 
 namespace needlebench::experiment {
 
-execution::StereoTrackerSettings stereoTrackerSettingsFor(const TrackerConfig& config) {
-  execution::StereoTrackerSettings s;
+vision::StereoTrackerSettings stereoTrackerSettingsFor(const TrackerConfig& config) {
+  vision::StereoTrackerSettings s;
   s.width = config.width;
   s.height = config.height;
   s.effects.noise_sigma = config.image_noise;
@@ -22,16 +22,34 @@ execution::StereoTrackerSettings stereoTrackerSettingsFor(const TrackerConfig& c
   return s;
 }
 
-std::unique_ptr<execution::NeedleTracker> makeTracker(const TrackerConfig& config,
-                                                      const sim::SceneSpec& scene, util::Rng& rng,
-                                                      std::shared_ptr<render::RenderRig> rig) {
+vision::FusedTrackerSettings fusedTrackerSettingsFor(const TrackerConfig& config) {
+  vision::FusedTrackerSettings s;
+  s.stereo = stereoTrackerSettingsFor(config);
+  s.min_confidence = config.min_confidence;
+  s.max_sigma_position = config.max_sigma_position;
+  s.max_sigma_rotation = config.max_sigma_rotation;
+  s.process_sigma_position = config.process_sigma_position;
+  s.process_sigma_rotation = config.process_sigma_rotation;
+  s.handoff_sigma_rotation = config.handoff_sigma_rotation;
+  return s;
+}
+
+bool looksAtImages(TrackerType type) { return type != TrackerType::kGaussian; }
+
+std::unique_ptr<vision::NeedleTracker> makeTracker(const TrackerConfig& config,
+                                                   const sim::SceneSpec& scene, util::Rng& rng,
+                                                   std::shared_ptr<render::RenderRig> rig) {
+  if (config.type == TrackerType::kFused) {
+    return std::make_unique<vision::FusedTracker>(fusedTrackerSettingsFor(config),
+                                                  scene.needle.shape, rng, std::move(rig));
+  }
   if (config.type == TrackerType::kStereo) {
-    return std::make_unique<execution::StereoTracker>(stereoTrackerSettingsFor(config),
-                                                      scene.needle.shape, rng, std::move(rig));
+    return std::make_unique<vision::StereoTracker>(stereoTrackerSettingsFor(config),
+                                                   scene.needle.shape, rng, std::move(rig));
   }
   const uncertainty::TrackingNoiseSpec noise{config.sigma_rotation, config.sigma_depth,
                                              config.sigma_lateral};
-  return std::make_unique<execution::NoisyTracker>(noise, sim::endoscopeCameraPose(scene, 0), rng);
+  return std::make_unique<vision::NoisyTracker>(noise, sim::endoscopeCameraPose(scene, 0), rng);
 }
 
 execution::RetryPolicy retryPolicyFor(const TrackerConfig& config, double timestep) {

@@ -163,7 +163,7 @@ TEST(Schema, SectionKeysComeFromTheTable) {
                                 "motion", "calibration", "perturbation", "tracker", "tolerance"}));
   const auto tracker = sectionKeys("tracker", builtins());
   EXPECT_EQ(tracker.front(), "type");
-  EXPECT_EQ(tracker.size(), 17u);
+  EXPECT_EQ(tracker.size(), 23u);
   const auto executor = sectionKeys("executor", builtins());
   EXPECT_EQ(executor[0], "type");
   EXPECT_EQ(executor[1], "privileged");
@@ -222,7 +222,7 @@ TEST(Schema, ChoiceMessages) {
     ADD_FAILURE();
   } catch (const util::InputError& e) {
     EXPECT_EQ(std::string(e.what()),
-              "f.yaml:1:17: key 'tracker.type': expected one of gaussian, stereo, got 'y'");
+              "f.yaml:1:17: key 'tracker.type': expected one of gaussian, stereo, fused, got 'y'");
   }
 }
 

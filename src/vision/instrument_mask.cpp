@@ -1,11 +1,11 @@
-#include "render/instrument_mask.hpp"
+#include "vision/instrument_mask.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
 
-namespace needlebench::render {
+namespace needlebench::vision {
 namespace {
 
 bool isOnOrBeyond(const mjModel* m, int body, int ancestor) {
@@ -49,8 +49,48 @@ std::vector<int> distalInstrumentGeoms(const mjModel* m, const sim::SceneIndex& 
   return geoms;
 }
 
+ArmReadings readArms(const sim::World& world) {
+  ArmReadings r;
+  for (int arm = 0; arm < sim::kArms; ++arm) {
+    r.q[static_cast<std::size_t>(arm)] = world.armJoints(arm);
+    r.jaw[static_cast<std::size_t>(arm)] = world.jawAngle(arm);
+  }
+  return r;
+}
+
+void poseBelievedArms(const mjModel* nominal, mjData* d, const sim::SceneIndex& index,
+                      const ArmReadings& readings) {
+  for (int arm = 0; arm < sim::kArms; ++arm) {
+    const auto k = static_cast<std::size_t>(arm);
+    const sim::ArmIndex& a = index.arm[k];
+    for (int i = 0; i < robot::kArmJoints; ++i) {
+      d->qpos[a.qpos[static_cast<std::size_t>(i)]] = readings.q[k](i);
+    }
+    for (const int jaw : a.jaw_qpos) d->qpos[jaw] = 0.5 * readings.jaw[k];
+  }
+  mj_kinematics(nominal, d);
+}
+
+BelievedArms::BelievedArms(const mjModel* nominal) : model_(mj_copyModel(nullptr, nominal)) {
+  // mj_kinematics needs no constraint rows, contacts or stack: without them the data is ~0.1 ms
+  // to make instead of ~0.5 s (the scene's njmax 3000 sizes dense njmax x njmax arrays).
+  model_->njmax = 1;
+  model_->nconmax = 1;
+  model_->nstack = 1000;
+  data_ = mj_makeData(model_);
+}
+
+BelievedArms::~BelievedArms() {
+  mj_deleteData(data_);
+  mj_deleteModel(model_);
+}
+
+void BelievedArms::pose(const sim::SceneIndex& index, const ArmReadings& readings) {
+  poseBelievedArms(model_, data_, index, readings);
+}
+
 cv::Mat instrumentMask(const mjModel* m, const mjData* d, const std::vector<int>& geoms,
-                       const PinholeCamera& camera, int grow_px) {
+                       const render::PinholeCamera& camera, int grow_px) {
   cv::Mat mask = cv::Mat::zeros(camera.height, camera.width, CV_8U);
   const double f = camera.focalPixels();
   const auto pixel = [](const Eigen::Vector2d& uv) {
@@ -96,4 +136,4 @@ cv::Mat instrumentMask(const mjModel* m, const mjData* d, const std::vector<int>
   return mask;
 }
 
-}  // namespace needlebench::render
+}  // namespace needlebench::vision

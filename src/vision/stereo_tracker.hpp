@@ -1,7 +1,7 @@
 // A needle tracker that looks: at every observation it renders the stereo endoscope (endo_left,
 // endo_right) off-screen from the current physics state, applies the camera realism knobs,
 // segments the needle by colour, fits the known arc's 6-DoF pose to both images
-// (render::fitNeedle) and reports it in the robot (world) frame through the camera-to-robot
+// (fitNeedle) and reports it in the robot (world) frame through the camera-to-robot
 // (hand-eye) transform it believes, which is off by a calibration error drawn once per tracker.
 //
 // Each tracker renders through a render::RenderRig (GL context, renderer, scratch copy of the
@@ -25,16 +25,17 @@
 
 #include <mujoco/mujoco.h>
 
-#include "execution/tracker.hpp"
 #include "render/image_effects.hpp"
-#include "render/needle_fit.hpp"
-#include "render/needle_segmentation.hpp"
 #include "render/render_rig.hpp"
 #include "render/renderer.hpp"
 #include "sim/scene.hpp"
 #include "util/timing.hpp"
+#include "vision/instrument_mask.hpp"
+#include "vision/needle_fit.hpp"
+#include "vision/needle_segmentation.hpp"
+#include "vision/tracker.hpp"
 
-namespace needlebench::execution {
+namespace needlebench::vision {
 
 struct StereoTrackerSettings {
   int width = 640;  // rendered resolution of each view
@@ -52,14 +53,15 @@ struct StereoTrackerSettings {
   // a uniformly random axis and N(0, sigma) along each axis of the left camera.
   double hand_eye_sigma_rotation = 0.0;     // rad
   double hand_eye_sigma_translation = 0.0;  // m
-  // Blank out the instruments' wrists and jaws (projected from the kinematics) before
-  // segmenting; grown by this many pixels. < 0: do not.
+  // Blank out the instruments' wrists and jaws before segmenting, where the robot believes them
+  // (joint readings through the nominal kinematics and bases, vision/instrument_mask.hpp);
+  // grown by this many pixels. < 0: do not.
   int instrument_margin_px = 3;
   // Render and segment only around the seeds' projections, grown by this many pixels (the whole
   // image when there are no seeds or the track is lost there). < 0: always the whole image.
   int window_margin_px = 40;
-  render::SegmentationSettings segmentation;  // wire_width_px is set per observation
-  render::NeedleFitSettings fit;
+  SegmentationSettings segmentation;  // wire_width_px is set per observation
+  NeedleFitSettings fit;
 
   // Throws std::invalid_argument naming the field.
   void validate() const;
@@ -75,11 +77,11 @@ struct StereoObservationDetail {
   // What the tracker saw (effects applied), full size; black beyond the rendered windows.
   std::array<render::Frame, 2> frames;
   std::array<cv::Rect, 2> windows;
-  std::array<render::NeedleMasks, 2> masks;
+  std::array<NeedleMasks, 2> masks;
   std::array<cv::Mat, 2> excluded;  // instrument masks (empty when not masking)
   std::array<render::PinholeCamera, 2> believed_cameras;  // in the world, hand-eye error included
-  std::vector<render::ViewEvidence> views;  // what the fit saw, in the left camera frame
-  render::NeedleFit fit;                    // in the left camera frame
+  std::vector<ViewEvidence> views;  // what the fit saw, in the left camera frame
+  NeedleFit fit;                    // in the left camera frame
 };
 
 class StereoTracker : public NeedleTracker {
@@ -99,6 +101,13 @@ class StereoTracker : public NeedleTracker {
   // holding arm's tool tip, and the last estimate as it was; with none of them, from the images
   // alone.
   NeedleObservation track(const sim::World& world, const TrackingHint& hint = {}) override;
+
+  // One look, seeded from `seeds` (guesses of world_T_needle, best first) and with `prior` (in
+  // the world) in the fit's cost; the estimate even when lost (with nothing to fit: the first
+  // seed, or the identity). Leaves track()'s memory of the last estimate alone: for trackers
+  // that keep their own (vision::FusedTracker).
+  NeedleObservation look(const sim::World& world, const std::vector<geometry::Pose>& seeds,
+                         const std::optional<geometry::Pose>& prior);
 
   // Forgets the last estimate (e.g. before an unrelated scene); the next observation starts from
   // the hint or the images alone.
@@ -136,12 +145,14 @@ class StereoTracker : public NeedleTracker {
 
   std::shared_ptr<render::RenderRig> rig_;
   const mjModel* model_ = nullptr;  // the model the indices below belong to
+  // The arms as the robot believes them (readings through the nominal model) for the mask.
+  std::unique_ptr<BelievedArms> belief_;
   std::array<int, 2> camera_ids_{};
   std::vector<int> instrument_geoms_;
-  render::NeedleColours colours_;
-  render::NeedleFitSettings fit_settings_;  // settings_.fit with the model's needle pieces
-  double nominal_depth_ = 0.13;             // m, endoscope to workspace centre
+  NeedleColours colours_;
+  NeedleFitSettings fit_settings_;  // settings_.fit with the model's needle pieces
+  double nominal_depth_ = 0.13;     // m, endoscope to workspace centre
   StereoObservationDetail detail_;
 };
 
-}  // namespace needlebench::execution
+}  // namespace needlebench::vision

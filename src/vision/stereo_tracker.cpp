@@ -1,4 +1,4 @@
-#include "execution/stereo_tracker.hpp"
+#include "vision/stereo_tracker.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -7,11 +7,11 @@
 #include <string>
 
 #include "render/camera.hpp"
-#include "render/instrument_mask.hpp"
 #include "util/checks.hpp"
 #include "util/timing.hpp"
+#include "vision/instrument_mask.hpp"
 
-namespace needlebench::execution {
+namespace needlebench::vision {
 namespace {
 
 using geometry::Pose;
@@ -131,7 +131,10 @@ render::Renderer& StereoTracker::prepareRenderer(const sim::World& world) {
     camera_ids_ = {world.index().camera[0], world.index().camera[1]};
     const sim::SceneSpec& spec = world.scene().spec();
     nominal_depth_ = (spec.workspace_centre - spec.endoscope_position).norm();
-    instrument_geoms_ = render::distalInstrumentGeoms(m, world.index());
+    // The instruments are masked where the robot believes them: its readings on the nominal
+    // model (nominal bases and kinematics), never the true arms of the world's model.
+    belief_ = std::make_unique<BelievedArms>(world.scene().model());
+    instrument_geoms_ = distalInstrumentGeoms(belief_->model(), world.index());
     fit_settings_ = settings_.fit;
   }
   return renderer;
@@ -140,11 +143,38 @@ render::Renderer& StereoTracker::prepareRenderer(const sim::World& world) {
 Pose StereoTracker::observe(const sim::World& world) { return track(world).needle; }
 
 NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHint& hint) {
+  // Seeds, in the world: the prior, the last estimate carried along with the holding tip, the
+  // last estimate as it was.
+  std::vector<Pose> seeds;
+  if (hint.prior) seeds.push_back(*hint.prior);
+  if (last_world_ && last_tip_T_needle_ && hint.holding_tip && hint.holding_arm >= 0 &&
+      hint.holding_arm == last_arm_) {
+    seeds.push_back(*hint.holding_tip * *last_tip_T_needle_);
+  }
+  if (last_world_) seeds.push_back(*last_world_);
+  NeedleObservation o = look(world, seeds, hint.prior);
+  // Nothing to fit: the best guess there is.
+  if (detail_.fit.evaluations == 0) {
+    o.needle = last_world_ ? *last_world_ : (hint.prior ? *hint.prior : Pose::Identity());
+  }
+  if (!o.lost) {
+    last_world_ = o.needle;
+    last_arm_ = hint.holding_arm;
+    last_tip_T_needle_.reset();
+    if (hint.holding_arm >= 0 && hint.holding_tip) {
+      last_tip_T_needle_ = hint.holding_tip->inverse() * o.needle;
+    }
+  }
+  return o;
+}
+
+NeedleObservation StereoTracker::look(const sim::World& world, const std::vector<Pose>& seeds_world,
+                                      const std::optional<Pose>& prior_world) {
   const auto t0 = util::WallClock::now();
   render::Renderer& renderer = prepareRenderer(world);
   const mjModel* m = world.model();
   mjData* scratch = rig_->scratch();
-  colours_ = render::needleColours(m, world.index());
+  colours_ = needleColours(m, world.index());
 
   // The fit works in the left camera's frame; the stereo pair's relative pose is calibrated
   // exactly, the pair's pose in the robot frame (hand-eye) is not.
@@ -166,14 +196,9 @@ NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHi
   }
 
   // Seeds, in the left camera frame.
-  std::vector<Pose> seeds;
   const Pose left_T_world = world_T_left.inverse();
-  if (hint.prior) seeds.push_back(left_T_world * *hint.prior);
-  if (last_world_ && last_tip_T_needle_ && hint.holding_tip && hint.holding_arm >= 0 &&
-      hint.holding_arm == last_arm_) {
-    seeds.push_back(left_T_world * *hint.holding_tip * *last_tip_T_needle_);
-  }
-  if (last_world_) seeds.push_back(left_T_world * *last_world_);
+  std::vector<Pose> seeds;
+  for (const Pose& seed : seeds_world) seeds.push_back(left_T_world * seed);
 
   // Look where the seeds say first; the whole image when there are none, or when the track is
   // lost and the needle may reach beyond the windows.
@@ -185,7 +210,7 @@ NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHi
     }
   }
   const std::optional<Pose> prior =
-      hint.prior ? std::optional<Pose>(left_T_world * *hint.prior) : std::nullopt;
+      prior_world ? std::optional<Pose>(left_T_world * *prior_world) : std::nullopt;
   NeedleObservation o = lookAndFit(world, renderer, windows, in_fit_frame, seeds, prior, t0);
   if (o.lost && (windows[0] != full || windows[1] != full) && maySpillOver(d, full)) {
     o = lookAndFit(world, renderer, {full, full}, in_fit_frame, seeds, prior,
@@ -193,17 +218,10 @@ NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHi
   }
   if (d.fit.evaluations > 0) {
     o.needle = world_T_left * d.fit.pose;
+    o.sigma_position = std::max(d.fit.sigma_depth, d.fit.sigma_lateral);
+    o.sigma_rotation = d.fit.sigma_rotation;
   } else {
-    // Nothing to fit: the best guess there is.
-    o.needle = last_world_ ? *last_world_ : (hint.prior ? *hint.prior : Pose::Identity());
-  }
-  if (!o.lost) {
-    last_world_ = o.needle;
-    last_arm_ = hint.holding_arm;
-    last_tip_T_needle_.reset();
-    if (hint.holding_arm >= 0 && hint.holding_tip) {
-      last_tip_T_needle_ = hint.holding_tip->inverse() * o.needle;
-    }
+    o.needle = seeds_world.empty() ? Pose::Identity() : seeds_world.front();
   }
   return o;
 }
@@ -236,34 +254,37 @@ NeedleObservation StereoTracker::lookAndFit(const sim::World& world, render::Ren
   // Expected wire width, for telling wire from wider bright things: at the first seed's depth,
   // or the workspace centre's.
   const double depth = seeds.empty() ? nominal_depth_ : -(seeds.front().translation().z());
-  render::SegmentationSettings segmentation = settings_.segmentation;
+  SegmentationSettings segmentation = settings_.segmentation;
   segmentation.wire_width_px = cameras[0].focalPixels() * 2.0 * shape_.wire_radius / depth;
 
-  std::vector<render::ViewEvidence> views;
+  std::vector<ViewEvidence> views;
   const int margin = static_cast<int>(std::ceil(settings_.fit.truncation_px)) + 2;
+  if (settings_.instrument_margin_px >= 0) {
+    belief_->pose(world.index(), readArms(world));
+  }
   for (std::size_t v = 0; v < 2; ++v) {
     cv::Mat excluded;
     if (settings_.instrument_margin_px >= 0) {
-      excluded = render::instrumentMask(m, scratch, instrument_geoms_, d.believed_cameras[v],
-                                        settings_.instrument_margin_px);
+      excluded = instrumentMask(belief_->model(), belief_->data(), instrument_geoms_,
+                                d.believed_cameras[v], settings_.instrument_margin_px);
     }
     d.excluded[v] = excluded;
-    const render::NeedleMasks in_window =
-        render::segmentNeedle(d.frames[v].rgb(windows[v]), colours_, segmentation,
-                              excluded.empty() ? cv::Mat() : excluded(windows[v]));
-    render::NeedleMasks& masks = d.masks[v];
+    const NeedleMasks in_window =
+        segmentNeedle(d.frames[v].rgb(windows[v]), colours_, segmentation,
+                      excluded.empty() ? cv::Mat() : excluded(windows[v]));
+    NeedleMasks& masks = d.masks[v];
     masks.wire = cv::Mat::zeros(settings_.height, settings_.width, CV_8U);
     masks.tip = cv::Mat::zeros(settings_.height, settings_.width, CV_8U);
     in_window.wire.copyTo(masks.wire(windows[v]));
     in_window.tip.copyTo(masks.tip(windows[v]));
     masks.wire_pixels = in_window.wire_pixels;
     masks.tip_pixels = in_window.tip_pixels;
-    views.push_back(render::makeViewEvidence(masks, cameras[v], excluded, margin,
-                                             settings_.fit.samples_per_view));
+    views.push_back(
+        makeViewEvidence(masks, cameras[v], excluded, margin, settings_.fit.samples_per_view));
   }
 
   NeedleObservation o;
-  d.fit = render::NeedleFit{};
+  d.fit = NeedleFit{};
   if (d.masks[0].wire_pixels == 0 || d.masks[1].wire_pixels == 0) {
     const bool left = d.masks[0].wire_pixels == 0, right = d.masks[1].wire_pixels == 0;
     o.confidence = 0.0;
@@ -275,7 +296,7 @@ NeedleObservation StereoTracker::lookAndFit(const sim::World& world, render::Ren
     return o;
   }
   util::Rng fit_rng(fit_seed_);
-  d.fit = render::fitNeedle(views, shape_, seeds, fit_settings_, fit_rng, prior);
+  d.fit = fitNeedle(views, shape_, seeds, fit_settings_, fit_rng, prior);
   d.views = views;
   o.confidence = d.fit.confidence;
   o.lost = d.fit.lost;
@@ -292,4 +313,4 @@ NeedleObservation StereoTracker::lookAndFit(const sim::World& world, render::Ren
   return o;
 }
 
-}  // namespace needlebench::execution
+}  // namespace needlebench::vision

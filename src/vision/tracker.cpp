@@ -1,6 +1,8 @@
-#include "execution/tracker.hpp"
+#include "vision/tracker.hpp"
 
-namespace needlebench::execution {
+#include <algorithm>
+
+namespace needlebench::vision {
 
 NeedleObservation NeedleTracker::track(const sim::World& world, const TrackingHint& /*hint*/) {
   NeedleObservation o;
@@ -14,8 +16,16 @@ NoisyTracker::NoisyTracker(const uncertainty::TrackingNoiseSpec& noise,
   noise_.validate();
 }
 
+NeedleObservation NoisyTracker::track(const sim::World& world, const TrackingHint& /*hint*/) {
+  NeedleObservation o;
+  o.needle = observe(world);
+  o.sigma_position = std::max(noise_.sigma_depth, noise_.sigma_lateral);
+  o.sigma_rotation = noise_.sigma_rotation;
+  return o;
+}
+
 geometry::Pose NoisyTracker::observe(const sim::World& world) {
   return uncertainty::addTrackingNoise(world.needlePose(), camera_, noise_, rng_);
 }
 
-}  // namespace needlebench::execution
+}  // namespace needlebench::vision

@@ -1,7 +1,8 @@
 // The stereo tracker in the loop's terms: a held needle rendered from the physics state, fitted
 // and reported in the robot frame; lost when out of view; deterministic with the noise off; the
-// same in two threads as in one; and a calibration error moving the report as it should.
-#include "execution/stereo_tracker.hpp"
+// same in two threads as in one; a calibration error moving the report as it should; and the
+// instrument mask drawn where the robot believes its tools are.
+#include "vision/stereo_tracker.hpp"
 
 #include <cstring>
 #include <thread>
@@ -10,43 +11,15 @@
 #include <gtest/gtest.h>
 
 #include "geometry/needle_arc.hpp"
-#include "render/needle_segmentation.hpp"
-#include "scene_bench.hpp"
+#include "held_needle.hpp"
 #include "uncertainty/perturbation.hpp"
+#include "vision/instrument_mask.hpp"
+#include "vision/needle_segmentation.hpp"
 
-namespace needlebench::execution {
+namespace needlebench::vision {
 namespace {
 
 using geometry::Pose;
-
-// A held start state from the problem generator (seed chosen for a needle ~85 % in view; the
-// scene draws its point blue), and the prior an executor would have after a 0.2 rad
-// perturbation about the grasp point.
-struct HeldNeedle {
-  SceneBench bench;
-  planning::HybridState state;
-  Pose truth = Pose::Identity();
-  Pose prior = Pose::Identity();
-
-  explicit HeldNeedle(std::uint64_t seed = kSeed) {
-    util::Rng r(seed);
-    const auto problem = planning::generateProblem(bench.validity, planning::PlannerConfig{}, r);
-    EXPECT_TRUE(problem.has_value());
-    state = problem->start;
-    bench.place(state);
-    truth = bench.world.needlePose();
-    const Pose grasp =
-        truth * geometry::arcFrame(bench.grasps.shape(), bench.grasps[state.grasp].arc_angle);
-    prior = geometry::rotateAboutWorldAxis(truth, grasp.translation(), grasp.linear().col(2), 0.2);
-  }
-  TrackingHint hint() const {
-    TrackingHint h;
-    h.prior = prior;
-    h.holding_arm = state.arm;
-    return h;
-  }
-  static constexpr std::uint64_t kSeed = 4;
-};
 
 bool samePose(const Pose& a, const Pose& b) {
   return std::memcmp(a.matrix().data(), b.matrix().data(), sizeof(double) * 16) == 0;
@@ -161,5 +134,45 @@ TEST(StereoTracker, HandEyeErrorMovesTheReportWithTheBelievedCamera) {
   EXPECT_GT(geometry::poseError(o.needle, h.truth).position, 0.002);
 }
 
+// The instruments are masked where the robot believes its tools are (joint readings through the
+// nominal kinematics and bases), not where they truly are: a calibration error of the holding
+// arm's base, 8 mm across the view (~35 px), moves the true instrument and leaves the mask.
+TEST(StereoTracker, TheInstrumentMaskSitsWhereTheRobotBelievesItsToolsAre) {
+  HeldNeedle h;
+  sim::World& world = h.bench.world;
+  const int arm = h.state.arm;
+  util::Rng rng = util::makeStream(6, "tracker");
+  StereoTracker tracker(StereoTrackerSettings{}, h.bench.grasps.shape(), rng);
+  const std::vector<int> geoms = distalInstrumentGeoms(world.model(), world.index());
+  const auto trueMask = [&] {
+    return instrumentMask(world.model(), world.data(), geoms,
+                          tracker.lastDetail().believed_cameras[0], 3);
+  };
+  const auto overlap = [](const cv::Mat& a, const cv::Mat& b) {
+    return static_cast<double>(cv::countNonZero(a & b)) / cv::countNonZero(a | b);
+  };
+  tracker.track(world, h.hint());
+  const cv::Mat exact = tracker.lastDetail().excluded[0].clone();
+  ASSERT_GT(cv::countNonZero(exact), 500);
+  // Exact calibration: belief and truth agree.
+  EXPECT_GT(overlap(exact, trueMask()), 0.99);
+
+  // The true base moves 8 mm along the camera's image x axis; the readings stay.
+  const Pose camera = tracker.lastDetail().believed_cameras[0].world_T_camera;
+  const Pose rcm = world.rcmPose(arm);
+  sim::ArmError error;
+  error.base.translation() = rcm.linear().transpose() * camera.linear().col(0) * 0.008;
+  const robot::JointVector readings = world.armJoints(arm);
+  world.setArmError(arm, error);
+  ASSERT_EQ(world.armJoints(arm), readings);
+  ASSERT_GT((world.rcmPose(arm).translation() - rcm.translation()).norm(), 0.0079);
+  tracker.track(world, h.hint());
+  const cv::Mat believed = tracker.lastDetail().excluded[0];
+  // The mask is where it was (the robot believes nothing moved) ...
+  EXPECT_EQ(cv::countNonZero(believed != exact), 0);
+  // ... and off the true instruments (both arms' are in the mask; one of them moved).
+  EXPECT_LT(overlap(believed, trueMask()), 0.8);
+}
+
 }  // namespace
-}  // namespace needlebench::execution
+}  // namespace needlebench::vision
