@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
@@ -55,6 +56,7 @@ struct RunOptions {
   std::vector<std::string> settings;  // --set SECTION.KEY=VALUE
   std::string out = "out/run";
   std::optional<std::string> shard;  // "K/N"
+  bool validate = false;             // check only (validateRun), no trial
   experiment::BatchOptions batch;    // the command line fills the rest directly
 };
 
@@ -69,6 +71,35 @@ void runCommand(RunOptions o, const execution::ExecutorRegistry& registry) {
   const experiment::BatchOptions& batch = o.batch;
   experiment::Metadata metadata = experiment::collectMetadata();
   metadata.settings = o.settings;
+  if (o.validate) {
+    // Everything run checks before its first trial; nothing written, no trial run.
+    experiment::validateRun(experiments, batch, metadata);
+    int conditions = 0;
+    long long trials = 0;
+    for (auto e : experiments) {
+      experiment::applyOverrides(e, batch.trials_override, batch.seed_override);
+      const int c = static_cast<int>(e.conditions.size());
+      conditions += c;
+      for (int k = 0; k < c; ++k) {
+        if (!batch.only_conditions.empty() &&
+            std::find(batch.only_conditions.begin(), batch.only_conditions.end(), k) ==
+                batch.only_conditions.end()) {
+          continue;
+        }
+        for (int i = 0; i < e.trials; ++i) {
+          if (!batch.shard ||
+              experiment::shardOfTrial(k, i, c, batch.shard->count) == batch.shard->index) {
+            ++trials;
+          }
+        }
+      }
+    }
+    std::cout << o.file << ": valid: " << experiments.size() << " experiments, " << conditions
+              << " conditions, " << trials << " trials to run"
+              << (batch.shard ? " in shard " + experiment::shardText(*batch.shard) : "")
+              << (batch.resume ? " (before --resume skips the finished ones)" : "") << "\n";
+    return;
+  }
   std::atomic<bool> stop{false};
   experiment::RunResult result;
   {
@@ -196,6 +227,9 @@ void addRunCommand(CLI::App& app, const execution::ExecutorRegistry& registry) {
                   "SECTION.KEY=VALUE for every condition, e.g. simulation.timestep=0.001");
   cmd->add_option("--shard", o->shard,
                   "Only shard K of N (K/N, 0 <= K < N); join the shards with needlebench merge");
+  cmd->add_flag("--validate", o->validate,
+                "Only check: load, expand, apply --set/--trials/--seed/--shard/--condition and "
+                "check --out as the run would, then exit 0 (valid) or 2; writes nothing");
   cmd->callback([o, &registry] { runCommand(*o, registry); });
 }
 

@@ -23,9 +23,11 @@
 #include <utility>
 
 #include "execution/registry.hpp"
+#include "experiment/json_fields.hpp"
 #include "util/duration.hpp"
 #include "util/error.hpp"
 #include "util/seed.hpp"
+#include "util/utf8.hpp"
 
 namespace needlebench::experiment {
 
@@ -38,10 +40,23 @@ using Clock = std::chrono::steady_clock;
 
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
-double numberOr(const json& j, const char* key, double fallback) {
+namespace f = json_fields;
+
+// An optional number (absent or null: fallback; NaN is written as null).
+double numberOr(const json& j, const std::string& prefix, const char* key, double fallback) {
   const auto it = j.find(key);
-  if (it == j.end() || it->is_null()) return fallback;  // NaN is written as null
-  return it->get<double>();
+  if (it == j.end() || it->is_null()) return fallback;
+  return f::number(j, prefix, key);
+}
+
+int intOr(const json& j, const char* key, int fallback) {
+  const auto it = j.find(key);
+  if (it == j.end() || it->is_null()) return fallback;
+  return f::integer32(j, "", key, 0, std::numeric_limits<int>::max());
+}
+
+std::string textOr(const json& j, const std::string& prefix, const char* key) {
+  return j.contains(key) ? f::text(j, prefix, key) : std::string();
 }
 
 json axisMotionJson(const AxisMotion& m) {
@@ -52,20 +67,14 @@ json axisMotionJson(const AxisMotion& m) {
           {"displacement", m.displacement}};
 }
 
-AxisMotion parseAxisMotion(const json& j) {
+AxisMotion parseAxisMotion(const json& j, const std::string& at) {
   AxisMotion m;
-  m.angle = j.at("angle").get<double>();
-  m.normal = j.at("normal").get<double>();
-  m.radial = j.at("radial").get<double>();
-  m.tangent = j.at("tangent").get<double>();
-  m.displacement = j.at("displacement").get<double>();
+  m.angle = f::number(j, at, "angle");
+  m.normal = f::number(j, at, "normal");
+  m.radial = f::number(j, at, "radial");
+  m.tangent = f::number(j, at, "tangent");
+  m.displacement = f::number(j, at, "displacement");
   return m;
-}
-
-int intOr(const json& j, const char* key, int fallback) {
-  const auto it = j.find(key);
-  if (it == j.end() || it->is_null()) return fallback;
-  return it->get<int>();
 }
 
 // The append-only trial log: one O_APPEND descriptor under an exclusive advisory lock, so that a
@@ -108,6 +117,25 @@ std::string formatEta(double s) { return s < 0 ? "?" : util::formatDuration(s); 
 
 bool byConditionTrial(const TrialRecord& a, const TrialRecord& b) {
   return a.condition != b.condition ? a.condition < b.condition : a.trial < b.trial;
+}
+
+}  // namespace
+
+namespace {
+
+// The options that do not depend on OUT: an output directory, --jobs and --condition.
+void checkBatchOptions(const ExperimentConfig& config, const BatchOptions& options) {
+  if (options.out_dir.empty()) throw util::InputError("no output directory given");
+  if (options.jobs < 0) {
+    throw util::InputError("--jobs: must be >= 0, got " + std::to_string(options.jobs));
+  }
+  for (int k : options.only_conditions) {
+    if (k < 0 || k >= static_cast<int>(config.conditions.size())) {
+      throw util::InputError("--condition " + std::to_string(k) + ": not in experiment '" +
+                             config.name + "' (it has " + std::to_string(config.conditions.size()) +
+                             ", numbered from 0)");
+    }
+  }
 }
 
 }  // namespace
@@ -180,83 +208,90 @@ std::string trialRecordJson(const TrialRecord& r, const std::string& experiment,
 }
 
 TrialRecord parseTrialRecord(const std::string& line, std::string* experiment, std::string* label) {
+  json j;
   try {
-    const json j = json::parse(line);
-    if (!j.is_object()) throw std::runtime_error("not a JSON object");
-    TrialRecord r;
-    r.condition = j.at("condition").get<int>();
-    r.trial = j.at("trial").get<int>();
-    r.seed = j.at("seed").get<std::uint64_t>();
-    const std::string code = j.at("outcome").get<std::string>();
-    const std::optional<Outcome> outcome =
-        code.size() == 1 ? outcomeFromCode(code[0]) : std::nullopt;
-    if (!outcome) throw std::runtime_error("unknown outcome '" + code + "'");
-    r.outcome = *outcome;
-    r.detail = j.value("detail", std::string());
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    r.final_position_error = numberOr(j, "final_position_error", nan);
-    r.final_rotation_error = numberOr(j, "final_rotation_error", nan);
-    r.grasp_position_error = numberOr(j, "grasp_position_error", nan);
-    r.grasp_rotation_error = numberOr(j, "grasp_rotation_error", nan);
-    r.handoffs = intOr(j, "handoffs", 0);
-    r.perturbations = intOr(j, "perturbations", 0);
-    r.corrections = intOr(j, "corrections", 0);
-    r.sim_time = numberOr(j, "sim_time", nan);
-    r.wall_time = numberOr(j, "wall_time", nan);
-    r.planning_time = numberOr(j, "planning_time", nan);
-    r.replanning_time = numberOr(j, "replanning_time", nan);
-    r.calibration_tip_error = numberOr(j, "calibration_tip_error", 0.0);
-    r.observations = intOr(j, "observations", 0);
-    r.lost_observations = intOr(j, "lost_observations", 0);
-    r.tracking_depth_error = numberOr(j, "tracking_depth_error", 0.0);
-    r.tracking_lateral_error = numberOr(j, "tracking_lateral_error", 0.0);
-    r.tracking_rotation_error = numberOr(j, "tracking_rotation_error", 0.0);
-    if (j.contains("releases")) {
-      for (const json& m : j.at("releases")) {
-        ReleaseMotion motion;
-        motion.handoff = m.at("handoff").get<int>();
-        motion.arm = m.at("arm").get<int>();
-        motion.injected = m.at("injected").get<bool>();
-        motion.angle = m.at("angle").get<double>();
-        motion.normal = m.at("normal").get<double>();
-        motion.radial = m.at("radial").get<double>();
-        motion.tangent = m.at("tangent").get<double>();
-        motion.displacement = m.at("displacement").get<double>();
-        // Records written before the closure's re-orientation was logged: releases only.
-        motion.released = m.value("released", true);
-        motion.stopped = m.value("stopped", std::string());
-        if (m.contains("closure")) motion.closure = parseAxisMotion(m.at("closure"));
-        if (m.contains("closure_world")) {
-          motion.closure_world = parseAxisMotion(m.at("closure_world"));
-        }
-        if (m.contains("perturbation")) {
-          const json& p = m.at("perturbation");
-          motion.axis = p.at("axis").get<std::string>();
-          motion.drawn = p.at("drawn").get<double>();
-          motion.applied = p.at("applied").get<double>();
-          motion.axis_tilt = p.at("axis_tilt").get<double>();
-          motion.stopped_by = p.at("stopped_by").get<std::string>();
-        }
-        r.releases.push_back(motion);
-      }
-    }
-    if (j.contains("error")) {
-      const json& e = j.at("error");
-      r.error_kind = e.at("kind").get<std::string>();
-      r.error_dof = e.at("dof").get<int>();
-      r.error_joint = e.at("joint").get<std::string>();
-    }
-    if (j.contains("events")) {
-      for (const json& e : j.at("events")) {
-        r.events.push_back({e.at("t").get<double>(), e.at("text").get<std::string>()});
-      }
-    }
-    if (experiment) *experiment = j.at("experiment").get<std::string>();
-    if (label) *label = j.at("label").get<std::string>();
-    return r;
-  } catch (const json::exception& e) {
-    throw std::runtime_error(e.what());
+    j = json::parse(line);
+  } catch (const json::parse_error& e) {
+    throw std::runtime_error("malformed JSON at byte " + std::to_string(e.byte));
   }
+  if (!j.is_object()) throw std::runtime_error("not a JSON object");
+  TrialRecord r;
+  const int max_int = std::numeric_limits<int>::max();
+  r.condition = f::integer32(j, "", "condition", 0, max_int);
+  r.trial = f::integer32(j, "", "trial", 0, max_int);
+  r.seed = f::unsigned64(j, "", "seed");
+  const std::string code = f::text(j, "", "outcome");
+  const std::optional<Outcome> outcome = code.size() == 1 ? outcomeFromCode(code[0]) : std::nullopt;
+  if (!outcome) throw std::runtime_error("key 'outcome': unknown outcome '" + code + "'");
+  r.outcome = *outcome;
+  r.detail = textOr(j, "", "detail");
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  r.final_position_error = numberOr(j, "", "final_position_error", nan);
+  r.final_rotation_error = numberOr(j, "", "final_rotation_error", nan);
+  r.grasp_position_error = numberOr(j, "", "grasp_position_error", nan);
+  r.grasp_rotation_error = numberOr(j, "", "grasp_rotation_error", nan);
+  r.handoffs = intOr(j, "handoffs", 0);
+  r.perturbations = intOr(j, "perturbations", 0);
+  r.corrections = intOr(j, "corrections", 0);
+  r.sim_time = numberOr(j, "", "sim_time", nan);
+  r.wall_time = numberOr(j, "", "wall_time", nan);
+  r.planning_time = numberOr(j, "", "planning_time", nan);
+  r.replanning_time = numberOr(j, "", "replanning_time", nan);
+  r.calibration_tip_error = numberOr(j, "", "calibration_tip_error", 0.0);
+  r.observations = intOr(j, "observations", 0);
+  r.lost_observations = intOr(j, "lost_observations", 0);
+  r.tracking_depth_error = numberOr(j, "", "tracking_depth_error", 0.0);
+  r.tracking_lateral_error = numberOr(j, "", "tracking_lateral_error", 0.0);
+  r.tracking_rotation_error = numberOr(j, "", "tracking_rotation_error", 0.0);
+  if (j.contains("releases")) {
+    const json& releases = f::array(j, "", "releases");
+    for (std::size_t n = 0; n < releases.size(); ++n) {
+      const json& m = releases[n];
+      const std::string at = f::element("", "releases", n);
+      ReleaseMotion motion;
+      motion.handoff = f::integer32(m, at, "handoff", 0, max_int);
+      motion.arm = f::integer32(m, at, "arm", 0, 1);
+      motion.injected = f::boolean(m, at, "injected");
+      motion.angle = f::number(m, at, "angle");
+      motion.normal = f::number(m, at, "normal");
+      motion.radial = f::number(m, at, "radial");
+      motion.tangent = f::number(m, at, "tangent");
+      motion.displacement = f::number(m, at, "displacement");
+      // Records written before the closure's re-orientation was logged: releases only.
+      motion.released = m.contains("released") ? f::boolean(m, at, "released") : true;
+      motion.stopped = textOr(m, at, "stopped");
+      if (m.contains("closure")) motion.closure = parseAxisMotion(m.at("closure"), at + "closure.");
+      if (m.contains("closure_world")) {
+        motion.closure_world = parseAxisMotion(m.at("closure_world"), at + "closure_world.");
+      }
+      if (m.contains("perturbation")) {
+        const json& p = m.at("perturbation");
+        const std::string pat = at + "perturbation.";
+        motion.axis = f::text(p, pat, "axis");
+        motion.drawn = f::number(p, pat, "drawn");
+        motion.applied = f::number(p, pat, "applied");
+        motion.axis_tilt = f::number(p, pat, "axis_tilt");
+        motion.stopped_by = f::text(p, pat, "stopped_by");
+      }
+      r.releases.push_back(motion);
+    }
+  }
+  if (j.contains("error")) {
+    const json& e = j.at("error");
+    r.error_kind = f::text(e, "error.", "kind");
+    r.error_dof = f::integer32(e, "error.", "dof", -1, max_int);
+    r.error_joint = f::text(e, "error.", "joint");
+  }
+  if (j.contains("events")) {
+    const json& events = f::array(j, "", "events");
+    for (std::size_t n = 0; n < events.size(); ++n) {
+      const std::string at = f::element("", "events", n);
+      r.events.push_back({f::number(events[n], at, "t"), f::text(events[n], at, "text")});
+    }
+  }
+  if (experiment) *experiment = f::text(j, "", "experiment");
+  if (label) *label = f::text(j, "", "label");
+  return r;
 }
 
 std::vector<TrialRecord> readTrials(const std::filesystem::path& file,
@@ -371,20 +406,10 @@ BatchResult runBatch(const ExperimentConfig& config_in, const TrialRunnerFactory
   result.config = config_in;
   ExperimentConfig& config = result.config;
   applyOverrides(config, options.trials_override, options.seed_override);
-  if (options.out_dir.empty()) throw util::InputError("no output directory given");
   if (!factory) throw std::invalid_argument("runBatch: no trial runner factory");
-  if (options.jobs < 0) {
-    throw util::InputError("--jobs: must be >= 0, got " + std::to_string(options.jobs));
-  }
+  checkBatchOptions(config, options);
   std::vector<bool> selected(config.conditions.size(), options.only_conditions.empty());
-  for (int k : options.only_conditions) {
-    if (k < 0 || k >= static_cast<int>(config.conditions.size())) {
-      throw util::InputError("condition " + std::to_string(k) + " is not in experiment '" +
-                             config.name + "' (it has " + std::to_string(config.conditions.size()) +
-                             ", numbered from 0)");
-    }
-    selected[static_cast<std::size_t>(k)] = true;
-  }
+  for (int k : options.only_conditions) selected[static_cast<std::size_t>(k)] = true;
 
   result.dir = std::filesystem::path(options.out_dir) / config.name;
   std::error_code ec;
@@ -532,12 +557,50 @@ const execution::ExecutorRegistry& registryOf(const BatchOptions& options) {
   return options.registry != nullptr ? *options.registry : execution::ExecutorRegistry::builtins();
 }
 
-// Unsharded: checks each experiment's directory against the run about to start, before anything
-// is written, then writes their manifests (wall times carried over from the run being resumed).
-std::vector<ShardManifest> prepareUnshardedRun(const std::filesystem::path& run_dir,
-                                               const std::vector<ExperimentConfig>& effective,
-                                               const BatchOptions& options,
-                                               const Metadata& metadata) {
+// The experiment file's text and the --set settings are kept in the run's JSON manifests and
+// summaries: they must be UTF-8 (refused naming the file, line and column of the first bad byte).
+void checkUtf8(const ExperimentConfig& config, const Metadata& metadata) {
+  auto hex = [](unsigned char c) {
+    char buf[8];
+    std::snprintf(buf, sizeof(buf), "0x%02X", c);
+    return std::string(buf);
+  };
+  if (const std::optional<std::size_t> at = util::firstInvalidUtf8(config.source_text)) {
+    throw util::InputError(config.source + ":" + util::lineColumnOf(config.source_text, *at) +
+                           ": invalid UTF-8 byte " +
+                           hex(static_cast<unsigned char>(config.source_text[*at])) +
+                           " (an experiment file must be UTF-8: its text is kept in the run's "
+                           "JSON manifest)");
+  }
+  for (const std::string& setting : metadata.settings) {
+    if (const std::optional<std::size_t> at = util::firstInvalidUtf8(setting)) {
+      throw util::InputError("--set '" + setting.substr(0, *at) + "...': invalid UTF-8 byte " +
+                             hex(static_cast<unsigned char>(setting[*at])) + " at byte " +
+                             std::to_string(*at + 1));
+    }
+  }
+}
+
+// The trials an experiment's directory already holds, read as the run will read them (--resume):
+// a corrupt record or one of another experiment, label or seed is refused here.
+void checkTrials(const std::filesystem::path& dir, const ExperimentConfig& config,
+                 const BatchOptions& options) {
+  const std::filesystem::path log = dir / "trials.jsonl";
+  if (!holdsTrials(log)) return;
+  if (!options.resume) {
+    throw util::InputError(log.string() +
+                           " already holds trials of an earlier run: pass --resume to "
+                           "continue it, or choose another --out");
+  }
+  readTrials(log, config);
+}
+
+// Unsharded: checks each experiment's directory against the run about to start; returns the
+// manifests to write (wall times carried over from the run being resumed). Writes nothing.
+std::vector<ShardManifest> checkUnshardedRun(const std::filesystem::path& run_dir,
+                                             const std::vector<ExperimentConfig>& effective,
+                                             const BatchOptions& options,
+                                             const Metadata& metadata) {
   std::vector<ShardManifest> manifests;
   for (const ExperimentConfig& config : effective) {
     const std::filesystem::path dir = run_dir / config.name;
@@ -545,11 +608,7 @@ std::vector<ShardManifest> prepareUnshardedRun(const std::filesystem::path& run_
     ShardManifest manifest = makeShardManifest(ShardSpec{}, {config}, metadata,
                                                workerCount(options), registryOf(options));
     if (holdsTrials(log)) {
-      if (!options.resume) {
-        throw util::InputError(log.string() +
-                               " already holds trials of an earlier run: pass --resume to "
-                               "continue it, or choose another --out");
-      }
+      if (!options.resume) checkTrials(dir, config, options);  // refuses without --resume
       const std::string path = runManifestPath(dir).string();
       const std::optional<ShardManifest> recorded = readRunManifest(dir);
       if (!recorded) {
@@ -564,34 +623,37 @@ std::vector<ShardManifest> prepareUnshardedRun(const std::filesystem::path& run_
                                "; choose another --out");
       }
       manifest.experiments.front().wall_time = recorded->experiments.front().wall_time;
+      checkTrials(dir, config, options);
     }
     manifests.push_back(std::move(manifest));
-  }
-  for (std::size_t e = 0; e < effective.size(); ++e) {
-    writeRunManifest(run_dir / effective[e].name, manifests[e]);
   }
   return manifests;
 }
 
-// Checks run_dir against the shard about to run, or an unsharded run against a shard's
-// directory, before anything is written; then writes run_dir/shard.json (wall times carried over
-// from the run being resumed), or each experiment's manifest.json for an unsharded run.
-std::vector<ShardManifest> prepareRun(const std::filesystem::path& run_dir,
-                                      const std::vector<ExperimentConfig>& experiments,
-                                      const BatchOptions& options, const Metadata& metadata) {
-  const std::string path = shardManifestPath(run_dir).string();
-  const std::optional<ShardManifest> recorded = readShardManifest(run_dir);
+// Everything a run checks before its first trial, writing nothing: the options of every
+// experiment, OUT against the run about to start (a shard's directory for an unsharded run or the
+// reverse, another shard, another run's manifest, the trials a --resume reads), and returns the
+// manifests the run writes: OUT/shard.json (sharded) or each experiment's manifest.json.
+std::vector<ShardManifest> checkRun(const std::filesystem::path& run_dir,
+                                    const std::vector<ExperimentConfig>& experiments,
+                                    const BatchOptions& options, const Metadata& metadata) {
+  if (options.out_dir.empty()) throw util::InputError("no output directory given");
+  checkOutputDirectory(run_dir, "--out " + run_dir.string());
   std::vector<ExperimentConfig> effective = experiments;
   for (ExperimentConfig& config : effective) {
     applyOverrides(config, options.trials_override, options.seed_override);
+    checkBatchOptions(config, options);
+    checkUtf8(config, metadata);
   }
+  const std::string path = shardManifestPath(run_dir).string();
+  const std::optional<ShardManifest> recorded = readShardManifest(run_dir);
   if (!options.shard) {
     if (recorded) {
       throw util::InputError(path + ": this directory holds shard " + shardText(recorded->shard) +
                              ": pass --shard " + shardText(recorded->shard) +
                              " (and --resume to continue it), or choose another --out");
     }
-    return prepareUnshardedRun(run_dir, effective, options, metadata);
+    return checkUnshardedRun(run_dir, effective, options, metadata);
   }
   ShardManifest manifest = makeShardManifest(*options.shard, effective, metadata,
                                              workerCount(options), registryOf(options));
@@ -624,14 +686,31 @@ std::vector<ShardManifest> prepareRun(const std::filesystem::path& run_dir,
     for (std::size_t i = 0; i < manifest.experiments.size(); ++i) {
       manifest.experiments[i].wall_time = recorded->experiments[i].wall_time;
     }
+    for (const ExperimentConfig& config : effective) {
+      checkTrials(run_dir / config.name, config, options);
+    }
   } else if (!recorded && any_trials) {
     throw util::InputError(unsharded_log +
                            " holds trials of an unsharded run: choose another "
                            "--out for shard " +
                            shardText(manifest.shard));
   }
-  writeShardManifest(run_dir, manifest);
   return {manifest};
+}
+
+// Checks (checkRun), then writes the manifests, before the first trial.
+std::vector<ShardManifest> prepareRun(const std::filesystem::path& run_dir,
+                                      const std::vector<ExperimentConfig>& experiments,
+                                      const BatchOptions& options, const Metadata& metadata) {
+  std::vector<ShardManifest> manifests = checkRun(run_dir, experiments, options, metadata);
+  if (options.shard) {
+    writeShardManifest(run_dir, manifests.front());
+  } else {
+    for (std::size_t e = 0; e < experiments.size(); ++e) {
+      writeRunManifest(run_dir / experiments[e].name, manifests[e]);
+    }
+  }
+  return manifests;
 }
 
 }  // namespace
@@ -641,7 +720,6 @@ RunResult runExperiments(const std::vector<ExperimentConfig>& experiments,
                          const Metadata& metadata, std::atomic<bool>* stop) {
   RunResult run;
   const std::filesystem::path out(options.out_dir);
-  if (options.out_dir.empty()) throw util::InputError("no output directory given");
   std::vector<ShardManifest> manifests = prepareRun(out, experiments, options, metadata);
   for (std::size_t e = 0; e < experiments.size(); ++e) {
     if (stop != nullptr && stop->load()) {
@@ -666,6 +744,30 @@ RunResult runExperiments(const std::vector<ExperimentConfig>& experiments,
   }
   writeRunReadme(out, run.summaries);
   return run;
+}
+
+void checkOutputDirectory(const std::filesystem::path& dir, const std::string& what) {
+  std::error_code ec;
+  for (std::filesystem::path p = dir; !p.empty(); p = p.parent_path()) {
+    const std::filesystem::file_status st = std::filesystem::status(p, ec);
+    if (st.type() == std::filesystem::file_type::not_found) {
+      if (p == p.parent_path()) break;
+      continue;
+    }
+    if (st.type() != std::filesystem::file_type::directory) {
+      throw util::InputError(what + ": " + p.string() + " exists and is not a directory");
+    }
+    if (::access(p.c_str(), W_OK | X_OK) != 0) {
+      throw util::InputError(what + ": " + p.string() + " is not writable (" +
+                             std::strerror(errno) + ")");
+    }
+    return;
+  }
+}
+
+void validateRun(const std::vector<ExperimentConfig>& experiments, const BatchOptions& options,
+                 const Metadata& metadata) {
+  checkRun(std::filesystem::path(options.out_dir), experiments, options, metadata);
 }
 
 }  // namespace needlebench::experiment

@@ -139,6 +139,20 @@ RunResult runExperiments(const std::vector<ExperimentConfig>& experiments,
                          const TrialRunnerFactory& factory, const BatchOptions& options,
                          const Metadata& metadata, std::atomic<bool>* stop = nullptr);
 
+// A directory that can be made or written: `dir`, or the first of its ancestors that exists, is
+// a writable directory. Otherwise util::InputError "WHAT: PATH exists and is not a directory"
+// (or "is not writable"), before anything is written.
+void checkOutputDirectory(const std::filesystem::path& dir, const std::string& what);
+
+// Everything runExperiments checks before its first trial, with nothing written and no trial
+// run (`needlebench run --validate`): OUT (or its first existing ancestor) is a directory;
+// --trials, --seed, --jobs and --condition against every experiment; and OUT against the run as
+// above (another shard or run, --resume's manifests, and the trials a --resume would read: a
+// corrupt record, or one of another experiment, label or seed). Throws util::InputError.
+// runExperiments makes these checks for every experiment before it writes anything.
+void validateRun(const std::vector<ExperimentConfig>& experiments, const BatchOptions& options,
+                 const Metadata& metadata);
+
 // What runExperiments does with each finished (or stopped) batch: summarises batch.records with
 // `metadata` (master seed, trials and wall time taken from the batch, the date filled if empty),
 // looking measured controls up among `earlier` and in run_dir, and writes batch.dir/summary.*.

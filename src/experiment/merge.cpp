@@ -87,6 +87,7 @@ void checkOut(const fs::path& out, const std::vector<Shard>& shards) {
                              ", which merging would replace: choose another OUT");
     }
   }
+  checkOutputDirectory(target.parent_path(), "merge OUT " + out.string());
   std::error_code ec;
   if (!fs::exists(out, ec)) return;
   if (!fs::is_directory(out, ec)) {
@@ -175,12 +176,27 @@ std::vector<Shard> readShards(const std::vector<fs::path>& dirs) {
 }
 
 // The records of experiment `e` from every shard, checked to be one complete, disjoint split.
-BatchResult gatherExperiment(const ShardExperiment& e, const std::vector<Shard>& shards,
+BatchResult gatherExperiment(std::size_t index, const std::vector<Shard>& shards,
                              const execution::ExecutorRegistry& registry) {
+  const ShardExperiment& e = shards.front().manifest.experiments[index];
   BatchResult batch;
-  batch.config = parseExperimentText(e.source, e.source_text, registry);
-  for (const std::string& setting : e.settings) applySetting(batch.config, setting, registry);
-  applyOverrides(batch.config, e.trials, e.master_seed);
+  try {
+    batch.config = parseExperimentText(e.source, e.source_text, registry);
+    for (const std::string& setting : e.settings) applySetting(batch.config, setting, registry);
+    applyOverrides(batch.config, e.trials, e.master_seed);
+  } catch (const util::InputError& error) {
+    // The text, settings and overrides are the manifest's, whatever file the message names.
+    throw util::InputError(shardManifestPath(shards.front().dir).string() + ": key 'experiments[" +
+                           std::to_string(index) + "]' ('" + e.name + "'): " + error.what());
+  }
+  if (batch.config.name != e.name ||
+      static_cast<int>(batch.config.conditions.size()) != e.conditions) {
+    throw util::InputError(
+        shardManifestPath(shards.front().dir).string() + ": key 'experiments[" +
+        std::to_string(index) + "]': its source_text is experiment '" + batch.config.name +
+        "' of " + std::to_string(batch.config.conditions.size()) +
+        " conditions, the manifest says '" + e.name + "' of " + std::to_string(e.conditions));
+  }
   ExperimentConfig& config = batch.config;
   // The summaries are written by this binary: its physics must be the shards'.
   const std::string fingerprint = experimentFingerprint(config);
@@ -281,7 +297,7 @@ MergeResult mergeShards(const fs::path& out, const std::vector<fs::path>& shard_
   checkOut(out, shards);
   const ShardManifest& first = shards.front().manifest;
   std::vector<BatchResult> batches;
-  for (const ShardExperiment& e : first.experiments) {
+  for (std::size_t e = 0; e < first.experiments.size(); ++e) {
     batches.push_back(gatherExperiment(e, shards, registry));
   }
 

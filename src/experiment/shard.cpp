@@ -1,10 +1,13 @@
 #include "experiment/shard.hpp"
 
 #include <charconv>
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <numeric>
 
+#include "experiment/json_fields.hpp"
 #include "util/error.hpp"
 
 namespace needlebench::experiment {
@@ -138,48 +141,72 @@ std::optional<ShardManifest> readManifest(const std::filesystem::path& path, boo
   std::ifstream in(path, std::ios::binary);
   if (!in) throw util::InputError(path.string() + ": cannot open");
   const char* format = sharded ? kShardFormat : kRunFormat;
+  namespace f = json_fields;
+  const std::string where = path.string() + ": ";
+  json j;
   try {
-    const json j = json::parse(in);
-    if (j.at("format").get<std::string>() != format) {
-      throw util::InputError(path.string() + ": format '" + j.at("format").get<std::string>() +
-                             "', expected '" + format +
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    // e.byte is the offset where parsing stopped: name its line.
+    in.clear();
+    in.seekg(0);
+    std::size_t line = 1;
+    char c = 0;
+    for (std::size_t n = 1; n < e.byte && in.get(c); ++n) line += c == '\n' ? 1 : 0;
+    throw util::InputError(path.string() + ":" + std::to_string(line) + ": not a " +
+                           (sharded ? "shard" : "run") + " manifest (malformed JSON)");
+  }
+  try {
+    const std::string found = f::text(j, "", "format");
+    if (found != format) {
+      throw util::InputError(where + "key 'format': '" + found + "', expected '" + format +
                              "' (written by another needlebench: choose another --out)");
     }
     ShardManifest m;
     if (sharded) {
-      m.shard.index = j.at("shard").at("index").get<int>();
-      m.shard.count = j.at("shard").at("count").get<int>();
-      if (m.shard.count < 1 || m.shard.index < 0 || m.shard.index >= m.shard.count) {
-        throw util::InputError(path.string() + ": shard " + shardText(m.shard) + " is not a shard");
-      }
+      const json& shard = f::at(j, "", "shard");
+      m.shard.count = f::integer32(shard, "shard.", "count", 1, kMaxShards);
+      m.shard.index = f::integer32(shard, "shard.", "index", 0, m.shard.count - 1);
     }
-    m.git_revision = j.at("git_revision").get<std::string>();
-    m.source_state = j.at("source_state").get<std::string>();
-    m.mujoco_version = j.at("mujoco_version").get<std::string>();
-    m.ompl_version = j.at("ompl_version").get<std::string>();
-    m.compiler = j.at("compiler").get<std::string>();
-    m.jobs = j.at("jobs").get<int>();
-    for (const json& e : j.at("experiments")) {
+    m.git_revision = f::text(j, "", "git_revision");
+    m.source_state = f::text(j, "", "source_state");
+    m.mujoco_version = f::text(j, "", "mujoco_version");
+    m.ompl_version = f::text(j, "", "ompl_version");
+    m.compiler = f::text(j, "", "compiler");
+    m.jobs = f::integer32(j, "", "jobs", 0, std::numeric_limits<int>::max());
+    const json& experiments = f::array(j, "", "experiments");
+    if (experiments.empty()) {
+      throw JsonFieldError("key 'experiments': expected at least one experiment, got none");
+    }
+    for (std::size_t i = 0; i < experiments.size(); ++i) {
+      const json& e = experiments[i];
+      const std::string at = f::element("", "experiments", i);
       ShardExperiment x;
-      x.name = e.at("name").get<std::string>();
-      x.source = e.at("source").get<std::string>();
-      x.source_text = e.at("source_text").get<std::string>();
-      x.settings = e.at("settings").get<std::vector<std::string>>();
-      x.master_seed = e.at("master_seed").get<std::uint64_t>();
-      x.trials = e.at("trials").get<int>();
-      x.conditions = e.at("conditions").get<int>();
-      x.physics_fingerprint = e.at("physics_fingerprint").get<std::string>();
-      for (const json& f : e.at("executor_files")) {
+      x.name = f::text(e, at, "name");
+      x.source = f::text(e, at, "source");
+      x.source_text = f::text(e, at, "source_text");
+      x.settings = f::texts(e, at, "settings");
+      x.master_seed = f::unsigned64(e, at, "master_seed");
+      x.trials = f::integer32(e, at, "trials", 1, kMaxTrials);
+      x.conditions = f::integer32(e, at, "conditions", 1, std::numeric_limits<int>::max());
+      x.physics_fingerprint = f::text(e, at, "physics_fingerprint");
+      const json& files = f::array(e, at, "executor_files");
+      for (std::size_t k = 0; k < files.size(); ++k) {
+        const std::string file_at = f::element(at, "executor_files", k);
         x.executor_files.push_back(
-            {f.at("path").get<std::string>(), f.at("hash").get<std::string>()});
+            {f::text(files[k], file_at, "path"), f::text(files[k], file_at, "hash")});
       }
-      x.wall_time = e.at("wall_time").get<double>();
+      x.wall_time = f::number(e, at, "wall_time");
+      if (!(x.wall_time >= 0) || !std::isfinite(x.wall_time)) {
+        throw JsonFieldError("key '" + at + "wall_time': expected a number >= 0, got " +
+                             f::typeOf(e.at("wall_time")));
+      }
       m.experiments.push_back(std::move(x));
     }
     return m;
-  } catch (const json::exception& e) {
-    throw util::InputError(path.string() + ": not a " + (sharded ? "shard" : "run") +
-                           " manifest (" + e.what() + ")");
+  } catch (const JsonFieldError& e) {
+    throw util::InputError(where + e.what() + " (not a " + (sharded ? "shard" : "run") +
+                           " manifest)");
   }
 }
 

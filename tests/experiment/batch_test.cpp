@@ -402,5 +402,115 @@ TEST_F(BatchTest, RunExperimentsWritesLayoutAndMeasuredControl) {
   EXPECT_NE(text.str().find("`control_exp`"), std::string::npos);
 }
 
+// Everything run checks before its first trial, without writing or running anything
+// (needlebench run --validate), and runExperiments refusing before it writes: a bad --condition
+// of a later experiment of a list, an --out under a regular file, a corrupt trials.jsonl that
+// --resume would read.
+TEST_F(BatchTest, ValidateRunChecksEverythingAndWritesNothing) {
+  int ran = 0;
+  const TrialRunnerFactory counting = [&ran] {
+    ++ran;
+    return std::make_unique<FakeRunner>();
+  };
+  ExperimentConfig one = testConfig(2);
+  one.name = "one";
+  ExperimentConfig two = testConfig(2);
+  two.name = "two";
+  two.conditions.resize(1);
+  Metadata m;
+  m.git_revision = "abc";
+  BatchOptions o = options("v");
+  EXPECT_NO_THROW(validateRun({one, two}, o, m));
+  EXPECT_FALSE(fs::exists(dir_ / "v")) << "validateRun wrote the run directory";
+
+  o.only_conditions = {2};  // in 'one' (3 conditions), not in 'two' (1)
+  EXPECT_NE(inputErrorOf([&] {
+              validateRun({one, two}, o, m);
+            }).find("--condition 2: not in experiment 'two'"),
+            std::string::npos);
+  EXPECT_NE(inputErrorOf([&] {
+              runExperiments({one, two}, counting, o, m);
+            }).find("--condition 2: not in experiment 'two'"),
+            std::string::npos);
+  EXPECT_EQ(ran, 0) << "a trial ran before the refusal";
+  EXPECT_FALSE(fs::exists(dir_ / "v")) << "a refused run wrote its directory";
+
+  BatchOptions bad_jobs = options("v");
+  bad_jobs.jobs = -1;
+  EXPECT_NE(inputErrorOf([&] { validateRun({one}, bad_jobs, m); }).find("--jobs"),
+            std::string::npos);
+  BatchOptions bad_trials = options("v");
+  bad_trials.trials_override = 0;
+  EXPECT_NE(inputErrorOf([&] { validateRun({one}, bad_trials, m); }).find("--trials"),
+            std::string::npos);
+
+  fs::create_directories(dir_);
+  std::ofstream(dir_ / "file") << "x";
+  BatchOptions under_file = options("file/sub");
+  EXPECT_NE(inputErrorOf([&] {
+              runExperiments({one}, counting, under_file, m);
+            }).find("file exists and is not a directory"),
+            std::string::npos);
+
+  // A run, then its trials.jsonl corrupted in the middle: --resume is refused by validateRun
+  // and by runExperiments before either writes (the manifest is left as it was).
+  runExperiments({one}, fakeFactory(), options("r"), m);
+  const fs::path log = dir_ / "r" / "one" / "trials.jsonl";
+  auto lines = linesOf(log);
+  ASSERT_GE(lines.size(), 3u);
+  lines[1] = "{\"condition\": \"zero\"}";
+  {
+    std::ofstream out(log, std::ios::trunc);
+    for (const std::string& line : lines) out << line << "\n";
+  }
+  const std::string manifest = textOf(dir_ / "r" / "one" / "manifest.json");
+  BatchOptions resume = options("r");
+  resume.resume = true;
+  resume.trials_override = 4;  // more trials: the run would append
+  const std::string refused = inputErrorOf([&] { validateRun({one}, resume, m); });
+  EXPECT_NE(refused.find("trials.jsonl:2: corrupt trial record (key 'condition': expected an "
+                         "integer in [0, 2147483647], got string)"),
+            std::string::npos)
+      << refused;
+  EXPECT_EQ(inputErrorOf([&] { runExperiments({one}, counting, resume, m); }), refused);
+  EXPECT_EQ(ran, 0);
+  EXPECT_EQ(textOf(dir_ / "r" / "one" / "manifest.json"), manifest);
+}
+
+// A corrupt record names the key and what it expected, never the JSON library's raw message.
+TEST(TrialRecordJson, CorruptFieldsNameTheirKey) {
+  TrialRecord r;
+  r.releases.push_back(ReleaseMotion{});
+  const std::string good = trialRecordJson(r, "exp", "x");
+  const auto messageOf = [](const std::string& line) {
+    try {
+      std::string experiment;
+      std::string label;
+      parseTrialRecord(line, &experiment, &label);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string line = good;
+    const std::size_t at = line.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return line.replace(at, from.size(), to);
+  };
+  EXPECT_EQ(messageOf(replaced("\"trial\":0", "\"trial\":-3")),
+            "key 'trial': expected an integer in [0, 2147483647], got integer -3");
+  EXPECT_EQ(messageOf(replaced("\"seed\":0", "\"seed\":\"7\"")),
+            "key 'seed': expected an integer in [0, 2^64 - 1], got string");
+  EXPECT_EQ(messageOf(replaced("\"handoffs\":0", "\"handoffs\":1.5")),
+            "key 'handoffs': expected an integer in [0, 2147483647], got number 1.5");
+  EXPECT_EQ(messageOf(replaced("\"injected\":false", "\"injected\":0")),
+            "key 'releases[0].injected': expected true or false, got integer 0");
+  EXPECT_EQ(messageOf(replaced("\"outcome\":\"E\"", "\"outcome\":\"Q\"")),
+            "key 'outcome': unknown outcome 'Q'");
+  EXPECT_EQ(messageOf(replaced("\"experiment\":\"exp\",", "")), "key 'experiment': missing");
+  EXPECT_EQ(messageOf("{\"condition\": 1"), "malformed JSON at byte 16");  // past the end
+}
+
 }  // namespace
 }  // namespace needlebench::experiment

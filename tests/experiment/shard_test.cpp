@@ -171,7 +171,7 @@ TEST_F(ShardRun, WritesAManifestThatReadsBack) {
   std::ofstream(dir_ / "bad" / "shard.json") << "{\"format\": 3}";
   EXPECT_NE(inputErrorOf([&] {
               readShardManifest(dir_ / "bad");
-            }).find("bad/shard.json: not a shard manifest"),
+            }).find("bad/shard.json: key 'format': expected a string, got integer 3"),
             std::string::npos);
 }
 
