@@ -79,6 +79,10 @@ class PhysicsTrialRunner : public TrialRunner {
   using FaultHook = std::function<void(int condition, int trial, sim::World& world)>;
   void setFaultHook(FaultHook hook) { fault_hook_ = std::move(hook); }
 
+  // How many condition scenes (world, model, collision twin, validity) the runner holds now:
+  // at most 2, the most recently used (tests/experiment/scene_cache_test.cpp).
+  std::size_t scenesHeld() const { return setups_.size(); }
+
   struct Setup;
 
  private:
