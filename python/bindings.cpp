@@ -21,7 +21,9 @@
 #include "experiment/trial.hpp"
 #include "render/render_rig.hpp"
 #include "render/renderer.hpp"
+#include "sim/mujoco_messages.hpp"
 #include "util/error.hpp"
+#include "util/utf8.hpp"
 
 namespace py = pybind11;
 
@@ -143,7 +145,7 @@ class StepTrial {
     try {
       status_ = f(handle_->get(), handle_->result);
     } catch (const util::SimulationError& e) {
-      error_ = e.what();
+      error_ = e;  // with its fault: the E record's kind, DOF and joint, as the runner's
     } catch (const execution::TrackingLost& e) {
       lost(e);
     }
@@ -224,7 +226,7 @@ class StepTrial {
   std::shared_ptr<ContextHandle> handle_;
   ExecutionStatus status_ = ExecutionStatus::kCompleted;
   std::uint64_t seed_ = 0;
-  std::optional<std::string> error_;
+  std::optional<util::SimulationError> error_;
   render::RenderRig rig_;  // declared last: its GL objects go before the session's world
 };
 
@@ -264,8 +266,44 @@ void defineModule(py::module_& m) {
   py::array_t<float>(0);
   py::array_t<std::uint8_t>(0);
 
-  py::register_exception<util::InputError>(m, "InputError", PyExc_ValueError);
-  py::register_exception<util::SimulationError>(m, "SimulationError", PyExc_RuntimeError);
+  static py::exception<util::InputError>& input_error =
+      py::register_exception<util::InputError>(m, "InputError", PyExc_ValueError);
+  // A message may quote bad input that is not UTF-8 (a key with a stray byte): pybind11's own
+  // translation would then raise InputError with an empty message. Undecodable bytes are kept as
+  // \xNN instead, and the message is one line as in the CLI (util::oneLine). Tried before the
+  // translator above: the last registered goes first.
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const util::InputError& e) {
+      const std::string what = util::oneLine(e.what());
+      PyObject* text = PyUnicode_DecodeUTF8(what.data(), static_cast<Py_ssize_t>(what.size()),
+                                            "backslashreplace");
+      PyErr_SetObject(input_error.ptr(), text);
+      Py_XDECREF(text);
+    }
+  });
+  static py::exception<util::SimulationError>& simulation_error =
+      py::register_exception<util::SimulationError>(m, "SimulationError", PyExc_RuntimeError);
+  // A simulation error keeps its fault in Python (kind, dof, joint, time, messages, and
+  // mju_error for MuJoCo's error path), so that a Python executor's command that hits one ends
+  // the trial E with the same record as a C++ executor's (python_executor.cpp reads them back).
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const util::SimulationError& e) {
+      const util::SimulationFault& f = e.fault();
+      py::object error =
+          py::reinterpret_borrow<py::object>(simulation_error)(py::str(util::oneLine(e.what())));
+      error.attr("kind") = f.kind;
+      error.attr("dof") = f.dof;
+      error.attr("joint") = f.joint;
+      error.attr("time") = f.time;
+      error.attr("messages") = f.messages;
+      error.attr("mju_error") = dynamic_cast<const sim::MujocoError*>(&e) != nullptr;
+      PyErr_SetObject(simulation_error.ptr(), error.ptr());
+    }
+  });
   // Every look of the tracker lost the needle: uncaught in a Python executor, the trial ends F.
   py::register_exception<execution::TrackingLost>(m, "TrackingLost", PyExc_RuntimeError);
   py::register_exception<execution::PrivilegedAccess>(m, "PrivilegedAccess", PyExc_RuntimeError);

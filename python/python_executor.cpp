@@ -2,6 +2,7 @@
 
 #include <pybind11/embed.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
 
 #include <cctype>
 #include <filesystem>
@@ -11,6 +12,7 @@
 
 #include "context_handle.hpp"
 #include "execution/observation.hpp"
+#include "sim/mujoco_messages.hpp"
 #include "util/error.hpp"
 
 namespace py = pybind11;
@@ -119,13 +121,27 @@ py::dict parameterDict(const execution::ExecutorParameters& p) {
 }
 
 // Rethrows a Python error from an executor: needlebench.SimulationError as the C++ one (the
-// trial records E with its text), needlebench.TrackingLost as the C++ one (F, its reason),
-// anything else as std::runtime_error (E, "exception: ...").
+// trial records E with its text and, raised by a command, its kind, DOF and joint),
+// needlebench.TrackingLost as the C++ one (F, its reason), anything else as std::runtime_error (E,
+// "exception: ...").
 [[noreturn]] void rethrow(py::error_already_set& e, const std::string& where) {
   const py::module_ nb = py::module_::import("needlebench");
   // needlebench's own errors carry the C++ text: their message alone, without the type's name.
   const std::string message = py::str(e.value());
-  if (e.matches(nb.attr("SimulationError"))) throw util::SimulationError(message);
+  if (e.matches(nb.attr("SimulationError"))) {
+    // Raised by a command (bindings.cpp keeps the fault on it): the same E record as in C++.
+    const py::object error = e.value();
+    util::SimulationFault fault;
+    if (py::hasattr(error, "kind")) {
+      fault.kind = error.attr("kind").cast<std::string>();
+      fault.dof = error.attr("dof").cast<int>();
+      fault.joint = error.attr("joint").cast<std::string>();
+      fault.time = error.attr("time").cast<double>();
+      fault.messages = error.attr("messages").cast<std::vector<std::string>>();
+      if (error.attr("mju_error").cast<bool>()) throw sim::MujocoError(message, std::move(fault));
+    }
+    throw util::SimulationError(message, std::move(fault));
+  }
   if (e.matches(nb.attr("TrackingLost"))) throw execution::TrackingLost(message);
   throw std::runtime_error("python executor " + where + ": " + firstLine(e));
 }

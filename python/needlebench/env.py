@@ -16,7 +16,9 @@ state's needle pose, 4x4) and "goal_arm"; when the tracker lost the needle on ev
 "needle" is None and "lost" says why (the episode then terminates, as the trial would, F). Reward: 1 when an episode ends in success (the
 runner's classification, outcome "S"), else 0. An episode terminates at the first failed
 command or once the runner would classify the trial a success; it is truncated after
-max_steps actions. info holds the last command's status; the runner's record of the trial
+max_steps actions. info holds the last command's status ("SIMULATION_ERROR" when the step hit a
+MuJoCo warning or instability: the trial is E, and info["error"] holds its kind, DOF and joint
+and the detail, as the runner's E record does); the runner's record of the trial
 (its errors are measured on the true needle, which no robot sees) only once the episode has
 ended, or at every step when the environment is made with privileged=True, by name.
 
@@ -70,12 +72,17 @@ class HandoffEnv:
         obs = self._observation()
         status = self.trial.status if status == _core.Status.COMPLETED else status
         record = self.trial.outcome()
-        failed = status != _core.Status.COMPLETED
+        # A simulation error (MuJoCo warning or instability) ends the trial E, whatever the
+        # command returned: as in the runner's record, info["error"] says what and where.
+        errored = record["outcome"] == "E" and "error" in record
+        failed = errored or status != _core.Status.COMPLETED
         success = not failed and record["outcome"] == "S"
         terminated = failed or success
         truncated = not terminated and self.steps >= self.max_steps
         reward = 1.0 if success else 0.0
-        info = {"status": status.name}
+        info = {"status": "SIMULATION_ERROR" if errored else status.name}
+        if errored:
+            info["error"] = dict(record["error"], detail=record["detail"])
         if self.privileged or terminated or truncated:
             info["record"] = record
         return obs, reward, terminated, truncated, info

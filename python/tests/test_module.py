@@ -226,3 +226,88 @@ def test_run_batch_stops_on_ctrl_c_as_the_cli_does(tmp_path):
     assert summary["experiment"]["complete"] is False
     assert len((out / "smoke" / "trials.jsonl").read_text().splitlines()) < 120
     assert not list(out.rglob("*.tmp.*"))  # no temporary file left behind
+
+
+def test_read_trials_refuses_a_corrupt_line_naming_file_line_and_key(tmp_path):
+    # As needlebench reads trials.jsonl (--resume, merge): a torn last line is ignored, anything
+    # else that is not a trial record is refused in one line with file, line and key.
+    good = '{"experiment":"e","condition":0,"trial":0,"outcome":"S","releases":[]}'
+    p = tmp_path / "trials.jsonl"
+
+    def refused(content):
+        p.write_bytes(content)
+        with pytest.raises(nb.InputError) as e:
+            nb.read_trials(p)
+        assert "\n" not in str(e.value)
+        return str(e.value)
+
+    line2 = good.encode() + b"\n"
+    assert refused(line2 + b'{"experiment":"e","condition":"0","trial":0,"outcome":"S"}\n') == \
+        f"{p}:2: corrupt trial record (key 'condition': expected int, got str)"
+    assert refused(line2 + b'{"experiment":"e","trial":0,"outcome":"S"}\n') == \
+        f"{p}:2: corrupt trial record (key 'condition': missing)"
+    assert refused(line2 + b'{"detail":"\xb1"}\n') == \
+        f"{p}:2: corrupt trial record (invalid UTF-8 at byte 11)"
+    assert refused(line2 + b"[1]\n") == f"{p}:2: corrupt trial record (not a JSON object)"
+    assert refused(line2 + b'{"experiment":"e","condition":0,"trial":0,"outcome":"S",'
+                           b'"releases":[{"angle":"x","displacement":0}]}\n') == \
+        f"{p}:2: corrupt trial record (key 'releases[0].angle': expected a number)"
+    assert refused(b"{\n" + line2).startswith(f"{p}:1: corrupt trial record (malformed JSON")
+    assert refused(line2 + b'{"sim_time": NaN}\n') == \
+        f"{p}:2: corrupt trial record (NaN is not JSON)"
+    p.write_bytes(line2 + b"\n  \n" + b'{"experiment":"e","cond')  # blank lines, a torn last one
+    assert [r["trial"] for r in nb.read_trials(p)] == [0]
+    assert nb.rows(nb.read_trials(tmp_path))[0]["releases"] == 0  # a run directory's folder
+    with pytest.raises(nb.InputError) as e:
+        nb.read_trials(tmp_path / "nope.jsonl")
+    assert str(e.value).startswith(f"{tmp_path / 'nope.jsonl'}: cannot open")
+
+
+def test_step_api_error_records_the_fault_as_the_runner_does(tmp_path, write):
+    # The same command (a joint target 1e6 rad away, 200 steps: MuJoCo's bad-qacc reset) through
+    # a Python executor in the batch runner and through the step API and HandoffEnv: each E record
+    # carries the warning kind, the DOF and its joint, and the same detail.
+    (tmp_path / "violent.py").write_text(
+        "import needlebench as nb\n"
+        "class Violent:\n"
+        "    def __init__(self, params):\n"
+        "        pass\n"
+        "    def run(self, plan, ctx):\n"
+        "        arm = plan.states[0].arm\n"
+        "        q = list(ctx.joints(arm))\n"
+        "        q[0] = 1e6\n"
+        "        return ctx.step_joints(arm, q, steps=200)\n")
+    p = write("violent.yaml", "name: violent\ntrials: 1\nperturbation: {enabled: false}\n"
+              "executor: {type: python, module: violent.py, class: Violent}\n"
+              "conditions: [{label: violent}]\n")
+    exp = nb.load_experiment(p)
+    (batch,) = nb.run_batch(p, str(tmp_path / "out"), jobs=1)
+    assert batch["outcome"] == "E"
+    assert batch["error"] == {"kind": "bad qacc", "dof": 1, "joint": "psm1_outer_pitch"}, batch
+
+    t = nb.Trial(exp, condition=0)
+    obs = t.reset(seed=exp.seed_of(0, 0))
+    arm = obs["holding_arm"]
+    q = list(obs["joints"][arm])
+    q[0] = 1e6
+    t.step_joints(arm, q, steps=200)
+    step = t.outcome()
+    assert step["outcome"] == "E"
+    assert step["error"] == batch["error"]
+    assert step["detail"] == batch["detail"]
+
+    env = nb.HandoffEnv(exp, condition=0)
+    obs, _ = env.reset(seed=exp.seed_of(0, 0))
+    _, reward, terminated, truncated, info = env.step(
+        {"type": "joints", "arm": arm, "q": q, "steps": 200})
+    assert terminated and not truncated and reward == 0.0
+    assert info["status"] == "SIMULATION_ERROR"
+    assert info["error"] == dict(batch["error"], detail=batch["detail"])
+    assert info["record"]["error"] == batch["error"]
+
+
+def test_input_error_keeps_a_message_that_quotes_bytes_not_utf8(tmp_path):
+    # pybind11's own translation gave an empty message; the byte is shown as \xff instead.
+    p = tmp_path / "b.yaml"
+    p.write_bytes(b"name: b\nconditions: [{label: a}]\nbogus\xff: 1\n")
+    assert error_of(str(p)).startswith(f"{p}:3:1: key 'bogus\\xff': unknown key")

@@ -5,6 +5,7 @@
 
 #include "cli/commands.hpp"
 #include "util/error.hpp"
+#include "util/utf8.hpp"
 
 namespace needlebench::cli {
 
@@ -22,15 +23,17 @@ int main(int argc, char** argv, const execution::ExecutorRegistry& registry) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    // Bad arguments are bad input: one line, exit 2, as for everything else.
+    std::fprintf(stderr, "needlebench: %s (needlebench --help)\n", util::oneLine(e.what()).c_str());
+    return 2;
   } catch (const Interrupted&) {
     return 130;
   } catch (const util::InputError& e) {
-    std::fprintf(stderr, "needlebench: %s\n", e.what());
+    std::fprintf(stderr, "needlebench: %s\n", util::oneLine(e.what()).c_str());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "needlebench: error: %s\n", e.what());
+    std::fprintf(stderr, "needlebench: error: %s\n", util::oneLine(e.what()).c_str());
     return 1;
   }
   return 0;

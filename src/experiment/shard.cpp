@@ -138,6 +138,10 @@ json manifestJson(const ShardManifest& m, bool sharded) {
 std::optional<ShardManifest> readManifest(const std::filesystem::path& path, bool sharded) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return std::nullopt;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw util::InputError(path.string() + ": not a " + (sharded ? "shard" : "run") +
+                           " manifest (not a regular file)");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw util::InputError(path.string() + ": cannot open");
   const char* format = sharded ? kShardFormat : kRunFormat;

@@ -1,5 +1,7 @@
 #include "util/utf8.hpp"
 
+#include <cstdio>
+
 namespace needlebench::util {
 
 std::optional<std::size_t> firstInvalidUtf8(const std::string& text) {
@@ -34,6 +36,26 @@ std::optional<std::size_t> firstInvalidUtf8(const std::string& text) {
     i += length;
   }
   return std::nullopt;
+}
+
+std::string oneLine(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c < 0x20 || c == 0x7F) {
+      char buf[8];
+      std::snprintf(buf, sizeof(buf), "\\x%02X", c);
+      out += buf;
+    } else {
+      out += ch;
+    }
+  }
+  return out;
 }
 
 std::string lineColumnOf(const std::string& text, std::size_t offset) {
