@@ -8,6 +8,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
 
 # Debian's mujocoConfig.cmake names a non-existent include dir (/usr/include/libqhull_r), so the
 # imported target cannot be used; find the library and header directly.
@@ -59,13 +60,19 @@ if(NB_MODULES)
   endforeach()
   set(NB_LIB_SOURCES ${kept})
 endif()
+# Installed headers: <prefix>/include/needlebench/<module>/*.hpp, included as in src/.
+set(NB_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/needlebench)
 add_library(needlebench_lib SHARED ${NB_LIB_SOURCES})
+add_library(needlebench::needlebench ALIAS needlebench_lib)
 set_target_properties(needlebench_lib PROPERTIES OUTPUT_NAME needlebench)
 # Calls inside the library may be inlined as in a static one (no ELF interposition).
 target_compile_options(needlebench_lib PRIVATE -fno-semantic-interposition)
-target_include_directories(needlebench_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
-# Third-party headers are system includes so their warnings are not ours.
-target_include_directories(needlebench_lib SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS} ${MUJOCO_INCLUDE_DIR})
+target_include_directories(needlebench_lib PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
+                                                  $<INSTALL_INTERFACE:${NB_INSTALL_INCLUDEDIR}>)
+# Third-party headers are system includes so their warnings are not ours. Installed, the package
+# config finds MuJoCo and OMPL again (needlebench::mujoco, needlebench::ompl).
+target_include_directories(needlebench_lib SYSTEM PUBLIC
+                           $<BUILD_INTERFACE:${OMPL_INCLUDE_DIRS}> $<BUILD_INTERFACE:${MUJOCO_INCLUDE_DIR}>)
 target_compile_options(needlebench_lib PRIVATE ${NB_WARNINGS})
 # The revision and source state the library is built from (util/build_info.hpp): regenerated at
 # every build, rewritten only when it changes, so that an unchanged tree rebuilds nothing.
@@ -78,17 +85,22 @@ add_custom_target(nb_build_info
 file(MAKE_DIRECTORY ${NB_GENERATED_DIR})
 add_dependencies(needlebench_lib nb_build_info)
 target_include_directories(needlebench_lib PRIVATE ${NB_GENERATED_DIR})
+# The source tree (for the tests and `bench`'s default experiment): in the build tree only.
 target_compile_definitions(needlebench_lib PUBLIC
-  NB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  NB_COMPILER="${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}")
+  $<BUILD_INTERFACE:NB_SOURCE_DIR="${CMAKE_SOURCE_DIR}">
+  $<BUILD_INTERFACE:NB_COMPILER="${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}">)
 target_link_libraries(needlebench_lib PUBLIC
-  ${MUJOCO_LIBRARY} Eigen3::Eigen ${OMPL_LIBRARY} yaml-cpp ${OpenCV_LIBS}
-  nlohmann_json::nlohmann_json Threads::Threads OSMesa)
+  $<BUILD_INTERFACE:${MUJOCO_LIBRARY}> $<INSTALL_INTERFACE:needlebench::mujoco>
+  Eigen3::Eigen
+  $<BUILD_INTERFACE:${OMPL_LIBRARY}> $<INSTALL_INTERFACE:needlebench::ompl>
+  yaml-cpp ${OpenCV_LIBS} nlohmann_json::nlohmann_json Threads::Threads OSMesa)
 
 # The command line: a library of its commands, and the binary (app/) that builds the executor
 # registry and calls it.
 file(GLOB NB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_library(needlebench_cli STATIC ${NB_CLI_SOURCES})
+add_library(needlebench::cli ALIAS needlebench_cli)
+set_target_properties(needlebench_cli PROPERTIES EXPORT_NAME cli)
 target_compile_options(needlebench_cli PRIVATE ${NB_WARNINGS})
 target_link_libraries(needlebench_cli PUBLIC needlebench_lib CLI11::CLI11)
 
@@ -96,21 +108,77 @@ if(NB_EXAMPLES)
   add_subdirectory(examples/executors)
 endif()
 if(NB_PYTHON)
+  # Where `cmake --install` puts the Python package (relative to the prefix): Debian's layout
+  # for the Python found, on /usr/bin/python3's sys.path for the prefixes /usr and /usr/local.
+  execute_process(COMMAND ${PYTHON_EXECUTABLE} -c "import sys; print('%d.%d' % sys.version_info[:2])"
+                  OUTPUT_VARIABLE NB_PYTHON_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+    set(nb_python_dir_default lib/python3/dist-packages)
+  else()
+    set(nb_python_dir_default lib/python${NB_PYTHON_VERSION}/dist-packages)
+  endif()
+  set(NB_PYTHON_INSTALL_DIR ${nb_python_dir_default} CACHE STRING
+      "Install directory of the needlebench Python package, relative to the prefix")
   add_subdirectory(python)
 endif()
 
-add_executable(needlebench ${CMAKE_SOURCE_DIR}/app/needlebench.cpp)
-target_compile_options(needlebench PRIVATE ${NB_WARNINGS})
-target_link_libraries(needlebench PRIVATE needlebench_cli)
+# The binary's executor registry (app/registry.cpp), shared with the fuzzing driver.
+add_library(nb_app_registry STATIC ${CMAKE_SOURCE_DIR}/app/registry.cpp)
+target_compile_options(nb_app_registry PRIVATE ${NB_WARNINGS})
+target_link_libraries(nb_app_registry PUBLIC needlebench_lib)
 if(NB_EXAMPLES)
-  target_link_libraries(needlebench PRIVATE nb_example_executors)
-  target_compile_definitions(needlebench PRIVATE NB_WITH_EXAMPLES=1)
+  target_link_libraries(nb_app_registry PUBLIC nb_example_executors)
+  target_compile_definitions(nb_app_registry PRIVATE NB_WITH_EXAMPLES=1)
 endif()
 if(NB_PYTHON)
-  target_link_libraries(needlebench PRIVATE needlebench_python pybind11::embed)
-  target_compile_definitions(needlebench PRIVATE NB_WITH_PYTHON=1
-                             NB_PYTHON_DIR="${CMAKE_BINARY_DIR}/python")
+  # The package the embedded interpreter imports: the installed one beside an installed binary
+  # (NB_PYTHON_INSTALLED, relative to the binary's directory), else the build tree's.
+  file(RELATIVE_PATH nb_bin_to_python /nb/${CMAKE_INSTALL_BINDIR} /nb/${NB_PYTHON_INSTALL_DIR})
+  target_link_libraries(nb_app_registry PUBLIC needlebench_python pybind11::embed)
+  target_compile_definitions(nb_app_registry PRIVATE NB_WITH_PYTHON=1
+                             NB_PYTHON_DIR="${CMAKE_BINARY_DIR}/python"
+                             NB_PYTHON_INSTALLED="${nb_bin_to_python}")
 endif()
+add_executable(needlebench ${CMAKE_SOURCE_DIR}/app/needlebench.cpp)
+target_compile_options(needlebench PRIVATE ${NB_WARNINGS})
+target_link_libraries(needlebench PRIVATE needlebench_cli nb_app_registry)
+# scripts/fuzz's driver: the command line run many times in one process (tests/fuzz/).
+add_executable(needlebench_fuzz_driver ${CMAKE_SOURCE_DIR}/tests/fuzz/cli_driver.cpp)
+target_include_directories(needlebench_fuzz_driver PRIVATE ${CMAKE_SOURCE_DIR}/app)
+target_compile_options(needlebench_fuzz_driver PRIVATE ${NB_WARNINGS})
+target_link_libraries(needlebench_fuzz_driver PRIVATE needlebench_cli nb_app_registry)
+
+# Installing (cmake --install BUILD [--prefix DIR]): the CLI, the library and its headers (every
+# src/**/*.hpp, by directory), the CLI's static library (a program of one's own with one's own
+# executors: needlebench::cli), the Python package (for the Python CMake found, in Debian's
+# layout: <prefix>/lib/python3/dist-packages for /usr, else <prefix>/lib/python3.X/dist-packages,
+# on /usr/bin/python3's path for /usr/local) and a CMake package: find_package(needlebench)
+# gives needlebench::needlebench and needlebench::cli (cmake/needlebenchConfig.cmake.in).
+# RPATHs are relative, so an install under any --prefix finds its own libneedlebench.so.
+set_target_properties(needlebench_lib PROPERTIES EXPORT_NAME needlebench)
+file(RELATIVE_PATH NB_BIN_TO_LIB /nb/${CMAKE_INSTALL_BINDIR} /nb/${CMAKE_INSTALL_LIBDIR})
+set_target_properties(needlebench PROPERTIES INSTALL_RPATH "$ORIGIN/${NB_BIN_TO_LIB}")
+install(TARGETS needlebench_lib needlebench_cli EXPORT needlebenchTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${NB_INSTALL_INCLUDEDIR})
+install(TARGETS needlebench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/src/ DESTINATION ${NB_INSTALL_INCLUDEDIR}
+        FILES_MATCHING PATTERN "*.hpp")
+set(NB_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/needlebench)
+install(EXPORT needlebenchTargets NAMESPACE needlebench:: DESTINATION ${NB_CMAKE_INSTALL_DIR})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(${CMAKE_SOURCE_DIR}/cmake/needlebenchConfig.cmake.in
+                              ${CMAKE_BINARY_DIR}/needlebenchConfig.cmake
+                              INSTALL_DESTINATION ${NB_CMAKE_INSTALL_DIR}
+                              PATH_VARS CMAKE_INSTALL_BINDIR)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/needlebenchConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/needlebenchConfig.cmake
+              ${CMAKE_BINARY_DIR}/needlebenchConfigVersion.cmake
+        DESTINATION ${NB_CMAKE_INSTALL_DIR})
+# The experiment files, for the installed CLI's users and its `bench` default.
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/experiments/ DESTINATION ${CMAKE_INSTALL_DATADIR}/needlebench/experiments)
 
 # Benchmarks (Google Benchmark), one executable.
 file(GLOB NB_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)

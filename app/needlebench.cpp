@@ -1,55 +1,10 @@
-// The needlebench binary: builds the executor registry (the built-ins, the example executors,
-// Python executors when built with Python) and hands it to the command line (src/cli).
-#include <memory>
-
+// The needlebench binary: builds the executor registry (app/registry.hpp: the built-ins, the
+// example executors, Python executors when built with Python) and hands it to the command line
+// (src/cli).
 #include "cli/commands.hpp"
-#include "execution/registry.hpp"
-#if NB_WITH_EXAMPLES
-#include "lpc_retry.hpp"
-#endif
-#if NB_WITH_PYTHON
-#include "python_executor.hpp"
-#endif
-
-namespace {
-
-#if !NB_WITH_PYTHON
-// `executor: {type: python}` in a binary built without Python: one line, exit 2, at load time.
-void addUnavailablePython(needlebench::execution::ExecutorRegistry& registry) {
-  using needlebench::execution::ParameterSpec;
-  needlebench::execution::ExecutorDescription d;
-  d.name = "python";
-  d.summary = "unavailable: this needlebench was built without Python";
-  d.parameters = {ParameterSpec::text("module", std::string(), "the .py file"),
-                  ParameterSpec::text("class", std::string(), "the executor class")};
-  for (auto& p : needlebench::execution::commonParameters()) d.parameters.push_back(p);
-  d.validate = [](const needlebench::execution::ExecutorParameters&) {
-    throw needlebench::execution::ParameterError(
-        "type",
-        "this needlebench was built without Python executors (pybind11 not found at configure "
-        "time: apt-get install pybind11-dev python3-dev, then re-run cmake with -DNB_PYTHON=ON)");
-  };
-  d.make = [](const needlebench::execution::ExecutorParameters&,
-              const needlebench::execution::ExecutorSeed&)
-      -> std::unique_ptr<needlebench::execution::Executor> { return nullptr; };
-  registry.add(std::move(d));
-}
-#endif
-
-}  // namespace
+#include "registry.hpp"
 
 int main(int argc, char** argv) {
-  needlebench::execution::ExecutorRegistry registry =
-      needlebench::execution::ExecutorRegistry::withBuiltins();
-#if NB_WITH_EXAMPLES
-  needlebench::examples::addLpcRetry(registry);
-#endif
-#if NB_WITH_PYTHON
-  // The interpreter starts only when an experiment names a Python executor.
-  needlebench::python::addPythonExecutor(
-      registry, needlebench::python::PythonRuntime::embedded(NB_PYTHON_DIR));
-#else
-  addUnavailablePython(registry);
-#endif
+  const needlebench::execution::ExecutorRegistry registry = needlebench::app::makeRegistry();
   return needlebench::cli::main(argc, argv, registry);
 }

@@ -31,6 +31,16 @@ endforeach()
 add_custom_target(needlebench_py_package ALL DEPENDS ${NB_PY_COPIED})
 add_dependencies(needlebench_py_core needlebench_py_package)
 
+# Installed: _core and the package's .py files into NB_PYTHON_INSTALL_DIR/needlebench, the glue
+# library beside libneedlebench.so; relative RPATHs, as for the CLI.
+file(RELATIVE_PATH nb_py_to_lib /nb/${NB_PYTHON_INSTALL_DIR}/needlebench /nb/${CMAKE_INSTALL_LIBDIR})
+set_target_properties(needlebench_py_core PROPERTIES INSTALL_RPATH "$ORIGIN/${nb_py_to_lib}")
+set_target_properties(needlebench_python PROPERTIES INSTALL_RPATH "$ORIGIN")
+install(TARGETS needlebench_python LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS needlebench_py_core LIBRARY DESTINATION ${NB_PYTHON_INSTALL_DIR}/needlebench)
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/needlebench/ DESTINATION ${NB_PYTHON_INSTALL_DIR}/needlebench
+        FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
+
 # pytest (python/tests via ctest, label python): the module from this build tree.
 add_test(NAME pytest_needlebench
          COMMAND ${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests)

@@ -127,3 +127,25 @@ set_tests_properties(${NB_IT_TESTS} PROPERTIES LABELS integration TIMEOUT 300)
 # Whole smoke runs: room for a loaded machine (about 1 min each at 2 jobs on an idle one).
 set_tests_properties(it_smoke_reference it_shard_parallel_merge it_shard_killed_resumed
                      PROPERTIES TIMEOUT 900)
+
+# (g) Installing (README "Installing"): cmake --install into a prefix under the build directory,
+# then examples/executors built out of tree against it with find_package(needlebench) and run.
+set(NB_IT_INSTALL_PYTHON "")
+if(NB_PYTHON)
+  set(NB_IT_INSTALL_PYTHON ${PYTHON_EXECUTABLE})
+endif()
+add_test(NAME it_install_find_package
+         COMMAND ${NB_BASH} ${NB_IT_DIR}/install.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
+                 ${NB_IT_INSTALL_PYTHON})
+set_tests_properties(it_install_find_package PROPERTIES LABELS "integration;install" TIMEOUT 600)
+
+# (h) Fuzzing (scripts/fuzz, python3-hypothesis): 500 generated cases over every input surface
+# (experiment YAML with grids, lists and includes; --set; --shard; merge's trials.jsonl and shard
+# manifests; the Python loaders), each ending in success or one located line with exit 2, never
+# a crash, hang, exit 1 or partial output. Runs 4 real trials once (the shards merge mutates).
+if(NB_PYTHON)
+  add_test(NAME fuzz_500
+           COMMAND ${PYTHON_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/fuzz 500 --seed 1 --jobs 2
+                   --build ${CMAKE_BINARY_DIR} --work ${CMAKE_BINARY_DIR}/fuzz/ctest)
+  set_tests_properties(fuzz_500 PROPERTIES LABELS "fuzz" TIMEOUT 600)
+endif()
