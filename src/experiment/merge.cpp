@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -75,6 +76,22 @@ std::string trialList(const std::vector<std::pair<int, int>>& sorted) {
   }
   if (i < sorted.size()) out += "; and " + std::to_string(sorted.size() - i) + " more";
   return out;
+}
+
+// The line of trials.jsonl that holds trial `trial` of condition `condition` (0 if none does).
+std::size_t lineOfTrial(const fs::path& log, int condition, int trial) {
+  std::ifstream in(log, std::ios::binary);
+  std::size_t n = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++n;
+    try {
+      const TrialRecord r = parseTrialRecord(line);
+      if (r.condition == condition && r.trial == trial) return n;
+    } catch (const std::exception&) {
+      // readTrials has accepted the file: only a torn last line can fail here
+    }
+  }
+  return 0;
 }
 
 // Refuses an OUT that merging could damage: one holding a shard, or anything but an earlier
@@ -223,10 +240,11 @@ BatchResult gatherExperiment(std::size_t index, const std::vector<Shard>& shards
       }
       const int expected = shardOfTrial(r.condition, r.trial, conditions, count);
       if (expected != s.manifest.shard.index) {
-        throw util::InputError(log.string() + ": trial " + std::to_string(r.trial) +
-                               " of condition " + std::to_string(r.condition) +
-                               " belongs to shard " + std::to_string(expected) + "/" +
-                               std::to_string(count) + ", not " + shardText(s.manifest.shard));
+        throw util::InputError(
+            log.string() + ":" + std::to_string(lineOfTrial(log, r.condition, r.trial)) +
+            ": trial " + std::to_string(r.trial) + " of condition " + std::to_string(r.condition) +
+            " belongs to shard " + std::to_string(expected) + "/" + std::to_string(count) +
+            ", not " + shardText(s.manifest.shard));
       }
       batch.records.push_back(std::move(r));
     }

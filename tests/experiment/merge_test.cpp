@@ -213,9 +213,10 @@ TEST_F(MergeTest, RefusesMissingDuplicatedAndMisplacedTrials) {
     std::ofstream out(log0, std::ios::trunc);
     for (std::size_t i = 1; i < lines0.size(); ++i) out << lines0[i] << "\n";
   }
-  EXPECT_NE(refusal(dirs).find(log1.string() + ": trial " + std::to_string(moved.trial) +
-                               " of condition " + std::to_string(moved.condition) +
-                               " belongs to shard 0/3, not 1/3"),
+  // (its line named: the appended one, after shard 1's own)
+  EXPECT_NE(refusal(dirs).find(log1.string() + ":" + std::to_string(linesOf(log1).size()) +
+                               ": trial " + std::to_string(moved.trial) + " of condition " +
+                               std::to_string(moved.condition) + " belongs to shard 0/3, not 1/3"),
             std::string::npos);
   // Only missing now: an unfinished shard.
   std::ofstream(log1, std::ios::trunc) << original1;
