@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -77,6 +78,22 @@ std::string trialList(const std::vector<std::pair<int, int>>& sorted) {
   return out;
 }
 
+// The line of trials.jsonl that holds trial `trial` of condition `condition` (0 if none does).
+std::size_t lineOfTrial(const fs::path& log, int condition, int trial) {
+  std::ifstream in(log, std::ios::binary);
+  std::size_t n = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++n;
+    try {
+      const TrialRecord r = parseTrialRecord(line);
+      if (r.condition == condition && r.trial == trial) return n;
+    } catch (const std::exception&) {
+      // readTrials has accepted the file: only a torn last line can fail here
+    }
+  }
+  return 0;
+}
+
 // Refuses an OUT that merging could damage: one holding a shard, or anything but an earlier
 // merge's result.
 void checkOut(const fs::path& out, const std::vector<Shard>& shards) {
@@ -87,6 +104,7 @@ void checkOut(const fs::path& out, const std::vector<Shard>& shards) {
                              ", which merging would replace: choose another OUT");
     }
   }
+  checkOutputDirectory(target.parent_path(), "merge OUT " + out.string());
   std::error_code ec;
   if (!fs::exists(out, ec)) return;
   if (!fs::is_directory(out, ec)) {
@@ -175,12 +193,27 @@ std::vector<Shard> readShards(const std::vector<fs::path>& dirs) {
 }
 
 // The records of experiment `e` from every shard, checked to be one complete, disjoint split.
-BatchResult gatherExperiment(const ShardExperiment& e, const std::vector<Shard>& shards,
+BatchResult gatherExperiment(std::size_t index, const std::vector<Shard>& shards,
                              const execution::ExecutorRegistry& registry) {
+  const ShardExperiment& e = shards.front().manifest.experiments[index];
   BatchResult batch;
-  batch.config = parseExperimentText(e.source, e.source_text, registry);
-  for (const std::string& setting : e.settings) applySetting(batch.config, setting, registry);
-  applyOverrides(batch.config, e.trials, e.master_seed);
+  try {
+    batch.config = parseExperimentText(e.source, e.source_text, registry);
+    for (const std::string& setting : e.settings) applySetting(batch.config, setting, registry);
+    applyOverrides(batch.config, e.trials, e.master_seed);
+  } catch (const util::InputError& error) {
+    // The text, settings and overrides are the manifest's, whatever file the message names.
+    throw util::InputError(shardManifestPath(shards.front().dir).string() + ": key 'experiments[" +
+                           std::to_string(index) + "]' ('" + e.name + "'): " + error.what());
+  }
+  if (batch.config.name != e.name ||
+      static_cast<int>(batch.config.conditions.size()) != e.conditions) {
+    throw util::InputError(
+        shardManifestPath(shards.front().dir).string() + ": key 'experiments[" +
+        std::to_string(index) + "]': its source_text is experiment '" + batch.config.name +
+        "' of " + std::to_string(batch.config.conditions.size()) +
+        " conditions, the manifest says '" + e.name + "' of " + std::to_string(e.conditions));
+  }
   ExperimentConfig& config = batch.config;
   // The summaries are written by this binary: its physics must be the shards'.
   const std::string fingerprint = experimentFingerprint(config);
@@ -207,10 +240,11 @@ BatchResult gatherExperiment(const ShardExperiment& e, const std::vector<Shard>&
       }
       const int expected = shardOfTrial(r.condition, r.trial, conditions, count);
       if (expected != s.manifest.shard.index) {
-        throw util::InputError(log.string() + ": trial " + std::to_string(r.trial) +
-                               " of condition " + std::to_string(r.condition) +
-                               " belongs to shard " + std::to_string(expected) + "/" +
-                               std::to_string(count) + ", not " + shardText(s.manifest.shard));
+        throw util::InputError(
+            log.string() + ":" + std::to_string(lineOfTrial(log, r.condition, r.trial)) +
+            ": trial " + std::to_string(r.trial) + " of condition " + std::to_string(r.condition) +
+            " belongs to shard " + std::to_string(expected) + "/" + std::to_string(count) +
+            ", not " + shardText(s.manifest.shard));
       }
       batch.records.push_back(std::move(r));
     }
@@ -281,7 +315,7 @@ MergeResult mergeShards(const fs::path& out, const std::vector<fs::path>& shard_
   checkOut(out, shards);
   const ShardManifest& first = shards.front().manifest;
   std::vector<BatchResult> batches;
-  for (const ShardExperiment& e : first.experiments) {
+  for (std::size_t e = 0; e < first.experiments.size(); ++e) {
     batches.push_back(gatherExperiment(e, shards, registry));
   }
 
