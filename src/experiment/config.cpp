@@ -122,8 +122,9 @@ ExperimentConfig parseExperimentNode(const std::string& file, const std::string&
                                      const YAML::Node& root,
                                      const execution::ExecutorRegistry& reg) {
   if (!root.IsMap()) {
-    throw util::InputError(location(file, root.Mark()) +
-                           ": expected a mapping with 'name' and 'conditions', got " +
+    // An empty document (no node, so no mark) is refused at its first line.
+    const std::string where = root.Mark().is_null() ? file + ":1:1" : location(file, root.Mark());
+    throw util::InputError(where + ": expected a mapping with 'name' and 'conditions', got " +
                            describe(root));
   }
   if (invalidUtf8At(file)) {

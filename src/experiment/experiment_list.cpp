@@ -51,7 +51,13 @@ std::vector<ExperimentConfig> loadExperimentList(const std::string& path,
       failAt(path, include[i].Mark(), key, "expected a file name, got " + describe(include[i]));
     }
     const std::string file = (dir / include[i].Scalar()).string();
-    const std::string sub_text = readText(file);
+    std::string sub_text;
+    try {
+      sub_text = readText(file);
+    } catch (const util::InputError& e) {
+      // Name the list's entry, where the fix goes.
+      failAt(path, include[i].Mark(), key, e.what());
+    }
     const YAML::Node sub = parseYaml(file, sub_text);
     if (sub.IsMap() && sub["include"].IsDefined()) {
       failAt(path, include[i].Mark(), key, "'" + file + "' is itself a list file");

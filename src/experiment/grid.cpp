@@ -6,6 +6,7 @@
 
 #include "experiment/document.hpp"
 #include "experiment/schema.hpp"
+#include "util/error.hpp"
 
 namespace needlebench::experiment {
 namespace {
@@ -21,6 +22,20 @@ bool sameGridValue(const YAML::Node& a, const YAML::Node& b) {
   const double va = std::strtod(ta.c_str(), &end_a);
   const double vb = std::strtod(tb.c_str(), &end_b);
   return !ta.empty() && !tb.empty() && *end_a == '\0' && *end_b == '\0' && va == vb;
+}
+
+}  // namespace
+
+namespace {
+
+// A grid cell's mappings are built here, so their keys carry no mark, and an error about one
+// names the file alone: locate it at `mark` (the grid value it came from). Others pass as is.
+util::InputError locatedAt(const std::string& file, const YAML::Mark& mark,
+                           const util::InputError& e) {
+  const std::string what = e.what();
+  const std::string unlocated = file + ": ";
+  if (what.rfind(unlocated, 0) != 0 || mark.is_null()) return e;
+  return util::InputError(location(file, mark) + ": " + what.substr(unlocated.size()));
 }
 
 }  // namespace
@@ -67,9 +82,14 @@ std::vector<GridKey> readGridKeys(const Section& top, const ConditionSettings& b
       YAML::Node one(YAML::NodeType::Map);
       one[k.key] = values[j];  // shares the node, so messages keep its line and column
       ConditionSettings scratch = base;
-      applySection(k.section,
-                   Section(file, one, "grid." + k.section, allowed, "[" + std::to_string(j) + "]"),
-                   scratch, reg);
+      try {
+        applySection(
+            k.section,
+            Section(file, one, "grid." + k.section, allowed, "[" + std::to_string(j) + "]"),
+            scratch, reg);
+      } catch (const util::InputError& e) {
+        throw locatedAt(file, values[j].Mark(), e);
+      }
     }
     cells *= static_cast<double>(k.values.size());
     shape += (shape.empty() ? "" : " x ") + std::to_string(k.values.size());
@@ -105,7 +125,20 @@ std::vector<ResolvedCondition> expandGrid(const Section& top, const std::vector<
     }
     ConditionSettings& settings = c;
     settings = base;
-    applySections(Section(top.file(), overrides, "grid", conditionSectionNames()), settings, reg);
+    try {
+      applySections(Section(top.file(), overrides, "grid", conditionSectionNames()), settings, reg);
+    } catch (const util::InputError& e) {
+      // The cell's mapping is built here, so its keys carry no mark: locate the error at the
+      // value of the grid key it names (keys of a section chosen by the cell, e.g. an
+      // executor's, are only checked now).
+      YAML::Mark mark = top.get("grid").Mark();
+      for (std::size_t a = 0; a < keys.size(); ++a) {
+        if (std::string(e.what()).find("'grid." + keys[a].name()) != std::string::npos) {
+          mark = keys[a].values[index[a]].Mark();
+        }
+      }
+      throw locatedAt(top.file(), mark, e);
+    }
     conditions.push_back(std::move(c));
   }
   return conditions;

@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -90,6 +91,19 @@ std::string valueText(const YAML::Node& value) {
 }
 
 std::string readText(const std::string& path) {
+  // Only regular files of bounded size: a device (/dev/zero) or a FIFO would be read forever.
+  std::error_code ec;
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw util::InputError(path + ": cannot open");
+  if (!std::filesystem::is_regular_file(status)) {
+    throw util::InputError(path + ": not a regular file");
+  }
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw util::InputError(path + ": cannot open");
+  if (size > kMaxInputBytes) {
+    throw util::InputError(path + ": " + std::to_string(size) + " bytes, more than the " +
+                           std::to_string(kMaxInputBytes) + " an experiment file may have");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw util::InputError(path + ": cannot open");
   std::ostringstream text;

@@ -44,6 +44,9 @@ std::string joined(const std::vector<std::string>& items);
 std::string valueText(const YAML::Node& value);
 
 // The whole content of `path`; InputError "PATH: cannot open".
+// Largest experiment or list file read (bytes); the committed ones are a few kB.
+inline constexpr std::uintmax_t kMaxInputBytes = 16u << 20;
+// The text of a regular file (exit-2 errors: missing, not a regular file, too large).
 std::string readText(const std::string& path);
 
 // `text` parsed; InputError "SOURCE:LINE:COL: YAML syntax error: ..." when it is not YAML.

@@ -183,5 +183,33 @@ TEST(ShippedExperiments, PaperFiguresAndParameters) {
   EXPECT_EQ(smoke.conditions[1].planner.max_iterations, 3000);
 }
 
+// Defects the fuzzer found (scripts/fuzz): each is refused with its file, line:col and key.
+TEST_F(ExperimentListTest, UnreadableIncludesAndEmptyDocumentsAreLocated) {
+  auto listError = [&](const std::string& text) -> std::string {
+    try {
+      loadExperimentList(write("l.yaml", text));
+    } catch (const util::InputError& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "no error for:\n" << text;
+    return "";
+  };
+  std::string m = listError("include: [missing.yaml]\n");
+  EXPECT_NE(m.find("l.yaml:1:11: key 'include[0]': "), std::string::npos) << m;
+  EXPECT_NE(m.find("missing.yaml: cannot open"), std::string::npos) << m;
+  // A device is never read (it would be read forever).
+  m = listError("include: [/dev/zero]\n");
+  EXPECT_NE(m.find("l.yaml:1:11: key 'include[0]': /dev/zero: not a regular file"),
+            std::string::npos)
+      << m;
+  fs::create_directories(dir_ / "d");
+  m = listError("include: [d]\n");
+  EXPECT_NE(m.find("not a regular file"), std::string::npos) << m;
+  m = errorOf("");
+  EXPECT_NE(m.find("e.yaml:1:1: expected a mapping"), std::string::npos) << m;
+  m = errorOf("# only a comment\n");
+  EXPECT_NE(m.find("e.yaml:1:1: expected a mapping"), std::string::npos) << m;
+}
+
 }  // namespace
 }  // namespace needlebench::experiment

@@ -167,5 +167,13 @@ paper_points:
               "key 'paper_points': belongs to a 'grid'");
 }
 
+// A grid key no executor has is refused at its name, with its line (the app's registry, with
+// `lpc_retry`'s `retries`, refuses it per value instead, located at the value: scripts/fuzz).
+TEST_F(GridTest, AnUnknownExecutorKeyInAGridIsLocated) {
+  const std::string m =
+      errorOf("name: g\nexecutor: {type: open_loop}\ngrid:\n  executor.retries: [5]\n");
+  EXPECT_NE(m.find("e.yaml:4:3: key 'grid.executor.retries': unknown key"), std::string::npos) << m;
+}
+
 }  // namespace
 }  // namespace needlebench::experiment
