@@ -85,10 +85,11 @@ add_custom_target(nb_build_info
 file(MAKE_DIRECTORY ${NB_GENERATED_DIR})
 add_dependencies(needlebench_lib nb_build_info)
 target_include_directories(needlebench_lib PRIVATE ${NB_GENERATED_DIR})
-# The source tree (for the tests and `bench`'s default experiment): in the build tree only.
 target_compile_definitions(needlebench_lib PUBLIC
-  $<BUILD_INTERFACE:NB_SOURCE_DIR="${CMAKE_SOURCE_DIR}">
   $<BUILD_INTERFACE:NB_COMPILER="${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}">)
+# The source tree, for `bench`'s default experiment and the tests' data, on those files alone: a
+# checkout's path in every compile line would make each checkout miss the compiler cache.
+set(NB_SOURCE_DIR_DEFINITION NB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(needlebench_lib PUBLIC
   $<BUILD_INTERFACE:${MUJOCO_LIBRARY}> $<INSTALL_INTERFACE:needlebench::mujoco>
   Eigen3::Eigen
@@ -103,6 +104,8 @@ add_library(needlebench::cli ALIAS needlebench_cli)
 set_target_properties(needlebench_cli PROPERTIES EXPORT_NAME cli)
 target_compile_options(needlebench_cli PRIVATE ${NB_WARNINGS})
 target_link_libraries(needlebench_cli PUBLIC needlebench_lib CLI11::CLI11)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/cli/bench_command.cpp PROPERTIES
+  COMPILE_DEFINITIONS ${NB_SOURCE_DIR_DEFINITION})
 
 if(NB_EXAMPLES)
   add_subdirectory(examples/executors)
@@ -201,6 +204,7 @@ foreach(dir ${NB_TEST_DIRS})
       add_executable(test_${module} ${module_tests})
       target_compile_options(test_${module} PRIVATE ${NB_WARNINGS})
       target_link_libraries(test_${module} PRIVATE needlebench_lib GTest::gtest GTest::gtest_main)
+      target_compile_definitions(test_${module} PRIVATE ${NB_SOURCE_DIR_DEFINITION})
       set(module_properties LABELS ${module} ENVIRONMENT "NB_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
       if(module STREQUAL "regression")
         # The unsharded smoke run is the integration fixture's (tests/integration/tests.cmake),

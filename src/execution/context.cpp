@@ -280,14 +280,18 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
   motion::HandoffHooks hooks;
   hooks.park_giver = !last_segment;
   hooks.monitor = [&](const sim::World& w, int holding) { return wiring_.watch.check(w, holding); };
-  hooks.after_release = [&](sim::World& w, const grasp::ClosureReport& closure) {
-    // The tracker learns of the handoff as the robot knows it: both tips from the readings.
+  hooks.before_giver_opens = [&](const sim::World&) {
+    // The tracker learns of the handoff as the robot knows it, both tips from the readings, as
+    // the giving jaws open: after the retreat the giving tip is no longer where it held the
+    // needle (told then, a fused tracker's estimate moved by the retreat, ~10 mm).
     vision::HandoffNotice notice;
     notice.giving = giving;
     notice.receiving = receiving;
     notice.giving_tip = believedTip(giving);
     notice.receiving_tip = believedTip(receiving);
     wiring_.tracker.handedOff(notice);
+  };
+  hooks.after_release = [&](sim::World& w, const grasp::ClosureReport& closure) {
     wiring_.perturbation.onRelease(w, receiving, wiring_.grasps, closure.arc_angle, last_handoff,
                                    wiring_.log);
     // The receiving grasp is watched from here on: the release and the injection are not slip.

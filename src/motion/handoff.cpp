@@ -91,6 +91,7 @@ void runHandoff(sim::World& world, const ArmSetup& setup, HandoffPlan plan, int 
   result.closure_in_world = grasp::splitRelativeMotion(world_before, world.needlePose(),
                                                        grasps.shape(), result.grasp_arc_angle);
   if (result.closure.kind != grasp::ClosureKind::kHeld) return;
+  if (hooks.before_giver_opens) hooks.before_giver_opens(world);
   result.giver_opened = true;
   grasp::openJaws(world, giving, closure);
   if (!execute(world, plan.retreat, setup.limits, watch(receiving))) {

@@ -31,6 +31,10 @@ struct HandoffHooks {
   // After every physics step of a trajectory, told which arm holds the needle then (the giving
   // arm until its jaws open, the receiving arm after); false stops the handoff.
   std::function<bool(const sim::World&, int holding_arm)> monitor;
+  // Once the receiving jaws hold the needle, just before the giving jaws open: both arms are
+  // still where they were at the grasp (a tracker carrying the needle with the giving jaw hands
+  // its estimate over here, not after the retreat has moved that jaw away).
+  std::function<void(const sim::World&)> before_giver_opens;
   // Once the giving jaws have let go and backed off the wire (the retreat), before the park:
   // the perturbation injection point. Injected there, the turned needle cannot land inside the
   // giving jaws, which a snap at the very instant of opening would put it in.

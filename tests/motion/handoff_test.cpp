@@ -127,5 +127,47 @@ TEST(Handoff, HundredScriptedHandoffsEndHeldAtThePlannedGrasp) {
   EXPECT_GE(good, 98);
 }
 
+// The hand-over point the trackers are told of (ExecutionContext::runHandoff): before the giving
+// jaws open both arms are where they were at the grasp and the receiving jaws hold the wire; the
+// release hook comes after the retreat, with the giving tip backed off.
+TEST(Handoff, GiverOpensHookComesBeforeTheRetreat) {
+  Fixture f;
+  std::mt19937_64 rng(7);
+  for (int i = 0; i < 4; ++i) {
+    const int giver = i % 2;
+    auto s = findHandoff(f, giver, rng);
+    ASSERT_TRUE(s.has_value());
+    const Pose giving_tip_at_start = f.world.toolTipPose(giver);
+    int opens = 0, releases = 0;
+    Pose tip_at_open = Pose::Identity(), tip_at_release = Pose::Identity();
+    bool receiver_held_at_open = false;
+    HandoffHooks hooks;
+    hooks.before_giver_opens = [&](const sim::World& w) {
+      ++opens;
+      EXPECT_EQ(releases, 0);
+      tip_at_open = w.toolTipPose(giver);
+      receiver_held_at_open = sim::holdsNeedle(w, 1 - giver, f.closure.min_normal_force);
+    };
+    hooks.after_release = [&](sim::World& w, const grasp::ClosureReport&) {
+      ++releases;
+      tip_at_release = w.toolTipPose(giver);
+    };
+    const HandoffResult r =
+        runHandoff(f.world, f.setup, s->plan, 1 - giver, f.grasps, f.closure, hooks);
+    ASSERT_EQ(r.closure.kind, grasp::ClosureKind::kHeld) << "handoff " << i;
+    EXPECT_EQ(opens, 1);
+    EXPECT_EQ(releases, 1);
+    EXPECT_TRUE(receiver_held_at_open);
+    // The giving arm held still through the receiver's approach and closure (servo error only),
+    // then backed off the wire by the retreat (planned 2 mm or more).
+    const double moved_before_open =
+        (tip_at_open.translation() - giving_tip_at_start.translation()).norm();
+    const double moved_by_retreat =
+        (tip_at_release.translation() - tip_at_open.translation()).norm();
+    EXPECT_LT(moved_before_open, 0.5e-3) << "handoff " << i;
+    EXPECT_GT(moved_by_retreat, 2e-3) << "handoff " << i;
+  }
+}
+
 }  // namespace
 }  // namespace needlebench::motion
