@@ -295,6 +295,11 @@ def test_step_api_error_records_the_fault_as_the_runner_does(tmp_path, write):
     assert step["outcome"] == "E"
     assert step["error"] == batch["error"]
     assert step["detail"] == batch["detail"]
+    # Asked again, the same record, and MuJoCo's messages are in the event log once.
+    logged = list(t.events)
+    assert sum(text.startswith("MuJoCo: ") for _, text in logged) >= 1
+    assert t.outcome() == step
+    assert list(t.events) == logged
 
     env = nb.HandoffEnv(exp, condition=0)
     obs, _ = env.reset(seed=exp.seed_of(0, 0))

@@ -390,6 +390,9 @@ TrialRecord TrialSession::recordError(const std::string& what) {
 }
 
 TrialRecord TrialSession::recordError(const util::SimulationError& error) {
+  // Asked again (the step API's outcome()), the same record: MuJoCo's messages and the error
+  // line go into the event log once.
+  if (error_record_) return *error_record_;
   const util::SimulationFault& fault = error.fault();
   // The time before MuJoCo reset the state (the world's clock restarted at the reset).
   const double time = std::isfinite(fault.time) ? fault.time : setup_.world->time();
@@ -408,6 +411,7 @@ TrialRecord TrialSession::recordError(const util::SimulationError& error) {
   if (injector_) rec.perturbations = injector_->count();
   rec.wall_time = since(t0_);
   addReleases(rec);
+  error_record_ = rec;
   return rec;
 }
 

@@ -127,6 +127,7 @@ class TrialSession {
   TrialRecord record(const execution::ExecutionResult& result);
   // The trial ended by a simulation error (E): its kind, DOF and joint, the time before MuJoCo's
   // reset, the event log with MuJoCo's messages, and the releases and perturbations so far.
+  // Made once: a later call returns the first record.
   TrialRecord recordError(const util::SimulationError& error);
   TrialRecord recordError(const std::string& what);
   // Fills trace (events, plan, problem).
@@ -142,6 +143,7 @@ class TrialSession {
   ResolvedCondition condition_;
   std::chrono::steady_clock::time_point t0_;
   TrialRecord base_;  // what the set-up measured (condition, seed, planning time, ...)
+  std::optional<TrialRecord> error_record_;  // recordError's, once made
   std::optional<TrialRecord> ended_;  // set when the set-up ended the trial
   util::Rng problem_rng_, planner_rng_, perturbation_rng_, tracker_rng_, calibration_rng_;
   std::uint64_t executor_seed_ = 0;
