@@ -144,7 +144,7 @@ class TrialSession {
   std::chrono::steady_clock::time_point t0_;
   TrialRecord base_;  // what the set-up measured (condition, seed, planning time, ...)
   std::optional<TrialRecord> error_record_;  // recordError's, once made
-  std::optional<TrialRecord> ended_;  // set when the set-up ended the trial
+  std::optional<TrialRecord> ended_;         // set when the set-up ended the trial
   util::Rng problem_rng_, planner_rng_, perturbation_rng_, tracker_rng_, calibration_rng_;
   std::uint64_t executor_seed_ = 0;
   planning::PlannerConfig planner_;
