@@ -261,6 +261,7 @@ void benchCommand(const BenchOptions& o, const execution::ExecutorRegistry& regi
   if (o.tracker.poses > 0) {
     TrackerBenchOptions tracker = o.tracker;
     tracker.file = o.file;
+    tracker.settings = o.settings;
     benchTracker(tracker, registry);
     return;
   }
@@ -369,7 +370,8 @@ void addBenchCommand(CLI::App& app, const execution::ExecutorRegistry& registry)
                   "this many random held-needle poses (accuracy against the truth, lost rate, "
                   "cost per observation)");
   cmd->add_option("--condition", o->tracker.condition,
-                  "With --tracker: the tracker settings of this condition of --experiment");
+                  "With --tracker: the tracker and scene settings of this condition of "
+                  "--experiment (--set applies to them)");
   cmd->add_option("--tracker-prior-error", o->tracker.prior_error,
                   "With --tracker: the prior's error, a perturbation about the grasp point (rad)")
       ->capture_default_str();

@@ -32,6 +32,7 @@ struct RenderArgs {
   std::string needle;
   std::string label;
   bool markers = false;
+  std::string background = "checker";
 };
 
 bool parseDouble(const std::string& text, double& value) {
@@ -112,7 +113,12 @@ void runRender(const RenderArgs& args) {
   } else if (args.depth_format != "mm16") {
     throw util::InputError("--depth-format '" + args.depth_format + "': expected mm16 or visual");
   }
-  const sim::SceneSpec spec;
+  sim::SceneSpec spec;
+  if (args.background == "tissue") {
+    spec.background = sim::Background::kTissue;
+  } else if (args.background != "checker") {
+    throw util::InputError("--background '" + args.background + "': expected checker or tissue");
+  }
   const std::shared_ptr<const sim::SceneModel> scene =
       args.model.empty() ? std::make_shared<const sim::SceneModel>(spec)
                          : sim::SceneModel::fromFile(args.model, spec);
@@ -168,6 +174,9 @@ void addRenderCommand(CLI::App& app) {
       "--needle", args->needle,
       "Needle pose \"x y z qw qx qy qz\" (world, m); the arms follow it where IK allows");
   cmd->add_option("--label", args->label, "Text drawn in the top-left corner");
+  cmd->add_option("--background", args->background,
+                  "checker or tissue (as scene.background in an experiment file)")
+      ->capture_default_str();
   cmd->add_flag("--markers", args->markers,
                 "Show the debug markers (geom/site group 2: RCMs, tool-tip and needle sites)");
   cmd->callback([args] { runRender(*args); });

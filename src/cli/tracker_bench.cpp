@@ -1,5 +1,6 @@
 // `needlebench bench --tracker N`: the stereo or the fused tracker against the truth. Each pose is
-// the start state of a random problem (planning::generateProblem on the default condition's scene):
+// the start state of a random problem (planning::generateProblem on the default condition's
+// scene, seen with the chosen condition's background):
 // the needle placed in the holding jaws, the other arm parked, nothing stepped. It is observed
 // twice: so, and with both arms drawn back out of the view (the same needle unoccluded). The
 // tracker is seeded as an executor would seed it after a perturbed handoff: from the holding
@@ -159,28 +160,35 @@ void dumpObservation(const std::string& dir, int index, const vision::StereoObse
   render::writePng((std::filesystem::path(dir) / name).string(), sheet);
 }
 
-experiment::TrackerConfig trackerConfigOf(const TrackerBenchOptions& o,
-                                          const execution::ExecutorRegistry& registry) {
-  experiment::TrackerConfig config;
-  config.type = experiment::TrackerType::kStereo;
-  if (!o.condition) return config;
-  const auto experiments = experiment::loadExperimentList(o.file, registry);
-  if (experiments.size() != 1) {
-    throw util::InputError(o.file + ": bench needs a single experiment, not a list file");
+// The condition whose tracker and scene the bench measures, with the --set settings applied.
+experiment::ResolvedCondition benchConditionOf(const TrackerBenchOptions& o,
+                                               const execution::ExecutorRegistry& registry) {
+  experiment::ExperimentConfig config;
+  int index = 0;
+  if (o.condition) {
+    const auto experiments = experiment::loadExperimentList(o.file, registry);
+    if (experiments.size() != 1) {
+      throw util::InputError(o.file + ": bench needs a single experiment, not a list file");
+    }
+    config = experiments.front();
+    if (*o.condition < 0 || *o.condition >= static_cast<int>(config.conditions.size())) {
+      throw util::InputError(o.file + ": --condition " + std::to_string(*o.condition) +
+                             " out of range (the experiment has " +
+                             std::to_string(config.conditions.size()) + " conditions)");
+    }
+    index = *o.condition;
+  } else {
+    config.conditions.resize(1);
+    config.conditions.front().tracker.type = experiment::TrackerType::kStereo;
   }
-  const auto& conditions = experiments.front().conditions;
-  if (*o.condition < 0 || *o.condition >= static_cast<int>(conditions.size())) {
-    throw util::InputError(o.file + ": --condition " + std::to_string(*o.condition) +
-                           " out of range (the experiment has " +
-                           std::to_string(conditions.size()) + " conditions)");
-  }
-  config = conditions[static_cast<std::size_t>(*o.condition)].tracker;
-  if (!experiment::looksAtImages(config.type)) {
-    throw util::InputError(o.file + ": condition " + std::to_string(*o.condition) +
+  for (const auto& s : o.settings) experiment::applySetting(config, s, registry);
+  const experiment::ResolvedCondition& c = config.conditions[static_cast<std::size_t>(index)];
+  if (!experiment::looksAtImages(c.tracker.type)) {
+    throw util::InputError(o.file + ": condition " + std::to_string(index) +
                            " has a gaussian tracker; bench --tracker measures the stereo and "
                            "fused ones");
   }
-  return config;
+  return c;
 }
 
 }  // namespace
@@ -190,7 +198,8 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
   if (!(o.prior_error >= 0.0) || !std::isfinite(o.prior_error)) {
     throw util::InputError("--tracker-prior-error must be >= 0");
   }
-  const experiment::TrackerConfig tracker_config = trackerConfigOf(o, registry);
+  const experiment::ResolvedCondition chosen = benchConditionOf(o, registry);
+  const experiment::TrackerConfig& tracker_config = chosen.tracker;
   if (!o.dump_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(o.dump_dir, ec);
@@ -198,7 +207,9 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
       throw util::InputError(o.dump_dir + ": cannot create directory");
     }
   }
-  const experiment::ResolvedCondition condition;
+  // The default condition's scene, needle and planner, seen as the chosen condition's scene.
+  experiment::ResolvedCondition condition;
+  condition.scene = chosen.scene;
   const experiment::ConditionScene setup(condition);
   const planning::PlannerConfig planner = experiment::plannerConfigFor(condition.planner);
   const geometry::NeedleShape& shape = setup.scene->spec().needle.shape;
@@ -313,9 +324,12 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
       "%s tracker: %d random held-needle poses (of %d drawn), each observed held and with "
       "the arms retracted; %dx%d; prior: the truth turned %.2f rad about the grasp point\n",
       type_name, placed, o.poses, tracker_config.width, tracker_config.height, o.prior_error);
-  std::printf("  image noise %.1f, blur %.1f px, hand-eye %.4f rad / %.4f m, particles %d\n",
-              tracker_config.image_noise, tracker_config.blur, tracker_config.hand_eye_rotation,
-              tracker_config.hand_eye_translation, tracker_config.particles);
+  std::printf(
+      "  image noise %.1f, blur %.1f px, hand-eye %.4f rad / %.4f m, particles %d; background "
+      "%s\n",
+      tracker_config.image_noise, tracker_config.blur, tracker_config.hand_eye_rotation,
+      tracker_config.hand_eye_translation, tracker_config.particles,
+      condition.scene.background == sim::Background::kTissue ? "tissue" : "checker");
   if (fused) {
     std::printf(
         "  fused: %d looks at each held pose, the last counted; the retracted one is a free "

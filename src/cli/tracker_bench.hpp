@@ -4,6 +4,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "execution/registry.hpp"
 
@@ -11,10 +12,13 @@ namespace needlebench::cli {
 
 struct TrackerBenchOptions {
   int poses = 1000;
-  // Tracker settings from condition `condition` of this experiment file (its tracker section,
-  // stereo or fused, not gaussian); without a condition, the stereo tracker's defaults.
+  // Tracker and scene settings from condition `condition` of this experiment file (its tracker
+  // section, stereo or fused, not gaussian, and its scene section); without a condition, the
+  // stereo tracker's defaults on the default scene. `settings` (--set SECTION.KEY=VALUE) are
+  // applied to that condition (e.g. scene.background=tissue).
   std::string file;
   std::optional<int> condition;
+  std::vector<std::string> settings;
   double prior_error = 0.2;  // rad, the prior's perturbation about the grasp point
   std::string dump_dir;      // when set: the first `dump` observations' frames, masks, overlays
   int dump = 8;

@@ -3,9 +3,9 @@
 //
 // The keys of an experiment file, with their types, units, defaults and ranges, are described
 // once, in the schema (experiment/schema.hpp, the table in schema_table.cpp);
-// experiments/README.md shows it (`needlebench schema --markdown`). Units in the file are those named by the key
-// (deg, mm) or SI; the loader converts to SI (rad, m) and the structs below hold SI values only.
-// Their fields' initialisers are the defaults of the keys.
+// experiments/README.md shows it (`needlebench schema --markdown`). Units in the file are those
+// named by the key (deg, mm) or SI; the loader converts to SI (rad, m) and the structs below hold
+// SI values only. Their fields' initialisers are the defaults of the keys.
 //
 // The loader, by job: the strict YAML reader (yaml_reader.hpp), the condition sections and
 // their cross-key checks (schema.hpp), the document around them (config.cpp, document.hpp),
@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "execution/parameters.hpp"
+#include "sim/scene.hpp"
 #include "uncertainty/perturbation.hpp"
 
 namespace needlebench::execution {
@@ -177,6 +178,14 @@ struct TrackerConfig {
   double handoff_sigma_rotation = 0.2;     // rad
 };
 
+// What the endoscope looks at (sim::Background): visual only, so the physics and its
+// fingerprint are those of the default scene; the stereo and fused trackers' images and the
+// frame dumps see it.
+struct SceneConfig {
+  sim::Background background = sim::Background::kChecker;
+  bool operator==(const SceneConfig& o) const { return background == o.background; }
+};
+
 struct ToleranceConfig {
   double position = 0.002;  // m
   double rotation = 0.1;    // rad
@@ -204,6 +213,7 @@ struct ConditionSettings {
   MotionConfig motion;
   CalibrationConfig calibration;
   PerturbationConfig perturbation;
+  SceneConfig scene;
   TrackerConfig tracker;
   ToleranceConfig tolerance;
 };

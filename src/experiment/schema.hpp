@@ -129,7 +129,7 @@ struct SectionSpec {
 
 // The sections a condition (or a grid cell, or --set) may override, in the order they are
 // applied: needle, grasp, grasp_set, planner, executor, simulation, motion, calibration,
-// perturbation, tracker, tolerance.
+// perturbation, scene, tracker, tolerance.
 const std::vector<SectionSpec>& conditionSchema();
 const SectionSpec* findConditionSection(const std::string& name);
 std::vector<std::string> conditionSectionNames();

@@ -387,6 +387,21 @@ SectionSpec trackerSection() {
       k.keys, "type");
 }
 
+SectionSpec sceneSection() {
+  using S = SceneConfig;
+  SectionKeys<S> k(&ConditionSettings::scene);
+  k.choice("background", &S::background,
+           {{"checker", sim::Background::kChecker}, {"tissue", sim::Background::kTissue}},
+           "`checker`: MuJoCo's checkerboard, lit from above and by a bright headlight; "
+           "`tissue`: a mottled, moist, pinkish-red surface (a procedural texture), a dim "
+           "ambient and a spotlight at the endoscope's tip, so that the wire shows highlights "
+           "(`sim::Background`)");
+  return sectionOf("scene",
+                   "what the endoscope sees (visual only: the physics and its fingerprint stay "
+                   "the default scene's; the stereo and fused trackers and frame dumps see it)",
+                   k.keys);
+}
+
 SectionSpec toleranceSection() {
   using T = ToleranceConfig;
   SectionKeys<T> k(&ConditionSettings::tolerance);
@@ -531,7 +546,7 @@ const std::vector<SectionSpec>& conditionSchema() {
   static const std::vector<SectionSpec> schema{
       needleSection(),       graspSection(),      graspSetSection(), plannerSection(),
       executorSection(),     simulationSection(), motionSection(),   calibrationSection(),
-      perturbationSection(), trackerSection(),    toleranceSection()};
+      perturbationSection(), sceneSection(),      trackerSection(),  toleranceSection()};
   return schema;
 }
 

@@ -32,7 +32,7 @@ double since(Clock::time_point t0) {
 bool sameSetup(const ResolvedCondition& a, const ResolvedCondition& b) {
   return a.needle == b.needle && a.grasp.squeeze == b.grasp.squeeze &&
          a.grasp.friction == b.grasp.friction && a.simulation == b.simulation &&
-         a.motion == b.motion;
+         a.motion == b.motion && a.scene == b.scene;
 }
 
 bool sameGrasps(const GraspSetConfig& a, const GraspSetConfig& b) {
@@ -109,6 +109,7 @@ sim::SceneSpec sceneSpecFor(const ResolvedCondition& c) {
   spec.timestep = c.simulation.timestep;
   spec.solver_iterations = c.simulation.solver_iterations;
   spec.solver_tolerance = c.simulation.solver_tolerance;
+  spec.background = c.scene.background;
   return spec;
 }
 

@@ -7,7 +7,9 @@
 // (sim/physics.hpp: needle material, grip, arm drives) and of SceneSpec (jaw geometry, needle
 // shape, timestep, solver iterations and tolerance, RCMs, table, endoscope) is written into
 // that text (tests/sim/fingerprint_test.cpp changes each one and sees the fingerprint change),
-// and so is the MuJoCo version that compiles and steps it. What it does not cover: the code
+// and so is the MuJoCo version that compiles and steps it. What it leaves out: SceneSpec's
+// background (the tissue scene's texture, materials and lights), hashed as the default, since
+// no visual element of MJCF enters the dynamics. What it does not cover: the code
 // that drives the model (servo, gravity compensation, hold rules, executors); the git revision
 // and source state of the build (experiment/provenance.hpp) name that.
 #pragma once

@@ -1,6 +1,9 @@
 #include "sim/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <sstream>
 
 #include "robot/psm_kinematics.hpp"
@@ -292,6 +295,80 @@ void writeNeedle(std::ostringstream& x, const SceneSpec& spec, NeedleGeometry ge
   x << "    </body>\n";
 }
 
+// The tissue background (Background::kTissue). Visual constants, not physics: colours in linear
+// RGB [0, 1], light intensities as MuJoCo's light coefficients.
+constexpr const char* kTissueTextureFile = "needlebench_tissue.tex";
+// One texture over the whole 0.3 m table (no repeats in view): 0.29 mm a texel, about what an
+// endoscope pixel covers there (0.25 mm at 640x480).
+constexpr int kTissueTextureSize = 1024;
+
+// An integer hash of a lattice point and a salt, to [0, 1).
+double latticeValue(int x, int y, std::uint32_t salt) {
+  std::uint32_t h = static_cast<std::uint32_t>(x) * 0x8da6b343u ^
+                    static_cast<std::uint32_t>(y) * 0xd8163841u ^ salt * 0xcb1ab31fu;
+  h ^= h >> 13;
+  h *= 0x5bd1e995u;
+  h ^= h >> 15;
+  return static_cast<double>(h & 0xffffffu) / static_cast<double>(0x1000000u);
+}
+
+double smooth(double t) { return t * t * (3.0 - 2.0 * t); }
+
+// Value noise at (x, y) in lattice units.
+double valueNoise(double x, double y, std::uint32_t salt) {
+  const double fx0 = std::floor(x);
+  const double fy0 = std::floor(y);
+  const int x0 = static_cast<int>(fx0);
+  const int y0 = static_cast<int>(fy0);
+  const double fx = smooth(x - fx0);
+  const double fy = smooth(y - fy0);
+  const auto at = [&](int i, int j) { return latticeValue(i, j, salt); };
+  const double top = at(x0, y0) + fx * (at(x0 + 1, y0) - at(x0, y0));
+  const double bottom = at(x0, y0 + 1) + fx * (at(x0 + 1, y0 + 1) - at(x0, y0 + 1));
+  return top + fy * (bottom - top);
+}
+
+// Octaves of value noise at (u, v) in [0, 1)^2, from `cells` lattice cells across on, each
+// twice as fine, half as strong and turned by 0.6 rad against the last (so that no lattice
+// direction shows), in [0, 1].
+double fractalNoise(double u, double v, double cells, int octaves, std::uint32_t salt) {
+  double sum = 0.0, weight = 0.0, amplitude = 1.0;
+  double x = u * cells, y = v * cells;
+  const double c = std::cos(0.6), s = std::sin(0.6);
+  for (int o = 0; o < octaves; ++o) {
+    sum += amplitude * valueNoise(x, y, salt + static_cast<std::uint32_t>(o));
+    weight += amplitude;
+    amplitude *= 0.5;
+    const double xr = 2.0 * (c * x - s * y) + 17.3;
+    y = 2.0 * (s * x + c * y) + 5.1;
+    x = xr;
+  }
+  return sum / weight;
+}
+
+double mix(double a, double b, double t) { return a + (b - a) * t; }
+
+void writeTissueAssets(std::ostringstream& x) {
+  x << "    <texture name=\"tissue_mottled\" type=\"2d\" file=\"" << kTissueTextureFile << "\"/>\n"
+    << "    <material name=\"tissue\" texture=\"tissue_mottled\" texrepeat=\"1 1\" "
+       "specular=\"0.35\" shininess=\"0.3\" reflectance=\"0\"/>\n"
+    // Polished steel: the wire's highlights under the endoscope's light.
+    << "    <material name=\"needle_steel\" specular=\"0.9\" shininess=\"0.85\" "
+       "reflectance=\"0\"/>\n";
+}
+
+// The endoscope's light: a spotlight at the midpoint of the stereo pair (the scope's tip, fixed
+// in the world as the cameras are) along the view axis; no shadows (they would fall straight
+// behind what casts them, as seen from the lens).
+void writeEndoscopeLight(std::ostringstream& x, const SceneSpec& spec) {
+  const Vec3 forward = (spec.workspace_centre - spec.endoscope_position).normalized();
+  x << "    <light name=\"endoscope_light\" pos=\"" << vec(spec.endoscope_position) << "\" dir=\""
+    << vec(forward)
+    << "\" directional=\"false\" castshadow=\"false\" cutoff=\"50\" exponent=\"15\" "
+       "attenuation=\"1 0 0\" ambient=\"0 0 0\" diffuse=\"0.95 0.9 0.85\" "
+       "specular=\"0.7 0.7 0.7\"/>\n";
+}
+
 }  // namespace
 
 double jointStiffness(const NeedleModel& needle) {
@@ -372,9 +449,15 @@ std::string buildSceneXml(const SceneSpec& spec, NeedleGeometry needle_geometry)
     << spec.integration.integrator << "\" cone=\"elliptic\" impratio=\"" << num(grip.impratio)
     << "\" gravity=\"0 0 -9.81\"/>\n";
   x << "  <size njmax=\"3000\" nconmax=\"600\"/>\n";
+  const bool tissue = spec.background == Background::kTissue;
   x << "  <visual>\n    <global offwidth=\"1280\" offheight=\"1024\"/>\n"
-       "    <quality shadowsize=\"2048\"/>\n    <map znear=\"0.01\" zfar=\"5\"/>\n"
-       "    <headlight ambient=\"0.35 0.35 0.35\" diffuse=\"0.5 0.5 0.5\"/>\n  </visual>\n";
+       "    <quality shadowsize=\"2048\"/>\n    <map znear=\"0.01\" zfar=\"5\"/>\n";
+  // The headlight sits at the camera too; in the tissue scene the endoscope's spotlight does the
+  // lighting and the headlight is only a dim fill.
+  x << (tissue ? "    <headlight ambient=\"0.08 0.08 0.08\" diffuse=\"0.15 0.15 0.15\" "
+                 "specular=\"0.1 0.1 0.1\"/>\n"
+               : "    <headlight ambient=\"0.35 0.35 0.35\" diffuse=\"0.5 0.5 0.5\"/>\n")
+    << "  </visual>\n";
   // Jaw inserts take priority in their contacts with the needle: those use the grip's friction,
   // stiffness and condim (sim/physics.hpp). The needle's own values govern its other contacts.
   const std::string grip_solver = "solref=\"" + num(grip.solref_steps * spec.timestep) +
@@ -393,20 +476,30 @@ std::string buildSceneXml(const SceneSpec& spec, NeedleGeometry needle_geometry)
     << "\" condim=\"3\" friction=\"" << num(grip.friction) << " 0 0\" " << grip_solver
     << (contact ? collision(kBitWire, kBitInsert)
                 : collision(kBitNeedle, kBitTable | kBitPsm1 | kBitPsm2))
+    << (tissue ? " material=\"needle_steel\"" : "")
     << " rgba=\"0.85 0.85 0.9 1\"/>\n    </default>\n";
   x << "    <default class=\"needle_hull\">\n      <geom type=\"capsule\" density=\"0\" "
        "condim=\"3\" friction=\""
     << num(grip.friction) << " 0 0\" " << grip_solver << collision(kBitNeedle, kBitTable)
     << " group=\"3\" rgba=\"0.85 0.85 0.9 0.3\"/>\n    </default>\n";
   x << "  </default>\n";
-  x << "  <asset>\n    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" width=\"256\" "
-       "height=\"256\" rgb1=\"0.55 0.35 0.35\" rgb2=\"0.5 0.32 0.32\"/>\n"
-       "    <material name=\"tissue\" texture=\"grid\" texrepeat=\"8 8\" reflectance=\"0\"/>\n";
+  x << "  <asset>\n";
+  if (tissue) {
+    writeTissueAssets(x);
+  } else {
+    x << "    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" width=\"256\" "
+         "height=\"256\" rgb1=\"0.55 0.35 0.35\" rgb2=\"0.5 0.32 0.32\"/>\n"
+         "    <material name=\"tissue\" texture=\"grid\" texrepeat=\"8 8\" reflectance=\"0\"/>\n";
+  }
   writePointMesh(x, n.shape);
   x << "  </asset>\n";
   x << "  <worldbody>\n";
-  x << "    <light name=\"top\" pos=\"0 0 0.5\" dir=\"0 0 -1\" directional=\"true\" "
-       "diffuse=\"0.5 0.5 0.5\"/>\n";
+  if (tissue) {
+    writeEndoscopeLight(x, spec);
+  } else {
+    x << "    <light name=\"top\" pos=\"0 0 0.5\" dir=\"0 0 -1\" directional=\"true\" "
+         "diffuse=\"0.5 0.5 0.5\"/>\n";
+  }
   x << "    <geom name=\"table\" type=\"box\" size=\"0.15 0.15 0.005\" pos=\""
     << vec(Vec3(spec.workspace_centre.x(), spec.workspace_centre.y(), spec.table_height - 0.005))
     << "\" material=\"tissue\" contype=\"" << kBitTable << "\" conaffinity=\""
@@ -452,6 +545,52 @@ std::string buildSceneXml(const SceneSpec& spec, NeedleGeometry needle_geometry)
   x << "  </actuator>\n";
   x << "</mujoco>\n";
   return x.str();
+}
+
+std::vector<SceneAsset> sceneAssets(const SceneSpec& spec) {
+  if (spec.background != Background::kTissue) return {};
+  return {{kTissueTextureFile, tissueTexture(kTissueTextureSize)}};
+}
+
+std::string tissueTexture(int size) {
+  const std::int32_t side = size;
+  std::string bytes(8 + 3 * static_cast<std::size_t>(size) * static_cast<std::size_t>(size), '\0');
+  std::memcpy(&bytes[0], &side, 4);
+  std::memcpy(&bytes[4], &side, 4);
+  // Colours of the mottling (dark and light pinkish red), of the vessels and of fat.
+  constexpr double kDark[3] = {0.50, 0.13, 0.13};
+  constexpr double kLight[3] = {0.86, 0.45, 0.42};
+  constexpr double kVessel[3] = {0.42, 0.05, 0.09};
+  constexpr double kFat[3] = {0.84, 0.62, 0.42};
+  std::size_t at = 8;
+  for (int row = 0; row < size; ++row) {
+    for (int col = 0; col < size; ++col) {
+      const double u0 = (col + 0.5) / size;
+      const double v0 = (row + 0.5) / size;
+      // A gentle warp of the domain, so that blobs and vessels meander.
+      const double u = u0 + 0.015 * (fractalNoise(u0, v0, 12, 2, 401) - 0.5);
+      const double v = v0 + 0.015 * (fractalNoise(u0, v0, 12, 2, 503) - 0.5);
+      // Mottling over the 0.3 m the texture spans: blobs ~1 cm across, detail to ~1 mm.
+      const double mottle =
+          smooth(std::clamp(1.8 * (fractalNoise(u, v, 30, 4, 11) - 0.5) + 0.5, 0.0, 1.0));
+      // Vessels: thin lines where a smoother field crosses its middle.
+      const double field = fractalNoise(u, v, 9, 3, 101) - 0.5;
+      const double vessel = 1.0 - smooth(std::clamp(std::abs(field) / 0.012, 0.0, 1.0));
+      // Fat: sparse yellowish patches with soft edges.
+      const double fat =
+          smooth(std::clamp((fractalNoise(u, v, 14, 4, 211) - 0.64) / 0.12, 0.0, 1.0));
+      // Grain: +-5 % per texel.
+      const double grain = 1.0 + 0.1 * (latticeValue(col, row, 307) - 0.5);
+      for (int ch = 0; ch < 3; ++ch) {
+        double c = mix(kDark[ch], kLight[ch], mottle);
+        c = mix(c, kFat[ch], 0.5 * fat);
+        c = mix(c, kVessel[ch], 0.7 * vessel);
+        bytes[at++] = static_cast<char>(
+            static_cast<unsigned char>(std::lround(255.0 * std::clamp(c * grain, 0.0, 1.0))));
+      }
+    }
+  }
+  return bytes;
 }
 
 }  // namespace needlebench::sim

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "geometry/needle_arc.hpp"
 #include "geometry/pose.hpp"
@@ -37,6 +38,17 @@ struct JawGeometry {
   double pad_start = 0.0005;  // m from the pivot where the gripping insert begins
 };
 
+// What the endoscope looks at. Visual only: neither changes a geom's collision, mass or contact
+// parameters, and the physics fingerprint (sim/fingerprint.hpp) leaves it out.
+//   kChecker: MuJoCo's checkerboard in two dull reds on the table, a directional light from
+//     above and a bright headlight (the scene the paper's figures were measured in).
+//   kTissue: what a laparoscope sees: the table covered in a mottled, moist, pinkish-red
+//     surface (a procedural texture, tissueTexture() below, on a glossy material), a dim
+//     ambient and headlight, no light from above, and a spotlight at the endoscope's tip
+//     along its view, so that the steel wire (a polished material) shows specular highlights
+//     and the light falls off toward the image's edges.
+enum class Background { kChecker, kTissue };
+
 struct SceneSpec {
   JawGeometry jaw;
   NeedleModel needle;
@@ -55,6 +67,7 @@ struct SceneSpec {
   double endoscope_baseline = 0.005;  // m
   geometry::Vec3 endoscope_position{0.0, -0.06, 0.12};  // midpoint of the stereo pair
   double endoscope_fovy_deg = 35.0;
+  Background background = Background::kChecker;
   SceneSpec();
 };
 
@@ -88,5 +101,23 @@ enum class NeedleGeometry { kContact, kCoarse };
 
 // MJCF text of the complete scene.
 std::string buildSceneXml(const SceneSpec& spec, NeedleGeometry needle = NeedleGeometry::kContact);
+
+// A file the scene's MJCF refers to (a texture), generated with it: its name as the MJCF writes
+// it (relative to the MJCF's directory) and its bytes.
+struct SceneAsset {
+  std::string name;
+  std::string bytes;
+};
+// The files buildSceneXml(spec) refers to: none for the checker background, the tissue texture
+// for the tissue one. Whoever compiles the MJCF puts them beside it (sim::SceneModel does, in
+// MuJoCo's virtual file system; `needlebench model` writes the default scene, which needs none).
+std::vector<SceneAsset> sceneAssets(const SceneSpec& spec);
+
+// The tissue texture in MuJoCo's custom texture format (int32 width, int32 height, then RGB bytes
+// row by row), `size` x `size` texels spanning the table once: value noise, a deterministic
+// function of the texel (an integer hash, no generator): low-frequency mottling between a dark
+// and a light pinkish red, thin darker vessels along the zero crossings of a second noise
+// field, soft yellowish patches of fat, and a fine grain.
+std::string tissueTexture(int size);
 
 }  // namespace needlebench::sim

@@ -25,19 +25,26 @@ int requireId(const mjModel* m, mjtObj type, const std::string& name) {
   return id;
 }
 
-mjModel* compileXml(const std::string& xml, const std::string& origin) {
+void addVfsFile(mjVFS* vfs, const std::string& name, const std::string& bytes) {
+  if (mj_makeEmptyFileVFS(vfs, name.c_str(), static_cast<int>(bytes.size())) != 0) {
+    throw std::runtime_error("cannot allocate MuJoCo VFS file " + name);
+  }
+  const int file = mj_findFileVFS(vfs, name.c_str());
+  std::memcpy(vfs->filedata[file], bytes.data(), bytes.size());
+}
+
+// Compiles `xml` with `assets` (the files it refers to) beside it, in a virtual file system.
+mjModel* compileXml(const std::string& xml, const std::string& origin,
+                    const std::vector<SceneAsset>& assets = {}) {
   installMujocoHandlers();
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
   const char* name = "needlebench_scene.xml";
-  if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size())) != 0) {
-    throw std::runtime_error("cannot allocate MuJoCo VFS file");
-  }
-  const int file = mj_findFileVFS(vfs.get(), name);
-  std::memcpy(vfs->filedata[file], xml.data(), xml.size());
+  addVfsFile(vfs.get(), name, xml);
+  for (const SceneAsset& asset : assets) addVfsFile(vfs.get(), asset.name, asset.bytes);
   char error[1024] = "";
   mjModel* model = mj_loadXML(name, vfs.get(), error, sizeof(error));
-  mj_deleteFileVFS(vfs.get(), name);
+  mj_deleteVFS(vfs.get());
   if (!model) throw util::InputError(origin + ": " + error);
   if (error[0] != '\0') {
     mj_deleteModel(model);
@@ -108,10 +115,13 @@ SceneIndex buildIndex(const mjModel* m, int segments) {
 
 }  // namespace
 
-SceneModel::SceneModel(const SceneSpec& spec)
-    : SceneModel(compileXml(buildSceneXml(spec), "generated scene"),
-                 compileXml(buildSceneXml(spec, NeedleGeometry::kCoarse), "generated scene"),
-                 spec) {}
+SceneModel::SceneModel(const SceneSpec& spec) : SceneModel(spec, sceneAssets(spec)) {}
+
+SceneModel::SceneModel(const SceneSpec& spec, const std::vector<SceneAsset>& assets)
+    : SceneModel(
+          compileXml(buildSceneXml(spec), "generated scene", assets),
+          compileXml(buildSceneXml(spec, NeedleGeometry::kCoarse), "generated scene", assets),
+          spec) {}
 
 SceneModel::SceneModel(mjModel* model, mjModel* check_model, const SceneSpec& spec)
     : model_(model), check_model_(check_model), spec_(spec) {

@@ -64,6 +64,7 @@ class SceneModel {
   const SceneIndex& checkIndex() const { return check_index_; }
 
  private:
+  SceneModel(const SceneSpec& spec, const std::vector<SceneAsset>& assets);
   SceneModel(mjModel* model, mjModel* check_model, const SceneSpec& spec);
   mjModel* model_ = nullptr;
   mjModel* check_model_ = nullptr;

@@ -14,6 +14,11 @@
 namespace needlebench::execution {
 
 struct SceneBench {
+  SceneBench() = default;
+  // The same on another scene (e.g. another background).
+  explicit SceneBench(const sim::SceneSpec& spec)
+      : scene(std::make_shared<const sim::SceneModel>(spec)) {}
+
   std::shared_ptr<const sim::SceneModel> scene =
       std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
   motion::ArmSetup setup = motion::makeArmSetup(scene->spec());

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "config_fixture.hpp"
+#include "experiment/trial.hpp"
 #include "util/error.hpp"
 
 namespace needlebench::experiment {
@@ -131,6 +132,35 @@ TEST_F(ConfigTest, NewSectionsAreCheckedStrictly) {
   EXPECT_NE(m.find("key 'needle.bend_stiffness': unknown key"), std::string::npos) << m;
   m = errorOf("name: t\ngrasp: {slip_rotation: 0}\nconditions:\n  - label: a\n");
   EXPECT_NE(m.find("key 'grasp.slip_rotation': must be > 0"), std::string::npos) << m;
+}
+
+// scene.background: checker by default, tissue when asked (per condition and by --set too); the
+// scene spec of a condition carries it; anything else is one line with file, line:col and key.
+TEST_F(ConfigTest, SceneBackgroundIsCheckerOrTissue) {
+  const ExperimentConfig c = loadExperiment(write("s.yaml", R"(name: s
+conditions:
+  - label: checker
+  - label: tissue
+    scene: {background: tissue}
+)"));
+  EXPECT_EQ(c.conditions[0].scene.background, sim::Background::kChecker);
+  EXPECT_EQ(c.conditions[1].scene.background, sim::Background::kTissue);
+  EXPECT_EQ(sceneSpecFor(c.conditions[0]).background, sim::Background::kChecker);
+  EXPECT_EQ(sceneSpecFor(c.conditions[1]).background, sim::Background::kTissue);
+  ExperimentConfig set = c;
+  applySetting(set, "scene.background=tissue");
+  EXPECT_EQ(set.conditions[0].scene.background, sim::Background::kTissue);
+  std::string m = errorOf("name: t\nconditions:\n  - label: a\n    scene: {background: liver}\n");
+  EXPECT_NE(m.find("e.yaml:4:"), std::string::npos) << m;
+  EXPECT_NE(m.find("key 'conditions[0].scene.background': expected checker or tissue, got "
+                   "'liver'"),
+            std::string::npos)
+      << m;
+  m = errorOf("name: t\nscene: {backdrop: tissue}\nconditions:\n  - label: a\n");
+  EXPECT_NE(m.find(":2:9: key 'scene.backdrop': unknown key"), std::string::npos) << m;
+  m = errorOf("name: t\nscene: {background: [tissue]}\nconditions:\n  - label: a\n");
+  EXPECT_NE(m.find("key 'scene.background'"), std::string::npos) << m;
+  EXPECT_THROW(applySetting(set, "scene.background=marble"), util::InputError);
 }
 
 // perturbation.hold: contact by default, attach when asked (per condition too); anything else is

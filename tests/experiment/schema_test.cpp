@@ -157,10 +157,10 @@ TEST(Schema, ExecutorEchoHoldsTheTypesParameters) {
 }
 
 TEST(Schema, SectionKeysComeFromTheTable) {
-  EXPECT_EQ(
-      conditionSectionNames(),
-      (std::vector<std::string>{"needle", "grasp", "grasp_set", "planner", "executor", "simulation",
-                                "motion", "calibration", "perturbation", "tracker", "tolerance"}));
+  EXPECT_EQ(conditionSectionNames(),
+            (std::vector<std::string>{"needle", "grasp", "grasp_set", "planner", "executor",
+                                      "simulation", "motion", "calibration", "perturbation",
+                                      "scene", "tracker", "tolerance"}));
   const auto tracker = sectionKeys("tracker", builtins());
   EXPECT_EQ(tracker.front(), "type");
   EXPECT_EQ(tracker.size(), 23u);

@@ -244,6 +244,48 @@ TEST(Renderer, SurfaceFinishAndDepthReadbackAreOptions) {
   EXPECT_EQ(cv::norm(again.rgb, plain.rgb, cv::NORM_INF), 0.0);
 }
 
+// The tissue background as the endoscope sees it: the image's border (table only, the needle
+// and arms are in the middle) is pinkish red, mottled (its brightness varies far more than the
+// checkerboard's two reds do) and brightest near the centre, under the endoscope's spotlight.
+TEST(Renderer, TheTissueBackgroundLooksLikeTissue) {
+  OffscreenContext gl;
+  const auto stats = [](const sim::SceneSpec& spec) {
+    const auto scene = std::make_shared<const sim::SceneModel>(spec);
+    sim::World world(scene);
+    world.forward();
+    Renderer renderer(world.model(), kWidth, kHeight);
+    const Frame f = renderer.render(world.model(), world.data(), world.index().camera[0]);
+    cv::Mat hsv;
+    cv::cvtColor(f.rgb, hsv, cv::COLOR_RGB2HSV_FULL);
+    // The left and right 40 columns: table, away from the arms, which hang in the middle.
+    cv::Mat band;
+    cv::hconcat(f.rgb.colRange(0, 40), f.rgb.colRange(kWidth - 40, kWidth), band);
+    cv::Mat band_hsv;
+    cv::hconcat(hsv.colRange(0, 40), hsv.colRange(kWidth - 40, kWidth), band_hsv);
+    cv::Scalar mean, sigma, mean_hsv, sigma_hsv;
+    cv::meanStdDev(band, mean, sigma);
+    cv::meanStdDev(band_hsv, mean_hsv, sigma_hsv);
+    const double centre = cv::mean(f.rgb(cv::Rect(kWidth / 2 - 20, 10, 40, 30)))[0];
+    const double corner = cv::mean(f.rgb(cv::Rect(0, 0, 30, 30)))[0];
+    return std::vector<double>{mean[0], mean[1], mean[2], sigma[0], mean_hsv[1] / 255.0,
+                               centre,  corner};
+  };
+  sim::SceneSpec tissue_spec;
+  tissue_spec.background = sim::Background::kTissue;
+  const std::vector<double> checker = stats(sim::SceneSpec{});
+  const std::vector<double> tissue = stats(tissue_spec);
+  // Measured (320x240): tissue border mean RGB (80, 34, 31), red sigma 14.0, saturation 0.62,
+  // red at the top centre 118 against 68 in the corner; checker: red sigma 9.3, saturation
+  // 0.36, centre 174 against corner 173 (no falloff).
+  EXPECT_GT(tissue[0], 1.8 * tissue[1]) << tissue[0] << ' ' << tissue[1];
+  EXPECT_GT(tissue[0], 1.8 * tissue[2]) << tissue[0] << ' ' << tissue[2];
+  EXPECT_GT(tissue[0], 60.0);
+  EXPECT_GT(tissue[4], 0.4);
+  EXPECT_GT(tissue[3], 1.3 * checker[3]) << tissue[3] << ' ' << checker[3];
+  EXPECT_GT(tissue[4], checker[4] + 0.15);
+  EXPECT_GT(tissue[5], 1.2 * tissue[6]) << tissue[5] << ' ' << tissue[6];
+}
+
 TEST(Renderer, UnknownCameraIsAnInputErrorListingCameras) {
   Bench b;
   try {

@@ -2,7 +2,11 @@
 // and the scene, each to a fingerprint of its own.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <functional>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -10,6 +14,7 @@
 #include <mujoco/mujoco.h>
 
 #include "sim/fingerprint.hpp"
+#include "sim/world.hpp"
 
 namespace needlebench::sim {
 namespace {
@@ -85,6 +90,80 @@ TEST(PhysicsFingerprint, EveryPhysicsValueReachesIt) {
     EXPECT_NE(f, base) << name << " does not reach the fingerprint";
     EXPECT_TRUE(seen.insert(f).second) << name << " gives a fingerprint seen before";
   }
+}
+
+// The default scene's fingerprint as recorded in results (experiments/paper.yaml's conditions):
+// a change of the default scene's MJCF shows here.
+TEST(PhysicsFingerprint, DefaultSceneIsTheRecordedOne) {
+  EXPECT_EQ(physicsFingerprint(SceneSpec{}), "fb8d5f9e2e268f9a");
+}
+
+// The tissue background writes another scene (texture, materials, lights) but sets no physics:
+// the fingerprint is the default's, the compiled model has the same bodies, geoms and
+// collision bits, and the needle dropped on the table and the arms' servos step bit-identically.
+TEST(PhysicsFingerprint, TheBackgroundSetsNoPhysics) {
+  SceneSpec tissue;
+  tissue.background = Background::kTissue;
+  EXPECT_NE(buildSceneXml(tissue), buildSceneXml(SceneSpec{}));
+  EXPECT_EQ(physicsFingerprint(tissue), physicsFingerprint(SceneSpec{}));
+  const auto a = std::make_shared<const SceneModel>(SceneSpec{});
+  const auto b = std::make_shared<const SceneModel>(tissue);  // compiles without a warning
+  const mjModel* ma = a->model();
+  const mjModel* mb = b->model();
+  ASSERT_EQ(ma->nq, mb->nq);
+  ASSERT_EQ(ma->ngeom, mb->ngeom);
+  EXPECT_EQ(ma->nlight, 1);
+  EXPECT_EQ(mb->nlight, 1);
+  EXPECT_EQ(mb->ntex, 1);
+  for (int g = 0; g < ma->ngeom; ++g) {
+    EXPECT_EQ(ma->geom_contype[g], mb->geom_contype[g]) << g;
+    EXPECT_EQ(ma->geom_conaffinity[g], mb->geom_conaffinity[g]) << g;
+  }
+  World wa(a), wb(b);
+  for (World* w : {&wa, &wb}) {
+    geometry::Pose drop = w->needlePose();
+    drop.translation().z() = -0.05;  // 1 cm above the table, falling
+    w->setNeedlePose(drop);
+    robot::JointVector q = robot::JointVector::Zero();
+    q(0) = 0.1;
+    w->setArmJoints(0, q);
+    w->forward();
+    w->step(300);
+  }
+  EXPECT_EQ(std::memcmp(wa.data()->qpos, wb.data()->qpos, sizeof(mjtNum) * ma->nq), 0);
+  EXPECT_EQ(std::memcmp(wa.data()->qvel, wb.data()->qvel, sizeof(mjtNum) * ma->nv), 0);
+  EXPECT_EQ(wa.data()->ncon, wb.data()->ncon);
+}
+
+// The texture is what its comment says: a square of RGB bytes, pinkish red on average, mottled
+// (not flat) and smooth at the texel scale (neighbours differ far less than the mottle does).
+TEST(TissueTexture, IsAPinkishRedMottle) {
+  constexpr int kSize = 1024;  // the scene's
+  const std::string t = tissueTexture(kSize);
+  ASSERT_EQ(t.size(), 8u + 3u * kSize * kSize);
+  std::int32_t w = 0, h = 0;
+  std::memcpy(&w, t.data(), 4);
+  std::memcpy(&h, t.data() + 4, 4);
+  EXPECT_EQ(w, kSize);
+  EXPECT_EQ(h, kSize);
+  const auto px = [&](int row, int col, int ch) {
+    return static_cast<double>(static_cast<unsigned char>(t[8 + 3 * (row * kSize + col) + ch]));
+  };
+  double mean[3] = {0, 0, 0}, sq = 0.0, step = 0.0;
+  for (int r = 0; r < kSize; ++r) {
+    for (int c = 0; c < kSize; ++c) {
+      for (int ch = 0; ch < 3; ++ch) mean[ch] += px(r, c, ch) / (kSize * kSize);
+      sq += px(r, c, 0) * px(r, c, 0) / (kSize * kSize);
+      if (c > 0) step += std::abs(px(r, c, 0) - px(r, c - 1, 0)) / (kSize * (kSize - 1));
+    }
+  }
+  const double sigma = std::sqrt(sq - mean[0] * mean[0]);
+  // Measured: mean RGB (172, 74, 69), red's sigma 27.5, mean step between neighbours 6.4.
+  EXPECT_GT(mean[0], 130.0);
+  EXPECT_GT(mean[0], 1.8 * mean[1]);
+  EXPECT_GT(mean[0], 1.8 * mean[2]);
+  EXPECT_GT(sigma, 12.0);
+  EXPECT_LT(step, 0.5 * sigma);
 }
 
 }  // namespace

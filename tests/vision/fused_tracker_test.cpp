@@ -171,6 +171,32 @@ TEST(FusedTracker, AFreeNeedleIsTrackedAsTheStereoTrackerTracksIt) {
   EXPECT_GT(f.sigma_position, 0.0);
 }
 
+// On the tissue background (scene.background: tissue) the fused tracker keeps held needles:
+// three looks at each of four held poses from the problem generator (fixed seeds), none lost,
+// the last look within 1.5 mm / 0.05 rad on three of them. Measured (last look): seed 4
+// 0.56 mm / 0.017 rad, 6 0.11 mm / 0.005 rad, 7 1.11 mm / 0.038 rad; seed 5 9.5 mm /
+// 0.28 rad, a wrong fit on the tissue that the gate accepted (on the checkerboard the same pose
+// is 0.02 mm / 0.011 rad): the tissue scene's failure mode, counted here so that a change to
+// it shows.
+TEST(FusedTracker, TracksHeldNeedlesOnTissue) {
+  sim::SceneSpec spec;
+  spec.background = sim::Background::kTissue;
+  int within = 0;
+  for (const std::uint64_t seed : {4u, 5u, 6u, 7u}) {
+    HeldNeedle h(seed, spec);
+    util::Rng rng = util::makeStream(seed, "tracker");
+    FusedTracker tracker(FusedTrackerSettings{}, h.bench.grasps.shape(), rng);
+    NeedleObservation o;
+    for (int look = 0; look < 3; ++look) {
+      o = tracker.track(h.bench.world, h.heldHint());
+      ASSERT_FALSE(o.lost) << seed << ": " << o.why;
+    }
+    const geometry::PoseError e = geometry::poseError(o.needle, h.bench.world.needlePose());
+    within += e.position < 0.0015 && e.rotation < 0.05;
+  }
+  EXPECT_EQ(within, 3);
+}
+
 TEST(FusedTracker, RejectsBadSettings) {
   util::Rng rng(1);
   FusedTrackerSettings s;

@@ -17,7 +17,7 @@ struct HeldNeedle {
   geometry::Pose truth = geometry::Pose::Identity();
   geometry::Pose prior = geometry::Pose::Identity();
 
-  explicit HeldNeedle(std::uint64_t seed = kSeed) {
+  explicit HeldNeedle(std::uint64_t seed = kSeed, const sim::SceneSpec& spec = {}) : bench(spec) {
     util::Rng r(seed);
     const auto problem = planning::generateProblem(bench.validity, planning::PlannerConfig{}, r);
     EXPECT_TRUE(problem.has_value());
