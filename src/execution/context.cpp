@@ -281,11 +281,18 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
   hooks.park_giver = !last_segment;
   hooks.monitor = [&](const sim::World& w, int holding) { return wiring_.watch.check(w, holding); };
   hooks.after_release = [&](sim::World& w, const grasp::ClosureReport& closure) {
-    // The tracker learns of the handoff as the robot knows it: both tips from the readings.
+    // The tracker learns of the handoff as the robot knows it: the receiving tip from its
+    // readings, the giving one where it let go of the needle. This hook runs once the giving
+    // jaws have backed off the wire (pregrasp_offset along the jaws): the tip as it reads now
+    // would carry the giving jaw's estimate of the needle that far off. The retreat the context
+    // commanded starts where the jaws opened.
     vision::HandoffNotice notice;
     notice.giving = giving;
     notice.receiving = receiving;
-    notice.giving_tip = believedTip(giving);
+    notice.giving_tip = plan.retreat.q.empty()
+                            ? believedTip(giving)
+                            : wiring_.setup.base[static_cast<std::size_t>(giving)] *
+                                  wiring_.setup.kinematics.forward(plan.retreat.q.front());
     notice.receiving_tip = believedTip(receiving);
     wiring_.tracker.handedOff(notice);
     wiring_.perturbation.onRelease(w, receiving, wiring_.grasps, closure.arc_angle, last_handoff,
