@@ -48,8 +48,8 @@ geometry::Pose ExecutionContext::believedTip(int arm) const {
          wiring_.setup.kinematics.forward(wiring_.world.armJoints(arm));
 }
 
-vision::NeedleObservation ExecutionContext::look(int holding_arm, std::optional<int> planned_grasp,
-                                                 int* attempts) {
+vision::TrackingHint ExecutionContext::hintFor(int holding_arm,
+                                               std::optional<int> planned_grasp) const {
   vision::TrackingHint hint;
   if (holding_arm >= 0) {
     const geometry::Pose believed_tip = believedTip(holding_arm);
@@ -59,10 +59,42 @@ vision::NeedleObservation ExecutionContext::look(int holding_arm, std::optional<
     hint.holding_tip = believed_tip;
   }
   hint.holding_arm = holding_arm;
+  return hint;
+}
+
+vision::NeedleObservation ExecutionContext::look(int holding_arm, std::optional<int> planned_grasp,
+                                                 int* attempts) {
+  vision::TrackingHint hint = hintFor(holding_arm, planned_grasp);
   // While waiting for a lost track the arms hold their last commands.
-  const RetriedObservation r = observeWithRetries(
-      wiring_.tracker, wiring_.world, hint, wiring_.tracking_retry,
-      [this](int steps) { wiring_.world.step(steps); }, &wiring_.log);
+  const WaitSteps wait = [this](int steps) { wiring_.world.step(steps); };
+  RetriedObservation r;
+  if (!reobserve_.enabled) {
+    r = observeWithRetries(wiring_.tracker, wiring_.world, hint, wiring_.tracking_retry, wait,
+                           &wiring_.log);
+  } else {
+    r.observation = wiring_.tracker.track(wiring_.world, hint);
+    // Re-observation: the holding arm turns the needle into view and the tracker looks again.
+    std::optional<robot::JointVector> q_before;  // the holding arm before the first motion
+    for (int motions = 0;
+         motions < reobserve_.max && holding_arm >= 0 && holding_arm == holdingArm() && !stop_ &&
+         (r.observation.lost || r.observation.confidence < reobserve_.below);
+         ++motions) {
+      log(r.observation.lost ? "re-observe: track lost (" + r.observation.why + ")"
+                             : format("re-observe: confidence %.2f below %.2f",
+                                      r.observation.confidence, reobserve_.below));
+      const robot::JointVector q = joints(holding_arm);
+      if (!reobserveOnce(holding_arm, r.observation)) break;
+      if (!q_before) q_before = q;
+      hint = hintFor(holding_arm, planned_grasp);
+      r.observation = wiring_.tracker.track(wiring_.world, hint);
+      ++r.attempts;
+    }
+    retryWhileLost(wiring_.tracker, wiring_.world, hint, wiring_.tracking_retry, wait, &wiring_.log,
+                   r);
+    if (q_before && reobserve_.go_back && !r.observation.lost && !stop_) {
+      returnAfterReobserving(holding_arm, *q_before, r.observation);
+    }
+  }
   if (wiring_.on_observation) wiring_.on_observation(r.observation);
   if (r.observation.lost) {
     const std::string why = lostTrackReason(r);
@@ -71,6 +103,70 @@ vision::NeedleObservation ExecutionContext::look(int holding_arm, std::optional<
   }
   if (attempts != nullptr) *attempts = r.attempts;
   return r.observation;
+}
+
+void ExecutionContext::returnAfterReobserving(int arm, const robot::JointVector& q_back,
+                                              vision::NeedleObservation& seen) {
+  // The needle as seen, rigid in the jaws: where the way back takes it.
+  const geometry::Pose tip_T_needle = believedTip(arm).inverse() * seen.needle;
+  const geometry::Pose back = wiring_.setup.base[static_cast<std::size_t>(arm)] *
+                              wiring_.setup.kinematics.forward(q_back) * tip_T_needle;
+  const int other = otherArm(arm);
+  const motion::MotionPlan plan =
+      planTransfer(arm, joints(arm), seen.needle, back, tip_T_needle, joints(other), jaw(other));
+  if (!plan.ok()) {
+    log("re-observe: no way back (" + plan.detail + "); goes on from here");
+    return;
+  }
+  const double t0 = time();
+  ExecutionResult moved;  // a slip or drop is recorded (stop_); the executor's watch reads it
+  follow(plan.trajectory, moved);
+  reobserve_stats_.time += time() - t0;
+  // The look's estimate carried back by the kinematics (what the tracker would predict).
+  seen.needle = believedTip(arm) * tip_T_needle;
+  log("re-observe: back where it was");
+}
+
+void ExecutionContext::setReobservation(const ReobservePolicy& policy) {
+  policy.validate();
+  reobserve_ = policy;
+}
+
+bool ExecutionContext::reobserveOnce(int arm, const vision::NeedleObservation& seen) {
+  if (!visibility_) {
+    visibility_ = std::make_unique<vision::VisibilityPredictor>(wiring_.world.scene());
+  }
+  // What the robot has: its readings, the estimate (the best guess when lost) and the nominal
+  // cameras and kinematics.
+  const vision::ArmReadings readings = vision::readArms(wiring_.world);
+  const ReobserveChoice choice =
+      rankReobserveMotions(wiring_.setup, arm, readings, seen.needle, reobserve_, *visibility_);
+  const int other = otherArm(arm);
+  const robot::JointVector& q = readings.q[static_cast<std::size_t>(arm)];
+  const geometry::Pose tip_T_needle = believedTip(arm).inverse() * seen.needle;
+  std::string why = "no motion is predicted to show more of the needle";
+  for (const ReobserveCandidate& c : choice.candidates) {
+    if (c.share < choice.current_share + reobserve_.min_gain) break;
+    const motion::MotionPlan plan = planTransfer(arm, q, seen.needle, c.needle, tip_T_needle,
+                                                 readings.q[static_cast<std::size_t>(other)],
+                                                 readings.jaw[static_cast<std::size_t>(other)]);
+    if (!plan.ok()) {
+      why = "no motion that shows more is plannable (" + c.motion + ": " + plan.detail + ")";
+      continue;
+    }
+    log("re-observe: " + c.motion +
+        format(", predicted in view %.0f %% -> %.0f %%", 100.0 * choice.current_share,
+               100.0 * c.share));
+    const double t0 = time();
+    ExecutionResult moved;  // a slip or drop is recorded (stop_); the executor's watch reads it
+    follow(plan.trajectory, moved);
+    ++reobserve_stats_.count;
+    reobserve_stats_.time += time() - t0;
+    return true;
+  }
+  ++reobserve_stats_.declined;
+  log("re-observe: " + why + format(" (predicted in view %.0f %%)", 100.0 * choice.current_share));
+  return false;
 }
 
 geometry::Pose ExecutionContext::estimateNeedle() {

@@ -63,11 +63,15 @@ class OpenLoopExecutor : public Executor {
 };
 
 // ---------------------------------------------------------------------------------------------
-// Local path correction, Algorithms 1-3 of the paper.
+// Local path correction, Algorithms 1-3 of the paper; with re-observation when asked for
+// (execution/reobserve.hpp: the context's looks turn a poorly seen needle into view).
 class LpcExecutor : public Executor {
  public:
+  explicit LpcExecutor(const ReobservePolicy& reobserve) : reobserve_(reobserve) {}
+
   ExecutionResult run(const HybridPath& plan, ExecutionContext& ctx) override {
     ExecutionResult result;
+    if (reobserve_.enabled) ctx.setReobservation(reobserve_);
     std::string why;
     const int start_arm = plan.states.front().arm;
     if (!buildSegments(plan, ctx, ctx.joints(start_arm), original_, why)) {
@@ -129,6 +133,7 @@ class LpcExecutor : public Executor {
     return r;
   }
 
+  ReobservePolicy reobserve_;
   std::vector<Segment> original_;
 };
 
@@ -280,7 +285,9 @@ motion::StepMonitor HoldWatch::monitor(int holding_arm) {
 }
 
 std::unique_ptr<Executor> makeOpenLoopExecutor() { return std::make_unique<OpenLoopExecutor>(); }
-std::unique_ptr<Executor> makeLpcExecutor() { return std::make_unique<LpcExecutor>(); }
+std::unique_ptr<Executor> makeLpcExecutor(const ReobservePolicy& reobserve) {
+  return std::make_unique<LpcExecutor>(reobserve);
+}
 std::unique_ptr<Executor> makeGlobalReplanExecutor() {
   return std::make_unique<GlobalReplanExecutor>();
 }

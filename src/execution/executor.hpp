@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "execution/reobserve.hpp"
 #include "grasp/closure.hpp"
 #include "grasp/grasp_set.hpp"
 #include "motion/handoff.hpp"
@@ -370,6 +371,22 @@ class ExecutionContext {
   // watch or the runner's end-of-trial window decides), kCompleted otherwise.
   ExecutionStatus checkHeld(int arm, ExecutionResult& result);
 
+  // ---- Re-observation (execution/reobserve.hpp) ----------------------------------------------
+  // From now on, a look at the needle held by the watched arm whose confidence is below
+  // policy.below, or that is lost, first makes up to policy.max re-observation motions (the
+  // holding arm turns the needle into view, rankReobserveMotions, planned as a collision-checked
+  // transfer and executed like any command) and looks again after each; a look still lost then
+  // takes the tracker section's retries. A motion is made only when one gains min_gain of the
+  // predicted visible share and is plannable. With policy.go_back the arm then returns to where
+  // it was and the observation is the last look's estimate carried back with the jaws (the
+  // nominal kinematics), so that the plan's next motion starts where it would have; without, the
+  // executor goes on from where the needle went. Off (the default): looks are as before. Throws
+  // std::invalid_argument for a policy that does not validate.
+  void setReobservation(const ReobservePolicy& policy);
+  const ReobservePolicy& reobservation() const { return reobserve_; }
+  // What it cost so far (the trial records it).
+  const ReobserveStats& reobservations() const { return reobserve_stats_; }
+
   // ---- The runner's record (the trial reads it; executors need not) -------------------------
   // The physics event that decides the trial's I, M or D: the slip or drop that stopped a
   // command, else a missed closure no later closure made good; none otherwise.
@@ -400,8 +417,18 @@ class ExecutionContext {
   void requirePrivilege(const char* call) const;
   // `arm`'s tool tip as the robot believes it: joint readings through the nominal kinematics.
   geometry::Pose believedTip(int arm) const;
-  // One observation through the tracker with its retries (TrackingLost when all were lost).
+  // One observation through the tracker with its re-observations and retries (TrackingLost when
+  // all were lost).
   vision::NeedleObservation look(int holding_arm, std::optional<int> planned_grasp, int* attempts);
+  // The tracker's hint for a look with `holding_arm` holding (the planned grasp's prior).
+  vision::TrackingHint hintFor(int holding_arm, std::optional<int> planned_grasp) const;
+  // One re-observation motion of `arm`, which holds the needle the look `seen` reported; false
+  // (logged, counted as declined) when no candidate gains enough or none is plannable.
+  bool reobserveOnce(int arm, const vision::NeedleObservation& seen);
+  // After re-observing: `arm` back to q_back (a transfer of the needle as `seen`, planned and
+  // checked like one), and `seen` carried back with the jaws by the nominal kinematics.
+  void returnAfterReobserving(int arm, const robot::JointVector& q_back,
+                              vision::NeedleObservation& seen);
   // After a slip or drop: the recorded status, the event's detail in result.detail.
   ExecutionStatus refuse(ExecutionResult& result) const;
   // The release record of handoff `r` (closure held or missed), told how it ended and whether a
@@ -417,6 +444,9 @@ class ExecutionContext {
   std::optional<PhysicsEvent> missed_;  // M: the last closure missed, none held since
   std::vector<ReleaseRecord> releases_;
   int closures_ = 0;  // handoffs that reached their closure
+  ReobservePolicy reobserve_;
+  ReobserveStats reobserve_stats_;
+  std::unique_ptr<vision::VisibilityPredictor> visibility_;  // made at the first re-observation
 };
 
 // Carries out a plan through the context, from the plan's start state (the needle held by

@@ -3,26 +3,40 @@
 #include <stdexcept>
 
 namespace needlebench::execution {
+namespace {
+
+void requireValid(const RetryPolicy& policy) {
+  if (policy.retries < 0 || policy.wait_steps < 0) {
+    throw std::invalid_argument("RetryPolicy: retries and wait_steps must be >= 0");
+  }
+}
+
+}  // namespace
 
 RetriedObservation observeWithRetries(vision::NeedleTracker& tracker, const sim::World& world,
                                       const vision::TrackingHint& hint, const RetryPolicy& policy,
                                       const WaitSteps& wait, EventLog* log) {
-  if (policy.retries < 0 || policy.wait_steps < 0) {
-    throw std::invalid_argument("RetryPolicy: retries and wait_steps must be >= 0");
-  }
+  requireValid(policy);
   RetriedObservation r;
   r.observation = tracker.track(world, hint);
-  while (r.observation.lost && r.attempts <= policy.retries) {
+  retryWhileLost(tracker, world, hint, policy, wait, log, r);
+  return r;
+}
+
+void retryWhileLost(vision::NeedleTracker& tracker, const sim::World& world,
+                    const vision::TrackingHint& hint, const RetryPolicy& policy,
+                    const WaitSteps& wait, EventLog* log, RetriedObservation& r) {
+  requireValid(policy);
+  for (int retry = 1; r.observation.lost && retry <= policy.retries; ++retry) {
     if (log != nullptr) {
       log->add(world, "observe: track lost (" + r.observation.why + "); waiting " +
                           std::to_string(policy.wait_steps) + " steps, retry " +
-                          std::to_string(r.attempts) + "/" + std::to_string(policy.retries));
+                          std::to_string(retry) + "/" + std::to_string(policy.retries));
     }
     if (wait && policy.wait_steps > 0) wait(policy.wait_steps);
     r.observation = tracker.track(world, hint);
     ++r.attempts;
   }
-  return r;
 }
 
 std::string lostTrackReason(const RetriedObservation& retried) {

@@ -27,6 +27,12 @@ RetriedObservation observeWithRetries(vision::NeedleTracker& tracker, const sim:
                                       const vision::TrackingHint& hint, const RetryPolicy& policy,
                                       const WaitSteps& wait, EventLog* log = nullptr);
 
+// The retries of observeWithRetries after an observation already made (`retried`, updated):
+// while lost, up to policy.retries more looks, each after a wait.
+void retryWhileLost(vision::NeedleTracker& tracker, const sim::World& world,
+                    const vision::TrackingHint& hint, const RetryPolicy& policy,
+                    const WaitSteps& wait, EventLog* log, RetriedObservation& retried);
+
 // "needle tracking lost after 4 observations: <the tracker's reason>", for the failure detail.
 std::string lostTrackReason(const RetriedObservation& retried);
 

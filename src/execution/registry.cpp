@@ -198,6 +198,39 @@ ExecutorParams commonParametersFrom(const ExecutorParameters& v) {
   return p;
 }
 
+std::vector<ParameterSpec> reobserveParameters() {
+  using P = ParameterSpec;
+  const ReobservePolicy d;
+  return {P::flag("reobserve", d.enabled,
+                  "re-observation: a look at the held needle with low confidence (or lost) first "
+                  "has the holding arm turn the needle into view and looks again "
+                  "(`src/execution/reobserve.hpp`)"),
+          P::number("reobserve_below", d.below, 0, 1, false,
+                    "the tracker's confidence under which a look re-observes"),
+          P::integer("reobserve_max", d.max, 1, 10, "re-observation motions per look"),
+          P::number("reobserve_angle", d.angle, 0, 1, false,
+                    "rad, the candidate turns of the needle about the grasp point (and half)"),
+          P::number("reobserve_shift", d.shift, 0, 0.02, false,
+                    "m, the candidate shifts across the view (0: none)"),
+          P::number("reobserve_min_gain", d.min_gain, 0, 1, false,
+                    "the predicted visible share a motion must add to be made"),
+          P::flag("reobserve_back", d.go_back,
+                  "after the look the arm goes back where it was, the estimate carried with the "
+                  "jaws (false: the executor goes on from the new pose)")};
+}
+
+ReobservePolicy reobservePolicyFrom(const ExecutorParameters& v) {
+  ReobservePolicy p;
+  if (v.has("reobserve")) p.enabled = v.flag("reobserve");
+  if (v.has("reobserve_below")) p.below = v.number("reobserve_below");
+  if (v.has("reobserve_max")) p.max = static_cast<int>(v.integer("reobserve_max"));
+  if (v.has("reobserve_angle")) p.angle = v.number("reobserve_angle");
+  if (v.has("reobserve_shift")) p.shift = v.number("reobserve_shift");
+  if (v.has("reobserve_min_gain")) p.min_gain = v.number("reobserve_min_gain");
+  if (v.has("reobserve_back")) p.go_back = v.flag("reobserve_back");
+  return p;
+}
+
 ExecutorRegistry ExecutorRegistry::withBuiltins() {
   ExecutorRegistry r;
   auto builtin = [&](const char* name, const char* summary,
@@ -211,7 +244,15 @@ ExecutorRegistry ExecutorRegistry::withBuiltins() {
   };
   builtin("open_loop", "the planned trajectories, whatever the needle does (Experiment I)",
           &makeOpenLoopExecutor);
-  builtin("lpc", "local path correction, Algorithms 1-3 of the paper", &makeLpcExecutor);
+  ExecutorDescription lpc;
+  lpc.name = "lpc";
+  lpc.summary = "local path correction, Algorithms 1-3 of the paper";
+  lpc.parameters = commonParameters();
+  for (ParameterSpec& p : reobserveParameters()) lpc.parameters.push_back(std::move(p));
+  lpc.make = [](const ExecutorParameters& p, const ExecutorSeed&) {
+    return makeLpcExecutor(reobservePolicyFrom(p));
+  };
+  r.add(std::move(lpc));
   builtin("global_replan", "on a perturbation, plan from the observed state to the goal",
           &makeGlobalReplanExecutor);
   return r;

@@ -73,7 +73,14 @@ ExecutorParams commonParametersFrom(const ExecutorParameters& parameters);
 
 // The built-in executors' factories (defined with the executors, executor.cpp).
 std::unique_ptr<Executor> makeOpenLoopExecutor();
-std::unique_ptr<Executor> makeLpcExecutor();
+std::unique_ptr<Executor> makeLpcExecutor(const ReobservePolicy& reobserve = {});
+
+// The LPC executor's re-observation keys (execution/reobserve.hpp): reobserve (on/off),
+// reobserve_below, reobserve_max, reobserve_angle, reobserve_shift, reobserve_min_gain,
+// reobserve_back.
+std::vector<ParameterSpec> reobserveParameters();
+// The policy from those of `parameters` that are present (defaults for the rest).
+ReobservePolicy reobservePolicyFrom(const ExecutorParameters& parameters);
 std::unique_ptr<Executor> makeGlobalReplanExecutor();
 
 }  // namespace needlebench::execution

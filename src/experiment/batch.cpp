@@ -172,6 +172,11 @@ std::string trialRecordJson(const TrialRecord& r, const std::string& experiment,
   j["tracking_depth_error"] = r.tracking_depth_error;
   j["tracking_lateral_error"] = r.tracking_lateral_error;
   j["tracking_rotation_error"] = r.tracking_rotation_error;
+  if (r.reobserving) {
+    j["reobservations"] = r.reobservations;
+    j["reobservation_time"] = r.reobservation_time;
+    j["reobservations_declined"] = r.reobservations_declined;
+  }
   json releases = json::array();
   for (const ReleaseMotion& m : r.releases) {
     json release = {{"handoff", m.handoff},
@@ -243,6 +248,12 @@ TrialRecord parseTrialRecord(const std::string& line, std::string* experiment, s
   r.tracking_depth_error = numberOr(j, "", "tracking_depth_error", 0.0);
   r.tracking_lateral_error = numberOr(j, "", "tracking_lateral_error", 0.0);
   r.tracking_rotation_error = numberOr(j, "", "tracking_rotation_error", 0.0);
+  r.reobserving = j.contains("reobservations");
+  if (r.reobserving) {
+    r.reobservations = intOr(j, "reobservations", 0);
+    r.reobservation_time = numberOr(j, "", "reobservation_time", 0.0);
+    r.reobservations_declined = intOr(j, "reobservations_declined", 0);
+  }
   if (j.contains("releases")) {
     const json& releases = f::array(j, "", "releases");
     for (std::size_t n = 0; n < releases.size(); ++n) {

@@ -17,6 +17,12 @@ namespace needlebench::experiment {
 ExecutorConfig::ExecutorConfig()
     : parameters(execution::ExecutorRegistry::builtins().find("lpc")->defaults()) {}
 
+bool reobserves(const ExecutorConfig& c) {
+  if (!c.parameters.has("reobserve")) return false;
+  const execution::ParameterValue& v = c.parameters.value("reobserve");
+  return std::holds_alternative<bool>(v) && std::get<bool>(v);
+}
+
 const char* trackerTypeName(TrackerType type) {
   if (type == TrackerType::kFused) return "fused";
   return type == TrackerType::kStereo ? "stereo" : "gaussian";

@@ -3,9 +3,9 @@
 //
 // The keys of an experiment file, with their types, units, defaults and ranges, are described
 // once, in the schema (experiment/schema.hpp, the table in schema_table.cpp);
-// experiments/README.md shows it (`needlebench schema --markdown`). Units in the file are those named by the key
-// (deg, mm) or SI; the loader converts to SI (rad, m) and the structs below hold SI values only.
-// Their fields' initialisers are the defaults of the keys.
+// experiments/README.md shows it (`needlebench schema --markdown`). Units in the file are those
+// named by the key (deg, mm) or SI; the loader converts to SI (rad, m) and the structs below hold
+// SI values only. Their fields' initialisers are the defaults of the keys.
 //
 // The loader, by job: the strict YAML reader (yaml_reader.hpp), the condition sections and
 // their cross-key checks (schema.hpp), the document around them (config.cpp, document.hpp),
@@ -126,6 +126,8 @@ struct ExecutorConfig {
   execution::ExecutorParameters parameters;
   bool privileged = false;  // ExecutionContext's privileged calls answer (execution/executor.hpp)
 };
+// Whether the executor re-observes (its `reobserve` key, the LPC executor's, is true).
+bool reobserves(const ExecutorConfig& c);
 
 enum class PerturbationMode { kInjected, kPhysical };
 

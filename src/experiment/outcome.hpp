@@ -119,6 +119,14 @@ struct TrialRecord {
   double tracking_depth_error = 0;     // m
   double tracking_lateral_error = 0;   // m
   double tracking_rotation_error = 0;  // rad
+  // Re-observation (execution/reobserve.hpp), for a trial whose executor re-observes
+  // (`executor: {reobserve: true}`; the three fields are in its trials.jsonl line only then):
+  // motions made to turn the needle into view, their simulated time, and the looks that called
+  // for one when no motion was predicted to show more or none was plannable.
+  bool reobserving = false;
+  int reobservations = 0;
+  double reobservation_time = 0;  // s
+  int reobservations_declined = 0;
   std::vector<ReleaseMotion> releases;
   // E from a simulation error (util::SimulationFault): its kind ("bad qacc", "mju_error",
   // "exception", "out of memory", ...), the DOF MuJoCo named and that DOF's joint (-1 and "" when

@@ -314,6 +314,36 @@ std::string trackingTable(const ExperimentSummary& s) {
   return out.str();
 }
 
+// Re-observation, for experiments with a condition whose executor re-observes ("" otherwise).
+std::string reobservationTable(const ExperimentSummary& s) {
+  bool any = false;
+  for (const ConditionSummary& c : s.conditions) any = any || c.tracking.reobserving;
+  if (!any) return "";
+  std::ostringstream out;
+  char buf[256];
+  out << "\nRe-observation (`executor: {reobserve: true}`): the holding arm turned the needle "
+         "into view after a look of low confidence; per trial, means:\n\n"
+      << "| " << markdownCell(s.column)
+      << " | Re-observations | Simulated time (s) | Declined | Trials with one |\n"
+         "|---|---:|---:|---:|---:|\n";
+  for (const ConditionSummary& c : s.conditions) {
+    const TrackingStats& t = c.tracking;
+    if (!t.reobserving || c.n == 0) {
+      out << "| " << markdownCell(c.label)
+          << (t.reobserving ? " | — | — | — | — |\n" : " | off | | | |\n");
+      continue;
+    }
+    const double n = std::max(1, c.n);
+    std::snprintf(buf, sizeof buf, " | %.2f | %.2f | %.2f | %d of %d |\n", t.reobservations / n,
+                  t.reobservation_time / n, t.reobservations_declined / n, t.reobserved_trials,
+                  c.n);
+    out << "| " << markdownCell(c.label) << buf;
+  }
+  out << "Declined: looks that called for one when no motion was predicted to show more of the "
+         "needle or none was plannable.\n";
+  return out.str();
+}
+
 }  // namespace
 
 std::string utcNow() {
@@ -399,6 +429,7 @@ ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<Tr
     c.trials = config.trials;
     c.paper = rc.paper;
     c.config = rc;
+    c.tracking.reobserving = reobserves(rc.executor);
     c.physics_fingerprint = conditionFingerprint(rc);
     s.conditions.push_back(std::move(c));
   }
@@ -445,6 +476,10 @@ ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<Tr
     t.depth_error += tracked * r.tracking_depth_error;  // sums until the end
     t.lateral_error += tracked * r.tracking_lateral_error;
     t.rotation_error += tracked * r.tracking_rotation_error;
+    t.reobservations += r.reobservations;
+    t.reobservation_time += r.reobservation_time;
+    t.reobservations_declined += r.reobservations_declined;
+    if (r.reobservations > 0) ++t.reobserved_trials;
     for (const ReleaseMotion& release : r.releases) {
       if (!release.released) continue;  // a missed closure: no release, no snap
       if (release.injected) {
@@ -615,6 +650,7 @@ std::string markdownSummary(const ExperimentSummary& s) {
   }
   out << releaseTable(s);
   out << trackingTable(s);
+  out << reobservationTable(s);
   const Metadata& m = s.metadata;
   out << "Run: git " << m.git_revision;
   if (!m.source_state.empty() && m.source_state != "clean") out << " (" << m.source_state << ")";
@@ -640,7 +676,8 @@ std::string csvSummary(const ExperimentSummary& s) {
   out << ",paper_rate,paper_change_pp,mean_handoffs,mean_perturbations,mean_corrections,"
          "mean_final_position_error,mean_final_rotation_error,mean_wall_time,perturbation_hold,"
          "injected,median_applied,share_below_half,share_stopped,share_below_half_free,"
-         "share_normal,share_radial,share_tangent,physics_fingerprint,privileged\n";
+         "share_normal,share_radial,share_tangent,physics_fingerprint,privileged,"
+         "mean_reobservations,mean_reobservation_time\n";
   for (const ConditionSummary& c : s.conditions) {
     out << csvField(s.name) << ',' << c.index << ',' << csvField(c.label) << ',' << c.trials << ','
         << c.n << ',' << c.successes;
@@ -668,7 +705,15 @@ std::string csvSummary(const ExperimentSummary& s) {
         << number(c.perturbation.stopped) << ',' << number(c.perturbation.below_half_free) << ','
         << number(c.perturbation.normal) << ',' << number(c.perturbation.radial) << ','
         << number(c.perturbation.tangent) << ',' << c.physics_fingerprint << ','
-        << (c.config.executor.privileged ? "true" : "false") << '\n';
+        << (c.config.executor.privileged ? "true" : "false") << ',';
+    // Empty cells: the condition does not re-observe.
+    if (c.tracking.reobserving && c.n > 0) {
+      out << number(c.tracking.reobservations / static_cast<double>(c.n)) << ','
+          << number(c.tracking.reobservation_time / c.n);
+    } else {
+      out << ',';
+    }
+    out << '\n';
   }
   return out.str();
 }
@@ -757,6 +802,15 @@ std::string jsonSummary(const ExperimentSummary& s) {
                        {"depth_error", c.tracking.depth_error},
                        {"lateral_error", c.tracking.lateral_error},
                        {"rotation_error", c.tracking.rotation_error}};
+    if (c.tracking.reobserving) {
+      const double n = std::max(1, c.n);
+      row["tracking"]["reobservation"] = {{"reobservations", c.tracking.reobservations},
+                                          {"time", c.tracking.reobservation_time},
+                                          {"declined", c.tracking.reobservations_declined},
+                                          {"trials", c.tracking.reobserved_trials},
+                                          {"per_trial", c.tracking.reobservations / n},
+                                          {"time_per_trial", c.tracking.reobservation_time / n}};
+    }
     row["physics_fingerprint"] = c.physics_fingerprint;
     row["config"] = conditionConfigJson(c.config);
     conditions.push_back(std::move(row));

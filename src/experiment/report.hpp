@@ -89,6 +89,14 @@ struct TrackingStats {
   double depth_error = 0;     // m, mean over tracked observations
   double lateral_error = 0;   // m
   double rotation_error = 0;  // rad
+  // Re-observation (execution/reobserve.hpp), when the condition's executor re-observes: the
+  // motions made, their simulated time, and the looks that called for one but got none (totals
+  // over the trials; the reports give them per trial).
+  bool reobserving = false;
+  int reobservations = 0;
+  double reobservation_time = 0;  // s
+  int reobservations_declined = 0;
+  int reobserved_trials = 0;  // trials with at least one re-observation motion
 };
 
 struct ConditionSummary {

@@ -413,6 +413,11 @@ TrialRecord TrialSession::recordError(const util::SimulationError& error) {
 
 void TrialSession::addReleases(TrialRecord& rec) const {
   if (!context_) return;
+  rec.reobserving = reobserves(condition_.executor);
+  const execution::ReobserveStats& reobserved = context_->reobservations();
+  rec.reobservations = reobserved.count;
+  rec.reobservation_time = reobserved.time;
+  rec.reobservations_declined = reobserved.declined;
   for (const execution::ReleaseRecord& r : context_->releases()) {
     ReleaseMotion m;
     m.handoff = r.handoff;

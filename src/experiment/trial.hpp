@@ -133,6 +133,7 @@ class TrialSession {
   void fillTrace(TrialTrace& trace) const;
 
  private:
+  // The context's release records and re-observation counts, into the record.
   void addReleases(TrialRecord& rec) const;
   friend class PhysicsTrialRunner;
   TrialSession(PhysicsTrialRunner::Setup& setup, std::shared_ptr<render::RenderRig>& render_rig,

@@ -514,3 +514,28 @@ TEST(TrialRecordJson, CorruptFieldsNameTheirKey) {
 
 }  // namespace
 }  // namespace needlebench::experiment
+
+namespace needlebench::experiment {
+
+TEST(TrialRecordJson, ReobservationFieldsOnlyForATrialThatReobserves) {
+  TrialRecord r;
+  r.outcome = Outcome::kSuccess;
+  const std::string off = trialRecordJson(r, "exp", "x");
+  EXPECT_EQ(off.find("reobserv"), std::string::npos) << off;  // the line as before
+  EXPECT_FALSE(parseTrialRecord(off).reobserving);
+  r.reobserving = true;
+  r.reobservations = 3;
+  r.reobservation_time = 1.25;
+  r.reobservations_declined = 2;
+  const std::string on = trialRecordJson(r, "exp", "x");
+  EXPECT_NE(on.find("\"reobservations\":3"), std::string::npos) << on;
+  EXPECT_NE(on.find("\"reobservation_time\":1.25"), std::string::npos) << on;
+  const TrialRecord back = parseTrialRecord(on);
+  EXPECT_TRUE(back.reobserving);
+  EXPECT_EQ(back.reobservations, 3);
+  EXPECT_EQ(back.reobservation_time, 1.25);
+  EXPECT_EQ(back.reobservations_declined, 2);
+  EXPECT_EQ(trialRecordJson(back, "exp", "x"), on);  // resume and merge write it back as read
+}
+
+}  // namespace needlebench::experiment

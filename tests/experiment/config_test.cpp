@@ -301,3 +301,30 @@ TEST_F(ConfigTest, MalformedYaml) {
 
 }  // namespace
 }  // namespace needlebench::experiment
+
+namespace needlebench::experiment {
+
+TEST_F(ConfigTest, ReobserveKeysAreTheLpcExecutorsAndStrict) {
+  const ExperimentConfig c = loadExperiment(write("r.yaml", R"(name: r
+conditions:
+  - label: off
+  - label: on
+    executor: {type: lpc, reobserve: true, reobserve_below: 0.6, reobserve_max: 3}
+)"));
+  ASSERT_EQ(c.conditions.size(), 2u);
+  EXPECT_FALSE(reobserves(c.conditions[0].executor));  // off by default
+  EXPECT_TRUE(reobserves(c.conditions[1].executor));
+  EXPECT_DOUBLE_EQ(c.conditions[1].executor.parameters.number("reobserve_below"), 0.6);
+  EXPECT_EQ(c.conditions[1].executor.parameters.integer("reobserve_max"), 3);
+  expectError("name: r\nexecutor: {type: lpc, reobserve_below: 1.5}\nconditions: [{label: a}]\n",
+              "key 'executor.reobserve_below': must be in [0, 1], got 1.5");
+  expectError("name: r\nexecutor: {type: lpc, reobserve: yes_please}\nconditions: [{label: a}]\n",
+              "key 'executor.reobserve': expected true or false");
+  expectError("name: r\nexecutor: {type: lpc, reobserve_typo: 1}\nconditions: [{label: a}]\n",
+              "key 'executor.reobserve_typo': unknown key");
+  // Another type does not take them.
+  expectError("name: r\nexecutor: {type: open_loop, reobserve: true}\nconditions: [{label: a}]\n",
+              "key 'executor.reobserve': unknown key");
+}
+
+}  // namespace needlebench::experiment
