@@ -127,6 +127,8 @@ struct ExecutorConfig {
   execution::ExecutorParameters parameters;
   bool privileged = false;  // ExecutionContext's privileged calls answer (execution/executor.hpp)
 };
+// Whether the executor re-observes (its `reobserve` key, the LPC executor's, is true).
+bool reobserves(const ExecutorConfig& c);
 
 enum class PerturbationMode { kInjected, kPhysical };
 
