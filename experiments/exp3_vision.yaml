@@ -6,6 +6,11 @@
 # calibration errors; and Gaussian trackers at the error the stereo tracker was measured to
 # make, so that the two kinds of tracker can be compared at equal error.
 # Needs the physics in which the needle's last segment is the blue point the tracker looks for.
+# Then (issue 16) the fused tracker (vision::FusedTracker: the held needle's grasp offset carried
+# by the joint readings, corrected by each stereo look), alone and with LPC's re-observation (a
+# low-confidence look makes the holding arm turn the needle into view, look, and go back), on
+# clean images, the noisy ones, a hand-eye error and the tissue-like scene. The rows keep their
+# indices, so rows 0-6 draw the same trials as before.
 # Schema and defaults: experiments/README.md.
 name: exp3_vision
 title: "Stereo needle tracker in the loop (LPC, 0.2 rad)"
@@ -48,3 +53,18 @@ conditions:
     tracker: {type: gaussian, sigma_depth: 0.00079, sigma_lateral: 0.00013, sigma_rotation: 0.033}
   - label: "gaussian, stereo's p95 error"
     tracker: {type: gaussian, sigma_depth: 0.0016, sigma_lateral: 0.00041, sigma_rotation: 0.091}
+  - label: "fused, clean images"
+    tracker: {type: fused}
+  - label: "fused + re-observation, clean images"
+    tracker: {type: fused}
+    executor: {reobserve: true}
+  - label: "fused + re-observation, noise 10, blur 1.2 px"
+    tracker: {type: fused, image_noise: 10, blur: 1.2}
+    executor: {reobserve: true}
+  - label: "fused + re-observation, hand-eye 0.005 rad / 1 mm"
+    tracker: {type: fused, hand_eye_rotation: 0.005, hand_eye_translation: 0.001}
+    executor: {reobserve: true}
+  - label: "fused + re-observation, tissue scene"
+    tracker: {type: fused}
+    executor: {reobserve: true}
+    scene: {background: tissue}
