@@ -47,6 +47,7 @@ struct BenchOptions {
   int trials = 3;               // per condition: ~1 minute for the smoke experiment on two cores
   int planning_problems = 0;    // > 0: the planning benchmark instead
   TrackerBenchOptions tracker;  // tracker.poses > 0 (--tracker N): the tracker benchmark instead
+  ToolBenchOptions tools;       // tools.poses > 0 (--tools N): tool localization instead
   std::vector<std::string> settings;  // --set SECTION.KEY=VALUE
 };
 
@@ -258,6 +259,13 @@ void benchPlanning(int problems) {
 }
 
 void benchCommand(const BenchOptions& o, const execution::ExecutorRegistry& registry) {
+  if (o.tools.poses > 0) {
+    ToolBenchOptions tools = o.tools;
+    tools.file = o.file;
+    tools.condition = o.tracker.condition;
+    benchTools(tools, registry);
+    return;
+  }
   if (o.tracker.poses > 0) {
     TrackerBenchOptions tracker = o.tracker;
     tracker.file = o.file;
@@ -369,7 +377,17 @@ void addBenchCommand(CLI::App& app, const execution::ExecutorRegistry& registry)
                   "this many random held-needle poses (accuracy against the truth, lost rate, "
                   "cost per observation)");
   cmd->add_option("--condition", o->tracker.condition,
-                  "With --tracker: the tracker settings of this condition of --experiment");
+                  "With --tracker or --tools: the tracker settings of this condition of "
+                  "--experiment");
+  o->tools.poses = 0;
+  cmd->add_option("--tools", o->tools.poses,
+                  "Instead: tool localization on this many random held-needle poses at each "
+                  "calibration level of experiments/physical_snap.yaml (residual tool-tip error "
+                  "against the truth, cost per look)");
+  cmd->add_option("--tools-looks", o->tools.looks, "With --tools: looks per pose, the last counted")
+      ->capture_default_str();
+  cmd->add_option("--tools-dump", o->tools.dump_dir,
+                  "With --tools: write the first looks' frames with the fitted contours here");
   cmd->add_option("--tracker-prior-error", o->tracker.prior_error,
                   "With --tracker: the prior's error, a perturbation about the grasp point (rad)")
       ->capture_default_str();

@@ -159,45 +159,49 @@ void dumpObservation(const std::string& dir, int index, const vision::StereoObse
   render::writePng((std::filesystem::path(dir) / name).string(), sheet);
 }
 
-experiment::TrackerConfig trackerConfigOf(const TrackerBenchOptions& o,
-                                          const execution::ExecutorRegistry& registry) {
+}  // namespace
+
+void makeDumpDirectory(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) {
+    throw util::InputError(dir + ": cannot create directory");
+  }
+}
+
+experiment::TrackerConfig benchTrackerConfig(const std::string& file, std::optional<int> condition,
+                                             const execution::ExecutorRegistry& registry,
+                                             bool images_only) {
   experiment::TrackerConfig config;
   config.type = experiment::TrackerType::kStereo;
-  if (!o.condition) return config;
-  const auto experiments = experiment::loadExperimentList(o.file, registry);
+  if (!condition) return config;
+  const auto experiments = experiment::loadExperimentList(file, registry);
   if (experiments.size() != 1) {
-    throw util::InputError(o.file + ": bench needs a single experiment, not a list file");
+    throw util::InputError(file + ": bench needs a single experiment, not a list file");
   }
   const auto& conditions = experiments.front().conditions;
-  if (*o.condition < 0 || *o.condition >= static_cast<int>(conditions.size())) {
-    throw util::InputError(o.file + ": --condition " + std::to_string(*o.condition) +
+  if (*condition < 0 || *condition >= static_cast<int>(conditions.size())) {
+    throw util::InputError(file + ": --condition " + std::to_string(*condition) +
                            " out of range (the experiment has " +
                            std::to_string(conditions.size()) + " conditions)");
   }
-  config = conditions[static_cast<std::size_t>(*o.condition)].tracker;
-  if (!experiment::looksAtImages(config.type)) {
-    throw util::InputError(o.file + ": condition " + std::to_string(*o.condition) +
+  config = conditions[static_cast<std::size_t>(*condition)].tracker;
+  if (images_only && !experiment::looksAtImages(config.type)) {
+    throw util::InputError(file + ": condition " + std::to_string(*condition) +
                            " has a gaussian tracker; bench --tracker measures the stereo and "
                            "fused ones");
   }
   return config;
 }
 
-}  // namespace
-
 void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistry& registry) {
   if (o.poses < 1) throw util::InputError("--tracker must be >= 1");
   if (!(o.prior_error >= 0.0) || !std::isfinite(o.prior_error)) {
     throw util::InputError("--tracker-prior-error must be >= 0");
   }
-  const experiment::TrackerConfig tracker_config = trackerConfigOf(o, registry);
-  if (!o.dump_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(o.dump_dir, ec);
-    if (ec || !std::filesystem::is_directory(o.dump_dir)) {
-      throw util::InputError(o.dump_dir + ": cannot create directory");
-    }
-  }
+  const experiment::TrackerConfig tracker_config =
+      benchTrackerConfig(o.file, o.condition, registry, true);
+  if (!o.dump_dir.empty()) makeDumpDirectory(o.dump_dir);
   const experiment::ResolvedCondition condition;
   const experiment::ConditionScene setup(condition);
   const planning::PlannerConfig planner = experiment::plannerConfigFor(condition.planner);

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "execution/registry.hpp"
+#include "experiment/config.hpp"
 
 namespace needlebench::cli {
 
@@ -22,5 +23,29 @@ struct TrackerBenchOptions {
 
 // The experiment file is read with `registry`'s executor types.
 void benchTracker(const TrackerBenchOptions& options, const execution::ExecutorRegistry& registry);
+
+// Creates `dir` (and its parents) for a bench's dumps; util::InputError when it cannot.
+void makeDumpDirectory(const std::string& dir);
+
+// The tracker section of condition `condition` of `file` (a single experiment); without a
+// condition the stereo tracker's defaults. `images_only`: a Gaussian tracker is refused.
+experiment::TrackerConfig benchTrackerConfig(const std::string& file, std::optional<int> condition,
+                                             const execution::ExecutorRegistry& registry,
+                                             bool images_only);
+
+// `needlebench bench --tools N`: tool localization (vision/tool_localization.hpp) against the
+// truth at the calibration levels of experiments/physical_snap.yaml (exact, 0.5, 1, 2, 3 mm), N
+// random held-needle poses each: the residual tool-tip error after `looks` looks, against the
+// uncorrected (calibration) error, and the cost per look. The image knobs and hand-eye error
+// from --condition's tracker section when given.
+struct ToolBenchOptions {
+  int poses = 0;
+  std::string file;
+  std::optional<int> condition;
+  int looks = 1;
+  std::string dump_dir;  // when set: the first `dump` looks' frames with the fitted contours
+  int dump = 6;
+};
+void benchTools(const ToolBenchOptions& options, const execution::ExecutorRegistry& registry);
 
 }  // namespace needlebench::cli

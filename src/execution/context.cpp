@@ -7,6 +7,7 @@
 #include "execution/segments.hpp"
 #include "sim/grip.hpp"
 #include "util/error.hpp"
+#include "vision/tool_localization.hpp"
 
 namespace needlebench::execution {
 namespace {
@@ -44,12 +45,35 @@ ExecutionContext::~ExecutionContext() {
 }
 
 geometry::Pose ExecutionContext::believedTip(int arm) const {
-  return wiring_.setup.base[static_cast<std::size_t>(arm)] *
-         wiring_.setup.kinematics.forward(wiring_.world.armJoints(arm));
+  return setup().base[static_cast<std::size_t>(arm)] *
+         setup().kinematics.forward(wiring_.world.armJoints(arm));
+}
+
+void ExecutionContext::localizeTools() {
+  if (wiring_.tools == nullptr) return;
+  wiring_.tools->localize(wiring_.world);
+  if (!corrected_) corrected_ = wiring_.setup;
+  std::string line = "tools:";
+  for (int arm = 0; arm < sim::kArms; ++arm) {
+    const auto a = static_cast<std::size_t>(arm);
+    const geometry::Pose correction = wiring_.tools->worldCorrection(arm);
+    corrected_->base[a] = correction * wiring_.setup.base[a];
+    const vision::ToolEstimate& e = wiring_.tools->estimate(arm);
+    const geometry::Pose nominal =
+        wiring_.setup.base[a] * wiring_.setup.kinematics.forward(wiring_.world.armJoints(arm));
+    const geometry::Pose corrected = correction * nominal;
+    line += " PSM" + std::to_string(arm + 1) +
+            (e.why.empty() ? format(" %.2f mm (%d points, %.2f px)",
+                                    1e3 * (corrected.translation() - nominal.translation()).norm(),
+                                    e.points, e.rms_px)
+                           : " kept (" + e.why + ")");
+  }
+  log(line);
 }
 
 vision::NeedleObservation ExecutionContext::look(int holding_arm, std::optional<int> planned_grasp,
                                                  int* attempts) {
+  localizeTools();
   vision::TrackingHint hint;
   if (holding_arm >= 0) {
     const geometry::Pose believed_tip = believedTip(holding_arm);
@@ -125,7 +149,7 @@ std::string ExecutionContext::trueContacts() const {
 }
 
 double ExecutionContext::time() const { return wiring_.world.time(); }
-const motion::ArmSetup& ExecutionContext::arms() const { return wiring_.setup; }
+const motion::ArmSetup& ExecutionContext::arms() const { return setup(); }
 const grasp::GraspSet& ExecutionContext::grasps() const { return wiring_.grasps; }
 geometry::Pose ExecutionContext::graspTransform(int grasp) const {
   return wiring_.validity.graspTransform(grasp);
@@ -150,7 +174,7 @@ motion::MotionPlan ExecutionContext::planTransfer(int arm, const robot::JointVec
   check.scene.jaw[static_cast<std::size_t>(otherArm(arm))] = jaw_other;
   check.scene.touch[static_cast<std::size_t>(arm)] = motion::NeedleTouch::kHand;
   check.needle_follows_frame = true;
-  return motion::planCartesian(wiring_.setup, arm, q_start, from, to, tip_T_needle, check);
+  return motion::planCartesian(setup(), arm, q_start, from, to, tip_T_needle, check);
 }
 
 motion::HandoffPlan ExecutionContext::planHandoff(int receiving,
@@ -158,14 +182,14 @@ motion::HandoffPlan ExecutionContext::planHandoff(int receiving,
                                                   const robot::JointVector& q_giving,
                                                   const geometry::Pose& needle,
                                                   const geometry::Pose& needle_T_tip) {
-  return motion::planHandoff(wiring_.setup, receiving, q_receiving, q_giving, needle, needle_T_tip,
+  return motion::planHandoff(setup(), receiving, q_receiving, q_giving, needle, needle_T_tip,
                              &wiring_.validity.checker());
 }
 
 motion::HandoffPlan ExecutionContext::planRelease(int giving, const robot::JointVector& q_giving,
                                                   const robot::JointVector& q_other,
                                                   const geometry::Pose& needle) {
-  return motion::planRelease(wiring_.setup, giving, q_giving, q_other, needle,
+  return motion::planRelease(setup(), giving, q_giving, q_other, needle,
                              &wiring_.validity.checker());
 }
 
@@ -196,7 +220,7 @@ motion::MotionPlan ExecutionContext::planJointMove(int arm, const robot::JointVe
   motion::CheckContext check;
   check.checker = &wiring_.validity.checker();
   check.scene = scene;
-  return motion::planJointMove(wiring_.setup, arm, q_from, q_to, check);
+  return motion::planJointMove(setup(), arm, q_from, q_to, check);
 }
 
 void ExecutionContext::holdWith(int arm) { wiring_.watch.arm(wiring_.world, arm); }
@@ -298,8 +322,8 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
   }
   motion::HandoffResult r;
   try {
-    motion::runHandoff(wiring_.world, wiring_.setup, plan, receiving, wiring_.grasps,
-                       wiring_.closure, hooks, r);
+    motion::runHandoff(wiring_.world, setup(), plan, receiving, wiring_.grasps, wiring_.closure,
+                       hooks, r);
   } catch (const util::SimulationError&) {
     // The release is recorded whatever ended it: here the trial ends E.
     if (r.giver_opened) {

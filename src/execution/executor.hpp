@@ -37,6 +37,10 @@
 #include "util/seed.hpp"
 #include "vision/tracker.hpp"
 
+namespace needlebench::vision {
+class ToolLocalizer;  // vision/tool_localization.hpp
+}  // namespace needlebench::vision
+
 namespace needlebench::execution {
 
 // The tolerances and step sizes every built-in executor reads (YAML `executor:` keys of the
@@ -243,6 +247,10 @@ struct ExecutionWiring {
   // The condition asked for the truth by name (`executor: {privileged: true}`): the context's
   // privileged calls answer instead of throwing PrivilegedAccess.
   bool privileged = false;
+  // Tool localization (`tracker: {tools: true}`), or none: at every look both tools are
+  // localized in the images, and the context's tool tips and motions go through the corrected
+  // kinematics (each arm's base composed with its lumped correction) instead of the nominal.
+  vision::ToolLocalizer* tools = nullptr;
 };
 
 // How a handoff treats the giving arm's way back to park once it has let go.
@@ -398,8 +406,14 @@ class ExecutionContext {
 
  private:
   void requirePrivilege(const char* call) const;
-  // `arm`'s tool tip as the robot believes it: joint readings through the nominal kinematics.
+  // `arm`'s tool tip as the robot believes it: joint readings through the nominal kinematics
+  // (with tool localization: through the corrected ones, setup()).
   geometry::Pose believedTip(int arm) const;
+  // The arms the context plans and moves with: the wiring's nominal setup, or with tool
+  // localization its bases corrected at the last look.
+  const motion::ArmSetup& setup() const { return corrected_ ? *corrected_ : wiring_.setup; }
+  // With tool localization: localizes both tools in the images now and corrects setup().
+  void localizeTools();
   // One observation through the tracker with its retries (TrackingLost when all were lost).
   vision::NeedleObservation look(int holding_arm, std::optional<int> planned_grasp, int* attempts);
   // After a slip or drop: the recorded status, the event's detail in result.detail.
@@ -416,7 +430,8 @@ class ExecutionContext {
   std::optional<PhysicsEvent> stop_;    // I or D: the trial has ended
   std::optional<PhysicsEvent> missed_;  // M: the last closure missed, none held since
   std::vector<ReleaseRecord> releases_;
-  int closures_ = 0;  // handoffs that reached their closure
+  int closures_ = 0;                           // handoffs that reached their closure
+  std::optional<motion::ArmSetup> corrected_;  // tool localization's corrected arms
 };
 
 // Carries out a plan through the context, from the plan's start state (the needle held by

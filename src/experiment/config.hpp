@@ -3,9 +3,9 @@
 //
 // The keys of an experiment file, with their types, units, defaults and ranges, are described
 // once, in the schema (experiment/schema.hpp, the table in schema_table.cpp);
-// experiments/README.md shows it (`needlebench schema --markdown`). Units in the file are those named by the key
-// (deg, mm) or SI; the loader converts to SI (rad, m) and the structs below hold SI values only.
-// Their fields' initialisers are the defaults of the keys.
+// experiments/README.md shows it (`needlebench schema --markdown`). Units in the file are those
+// named by the key (deg, mm) or SI; the loader converts to SI (rad, m) and the structs below hold
+// SI values only. Their fields' initialisers are the defaults of the keys.
 //
 // The loader, by job: the strict YAML reader (yaml_reader.hpp), the condition sections and
 // their cross-key checks (schema.hpp), the document around them (config.cpp, document.hpp),
@@ -175,6 +175,9 @@ struct TrackerConfig {
   double process_sigma_position = 0.0003;  // m
   double process_sigma_rotation = 0.02;    // rad
   double handoff_sigma_rotation = 0.2;     // rad
+  // Any type: localize both tools in the rendered endoscope images at every look and let the
+  // executor move them through the corrected kinematics (vision/tool_localization.hpp).
+  bool tools = false;
 };
 
 struct ToleranceConfig {

@@ -380,6 +380,11 @@ SectionSpec trackerSection() {
   k.number("handoff_sigma_rotation", &T::handoff_sigma_rotation, "rad", Range::closed(0, 1.5),
            "added at a handoff (the snap and the perturbation at the release)")
       .only(fused);
+  k.flag("tools", &T::tools,
+         "tool localization: at every look, both instruments are fitted in the rendered "
+         "endoscope images (with the stereo keys' image noise, blur and hand-eye error) as one "
+         "lumped correction per arm, and the executor's tool poses and motions go through the "
+         "corrected kinematics (`src/vision/tool_localization.hpp`)");
   return sectionOf(
       "tracker",
       "how the executor sees the needle; a key of another type than an explicit `type` in "

@@ -36,6 +36,33 @@ vision::FusedTrackerSettings fusedTrackerSettingsFor(const TrackerConfig& config
 
 bool looksAtImages(TrackerType type) { return type != TrackerType::kGaussian; }
 
+vision::ToolLocalizationSettings toolLocalizationSettingsFor(const TrackerConfig& config) {
+  vision::ToolLocalizationSettings s;
+  if (!looksAtImages(config.type)) return s;
+  const vision::StereoTrackerSettings stereo = stereoTrackerSettingsFor(config);
+  s.width = stereo.width;
+  s.height = stereo.height;
+  s.multisamples = stereo.multisamples;
+  s.shadows = stereo.shadows;
+  s.effects = stereo.effects;
+  return s;
+}
+
+std::unique_ptr<vision::ToolLocalizer> makeToolLocalizer(const TrackerConfig& config,
+                                                         const vision::NeedleTracker& tracker,
+                                                         util::Rng& rng,
+                                                         std::shared_ptr<render::RenderRig> rig) {
+  if (!config.tools) return nullptr;
+  geometry::Pose hand_eye = geometry::Pose::Identity();
+  if (const auto* fused = dynamic_cast<const vision::FusedTracker*>(&tracker)) {
+    hand_eye = fused->stereo().handEyeError();
+  } else if (const auto* stereo = dynamic_cast<const vision::StereoTracker*>(&tracker)) {
+    hand_eye = stereo->handEyeError();
+  }
+  return std::make_unique<vision::ToolLocalizer>(toolLocalizationSettingsFor(config), hand_eye, rng,
+                                                 std::move(rig));
+}
+
 std::unique_ptr<vision::NeedleTracker> makeTracker(const TrackerConfig& config,
                                                    const sim::SceneSpec& scene, util::Rng& rng,
                                                    std::shared_ptr<render::RenderRig> rig) {

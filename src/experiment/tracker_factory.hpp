@@ -11,6 +11,7 @@
 #include "util/seed.hpp"
 #include "vision/fused_tracker.hpp"
 #include "vision/stereo_tracker.hpp"
+#include "vision/tool_localization.hpp"
 #include "vision/tracker.hpp"
 
 namespace needlebench::experiment {
@@ -30,6 +31,18 @@ vision::FusedTrackerSettings fusedTrackerSettingsFor(const TrackerConfig& config
 
 // Whether the tracker renders and looks at images (stereo, fused): it needs a RenderRig.
 bool looksAtImages(TrackerType type);
+
+// Tool localization (`tracker.tools`): the needle tracker's resolution and image knobs (stereo,
+// fused; the Gaussian tracker's condition has none: clean images), the rest at their defaults.
+vision::ToolLocalizationSettings toolLocalizationSettingsFor(const TrackerConfig& config);
+// The condition's tool localizer, or null without `tracker.tools`. It sees the tools through
+// the same hand-eye error as `tracker` sees the needle (an image tracker's; the Gaussian
+// tracker reports the needle without one) and renders through `rig`. Keeps a reference to
+// `rng` (the trial's `tools` stream), which must outlive it.
+std::unique_ptr<vision::ToolLocalizer> makeToolLocalizer(const TrackerConfig& config,
+                                                         const vision::NeedleTracker& tracker,
+                                                         util::Rng& rng,
+                                                         std::shared_ptr<render::RenderRig> rig);
 
 // Lost-track handling: `retries` re-observations, `retry_wait` seconds apart (in steps of
 // `timestep`). The Gaussian tracker is never lost, so for it this never waits.

@@ -271,6 +271,7 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
       perturbation_rng_(util::makeStream(seed, "perturbation")),
       tracker_rng_(util::makeStream(seed, "tracker")),
       calibration_rng_(util::makeStream(seed, "calibration")),
+      tools_rng_(util::makeStream(seed, "tools")),
       executor_seed_(util::makeStream(seed, "executor")()),
       planner_(plannerConfigFor(c.planner)),
       closure_(closureSettingsFor(c.grasp)) {
@@ -343,10 +344,11 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
                                                  ? execution::PerturbationMode::kPhysical
                                                  : execution::PerturbationMode::kInjected;
     injector_ = std::make_unique<execution::PerturbationInjector>(pert, mode, perturbation_rng_);
-    if (looksAtImages(c.tracker.type) && !render_rig) {
+    if ((looksAtImages(c.tracker.type) || c.tracker.tools) && !render_rig) {
       render_rig = std::make_shared<render::RenderRig>();
     }
     tracker_ = makeTracker(c.tracker, s.scene->spec(), tracker_rng_, render_rig);
+    tools_ = makeToolLocalizer(c.tracker, *tracker_, tools_rng_, render_rig);
     // The runner's audit of the tracker against the truth, along the true endoscope's axis.
     audited_ = std::make_unique<AuditedTracker>(
         *tracker_, -sim::endoscopeCameraPose(s.scene->spec(), 0).linear().col(2));
@@ -359,6 +361,7 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
                                       &planner_rng_, {},        {},         {}};
     wiring.tracking_retry = retryPolicyFor(c.tracker, world.timestep());
     wiring.privileged = c.executor.privileged;
+    wiring.tools = tools_.get();
     if (observer) {
       wiring.on_segment = observer->on_segment;
       wiring.on_observation = observer->on_observation;

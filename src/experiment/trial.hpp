@@ -144,6 +144,7 @@ class TrialSession {
   TrialRecord base_;  // what the set-up measured (condition, seed, planning time, ...)
   std::optional<TrialRecord> ended_;  // set when the set-up ended the trial
   util::Rng problem_rng_, planner_rng_, perturbation_rng_, tracker_rng_, calibration_rng_;
+  util::Rng tools_rng_;  // tool localization's image noise (tracker.tools)
   std::uint64_t executor_seed_ = 0;
   planning::PlannerConfig planner_;
   planning::PlanResult plan_;
@@ -152,7 +153,8 @@ class TrialSession {
   execution::EventLog log_;
   std::unique_ptr<execution::PerturbationInjector> injector_;
   std::unique_ptr<vision::NeedleTracker> tracker_;
-  std::unique_ptr<AuditedTracker> audited_;  // tracker_ as the executor sees it, audited
+  std::unique_ptr<AuditedTracker> audited_;       // tracker_ as the executor sees it, audited
+  std::unique_ptr<vision::ToolLocalizer> tools_;  // tracker.tools: tool localization, or null
   std::unique_ptr<execution::HoldWatch> watch_;
   std::unique_ptr<execution::ExecutionContext> context_;
 };

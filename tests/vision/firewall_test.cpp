@@ -1,7 +1,8 @@
 // The vision module's truth firewall: its trackers learn the world through rendered images and
 // joint readings only. The World's truth accessors (the needle's and the arms' true poses, the
 // calibration error) appear in no file of src/vision but the Gaussian tracker's (the truth plus
-// noise, by definition), and the raw physics state is handed to the renderer alone.
+// noise, by definition), and the raw physics state is handed to the renderer alone (by the
+// stereo tracker and tool localization, which then look at the images).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -36,8 +37,10 @@ TEST(VisionFirewall, NoTrackerButTheGaussianReadsTheTruth) {
       const std::size_t allowed = name == "tracker.cpp" && call == "needlePose(" ? 1 : 0;
       EXPECT_EQ(count(text, call), allowed) << name << " calls " << call;
     }
-    // The physics state goes to the renderer (which draws the image) and nowhere else.
-    EXPECT_EQ(count(text, "world.data()"), name == "stereo_tracker.cpp" ? 1U : 0U) << name;
+    // The physics state goes to the renderer (which draws the image) and nowhere else: the
+    // needle tracker's and tool localization's.
+    const bool renders = name == "stereo_tracker.cpp" || name == "tool_localization.cpp";
+    EXPECT_EQ(count(text, "world.data()"), renders ? 1U : 0U) << name;
     EXPECT_EQ(count(text, "->qpos") + count(text, "->xpos") + count(text, "->xquat"),
               name == "instrument_mask.cpp" ? 2U : 0U)
         << name << " reads or writes the physics state";
