@@ -63,7 +63,7 @@ void ExecutionContext::localizeTools() {
         wiring_.setup.base[a] * wiring_.setup.kinematics.forward(wiring_.world.armJoints(arm));
     const geometry::Pose corrected = correction * nominal;
     line += " PSM" + std::to_string(arm + 1) +
-            (e.why.empty() ? format(" %.2f mm (%d points, %.2f px)",
+            (e.why.empty() ? format(" %.2f mm (%.0f points, %.2f px)",
                                     1e3 * (corrected.translation() - nominal.translation()).norm(),
                                     e.points, e.rms_px)
                            : " kept (" + e.why + ")");

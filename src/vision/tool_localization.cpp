@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -523,6 +524,7 @@ void ToolLocalizer::localizeFrames(const std::array<cv::Mat, 2>& rgb,
     detail_.frames[v] = rgb[v];
     detail_.masks[v] = segmentInstruments(rgb[v], settings_.max_chroma, settings_.open_px);
     fields[v] = signedDistance(detail_.masks[v]);
+    fields[v].sdf += settings_.boundary_bias_px;
   }
 
   // An arm's model with its wrist pitch and yaw readings off by `dq` (the other arm as read).
@@ -666,9 +668,10 @@ void ToolLocalizer::localizeFrames(const std::array<cv::Mat, 2>& rgb,
                  .eigenvalues()
                  .maxCoeff()));
     if (used < settings_.min_points || e.sigma_tip > settings_.max_sigma_tip) {
-      e.why = "PSM" + std::to_string(arm + 1) + ": " + std::to_string(used) +
-              " contour points on the instrument boundary, tip sigma " +
-              std::to_string(1e3 * e.sigma_tip) + " mm";
+      char why[120];
+      std::snprintf(why, sizeof(why), "%d contour points on the boundary, tip sigma %.2f mm", used,
+                    1e3 * e.sigma_tip);
+      e.why = why;
       continue;
     }
     e.why.clear();

@@ -76,6 +76,12 @@ struct ToolLocalizationSettings {
   // take the jaw blades (0.8 mm thick) with it and bias the fit (measured).
   double max_chroma = 0.2;
   int open_px = 3;
+  // The segmented silhouettes come out this much (px) wider than the geoms' projections: added
+  // to the signed distance. Calibrated with needlebench bench --tools 8 (0 / 0.1 / 0.15 / 0.2 /
+  // 0.3 px: median residual at 3 mm of calibration error 0.98 / 0.53 / 0.59 / 0.51 / 0.47 mm, at
+  // 0.5 mm 0.46 / 0.31 / 0.19 / 0.17 / 0.46 mm, exact 0.20 / 0.14 / 0.22 / 0.35 / 0.81 mm); the
+  // silhouettes' size is the depth cue, so a tenth of a pixel matters.
+  double boundary_bias_px = 0.1;
   double pixel_sigma = 1.0;  // px, of a contour point's distance to the boundary
   double huber_px = 1.5;     // robust cost: quadratic below, linear above ...
   double truncate_px = 8.0;  // ... constant beyond (an occluded or unmatched contour point)

@@ -58,6 +58,11 @@ add_test(NAME it_stereo_jobs
 add_test(NAME it_fused_jobs
          COMMAND ${NB_BASH} ${NB_IT_DIR}/stereo_jobs.sh ${CMAKE_BINARY_DIR}/it_fused_jobs ${NB_EXE}
                  ${CMAKE_SOURCE_DIR} tiny_fused)
+# A grid cell with tool localization (tracker.tools): the same trials at --jobs 1 and 2, and
+# the tools localized in them (their "tools:" events).
+add_test(NAME it_tools_jobs
+         COMMAND ${NB_BASH} ${NB_IT_DIR}/stereo_jobs.sh ${CMAKE_BINARY_DIR}/it_tools_jobs ${NB_EXE}
+                 ${CMAKE_SOURCE_DIR} tiny_tools)
 
 # (d) Sharding (tests/integration/sharding.sh): the smoke experiment unsharded (shared with
 # test_regression), in 4 shards through scripts/parallel (GNU parallel) and merged, compared

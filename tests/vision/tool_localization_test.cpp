@@ -104,8 +104,8 @@ sim::ArmError injected() {
 }
 
 // The lumped correction at the tool tip, against the truth: across the camera's axis the images
-// pin the tool down (measured 0.05-0.25 mm in bench --tools), along it only the silhouettes' size
-// and the 5 mm baseline do (0.3-1 mm). Bounds: 0.3 mm across, and in all as the test says.
+// pin the tool down (medians 0.04-0.15 mm in bench --tools), along it only the silhouettes' size
+// and the 5 mm baseline do (0.1-0.5 mm). Bounds: 0.15 mm across, and in all as the test says.
 void expectLocalized(const ToolScene& s, const ToolLocalizer& localizer, double bound,
                      const char* what) {
   for (int arm = 0; arm < sim::kArms; ++arm) {
@@ -124,7 +124,7 @@ void expectLocalized(const ToolScene& s, const ToolLocalizer& localizer, double 
         what, arm + 1, 1e3 * s.uncorrected(arm), 1e3 * s.residual(localizer, arm), 1e3 * e[0],
         1e3 * e[1], e[2], localizer.estimate(arm).points, localizer.estimate(arm).rms_px);
     EXPECT_LT(s.residual(localizer, arm), bound);
-    EXPECT_LT(e[1], 0.0003);
+    EXPECT_LT(e[1], 0.00015);
   }
 }
 
@@ -136,14 +136,14 @@ TEST(ToolLocalization, RecoversAnInjectedErrorAtTheToolTip) {
   dump(localizer, "injected");
   // 3.6 mm of error at the tip (base 2.2 mm and 0.012 rad, joint offsets of 2-3 mm's level).
   EXPECT_GT(s.uncorrected(s.state.arm), 0.003);
-  // Measured 0.32 mm (0.31 of it in depth).
-  expectLocalized(s, localizer, 0.0007, "injected");
+  // Measured 0.18 mm (0.17 of it in depth).
+  expectLocalized(s, localizer, 0.0005, "injected");
   // Two more looks at the same images start from the estimate (the filter) and stay on it.
   const Pose first = localizer.worldCorrection(s.state.arm);
   localizer.localize(s.bench.world);
   localizer.localize(s.bench.world);
   EXPECT_LT(geometry::poseError(first, localizer.worldCorrection(s.state.arm)).position, 0.0005);
-  expectLocalized(s, localizer, 0.0007, "injected, third look");
+  expectLocalized(s, localizer, 0.0005, "injected, third look");
 }
 
 TEST(ToolLocalization, NoErrorStaysNearZero) {
@@ -152,8 +152,8 @@ TEST(ToolLocalization, NoErrorStaysNearZero) {
   ToolLocalizer localizer(ToolLocalizationSettings{}, Pose::Identity(), rng);
   localizer.localize(s.bench.world);
   dump(localizer, "exact");
-  // Measured 0.44 mm, nearly all in depth (0.12 mm across).
-  expectLocalized(s, localizer, 0.0006, "exact");
+  // Measured 0.05 mm.
+  expectLocalized(s, localizer, 0.00025, "exact");
 }
 
 // It learns the arms from the images alone: the frames of the erroneous world, with every other
@@ -198,7 +198,7 @@ TEST(ToolLocalization, SeesTheTrueArmsOnlyThroughTheImages) {
   const Pose believed = exact.setup.base[static_cast<std::size_t>(arm)] *
                         exact.setup.kinematics.forward(exact.world.armJoints(arm));
   EXPECT_LT(((own.worldCorrection(arm) * believed).translation() - believed.translation()).norm(),
-            0.0006);
+            0.00025);
   EXPECT_GT(((seen.worldCorrection(arm) * believed).translation() - believed.translation()).norm(),
             0.002);
 }
