@@ -152,6 +152,7 @@ class ToolLocalizer {
   geometry::Pose worldCorrection(int arm) const;
   const ToolLookDetail& lastDetail() const { return detail_; }
   const ToolLocalizationSettings& settings() const { return settings_; }
+  const geometry::Pose& handEyeError() const { return hand_eye_error_; }
 
  private:
   ToolLocalizationSettings settings_;

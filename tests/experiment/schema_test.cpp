@@ -163,7 +163,7 @@ TEST(Schema, SectionKeysComeFromTheTable) {
                                 "motion", "calibration", "perturbation", "tracker", "tolerance"}));
   const auto tracker = sectionKeys("tracker", builtins());
   EXPECT_EQ(tracker.front(), "type");
-  EXPECT_EQ(tracker.size(), 23u);
+  EXPECT_EQ(tracker.size(), 24u);  // with `tools` (tool localization)
   const auto executor = sectionKeys("executor", builtins());
   EXPECT_EQ(executor[0], "type");
   EXPECT_EQ(executor[1], "privileged");

@@ -80,5 +80,33 @@ TEST(TrackerFactory, MapsAndMakesTheFusedTracker) {
   ASSERT_NE(dynamic_cast<vision::FusedTracker*>(fused.get()), nullptr);
 }
 
+// Tool localization: none unless asked for; the image knobs of an image tracker, none of the
+// Gaussian one's; the needle tracker's hand-eye error; and no draw from the generator at
+// construction (the trial's `tools` stream is drawn only by noisy looks).
+TEST(TrackerFactory, MakesTheToolLocalizerOnlyWhenAskedWithTheTrackersHandEye) {
+  TrackerConfig c;
+  c.type = TrackerType::kStereo;
+  c.image_noise = 6.0;
+  c.hand_eye_rotation = 0.005;
+  c.hand_eye_translation = 0.001;
+  util::Rng tracker_rng(3), tools_rng(4);
+  const auto tracker = makeTracker(c, sim::SceneSpec{}, tracker_rng);
+  EXPECT_EQ(makeToolLocalizer(c, *tracker, tools_rng, nullptr), nullptr);
+  c.tools = true;
+  const auto tools = makeToolLocalizer(c, *tracker, tools_rng, nullptr);
+  ASSERT_NE(tools, nullptr);
+  EXPECT_DOUBLE_EQ(tools->settings().effects.noise_sigma, 6.0);
+  EXPECT_EQ(tools_rng(), util::Rng(4)());
+  const auto& stereo = dynamic_cast<const vision::StereoTracker&>(*tracker);
+  EXPECT_FALSE(stereo.handEyeError().isApprox(geometry::Pose::Identity()));
+  EXPECT_TRUE(tools->handEyeError().isApprox(stereo.handEyeError()));
+  c.type = TrackerType::kGaussian;
+  EXPECT_DOUBLE_EQ(toolLocalizationSettingsFor(c).effects.noise_sigma, 0.0);
+  const auto gaussian = makeTracker(c, sim::SceneSpec{}, tracker_rng);
+  EXPECT_TRUE(makeToolLocalizer(c, *gaussian, tools_rng, nullptr)
+                  ->handEyeError()
+                  .isApprox(geometry::Pose::Identity()));
+}
+
 }  // namespace
 }  // namespace needlebench::experiment
