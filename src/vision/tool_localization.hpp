@@ -21,11 +21,14 @@
 // the rigid correction the fit has the wrist pitch and yaw offsets (a rigid transform cannot bend
 // the wrist); they are folded into the tool frame's lumped correction at the look's joints.
 //
-// Accuracy (needlebench bench --tools, clean 640x480 images): 0.05-0.25 mm across the camera's
-// axis, but 0.3-1 mm along it: depth comes from the silhouettes' size (the 8 mm shaft is ~50 px
-// wide at 13 cm, 0.35 px per mm) and the 5 mm stereo baseline (0.2 px per mm), so a tenth of a
-// pixel of bias in the segmented boundary is a millimetre. Between looks the correction is
-// filtered: the last one is the next look's start and prior mean, with `process_sigma_*` of drift.
+// Accuracy (needlebench bench --tools 30, clean 640x480 images): median residual tool-tip error
+// 0.13 / 0.32 / 0.46 / 0.53 / 0.78 mm at 0 / 0.5 / 1 / 2 / 3 mm of calibration error (p95 up to
+// 2.5 mm at 2-3 mm: a fit caught in a wrong minimum); 0.05-0.15 mm of it across the camera's axis,
+// the rest along it: depth comes from the silhouettes' size (the 8 mm shaft is ~50 px wide at
+// 13 cm, 0.35 px per mm) and the 5 mm stereo baseline (0.2 px per mm), so a tenth of a pixel of
+// bias in the segmented boundary is a millimetre. With image noise 10 and blur 1.2 px the depth
+// error grows to 1.3-2.6 mm (the chroma threshold sits off the blurred edge's middle; across the
+// axis 0.2-0.6 mm).
 //
 // It learns the arms only from the rendered images and the joint and jaw readings (the nominal
 // model posed at them, vision/instrument_mask.hpp); localizeFrames() takes nothing of the world.
