@@ -160,31 +160,47 @@ void dumpObservation(const std::string& dir, int index, const vision::StereoObse
   render::writePng((std::filesystem::path(dir) / name).string(), sheet);
 }
 
-// The condition whose tracker and scene the bench measures, with the --set settings applied.
-experiment::ResolvedCondition benchConditionOf(const TrackerBenchOptions& o,
-                                               const execution::ExecutorRegistry& registry) {
+}  // namespace
+
+void makeDumpDirectory(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) {
+    throw util::InputError(dir + ": cannot create directory");
+  }
+}
+
+namespace {
+
+// The condition whose tracker and scene a bench measures, with the --set settings applied: of
+// `file` when `condition` is given, else the default condition with a stereo tracker.
+experiment::ResolvedCondition benchConditionOf(const std::string& file,
+                                               std::optional<int> condition,
+                                               const std::vector<std::string>& settings,
+                                               const execution::ExecutorRegistry& registry,
+                                               bool images_only) {
   experiment::ExperimentConfig config;
   int index = 0;
-  if (o.condition) {
-    const auto experiments = experiment::loadExperimentList(o.file, registry);
+  if (condition) {
+    const auto experiments = experiment::loadExperimentList(file, registry);
     if (experiments.size() != 1) {
-      throw util::InputError(o.file + ": bench needs a single experiment, not a list file");
+      throw util::InputError(file + ": bench needs a single experiment, not a list file");
     }
     config = experiments.front();
-    if (*o.condition < 0 || *o.condition >= static_cast<int>(config.conditions.size())) {
-      throw util::InputError(o.file + ": --condition " + std::to_string(*o.condition) +
+    if (*condition < 0 || *condition >= static_cast<int>(config.conditions.size())) {
+      throw util::InputError(file + ": --condition " + std::to_string(*condition) +
                              " out of range (the experiment has " +
                              std::to_string(config.conditions.size()) + " conditions)");
     }
-    index = *o.condition;
+    index = *condition;
   } else {
     config.conditions.resize(1);
     config.conditions.front().tracker.type = experiment::TrackerType::kStereo;
   }
-  for (const auto& s : o.settings) experiment::applySetting(config, s, registry);
+  for (const auto& s : settings) experiment::applySetting(config, s, registry);
   const experiment::ResolvedCondition& c = config.conditions[static_cast<std::size_t>(index)];
-  if (!experiment::looksAtImages(c.tracker.type)) {
-    throw util::InputError(o.file + ": condition " + std::to_string(index) +
+  if (images_only && !experiment::looksAtImages(c.tracker.type)) {
+    throw util::InputError(file + ": condition " + std::to_string(index) +
                            " has a gaussian tracker; bench --tracker measures the stereo and "
                            "fused ones");
   }
@@ -193,20 +209,21 @@ experiment::ResolvedCondition benchConditionOf(const TrackerBenchOptions& o,
 
 }  // namespace
 
+experiment::TrackerConfig benchTrackerConfig(const std::string& file, std::optional<int> condition,
+                                             const execution::ExecutorRegistry& registry,
+                                             bool images_only) {
+  return benchConditionOf(file, condition, {}, registry, images_only).tracker;
+}
+
 void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistry& registry) {
   if (o.poses < 1) throw util::InputError("--tracker must be >= 1");
   if (!(o.prior_error >= 0.0) || !std::isfinite(o.prior_error)) {
     throw util::InputError("--tracker-prior-error must be >= 0");
   }
-  const experiment::ResolvedCondition chosen = benchConditionOf(o, registry);
+  const experiment::ResolvedCondition chosen =
+      benchConditionOf(o.file, o.condition, o.settings, registry, true);
   const experiment::TrackerConfig& tracker_config = chosen.tracker;
-  if (!o.dump_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(o.dump_dir, ec);
-    if (ec || !std::filesystem::is_directory(o.dump_dir)) {
-      throw util::InputError(o.dump_dir + ": cannot create directory");
-    }
-  }
+  if (!o.dump_dir.empty()) makeDumpDirectory(o.dump_dir);
   // The default condition's scene, needle and planner, seen as the chosen condition's scene.
   experiment::ResolvedCondition condition;
   condition.scene = chosen.scene;

@@ -178,6 +178,9 @@ struct TrackerConfig {
   double process_sigma_position = 0.0003;  // m
   double process_sigma_rotation = 0.02;    // rad
   double handoff_sigma_rotation = 0.2;     // rad
+  // Any type: localize both tools in the rendered endoscope images at every look and let the
+  // executor move them through the corrected kinematics (vision/tool_localization.hpp).
+  bool tools = false;
 };
 
 // What the endoscope looks at (sim::Background): visual only, so the physics and its
