@@ -50,7 +50,8 @@ def test_bad_input_raises_with_file_line_column_and_key(write, tmp_path):
     assert error_of(p) == p + (":4:27: key 'conditions[0].executor.bogus': unknown key (expected "
                                "one of: type, privileged, epsilon_position, epsilon_rotation, "
                                "same_rs_rotation, same_rs_insertion, step_length, step_rotation, "
-                               "max_iterations)")
+                               "max_iterations, reobserve, reobserve_below, reobserve_max, "
+                               "reobserve_angle, reobserve_shift, reobserve_min_gain, reobserve_back)")
     (tmp_path / "ex.py").write_text("class Other:\n    def run(self, plan, ctx):\n        pass\n")
     (tmp_path / "broken.py").write_text("import nonexistent_module_xyz\n")
     for section, expected in BAD_EXECUTORS:
