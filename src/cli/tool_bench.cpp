@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cli/tracker_bench.hpp"
+#include "experiment/tracker_audit.hpp"
 #include "experiment/tracker_factory.hpp"
 #include "experiment/trial.hpp"
 #include "motion/handoff.hpp"
@@ -159,25 +160,13 @@ void benchTools(const ToolBenchOptions& o, const execution::ExecutorRegistry& re
         s.cpu_s = util::threadCpuSeconds() - cpu0;
       }
       s.render_s = localizer->lastDetail().render_s;
-      const Pose believed = setup.arms.base[static_cast<std::size_t>(arm)] *
-                            setup.arms.kinematics.forward(world.armJoints(arm));
-      const Pose truth = world.toolTipPose(arm);
-      // The believed camera: the tracker's hand-eye error (none with clean Gaussian truth).
-      Pose hand_eye = Pose::Identity();
-      if (const auto* stereo = dynamic_cast<const vision::StereoTracker*>(tracker.get())) {
-        hand_eye = stereo->handEyeError();
-      } else if (const auto* fused = dynamic_cast<const vision::FusedTracker*>(tracker.get())) {
-        hand_eye = fused->stereo().handEyeError();
-      }
-      const Pose world_T_left = world_T_true_left * hand_eye;
-      const Pose seen = world_T_left.inverse() * localizer->worldCorrection(arm) * believed;
-      const Pose true_seen = world_T_true_left.inverse() * truth;
-      const Vec3 error = seen.translation() - true_seen.translation();
-      s.uncorrected = (believed.translation() - truth.translation()).norm();
-      s.residual = error.norm();
-      s.depth = std::abs(error.z());
-      s.lateral = error.head<2>().norm();
-      s.rotation = geometry::poseError(seen, true_seen).rotation;
+      const experiment::ToolTipResidual residual =
+          experiment::toolTipResidual(*localizer, world, setup.arms, arm, world_T_true_left);
+      s.uncorrected = residual.uncorrected;
+      s.residual = residual.error.norm();
+      s.depth = std::abs(residual.error.z());
+      s.lateral = residual.error.head<2>().norm();
+      s.rotation = residual.rotation;
       s.localized = localizer->estimate(arm).localized;
       if (!o.dump_dir.empty() && dumped < o.dump) {
         dumpLook(o.dump_dir, dumped++, localizer->lastDetail());

@@ -52,6 +52,7 @@ geometry::Pose ExecutionContext::believedTip(int arm) const {
 void ExecutionContext::localizeTools() {
   if (wiring_.tools == nullptr) return;
   wiring_.tools->localize(wiring_.world);
+  if (wiring_.on_tool_look) wiring_.on_tool_look();
   if (!corrected_) corrected_ = wiring_.setup;
   std::string line = "tools:";
   for (int arm = 0; arm < sim::kArms; ++arm) {
@@ -417,6 +418,19 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
     // The receiving grasp is watched from here on: the release and the injection are not slip.
     wiring_.watch.arm(w, receiving);
   };
+  if (wiring_.tools != nullptr) {
+    hooks.at_pregrasp = [&](sim::World&, motion::HandoffPlan& p) {
+      // The receiving jaws wait beside the needle, in view: localized there, they approach through
+      // the correction measured where the grasp is (the joint offsets make the lumped correction
+      // depend on the configuration; the arm may also have been out of view at the last look).
+      localizeTools();
+      std::string why;
+      if (!motion::replanApproach(setup(), receiving, joints(receiving), joints(giving),
+                                  &wiring_.validity.checker(), p, &why)) {
+        log("approach kept as planned: " + why);
+      }
+    };
+  }
   if (retreat == RetreatPolicy::kCheckObservedNeedle) {
     hooks.before_park = [&](sim::World&, motion::HandoffPlan& p) { recheckPark(*this, giving, p); };
   }

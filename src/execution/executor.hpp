@@ -252,6 +252,9 @@ struct ExecutionWiring {
   // localized in the images, and the context's tool tips and motions go through the corrected
   // kinematics (each arm's base composed with its lumped correction) instead of the nominal.
   vision::ToolLocalizer* tools = nullptr;
+  // Told after every tool localization look (the runner's audit of the corrected tools against
+  // the truth).
+  std::function<void()> on_tool_look = nullptr;
 };
 
 // How a handoff treats the giving arm's way back to park once it has let go.
@@ -430,6 +433,8 @@ class ExecutionContext {
   // localization its bases corrected at the last look.
   const motion::ArmSetup& setup() const { return corrected_ ? *corrected_ : wiring_.setup; }
   // With tool localization: localizes both tools in the images now and corrects setup().
+  // Looks happen at every needle look and, in a handoff, at the pre-grasp (runHandoff), where the
+  // receiving instrument is in view next to the needle and its approach is planned again.
   void localizeTools();
   // One observation through the tracker with its re-observations and retries (TrackingLost when
   // all were lost).

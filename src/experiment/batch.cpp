@@ -177,6 +177,10 @@ std::string trialRecordJson(const TrialRecord& r, const std::string& experiment,
     j["reobservation_time"] = r.reobservation_time;
     j["reobservations_declined"] = r.reobservations_declined;
   }
+  if (r.tool_localizing) {
+    j["tool_looks"] = r.tool_looks;
+    j["tool_tip_error"] = r.tool_tip_error;
+  }
   json releases = json::array();
   for (const ReleaseMotion& m : r.releases) {
     json release = {{"handoff", m.handoff},
@@ -253,6 +257,11 @@ TrialRecord parseTrialRecord(const std::string& line, std::string* experiment, s
     r.reobservations = intOr(j, "reobservations", 0);
     r.reobservation_time = numberOr(j, "", "reobservation_time", 0.0);
     r.reobservations_declined = intOr(j, "reobservations_declined", 0);
+  }
+  r.tool_localizing = j.contains("tool_looks");
+  if (r.tool_localizing) {
+    r.tool_looks = intOr(j, "tool_looks", 0);
+    r.tool_tip_error = numberOr(j, "", "tool_tip_error", 0.0);
   }
   if (j.contains("releases")) {
     const json& releases = f::array(j, "", "releases");

@@ -86,10 +86,12 @@ struct CalibrationConfig {
   double sigma_base_rotation = 0;              // rad
   double sigma_base_translation = 0;           // m
   std::array<double, 6> sigma_joint_offset{};  // rad (insertion: m)
+  // Multiplies every sigma above: a sweep of levels of one error pattern is one grid key.
+  double scale = 1;
   bool any() const {
     bool joints = false;
     for (double s : sigma_joint_offset) joints = joints || s > 0;
-    return sigma_base_rotation > 0 || sigma_base_translation > 0 || joints;
+    return scale > 0 && (sigma_base_rotation > 0 || sigma_base_translation > 0 || joints);
   }
 };
 

@@ -127,6 +127,12 @@ struct TrialRecord {
   int reobservations = 0;
   double reobservation_time = 0;  // s
   int reobservations_declined = 0;
+  // Tool localization (`tracker: {tools: true}`; the fields are in its trials.jsonl line only
+  // then): looks made, and the mean residual tool-tip error of the localized arms against the
+  // truth, in the camera frame (experiment/tracker_audit.hpp, ToolLookAudit).
+  bool tool_localizing = false;
+  int tool_looks = 0;
+  double tool_tip_error = 0;  // m
   std::vector<ReleaseMotion> releases;
   // E from a simulation error (util::SimulationFault): its kind ("bad qacc", "mju_error",
   // "exception", "out of memory", ...), the DOF MuJoCo named and that DOF's joint (-1 and "" when

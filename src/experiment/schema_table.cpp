@@ -271,6 +271,9 @@ SectionSpec calibrationSection() {
     const auto& list = std::get<std::vector<double>>(v);
     std::copy(list.begin(), list.end(), c.calibration.sigma_joint_offset.begin());
   };
+  k.number("scale", &C::scale, "", Range::closed(0, 10),
+           "multiplies every sigma above, so that levels of one error pattern are one grid key "
+           "(e.g. `calibration.scale: [0, 1, 2]`)");
   return sectionOf("calibration",
                    "error of the true arms, drawn per trial and arm (stream `calibration`)",
                    k.keys);
@@ -381,10 +384,12 @@ SectionSpec trackerSection() {
            "added at a handoff (the snap and the perturbation at the release)")
       .only(fused);
   k.flag("tools", &T::tools,
-         "tool localization: at every look, both instruments are fitted in the rendered "
-         "endoscope images (with the stereo keys' image noise, blur and hand-eye error) as one "
-         "lumped correction per arm, and the executor's tool poses and motions go through the "
-         "corrected kinematics (`src/vision/tool_localization.hpp`)");
+         "tool localization: at every look and at each handoff's pre-grasp, both instruments "
+         "are fitted in the rendered endoscope images (with the stereo keys' image noise, blur "
+         "and hand-eye error) as one lumped correction per arm, and the executor's tool poses "
+         "and motions go through the corrected kinematics; the receiving arm's approach is "
+         "planned again from the pre-grasp look (`src/vision/tool_localization.hpp`); trials "
+         "record `tool_looks` and `tool_tip_error`");
   return sectionOf(
       "tracker",
       "how the executor sees the needle; a key of another type than an explicit `type` in "

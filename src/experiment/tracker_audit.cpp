@@ -45,4 +45,37 @@ TrackingAudit AuditedTracker::audit() const {
   return a;
 }
 
+ToolTipResidual toolTipResidual(const vision::ToolLocalizer& tools, const sim::World& world,
+                                const motion::ArmSetup& nominal, int arm,
+                                const geometry::Pose& world_T_true_left) {
+  const auto a = static_cast<std::size_t>(arm);
+  const geometry::Pose believed =
+      nominal.base[a] * nominal.kinematics.forward(world.armJoints(arm));
+  const geometry::Pose truth = world.toolTipPose(arm);
+  const geometry::Pose world_T_left = world_T_true_left * tools.handEyeError();
+  const geometry::Pose seen = world_T_left.inverse() * tools.worldCorrection(arm) * believed;
+  const geometry::Pose true_seen = world_T_true_left.inverse() * truth;
+  ToolTipResidual r;
+  r.error = seen.translation() - true_seen.translation();
+  r.rotation = geometry::poseError(seen, true_seen).rotation;
+  r.uncorrected = (believed.translation() - truth.translation()).norm();
+  return r;
+}
+
+void ToolLookAudit::record(const sim::World& world) {
+  ++sums_.looks;
+  for (int arm = 0; arm < sim::kArms; ++arm) {
+    if (!tools_.estimate(arm).localized) continue;
+    ++sums_.localized;
+    sums_.tip_error +=
+        toolTipResidual(tools_, world, nominal_, arm, world_T_true_left_).error.norm();
+  }
+}
+
+ToolAudit ToolLookAudit::audit() const {
+  ToolAudit a = sums_;
+  if (a.localized > 0) a.tip_error /= a.localized;
+  return a;
+}
+
 }  // namespace needlebench::experiment

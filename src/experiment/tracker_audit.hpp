@@ -3,6 +3,8 @@
 #pragma once
 
 #include "geometry/pose.hpp"
+#include "motion/primitives.hpp"
+#include "vision/tool_localization.hpp"
 #include "vision/tracker.hpp"
 
 namespace needlebench::experiment {
@@ -34,6 +36,43 @@ class AuditedTracker : public vision::NeedleTracker {
   vision::NeedleTracker& inner_;
   geometry::Vec3 axis_;
   TrackingAudit sums_;
+};
+
+// Where tool localization puts `arm`'s tool tip against where it is, each in the left endoscope
+// camera's frame as it is known (the corrected tip from the camera the robot believes, hand-eye
+// error included; the true tip from the true camera): the error that a grasp placed by what the
+// camera sees inherits. `nominal`: the arms as the robot believes them (no correction).
+struct ToolTipResidual {
+  geometry::Vec3 error = geometry::Vec3::Zero();  // m, corrected - true, camera frame (z: depth)
+  double rotation = 0;                            // rad
+  double uncorrected = 0;  // m, the nominal kinematics' tip error in the world
+};
+ToolTipResidual toolTipResidual(const vision::ToolLocalizer& tools, const sim::World& world,
+                                const motion::ArmSetup& nominal, int arm,
+                                const geometry::Pose& world_T_true_left);
+
+// Tool localization in the loop: looks made, and the mean residual tool-tip error (the norm of
+// ToolTipResidual::error) over each look's localized arms.
+struct ToolAudit {
+  int looks = 0;
+  int localized = 0;     // arm-looks that had a localized estimate
+  double tip_error = 0;  // m, mean over those
+};
+
+// Audits `tools` after each of its looks (ExecutionWiring::on_tool_look).
+class ToolLookAudit {
+ public:
+  ToolLookAudit(const vision::ToolLocalizer& tools, const motion::ArmSetup& nominal,
+                const geometry::Pose& world_T_true_left)
+      : tools_(tools), nominal_(nominal), world_T_true_left_(world_T_true_left) {}
+  void record(const sim::World& world);
+  ToolAudit audit() const;
+
+ private:
+  const vision::ToolLocalizer& tools_;
+  const motion::ArmSetup& nominal_;
+  geometry::Pose world_T_true_left_;
+  ToolAudit sums_;
 };
 
 }  // namespace needlebench::experiment

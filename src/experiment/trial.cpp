@@ -83,7 +83,9 @@ AxisMotion axisMotion(const grasp::AxisSplit& m) {
 }
 
 uncertainty::CalibrationSpec calibrationSpecFor(const CalibrationConfig& c) {
-  return {c.sigma_base_rotation, c.sigma_base_translation, c.sigma_joint_offset};
+  std::array<double, 6> joints = c.sigma_joint_offset;
+  for (double& s : joints) s *= c.scale;
+  return {c.scale * c.sigma_base_rotation, c.scale * c.sigma_base_translation, joints};
 }
 
 util::SimulationFault faultOf(const char* kind) {
@@ -363,6 +365,11 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
     wiring.tracking_retry = retryPolicyFor(c.tracker, world.timestep());
     wiring.privileged = c.executor.privileged;
     wiring.tools = tools_.get();
+    if (tools_) {
+      tool_audit_ = std::make_unique<ToolLookAudit>(*tools_, s.arms,
+                                                    sim::endoscopeCameraPose(s.scene->spec(), 0));
+      wiring.on_tool_look = [this, &world] { tool_audit_->record(world); };
+    }
     if (observer) {
       wiring.on_segment = observer->on_segment;
       wiring.on_observation = observer->on_observation;
@@ -420,6 +427,12 @@ TrialRecord TrialSession::recordError(const util::SimulationError& error) {
 }
 
 void TrialSession::addReleases(TrialRecord& rec) const {
+  if (tool_audit_) {
+    const ToolAudit tools = tool_audit_->audit();
+    rec.tool_localizing = true;
+    rec.tool_looks = tools.looks;
+    rec.tool_tip_error = tools.tip_error;
+  }
   if (!context_) return;
   rec.reobserving = reobserves(condition_.executor);
   const execution::ReobserveStats& reobserved = context_->reobservations();

@@ -158,6 +158,7 @@ class TrialSession {
   std::unique_ptr<vision::NeedleTracker> tracker_;
   std::unique_ptr<AuditedTracker> audited_;       // tracker_ as the executor sees it, audited
   std::unique_ptr<vision::ToolLocalizer> tools_;  // tracker.tools: tool localization, or null
+  std::unique_ptr<ToolLookAudit> tool_audit_;     // the runner's audit of tools_, or null
   std::unique_ptr<execution::HoldWatch> watch_;
   std::unique_ptr<execution::ExecutionContext> context_;
 };

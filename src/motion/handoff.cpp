@@ -73,8 +73,12 @@ void runHandoff(sim::World& world, const ArmSetup& setup, HandoffPlan plan, int 
     return [&hooks, holding](const sim::World& w) { return hooks.monitor(w, holding); };
   };
   world.setJawTarget(receiving, closure.open_command);
-  if (!execute(world, plan.to_pregrasp, setup.limits, watch(giving)) ||
-      !execute(world, plan.approach, setup.limits, watch(giving))) {
+  if (!execute(world, plan.to_pregrasp, setup.limits, watch(giving))) {
+    result.stopped = true;
+    return;
+  }
+  if (hooks.at_pregrasp) hooks.at_pregrasp(world, plan);
+  if (!execute(world, plan.approach, setup.limits, watch(giving))) {
     result.stopped = true;
     return;
   }

@@ -31,6 +31,10 @@ struct HandoffHooks {
   // After every physics step of a trajectory, told which arm holds the needle then (the giving
   // arm until its jaws open, the receiving arm after); false stops the handoff.
   std::function<bool(const sim::World&, int holding_arm)> monitor;
+  // At the pre-grasp, the receiving jaws open beside the needle, before the approach: may
+  // replace plan.approach (e.g. planned again through kinematics corrected by a tool
+  // localization made there, where the receiving instrument is in view).
+  std::function<void(sim::World&, HandoffPlan&)> at_pregrasp;
   // Once the receiving jaws hold the needle, just before the giving jaws open: both arms are
   // still where they were at the grasp (a tracker carrying the needle with the giving jaw hands
   // its estimate over here, not after the retreat has moved that jaw away).

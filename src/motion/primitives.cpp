@@ -234,8 +234,42 @@ HandoffPlan planHandoff(const ArmSetup& setup, int receiving, const robot::Joint
   }
   plan.to_pregrasp = to_pre.trajectory;
   plan.approach = approach.trajectory;
+  plan.needle = needle;
+  plan.needle_T_tip = needle_T_tip;
   planBackOff(setup, giving, q_giving, approach.trajectory.q.back(), needle, checker, plan);
   return plan;
+}
+
+bool replanApproach(const ArmSetup& setup, int receiving, const robot::JointVector& q_now,
+                    const robot::JointVector& q_giving, SceneChecker* checker, HandoffPlan& plan,
+                    std::string* why) {
+  const int giving = 1 - receiving;
+  const Pose tip_now =
+      setup.base[static_cast<std::size_t>(receiving)] * setup.kinematics.forward(q_now);
+  const Pose tip_grasp = plan.needle * plan.needle_T_tip;
+  const Pose tip_pre = tip_grasp * alongJaws(-setup.pregrasp_offset);
+  CheckContext ctx;
+  ctx.checker = checker;
+  ctx.scene.q[static_cast<std::size_t>(giving)] = q_giving;
+  ctx.scene.jaw[static_cast<std::size_t>(receiving)] = setup.jaw_open;
+  ctx.scene.needle = plan.needle;
+  ctx.scene.touch[static_cast<std::size_t>(giving)] = NeedleTouch::kHand;
+  // The first leg keeps the open jaws off the wire, as the move to the pre-grasp did.
+  const MotionPlan to_pre =
+      planCartesian(setup, receiving, q_now, tip_now, tip_pre, Pose::Identity(), ctx);
+  if (!to_pre.ok()) {
+    if (why != nullptr) *why = "to pre-grasp: " + to_pre.detail;
+    return false;
+  }
+  ctx.scene.touch[static_cast<std::size_t>(receiving)] = NeedleTouch::kJawInserts;
+  const MotionPlan approach = planCartesian(setup, receiving, to_pre.trajectory.q.back(), tip_pre,
+                                            tip_grasp, Pose::Identity(), ctx);
+  if (!approach.ok()) {
+    if (why != nullptr) *why = "approach: " + approach.detail;
+    return false;
+  }
+  plan.approach = concatenate(to_pre.trajectory, approach.trajectory);
+  return true;
 }
 
 HandoffPlan planRelease(const ArmSetup& setup, int giving, const robot::JointVector& q_giving,

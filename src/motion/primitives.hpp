@@ -72,6 +72,10 @@ struct HandoffPlan {
   JointTrajectory approach;     // receiving arm: pre-grasp -> grasp
   JointTrajectory retreat;      // giving arm: grasp -> backed off along its jaws
   JointTrajectory to_park;      // giving arm: backed off -> park
+  // What it was planned for: the needle's world pose and the receiving grasp (the receiving
+  // tip's target is needle * needle_T_tip).
+  geometry::Pose needle = geometry::Pose::Identity();
+  geometry::Pose needle_T_tip = geometry::Pose::Identity();
   bool ok() const { return failure == MotionFailure::kNone; }
 };
 
@@ -80,6 +84,15 @@ struct HandoffPlan {
 HandoffPlan planHandoff(const ArmSetup& setup, int receiving, const robot::JointVector& q_receiving,
                         const robot::JointVector& q_giving, const geometry::Pose& needle,
                         const geometry::Pose& needle_T_tip, SceneChecker* checker);
+
+// The approach of `plan` planned again from where the receiving arm is now (q_now, at or near
+// the pre-grasp) through `setup`, e.g. kinematics corrected by a tool localization made there:
+// a straight move to the pre-grasp pose of plan.needle * plan.needle_T_tip, then the straight
+// approach along the jaws, with the giving arm at q_giving. Replaces plan.approach and returns
+// true when both legs are plannable; otherwise leaves the plan as it was and says why in `why`.
+bool replanApproach(const ArmSetup& setup, int receiving, const robot::JointVector& q_now,
+                    const robot::JointVector& q_giving, SceneChecker* checker, HandoffPlan& plan,
+                    std::string* why = nullptr);
 
 // Only the release half of a handoff (Algorithm 2's GenerateNewReleasePath): the giving arm
 // backs off from its current configuration and parks, with the other arm at q_other.

@@ -55,6 +55,16 @@ JointTrajectory timeJointMove(int arm, const robot::JointVector& from, const rob
   return traj;
 }
 
+JointTrajectory concatenate(JointTrajectory first, const JointTrajectory& then) {
+  if (first.empty()) return then;
+  const double t0 = first.duration();
+  for (std::size_t k = 1; k < then.q.size(); ++k) {
+    first.q.push_back(then.q[k]);
+    first.time.push_back(t0 + then.time[k]);
+  }
+  return first;
+}
+
 bool execute(sim::World& world, const JointTrajectory& trajectory, const MotionLimits& limits,
              const StepMonitor& monitor) {
   if (trajectory.empty()) return true;

@@ -42,6 +42,10 @@ JointTrajectory timeCartesianPath(int arm, std::vector<robot::JointVector> q,
 JointTrajectory timeJointMove(int arm, const robot::JointVector& from, const robot::JointVector& to,
                               const MotionLimits& limits);
 
+// `first` then `then` (which starts where `first` ends: its first waypoint is dropped), as one
+// trajectory of `first`'s arm.
+JointTrajectory concatenate(JointTrajectory first, const JointTrajectory& then);
+
 // Called after every physics step; returning false stops the execution early.
 using StepMonitor = std::function<bool(const sim::World&)>;
 

@@ -539,3 +539,25 @@ TEST(TrialRecordJson, ReobservationFieldsOnlyForATrialThatReobserves) {
 }
 
 }  // namespace needlebench::experiment
+
+namespace needlebench::experiment {
+
+TEST(TrialRecordJson, ToolLocalizationFieldsOnlyForATrialThatLocalizesTools) {
+  TrialRecord r;
+  r.outcome = Outcome::kSuccess;
+  const std::string off = trialRecordJson(r, "exp", "x");
+  EXPECT_EQ(off.find("tool_"), std::string::npos) << off;  // the line as before
+  EXPECT_FALSE(parseTrialRecord(off).tool_localizing);
+  r.tool_localizing = true;
+  r.tool_looks = 17;
+  r.tool_tip_error = 0.00075;
+  const std::string on = trialRecordJson(r, "exp", "x");
+  EXPECT_NE(on.find("\"tool_looks\":17"), std::string::npos) << on;
+  const TrialRecord back = parseTrialRecord(on);
+  EXPECT_TRUE(back.tool_localizing);
+  EXPECT_EQ(back.tool_looks, 17);
+  EXPECT_EQ(back.tool_tip_error, 0.00075);
+  EXPECT_EQ(trialRecordJson(back, "exp", "x"), on);
+}
+
+}  // namespace needlebench::experiment

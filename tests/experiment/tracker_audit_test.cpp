@@ -1,11 +1,13 @@
-// The runner's audit of the tracker in the loop: errors against the truth, split along the
-// viewing axis, and lost observations counted but kept out of the means.
+// The runner's audits: of the tracker in the loop (errors against the truth, split along the
+// viewing axis, lost observations counted but kept out of the means) and of tool localization
+// (looks counted, the corrected tool tips against the true ones).
 #include "experiment/tracker_audit.hpp"
 
 #include <memory>
 
 #include <gtest/gtest.h>
 
+#include "../execution/scene_bench.hpp"
 #include "geometry/pose.hpp"
 #include "sim/world.hpp"
 
@@ -58,6 +60,41 @@ TEST(TrackerAudit, NoObservationsGiveZeros) {
   const TrackingAudit a = audited.audit();
   EXPECT_EQ(a.observations, 0);
   EXPECT_EQ(a.depth_error, 0.0);
+}
+
+// A held start state, the holding arm's base 2.3 mm off: one look localizes it (the parked arm
+// shows only a corner of its jaws and stays unlocalized), and the audit's residual is the
+// corrected tip against the true one.
+TEST(ToolLookAudit, CountsLooksAndMeasuresTheCorrectedTipAgainstTheTruth) {
+  execution::SceneBench bench;
+  util::Rng problem_rng(4);
+  const auto problem =
+      planning::generateProblem(bench.validity, planning::PlannerConfig{}, problem_rng);
+  ASSERT_TRUE(problem.has_value());
+  const int arm = problem->start.arm;
+  sim::ArmError error;
+  error.base = geometry::makePose(Vec3(0.0015, -0.0015, 0.001), geometry::Mat3::Identity());
+  bench.world.setArmError(arm, error);
+  bench.place(problem->start);
+  util::Rng rng(7);
+  vision::ToolLocalizer tools(vision::ToolLocalizationSettings{}, Pose::Identity(), rng);
+  const Pose world_T_left = sim::endoscopeCameraPose(bench.scene->spec(), 0);
+  ToolLookAudit audit(tools, bench.setup, world_T_left);
+  EXPECT_EQ(audit.audit().looks, 0);
+  // Before any look the correction is the identity: the residual is the calibration error.
+  const ToolTipResidual before =
+      toolTipResidual(tools, bench.world, bench.setup, arm, world_T_left);
+  EXPECT_NEAR(before.error.norm(), before.uncorrected, 1e-9);
+  EXPECT_GT(before.uncorrected, 0.002);
+  tools.localize(bench.world);
+  audit.record(bench.world);
+  const ToolAudit a = audit.audit();
+  EXPECT_EQ(a.looks, 1);
+  EXPECT_EQ(a.localized, 1);
+  const ToolTipResidual after = toolTipResidual(tools, bench.world, bench.setup, arm, world_T_left);
+  EXPECT_DOUBLE_EQ(a.tip_error, after.error.norm());
+  EXPECT_LT(a.tip_error, 0.0005);
+  EXPECT_NEAR(after.uncorrected, before.uncorrected, 1e-9);
 }
 
 }  // namespace

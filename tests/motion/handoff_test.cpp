@@ -169,5 +169,70 @@ TEST(Handoff, GiverOpensHookComesBeforeTheRetreat) {
   }
 }
 
+// Tool localization's lever (ExecutionContext::runHandoff): a receiving arm whose base is 2.3 mm
+// from where the robot believes it reaches beside the planned grasp, unless at the pre-grasp its
+// approach is planned again through the arm as it is (here the true setup, standing in for an
+// exact tool localization made there): then it takes the planned grasp.
+TEST(Handoff, ApproachReplannedAtThePregraspThroughTheTrueArmTakesThePlannedGrasp) {
+  Fixture as_believed, relocalized;  // the same scripted handoffs: the same seeds
+  std::mt19937_64 rng_a(11), rng_b(11);
+  const Pose base_error =
+      geometry::makePose(Vec3(0.0015, -0.0015, 0.001), geometry::Mat3::Identity());
+  int compared = 0, replanned = 0;
+  double error_as_believed = 0.0, worst_relocalized = 0.0;
+  for (int i = 0; i < 6; ++i) {
+    const int giver = i % 2, receiver = 1 - giver;
+    auto a = findHandoff(as_believed, giver, rng_a);
+    auto b = findHandoff(relocalized, giver, rng_b);
+    ASSERT_TRUE(a.has_value() && b.has_value());
+    ArmSetup believed = as_believed.setup;
+    believed.base[static_cast<std::size_t>(receiver)] =
+        base_error * believed.base[static_cast<std::size_t>(receiver)];
+    const Pose needle_T_tip = as_believed.grasps.needleToTip(as_believed.grasps[a->take]);
+    const HandoffPlan plan = planHandoff(believed, receiver, as_believed.world.armJoints(receiver),
+                                         as_believed.world.armJoints(giver), a->needle,
+                                         needle_T_tip, &as_believed.checker);
+    if (!plan.ok()) continue;
+    EXPECT_TRUE(plan.needle.isApprox(a->needle));
+    EXPECT_TRUE(plan.needle_T_tip.isApprox(needle_T_tip));
+    auto grasp_error = [&](const sim::World& w) {
+      const Pose actual = w.needlePose().inverse() * w.toolTipPose(receiver);
+      return geometry::poseError(needle_T_tip, actual).position;
+    };
+    auto jaws_at_grasp = [&](double* out) {
+      HandoffHooks h;
+      h.before_giver_opens = [&, out](const sim::World& at) { *out = grasp_error(at); };
+      return h;
+    };
+    double e_a = 1.0, e_b = 1.0;
+    HandoffHooks hooks_a = jaws_at_grasp(&e_a);
+    const HandoffResult ra = runHandoff(as_believed.world, believed, plan, receiver,
+                                        as_believed.grasps, as_believed.closure, hooks_a);
+    HandoffHooks hooks_b = jaws_at_grasp(&e_b);
+    hooks_b.at_pregrasp = [&](sim::World& w, HandoffPlan& p) {
+      std::string why;
+      const bool ok = replanApproach(relocalized.setup, receiver, w.armJoints(receiver),
+                                     w.armJoints(giver), &relocalized.checker, p, &why);
+      EXPECT_TRUE(ok) << why;
+      replanned += ok ? 1 : 0;
+    };
+    const HandoffResult rb = runHandoff(relocalized.world, believed, plan, receiver,
+                                        relocalized.grasps, relocalized.closure, hooks_b);
+    ASSERT_EQ(rb.closure.kind, grasp::ClosureKind::kHeld) << "handoff " << i;
+    ++compared;
+    // Not held: the jaws closed beside the wire (counted as the whole shift's error).
+    error_as_believed += ra.closure.kind == grasp::ClosureKind::kHeld ? e_a : 2.3e-3;
+    worst_relocalized = std::max(worst_relocalized, e_b);
+  }
+  ASSERT_GE(compared, 4);
+  EXPECT_EQ(replanned, compared);
+  std::printf(
+      "grasp error at the closure: as believed %.2f mm mean, replanned at the pre-grasp "
+      "%.2f mm worst (%d handoffs)\n",
+      1e3 * error_as_believed / compared, 1e3 * worst_relocalized, compared);
+  EXPECT_GT(error_as_believed / compared, 1.2e-3);
+  EXPECT_LT(worst_relocalized, 0.6e-3);
+}
+
 }  // namespace
 }  // namespace needlebench::motion
