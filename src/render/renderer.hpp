@@ -60,6 +60,16 @@ struct RenderOptions {
   bool shadows = true;
   int shadow_size =
       0;  // texels per side of the shadow map; 0 keeps the model's <quality shadowsize>
+
+  // What a tracker's views take: colour only (no depth read-back), with its multisamples and
+  // shadows, the rest as above.
+  static RenderOptions colourOnly(int multisamples, bool shadows) {
+    RenderOptions o;
+    o.multisamples = multisamples;
+    o.read_depth = false;
+    o.shadows = shadows;
+    return o;
+  }
 };
 
 // Surface of a geom as the renderer lights it (MuJoCo's mjvGeom coefficients, each in [0, 1]).

@@ -110,13 +110,10 @@ StereoTracker::StereoTracker(const StereoTrackerSettings& settings,
 
 render::Renderer& StereoTracker::prepareRenderer(const sim::World& world) {
   if (!rig_) rig_ = std::make_shared<render::RenderRig>();
-  render::RenderOptions options;
-  options.multisamples = settings_.multisamples;
-  options.read_depth = false;
-  options.shadows = settings_.shadows;
   const mjModel* m = world.model();
   render::Renderer& renderer =
-      rig_->prepare(m, world.data(), settings_.width, settings_.height, options);
+      rig_->prepare(m, world.data(), settings_.width, settings_.height,
+                    render::RenderOptions::colourOnly(settings_.multisamples, settings_.shadows));
   // Another tracker may have shared the rig: this one's finishes, every time.
   renderer.clearSurfaceFinishes();
   if (settings_.needle_finish) {

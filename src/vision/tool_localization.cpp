@@ -473,13 +473,10 @@ Pose ToolLocalizer::worldCorrection(int arm) const {
 void ToolLocalizer::localize(const sim::World& world) {
   const auto t0 = util::WallClock::now();
   if (!rig_) rig_ = std::make_shared<render::RenderRig>();
-  render::RenderOptions options;
-  options.multisamples = settings_.multisamples;
-  options.read_depth = false;
-  options.shadows = settings_.shadows;
   const mjModel* m = world.model();
   render::Renderer& renderer =
-      rig_->prepare(m, world.data(), settings_.width, settings_.height, options);
+      rig_->prepare(m, world.data(), settings_.width, settings_.height,
+                    render::RenderOptions::colourOnly(settings_.multisamples, settings_.shadows));
   mjData* scratch = rig_->scratch();
   std::array<render::PinholeCamera, 2> cameras;
   std::array<cv::Mat, 2> rgb;
