@@ -442,6 +442,38 @@ void defineModule(py::module_& m) {
       .def("working_toward",
            [](H& h, int index, const planning::HybridState& s) { h.get().workingToward(index, s); })
       .def("log", [](H& h, std::string text) { h.get().log(std::move(text)); })
+      // Re-observation (src/execution/reobserve.hpp): from now on a low-confidence look at the
+      // held needle first turns it into view. ValueError for a policy that does not validate.
+      .def(
+          "set_reobservation",
+          [](H& h, bool enabled, double below, int max, double angle, double shift, double min_gain,
+             bool go_back) {
+            execution::ReobservePolicy p;
+            p.enabled = enabled;
+            p.below = below;
+            p.max = max;
+            p.angle = angle;
+            p.shift = shift;
+            p.min_gain = min_gain;
+            p.go_back = go_back;
+            h.get().setReobservation(p);
+          },
+          py::arg("enabled") = true, py::arg("below") = execution::ReobservePolicy{}.below,
+          py::arg("max") = execution::ReobservePolicy{}.max,
+          py::arg("angle") = execution::ReobservePolicy{}.angle,
+          py::arg("shift") = execution::ReobservePolicy{}.shift,
+          py::arg("min_gain") = execution::ReobservePolicy{}.min_gain,
+          py::arg("go_back") = execution::ReobservePolicy{}.go_back,
+          "Re-observation of low-confidence looks at the held needle (LPC's reobserve_* keys)")
+      .def_property_readonly("reobservations",
+                             [](H& h) {
+                               const auto& st = h.get().reobservations();
+                               py::dict d;
+                               d["count"] = st.count;
+                               d["time"] = st.time;
+                               d["declined"] = st.declined;
+                               return d;
+                             })
       // Kinematics (nominal: what the executor believes) and planning; nothing moves.
       .def(
           "tool_tip",

@@ -181,6 +181,23 @@ def test_the_truth_is_privileged():
         ctx.true_contacts()
 
 
+def test_a_python_executor_can_turn_reobservation_on():
+    # LPC's reobserve_* keys, for an executor that decides itself; the trial then records it as a
+    # re-observing one. A policy that does not validate is a ValueError naming the field.
+    exp = nb.load_experiment(SMOKE)
+    t = nb.Trial(exp, condition=1)
+    t.reset(trial=0)
+    ctx = t.context
+    assert ctx.reobservations == {"count": 0, "time": 0.0, "declined": 0}
+    with pytest.raises(ValueError, match="below must be in"):
+        ctx.set_reobservation(below=1.5)
+    ctx.set_reobservation(below=0.9, max=1)
+    ctx.observe(ctx.holding_arm)  # the Gaussian tracker is sure of itself: nothing to turn
+    assert ctx.reobservations["count"] == 0
+    record = t.outcome()
+    assert record["reobservations"] == 0 and record["reobservations_declined"] == 0
+
+
 def test_context_plans_with_the_nominal_kinematics_and_follows():
     exp = nb.load_experiment(SMOKE)
     t = nb.Trial(exp, condition=1)

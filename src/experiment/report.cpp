@@ -476,6 +476,7 @@ ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<Tr
     t.depth_error += tracked * r.tracking_depth_error;  // sums until the end
     t.lateral_error += tracked * r.tracking_lateral_error;
     t.rotation_error += tracked * r.tracking_rotation_error;
+    t.reobserving = t.reobserving || r.reobserving;  // e.g. a Python executor that turned it on
     t.reobservations += r.reobservations;
     t.reobservation_time += r.reobservation_time;
     t.reobservations_declined += r.reobservations_declined;

@@ -434,7 +434,8 @@ void TrialSession::addReleases(TrialRecord& rec) const {
     rec.tool_tip_error = tools.tip_error;
   }
   if (!context_) return;
-  rec.reobserving = reobserves(condition_.executor);
+  // LPC's from its parameters, or the policy an executor set itself (a Python executor).
+  rec.reobserving = reobserves(condition_.executor) || context_->reobservation().enabled;
   const execution::ReobserveStats& reobserved = context_->reobservations();
   rec.reobservations = reobserved.count;
   rec.reobservation_time = reobserved.time;
