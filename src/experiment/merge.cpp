@@ -356,7 +356,8 @@ MergeResult mergeShards(const fs::path& out, const std::vector<fs::path>& shard_
   record["git_revision"] = first.git_revision;
   record["source_state"] = first.source_state;
   record["date"] = metadata.date;
-  writeFileAtomic(staging.path() / "merge.json", record.dump(2) + "\n");
+  writeFileAtomic(staging.path() / "merge.json",
+                  record.dump(2, ' ', false, json::error_handler_t::replace) + "\n");
   staging.commit();
   return result;
 }

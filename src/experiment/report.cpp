@@ -817,7 +817,8 @@ std::string jsonSummary(const ExperimentSummary& s) {
     conditions.push_back(std::move(row));
   }
   j["conditions"] = std::move(conditions);
-  return j.dump(2) + "\n";
+  // replace: a path in argv (the command) may hold any byte; JSON holds UTF-8 only.
+  return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
 }
 
 std::string runReadme(const std::vector<ExperimentSummary>& summaries,

@@ -218,7 +218,8 @@ std::optional<ShardManifest> readManifest(const std::filesystem::path& path, boo
 
 void writeShardManifest(const std::filesystem::path& run_dir, const ShardManifest& m) {
   std::filesystem::create_directories(run_dir);
-  writeFileAtomic(shardManifestPath(run_dir), manifestJson(m, true).dump(2) + "\n");
+  writeFileAtomic(shardManifestPath(run_dir),
+                  manifestJson(m, true).dump(2, ' ', false, json::error_handler_t::replace) + "\n");
 }
 
 std::optional<ShardManifest> readShardManifest(const std::filesystem::path& run_dir) {
@@ -231,7 +232,9 @@ std::filesystem::path runManifestPath(const std::filesystem::path& experiment_di
 
 void writeRunManifest(const std::filesystem::path& experiment_dir, const ShardManifest& m) {
   std::filesystem::create_directories(experiment_dir);
-  writeFileAtomic(runManifestPath(experiment_dir), manifestJson(m, false).dump(2) + "\n");
+  writeFileAtomic(
+      runManifestPath(experiment_dir),
+      manifestJson(m, false).dump(2, ' ', false, json::error_handler_t::replace) + "\n");
 }
 
 std::optional<ShardManifest> readRunManifest(const std::filesystem::path& experiment_dir) {

@@ -26,6 +26,9 @@ add_test(NAME it_utf8_label
          COMMAND ${NB_BASH} ${NB_IT_DIR}/bad_experiment.sh utf8_label ${CMAKE_BINARY_DIR}
                  ${NB_EXE} ${CMAKE_SOURCE_DIR})
 add_test(NAME it_plan_without_seed COMMAND ${NB_EXPECT} -m --trial-seed 2 ${NB_EXE} plan)
+add_test(NAME it_out_not_utf8
+         COMMAND ${NB_BASH} ${NB_IT_DIR}/out_not_utf8.sh ${CMAKE_BINARY_DIR}/it_out_not_utf8
+                 ${NB_EXE} ${CMAKE_SOURCE_DIR})
 
 # (c) The generated scene compiles with MuJoCo's own tool (libmujoco-samples).
 add_test(NAME it_model_write
@@ -137,7 +140,7 @@ set_tests_properties(results_fingerprints PROPERTIES LABELS results TIMEOUT 300)
 
 set(NB_IT_TESTS ${NB_IT_EXECUTOR_TESTS} ${NB_IT_SCHEMA_TESTS} it_render_frame it_bad_camera
     it_missing_model it_malformed_yaml it_unknown_key it_utf8_label
-    it_plan_without_seed it_model_write it_plan_json it_trial_frames it_smoke_reference
+    it_plan_without_seed it_out_not_utf8 it_model_write it_plan_json it_trial_frames it_smoke_reference
     it_shard_parallel_merge it_merge_refusals it_shard_killed_resumed it_plot_grid it_provenance
     it_bad_shard
     it_malformed_shard it_bad_grid_value it_stereo_jobs it_fused_jobs)
