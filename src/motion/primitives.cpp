@@ -197,6 +197,21 @@ void planBackOff(const ArmSetup& setup, int giving, const robot::JointVector& q_
   plan.to_park = park.trajectory;
 }
 
+// How the receiving arm's way to a grasp is checked: the giving arm at q_giving holding the needle
+// at `needle`, the receiving jaws open (and off the wire until the approach lets its inserts in).
+CheckContext receivingCheck(const ArmSetup& setup, int receiving,
+                            const robot::JointVector& q_giving, const Pose& needle,
+                            SceneChecker* checker) {
+  const int giving = 1 - receiving;
+  CheckContext ctx;
+  ctx.checker = checker;
+  ctx.scene.q[static_cast<std::size_t>(giving)] = q_giving;
+  ctx.scene.jaw[static_cast<std::size_t>(receiving)] = setup.jaw_open;
+  ctx.scene.needle = needle;
+  ctx.scene.touch[static_cast<std::size_t>(giving)] = NeedleTouch::kHand;
+  return ctx;
+}
+
 }  // namespace
 
 HandoffPlan planHandoff(const ArmSetup& setup, int receiving, const robot::JointVector& q_receiving,
@@ -212,12 +227,7 @@ HandoffPlan planHandoff(const ArmSetup& setup, int receiving, const robot::Joint
     plan.detail = std::string("pre-grasp IK ") + robot::toString(ik_pre.status);
     return plan;
   }
-  CheckContext ctx;
-  ctx.checker = checker;
-  ctx.scene.q[static_cast<std::size_t>(giving)] = q_giving;
-  ctx.scene.jaw[static_cast<std::size_t>(receiving)] = setup.jaw_open;
-  ctx.scene.needle = needle;
-  ctx.scene.touch[static_cast<std::size_t>(giving)] = NeedleTouch::kHand;
+  CheckContext ctx = receivingCheck(setup, receiving, q_giving, needle, checker);
   const MotionPlan to_pre = planJointMove(setup, receiving, q_receiving, ik_pre.q, ctx);
   if (!to_pre.ok()) {
     plan.failure = to_pre.failure;
@@ -243,17 +253,11 @@ HandoffPlan planHandoff(const ArmSetup& setup, int receiving, const robot::Joint
 bool replanApproach(const ArmSetup& setup, int receiving, const robot::JointVector& q_now,
                     const robot::JointVector& q_giving, SceneChecker* checker, HandoffPlan& plan,
                     std::string* why) {
-  const int giving = 1 - receiving;
   const Pose tip_now =
       setup.base[static_cast<std::size_t>(receiving)] * setup.kinematics.forward(q_now);
   const Pose tip_grasp = plan.needle * plan.needle_T_tip;
   const Pose tip_pre = tip_grasp * alongJaws(-setup.pregrasp_offset);
-  CheckContext ctx;
-  ctx.checker = checker;
-  ctx.scene.q[static_cast<std::size_t>(giving)] = q_giving;
-  ctx.scene.jaw[static_cast<std::size_t>(receiving)] = setup.jaw_open;
-  ctx.scene.needle = plan.needle;
-  ctx.scene.touch[static_cast<std::size_t>(giving)] = NeedleTouch::kHand;
+  CheckContext ctx = receivingCheck(setup, receiving, q_giving, plan.needle, checker);
   // The first leg keeps the open jaws off the wire, as the move to the pre-grasp did.
   const MotionPlan to_pre =
       planCartesian(setup, receiving, q_now, tip_now, tip_pre, Pose::Identity(), ctx);
