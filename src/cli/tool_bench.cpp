@@ -40,14 +40,16 @@ struct Level {
   uncertainty::CalibrationSpec spec;
 };
 
-// experiments/physical_snap.yaml's levels (by the mean tool-tip error they cause).
+// experiments/physical_snap.yaml's levels (by the mean tool-tip error they cause): its 1 mm
+// pattern scaled, as Experiment IV's calibration.scale does.
 std::vector<Level> levels() {
-  const auto level = [](const char* label, double k) {
-    uncertainty::CalibrationSpec s;
-    s.sigma_base_rotation = 0.004 * k;
-    s.sigma_base_translation = 0.0004 * k;
-    s.sigma_joint_offset = {0.002 * k, 0.002 * k, 0.0004 * k, 0.01 * k, 0.01 * k, 0.01 * k};
-    return Level{label, s};
+  const auto level = [](const char* label, double scale) {
+    experiment::CalibrationConfig c;
+    c.sigma_base_rotation = 0.004;
+    c.sigma_base_translation = 0.0004;
+    c.sigma_joint_offset = {0.002, 0.002, 0.0004, 0.01, 0.01, 0.01};
+    c.scale = scale;
+    return Level{label, experiment::calibrationSpecFor(c)};
   };
   return {level("exact", 0.0), level("0.5 mm", 0.5), level("1 mm", 1.0), level("2 mm", 2.0),
           level("3 mm", 3.0)};
@@ -138,14 +140,7 @@ void benchTools(const ToolBenchOptions& o, const execution::ExecutorRegistry& re
       util::Rng tools_rng = util::makeStream(seed, "tools");
       const auto problem = planning::generateProblem(*setup.validity, planner, problem_rng);
       if (!problem) continue;
-      for (int arm = 0; arm < sim::kArms; ++arm) {
-        const uncertainty::ArmCalibrationError e =
-            uncertainty::drawArmError(table[l].spec, calibration_rng);
-        sim::ArmError error;
-        error.base = e.base;
-        for (int k = 0; k < robot::kArmJoints; ++k) error.joint_offset(k) = e.joint_offset[k];
-        world.setArmError(arm, error);
-      }
+      experiment::drawTrueArms(world, table[l].spec, calibration_rng);
       const int arm = problem->start.arm;
       if (!motion::placeHeldNeedle(world, setup.arms, setup.grasps, closure, arm,
                                    setup.grasps[problem->start.grasp], problem->start.needle)) {

@@ -82,12 +82,6 @@ AxisMotion axisMotion(const grasp::AxisSplit& m) {
   return {m.angle, m.normal, m.radial, m.tangent, m.displacement};
 }
 
-uncertainty::CalibrationSpec calibrationSpecFor(const CalibrationConfig& c) {
-  std::array<double, 6> joints = c.sigma_joint_offset;
-  for (double& s : joints) s *= c.scale;
-  return {c.scale * c.sigma_base_rotation, c.scale * c.sigma_base_translation, joints};
-}
-
 util::SimulationFault faultOf(const char* kind) {
   util::SimulationFault fault;
   fault.kind = kind;
@@ -124,6 +118,22 @@ motion::MotionLimits motionLimitsFor(const MotionConfig& c) {
   m.wrist_joint_speed = c.wrist_joint_speed;
   m.settle_time = c.settle_time;
   return m;
+}
+
+uncertainty::CalibrationSpec calibrationSpecFor(const CalibrationConfig& c) {
+  std::array<double, 6> joints = c.sigma_joint_offset;
+  for (double& s : joints) s *= c.scale;
+  return {c.scale * c.sigma_base_rotation, c.scale * c.sigma_base_translation, joints};
+}
+
+void drawTrueArms(sim::World& world, const uncertainty::CalibrationSpec& spec, util::Rng& rng) {
+  for (int arm = 0; arm < sim::kArms; ++arm) {
+    const uncertainty::ArmCalibrationError e = uncertainty::drawArmError(spec, rng);
+    sim::ArmError error;
+    error.base = e.base;
+    for (int i = 0; i < robot::kArmJoints; ++i) error.joint_offset(i) = e.joint_offset[i];
+    world.setArmError(arm, error);
+  }
 }
 
 grasp::ClosureSettings closureSettingsFor(const GraspConfig& c) {
@@ -317,15 +327,7 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
 
   try {
     // The true arms of this trial: calibration and joint-offset error (none by default).
-    const uncertainty::CalibrationSpec calibration = calibrationSpecFor(c.calibration);
-    for (int arm = 0; arm < sim::kArms; ++arm) {
-      const uncertainty::ArmCalibrationError e =
-          uncertainty::drawArmError(calibration, calibration_rng_);
-      sim::ArmError error;
-      error.base = e.base;
-      for (int i = 0; i < robot::kArmJoints; ++i) error.joint_offset(i) = e.joint_offset[i];
-      world.setArmError(arm, error);
-    }
+    drawTrueArms(world, calibrationSpecFor(c.calibration), calibration_rng_);
     std::string why;
     if (!motion::placeHeldNeedle(world, s.arms, s.grasps, closure_, problem_.start.arm,
                                  s.grasps[problem_.start.grasp], problem_.start.needle, &why)) {

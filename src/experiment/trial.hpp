@@ -17,6 +17,7 @@
 #include "motion/scene_validity.hpp"
 #include "render/render_rig.hpp"
 #include "sim/world.hpp"
+#include "uncertainty/calibration.hpp"
 #include "util/error.hpp"
 
 namespace needlebench::experiment {
@@ -40,6 +41,11 @@ struct TrialObserver {
 
 sim::SceneSpec sceneSpecFor(const ResolvedCondition& c);
 grasp::ClosureSettings closureSettingsFor(const GraspConfig& c);
+// The section's sigmas times its scale.
+uncertainty::CalibrationSpec calibrationSpecFor(const CalibrationConfig& c);
+// A trial's true arms: each arm's calibration and joint-offset error drawn from `rng` (arm 0,
+// then arm 1) and set in the world.
+void drawTrueArms(sim::World& world, const uncertainty::CalibrationSpec& spec, util::Rng& rng);
 
 // What a condition's needle and grasp set make of the world, for planning and simulating: the
 // compiled scene, the arms, D_grasp and the planner's validity on that scene.
