@@ -30,6 +30,7 @@
 #include "sim/grip.hpp"
 #include "sim/world.hpp"
 #include "util/error.hpp"
+#include "util/hash.hpp"
 #include "util/seed.hpp"
 
 namespace needlebench::cli {
@@ -211,10 +212,15 @@ void benchPlanning(int problems) {
   const experiment::ConditionScene setup(condition);
   const motion::SceneValidity& validity = *setup.validity;
   const planning::PlannerConfig config = experiment::plannerConfigFor(condition.planner);
-  std::vector<double> times;
+  std::vector<double> times, cpu_times, checks;
   std::vector<long> iterations;
   std::map<int, int> handoffs, states;
   int solved = 0, within_limit = 0, generated = 0;
+  // Every plan's states, bit for bit: a lever that should not change the plans keeps it.
+  std::uint64_t digest = util::kFnvOffset;
+  const auto hashBytes = [&digest](const void* p, std::size_t n) {
+    digest = util::fnv1a64(std::string_view(static_cast<const char*>(p), n), digest);
+  };
   for (int i = 0; i < problems; ++i) {
     const std::uint64_t seed = util::trialSeed(1, 0, i);
     util::Rng problem_rng = util::makeStream(seed, "problem");
@@ -222,10 +228,20 @@ void benchPlanning(int problems) {
     const auto problem = planning::generateProblem(validity, config, problem_rng);
     if (!problem) continue;
     ++generated;
+    const long checks0 = validity.checker().checks();
+    const double cpu0 = threadCpuSeconds();
     const auto plan =
         planning::planRegrasp(problem->start, problem->goal, validity, config, planner_rng);
+    cpu_times.push_back(threadCpuSeconds() - cpu0);
+    checks.push_back(static_cast<double>(validity.checker().checks() - checks0));
     times.push_back(plan.planning_time);
     iterations.push_back(plan.iterations);
+    hashBytes(&plan.iterations, sizeof(plan.iterations));
+    for (const auto& s : plan.path.states) {
+      hashBytes(&s.arm, sizeof(s.arm));
+      hashBytes(&s.grasp, sizeof(s.grasp));
+      hashBytes(s.needle.matrix().data(), 16 * sizeof(double));
+    }
     if (plan.solved) {
       ++solved;
       if (plan.planning_time <= 1.0) ++within_limit;
@@ -233,6 +249,11 @@ void benchPlanning(int problems) {
       states[static_cast<int>(plan.path.states.size())]++;
     }
   }
+  std::sort(cpu_times.begin(), cpu_times.end());
+  std::sort(checks.begin(), checks.end());
+  const auto quantileOf = [](const std::vector<double>& v, double q) {
+    return v.empty() ? 0.0 : v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+  };
   std::sort(times.begin(), times.end());
   auto quantile = [&](double q) {
     return times.empty()
@@ -244,8 +265,13 @@ void benchPlanning(int problems) {
   std::printf("  solved %d (%.1f%%), within 1 s %d (%.1f%%)\n", solved,
               100.0 * solved / std::max(1, generated), within_limit,
               100.0 * within_limit / std::max(1, generated));
-  std::printf("  planning time: median %.1f ms, p95 %.1f ms, max %.1f ms\n", 1e3 * quantile(0.5),
-              1e3 * quantile(0.95), 1e3 * quantile(1.0));
+  std::printf("  planning time: median %.1f ms, p95 %.1f ms, max %.1f ms (wall)\n",
+              1e3 * quantile(0.5), 1e3 * quantile(0.95), 1e3 * quantile(1.0));
+  std::printf("  planning CPU: median %.1f ms, p95 %.1f ms, max %.1f ms (this thread)\n",
+              1e3 * quantileOf(cpu_times, 0.5), 1e3 * quantileOf(cpu_times, 0.95),
+              1e3 * quantileOf(cpu_times, 1.0));
+  std::printf("  collision checks per plan: median %.0f, p95 %.0f\n", quantileOf(checks, 0.5),
+              quantileOf(checks, 0.95));
   std::sort(iterations.begin(), iterations.end());
   if (!iterations.empty()) {
     std::printf("  iterations: median %ld, p95 %ld, max %ld\n", iterations[iterations.size() / 2],
@@ -255,7 +281,8 @@ void benchPlanning(int problems) {
   for (const auto& [h, n] : handoffs) std::printf(" %d:%d", h, n);
   std::printf("\n  states:");
   for (const auto& [k, n] : states) std::printf(" %d:%d", k, n);
-  std::printf("\n");
+  std::printf("\n  plans digest: %s (the same plans give the same digest)\n",
+              util::hex64(digest).c_str());
 }
 
 void benchCommand(const BenchOptions& o, const execution::ExecutorRegistry& registry) {

@@ -70,6 +70,28 @@ robot::IkResult solveTip(const ArmSetup& setup, int arm, const Pose& world_tip,
   return ik;
 }
 
+std::vector<int> sampleOrder(int n, CheckOrder order) {
+  std::vector<int> out;
+  out.reserve(static_cast<std::size_t>(std::max(n, 0)));
+  if (n < 1) return out;
+  if (order == CheckOrder::kAlongThePath) {
+    for (int k = 1; k <= n; ++k) out.push_back(k);
+    return out;
+  }
+  // Breadth first over the halved intervals: every index in (0, n] exactly once.
+  out.push_back(n);
+  std::vector<std::pair<int, int>> intervals{{0, n}};
+  for (std::size_t i = 0; i < intervals.size(); ++i) {
+    const auto [lo, hi] = intervals[i];
+    const int mid = lo + (hi - lo) / 2;
+    if (mid <= lo) continue;
+    out.push_back(mid);
+    intervals.emplace_back(lo, mid);
+    intervals.emplace_back(mid, hi);
+  }
+  return out;
+}
+
 MotionPlan planCartesian(const ArmSetup& setup, int arm, const robot::JointVector& q_start,
                          const Pose& frame_from, const Pose& frame_to, const Pose& tip_T_frame,
                          CheckContext context, double step_scale) {
@@ -81,7 +103,16 @@ MotionPlan planCartesian(const ArmSetup& setup, int arm, const robot::JointVecto
       std::max(1, static_cast<int>(std::ceil(std::max(dist.position / lin, dist.rotation / rot))));
   const Pose frame_T_tip = tip_T_frame.inverse();
   std::vector<robot::JointVector> waypoints{q_start};
+  std::vector<Pose> frames{frame_from};
   robot::JointVector q = q_start;
+  const bool in_order = context.order == CheckOrder::kAlongThePath;
+  std::optional<MotionCheck> checks;
+  if (context.checker) checks.emplace(*context.checker, arm, context.needle_follows_frame);
+  const auto collides = [&](int k, std::string& what) {
+    context.scene.q[static_cast<std::size_t>(arm)] = waypoints[static_cast<std::size_t>(k)];
+    if (context.needle_follows_frame) context.scene.needle = frames[static_cast<std::size_t>(k)];
+    return !checks->collisionFree(context.scene, &what);
+  };
   for (int k = 1; k <= n; ++k) {
     const Pose frame = geometry::interpolate(frame_from, frame_to, static_cast<double>(k) / n);
     const auto ik = solveTip(setup, arm, frame * frame_T_tip, q);
@@ -97,18 +128,26 @@ MotionPlan planCartesian(const ArmSetup& setup, int arm, const robot::JointVecto
           "joint jump " + std::to_string(maxJump(ik.q, q)) + " at step " + std::to_string(k);
       return plan;
     }
-    if (context.checker) {
-      context.scene.q[static_cast<std::size_t>(arm)] = ik.q;
-      if (context.needle_follows_frame) context.scene.needle = frame;
+    q = ik.q;
+    waypoints.push_back(q);
+    frames.push_back(frame);
+    std::string what;
+    if (context.checker && in_order && collides(k, what)) {
+      plan.failure = MotionFailure::kCollision;
+      plan.detail = what + " at step " + std::to_string(k);
+      return plan;
+    }
+  }
+  if (context.checker && !in_order) {
+    // The IK above is sequential (each solution seeds the next); the checks need not be.
+    for (const int k : sampleOrder(n, context.order)) {
       std::string what;
-      if (!context.checker->collisionFree(context.scene, &what)) {
+      if (collides(k, what)) {
         plan.failure = MotionFailure::kCollision;
         plan.detail = what + " at step " + std::to_string(k);
         return plan;
       }
     }
-    q = ik.q;
-    waypoints.push_back(q);
   }
   plan.trajectory = timeCartesianPath(arm, std::move(waypoints), setup.kinematics, setup.limits);
   return plan;
@@ -132,11 +171,12 @@ MotionPlan planJointMove(const ArmSetup& setup, int arm, const robot::JointVecto
       samples = std::max(samples, std::abs(to(i) - from(i)) / step);
     }
     const int n = static_cast<int>(std::ceil(samples));
-    for (int k = 1; k <= n; ++k) {
+    MotionCheck checks(*context.checker, arm, false);
+    for (const int k : sampleOrder(n, context.order)) {
       context.scene.q[static_cast<std::size_t>(arm)] =
           from + (static_cast<double>(k) / n) * (to - from);
       std::string what;
-      if (!context.checker->collisionFree(context.scene, &what)) {
+      if (!checks.collisionFree(context.scene, &what)) {
         plan.failure = MotionFailure::kCollision;
         plan.detail = what + " during joint move";
         return plan;
@@ -152,10 +192,11 @@ namespace {
 // Retreat and park of the giving arm, with the other arm (already holding) at q_other.
 void planBackOff(const ArmSetup& setup, int giving, const robot::JointVector& q_giving,
                  const robot::JointVector& q_other, const Pose& needle, SceneChecker* checker,
-                 HandoffPlan& plan) {
+                 HandoffPlan& plan, CheckOrder order = CheckOrder::kAlongThePath) {
   const int other = 1 - giving;
   CheckContext ctx;
   ctx.checker = checker;
+  ctx.order = order;
   ctx.scene.q[static_cast<std::size_t>(giving)] = q_giving;
   ctx.scene.q[static_cast<std::size_t>(other)] = q_other;
   ctx.scene.jaw[static_cast<std::size_t>(giving)] = setup.jaw_open;
@@ -201,10 +242,11 @@ void planBackOff(const ArmSetup& setup, int giving, const robot::JointVector& q_
 // at `needle`, the receiving jaws open (and off the wire until the approach lets its inserts in).
 CheckContext receivingCheck(const ArmSetup& setup, int receiving,
                             const robot::JointVector& q_giving, const Pose& needle,
-                            SceneChecker* checker) {
+                            SceneChecker* checker, CheckOrder order = CheckOrder::kAlongThePath) {
   const int giving = 1 - receiving;
   CheckContext ctx;
   ctx.checker = checker;
+  ctx.order = order;
   ctx.scene.q[static_cast<std::size_t>(giving)] = q_giving;
   ctx.scene.jaw[static_cast<std::size_t>(receiving)] = setup.jaw_open;
   ctx.scene.needle = needle;
@@ -216,7 +258,7 @@ CheckContext receivingCheck(const ArmSetup& setup, int receiving,
 
 HandoffPlan planHandoff(const ArmSetup& setup, int receiving, const robot::JointVector& q_receiving,
                         const robot::JointVector& q_giving, const Pose& needle,
-                        const Pose& needle_T_tip, SceneChecker* checker) {
+                        const Pose& needle_T_tip, SceneChecker* checker, CheckOrder order) {
   HandoffPlan plan;
   const int giving = 1 - receiving;
   const Pose tip_grasp = needle * needle_T_tip;
@@ -227,7 +269,7 @@ HandoffPlan planHandoff(const ArmSetup& setup, int receiving, const robot::Joint
     plan.detail = std::string("pre-grasp IK ") + robot::toString(ik_pre.status);
     return plan;
   }
-  CheckContext ctx = receivingCheck(setup, receiving, q_giving, needle, checker);
+  CheckContext ctx = receivingCheck(setup, receiving, q_giving, needle, checker, order);
   const MotionPlan to_pre = planJointMove(setup, receiving, q_receiving, ik_pre.q, ctx);
   if (!to_pre.ok()) {
     plan.failure = to_pre.failure;
@@ -246,7 +288,7 @@ HandoffPlan planHandoff(const ArmSetup& setup, int receiving, const robot::Joint
   plan.approach = approach.trajectory;
   plan.needle = needle;
   plan.needle_T_tip = needle_T_tip;
-  planBackOff(setup, giving, q_giving, approach.trajectory.q.back(), needle, checker, plan);
+  planBackOff(setup, giving, q_giving, approach.trajectory.q.back(), needle, checker, plan, order);
   return plan;
 }
 

@@ -8,6 +8,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "grasp/grasp_set.hpp"
 #include "motion/scene_checker.hpp"
@@ -40,13 +41,31 @@ struct MotionPlan {
   bool ok() const { return failure == MotionFailure::kNone; }
 };
 
+// In which order a motion's samples are collision-checked. Both orders give the same verdict
+// and the same trajectory; they differ only in which collision a failure names when more than
+// one sample collides, and in how soon a colliding motion is rejected.
+enum class CheckOrder {
+  // First sample to last: a failure names the first collision along the motion (what an
+  // executor reports).
+  kAlongThePath,
+  // The end first, then the midpoint, then the quarters and so on (OMPL's
+  // DiscreteMotionValidator): a colliding motion is rejected after a few checks. For yes/no
+  // questions (the planner's validity), where the failure's name is not used.
+  kCoarseToFine,
+};
+
 // How to check a moving arm: the rest of the scene, and whether the needle rides on the
 // moving frame (transfer) or stays where `scene.needle` says (approach, retreat).
 struct CheckContext {
   SceneChecker* checker = nullptr;  // null: no collision checks
   SceneConfiguration scene;
   bool needle_follows_frame = false;
+  CheckOrder order = CheckOrder::kAlongThePath;
 };
+
+// The samples 1..n of a motion in `order`: 1, 2, ..., n along the path; n, n/2, n/4, 3n/4, ...
+// coarse to fine (each index once).
+std::vector<int> sampleOrder(int n, CheckOrder order);
 
 // IK of a world tip pose for `arm`, with the setup's insertion floor. Failure as a value.
 robot::IkResult solveTip(const ArmSetup& setup, int arm, const geometry::Pose& world_tip,
@@ -83,7 +102,8 @@ struct HandoffPlan {
 // the giving arm, at q_giving, holds it and releases after the closure.
 HandoffPlan planHandoff(const ArmSetup& setup, int receiving, const robot::JointVector& q_receiving,
                         const robot::JointVector& q_giving, const geometry::Pose& needle,
-                        const geometry::Pose& needle_T_tip, SceneChecker* checker);
+                        const geometry::Pose& needle_T_tip, SceneChecker* checker,
+                        CheckOrder order = CheckOrder::kAlongThePath);
 
 // The approach of `plan` planned again from where the receiving arm is now (q_now, at or near
 // the pre-grasp) through `setup`, e.g. kinematics corrected by a tool localization made there:

@@ -1,5 +1,8 @@
 #include "motion/scene_checker.hpp"
 
+#include <algorithm>
+#include <stdexcept>
+
 namespace needlebench::motion {
 namespace {
 constexpr int kOwnerWorld = -1;
@@ -30,6 +33,35 @@ SceneChecker::SceneChecker(std::shared_ptr<const sim::SceneModel> scene, double 
     }
   }
   for (int g : idx.needle_geoms) geom_owner_[static_cast<std::size_t>(g)] = kOwnerNeedle;
+  contype_.assign(model_->geom_contype, model_->geom_contype + model_->ngeom);
+  conaffinity_.assign(model_->geom_conaffinity, model_->geom_conaffinity + model_->ngeom);
+  for (int g = 0; g < model_->ngeom; ++g) {
+    // restrictToMoving keeps the still geoms' bits in the upper half.
+    if (((contype_[static_cast<std::size_t>(g)] | conaffinity_[static_cast<std::size_t>(g)]) >>
+         16) != 0) {
+      throw std::logic_error("SceneChecker: a geom's contype or conaffinity exceeds 16 bits");
+    }
+  }
+}
+
+void SceneChecker::restrictToMoving(int arm, bool needle_moves) {
+  // MuJoCo collides g1 and g2 when (contype1 & conaffinity2) || (contype2 & conaffinity1).
+  // Still geoms: contype shifted up, conaffinity as is, so two still geoms never match. Moving
+  // geoms: both bits in both halves, so they match a still geom, and each other, exactly when
+  // the original bits did.
+  for (int g = 0; g < model_->ngeom; ++g) {
+    const auto k = static_cast<std::size_t>(g);
+    const int owner = geom_owner_[k];
+    const bool moving = owner == arm || (needle_moves && owner == kOwnerNeedle);
+    model_->geom_contype[g] = moving ? contype_[k] | (contype_[k] << 16) : contype_[k] << 16;
+    model_->geom_conaffinity[g] =
+        moving ? conaffinity_[k] | (conaffinity_[k] << 16) : conaffinity_[k];
+  }
+}
+
+void SceneChecker::unrestrict() {
+  std::copy(contype_.begin(), contype_.end(), model_->geom_contype);
+  std::copy(conaffinity_.begin(), conaffinity_.end(), model_->geom_conaffinity);
 }
 
 // Needle contacts with an arm's touch links are meant to be there.
@@ -85,6 +117,36 @@ bool SceneChecker::collisionFree(const SceneConfiguration& c, std::string* what)
     return false;
   }
   return true;
+}
+
+MotionCheck::MotionCheck(SceneChecker& checker, int arm, bool needle_moves)
+    : checker_(checker), arm_(arm), needle_moves_(needle_moves) {}
+
+MotionCheck::~MotionCheck() {
+  if (restricted_) checker_.unrestrict();
+}
+
+bool MotionCheck::sameStill(const SceneConfiguration& c) const {
+  for (int a = 0; a < sim::kArms; ++a) {
+    const auto k = static_cast<std::size_t>(a);
+    if (c.jaw[k] != first_.jaw[k] || c.touch[k] != first_.touch[k]) return false;
+    if (a != arm_ && c.q[k] != first_.q[k]) return false;
+  }
+  return needle_moves_ || c.needle.matrix() == first_.needle.matrix();
+}
+
+bool MotionCheck::collisionFree(const SceneConfiguration& c, std::string* what) {
+  if (!restricted_) {
+    if (!checker_.collisionFree(c, what)) return false;
+    first_ = c;
+    checker_.restrictToMoving(arm_, needle_moves_);
+    restricted_ = true;
+    return true;
+  }
+  if (!sameStill(c)) {
+    throw std::logic_error("MotionCheck: a configuration changed more than the moving arm");
+  }
+  return checker_.collisionFree(c, what);
 }
 
 }  // namespace needlebench::motion

@@ -5,6 +5,7 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <mujoco/mujoco.h>
 
@@ -46,16 +47,47 @@ class SceneChecker {
   long checks() const { return checks_; }
 
  private:
+  friend class MotionCheck;
+  // Restricts MuJoCo's collision filter to the pairs with at least one geom of `moving` (the
+  // arm's own pairs as before, with the rest of the scene as before), or lifts the restriction.
+  void restrictToMoving(int arm, bool needle_moves);
+  void unrestrict();
   bool meantToTouch(const SceneConfiguration& c, int needle_owner, int arm_owner,
                     int arm_geom) const;
   std::shared_ptr<const sim::SceneModel> scene_;
   mjModel* model_ = nullptr;
   mjData* data_ = nullptr;
-  std::vector<int> geom_owner_;       // -1 world/table, 0/1 arm, 2 needle
-  std::vector<bool> geom_is_insert_;  // jaw ridges and noses
-  std::vector<bool> geom_is_hand_;    // clevis and wrist link
+  std::vector<int> geom_owner_;             // -1 world/table, 0/1 arm, 2 needle
+  std::vector<bool> geom_is_insert_;        // jaw ridges and noses
+  std::vector<bool> geom_is_hand_;          // clevis and wrist link
+  std::vector<int> contype_, conaffinity_;  // the model's own filter bits
   double clearance_;
   long checks_ = 0;
+};
+
+// The checks of one motion: configurations that differ from the first one checked only in
+// `arm`'s joints (and, with needle_moves, the needle's pose: it rides on that arm). The first
+// check is a full one. Once it has passed, the rest of the scene is known to be clear and it
+// does not move, so the later checks test only the pairs that involve a moving geom: the same
+// verdicts and the same first collision named (MuJoCo orders contacts by body pair, which
+// dropping the other pairs does not change), at a fraction of the cost. A configuration that
+// changes anything else throws std::logic_error.
+class MotionCheck {
+ public:
+  MotionCheck(SceneChecker& checker, int arm, bool needle_moves);
+  ~MotionCheck();
+  MotionCheck(const MotionCheck&) = delete;
+  MotionCheck& operator=(const MotionCheck&) = delete;
+
+  bool collisionFree(const SceneConfiguration& c, std::string* what = nullptr);
+
+ private:
+  bool sameStill(const SceneConfiguration& c) const;
+  SceneChecker& checker_;
+  int arm_;
+  bool needle_moves_;
+  bool restricted_ = false;
+  SceneConfiguration first_;
 };
 
 }  // namespace needlebench::motion

@@ -72,6 +72,7 @@ bool SceneValidity::transferValid(const planning::HybridState& from,
       setup_.park[static_cast<std::size_t>(1 - from.arm)];
   ctx.scene.touch[static_cast<std::size_t>(from.arm)] = NeedleTouch::kHand;
   ctx.needle_follows_frame = true;
+  ctx.order = CheckOrder::kCoarseToFine;  // only the verdict is used
   const geometry::Pose tip_T_needle = graspTransform(from.grasp).inverse();
   const MotionPlan plan = planCartesian(setup_, from.arm, ik.q, from.needle, to, tip_T_needle, ctx,
                                         options_.check_step_scale);
@@ -108,7 +109,7 @@ bool SceneValidity::handoffValid(const planning::HybridState& from, int arm, int
   if (!checker_->collisionFree(at_grasp)) return false;
   const HandoffPlan plan =
       planHandoff(setup_, arm, setup_.park[static_cast<std::size_t>(arm)], giving.q, from.needle,
-                  graspTransform(grasp), checker_.get());
+                  graspTransform(grasp), checker_.get(), CheckOrder::kCoarseToFine);
   if (!plan.ok()) return false;
   return (receiving.q - plan.approach.q.back()).cwiseAbs().maxCoeff() < setup_.max_joint_jump;
 }

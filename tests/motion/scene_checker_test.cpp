@@ -1,0 +1,128 @@
+// A motion's checks: the coarse-to-fine order visits every sample once, and a MotionCheck (which
+// tests only the moving geoms' pairs after its first full check) gives the verdict and the first
+// collision named of a full check at every sample, colliding ones included.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <stdexcept>
+
+#include "grasp/grasp_set.hpp"
+#include "motion/primitives.hpp"
+#include "motion/scene_checker.hpp"
+
+namespace needlebench::motion {
+namespace {
+
+using geometry::Pose;
+using geometry::Vec3;
+
+TEST(SampleOrder, AlongThePathIsOneToN) {
+  EXPECT_EQ(sampleOrder(4, CheckOrder::kAlongThePath), (std::vector<int>{1, 2, 3, 4}));
+  EXPECT_TRUE(sampleOrder(0, CheckOrder::kAlongThePath).empty());
+}
+
+TEST(SampleOrder, CoarseToFineVisitsEverySampleOnceEndFirst) {
+  EXPECT_EQ(sampleOrder(8, CheckOrder::kCoarseToFine), (std::vector<int>{8, 4, 2, 6, 1, 3, 5, 7}));
+  for (int n = 1; n <= 300; ++n) {
+    std::vector<int> order = sampleOrder(n, CheckOrder::kCoarseToFine);
+    ASSERT_EQ(order.front(), n);
+    std::sort(order.begin(), order.end());
+    std::vector<int> all(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) all[static_cast<std::size_t>(k)] = k + 1;
+    ASSERT_EQ(order, all) << "n = " << n;
+  }
+}
+
+struct Fixture {
+  std::shared_ptr<const sim::SceneModel> scene =
+      std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
+  ArmSetup setup = makeArmSetup(scene->spec());
+  grasp::GraspSet grasps{grasp::GraspSetSpec::paperDefault(), scene->spec().needle.shape,
+                         scene->spec().jaw.length};
+  SceneChecker restricted{scene};
+  SceneChecker full{scene};
+};
+
+Pose randomNeedlePose(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-0.02, 0.02);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Eigen::Quaterniond q(n(rng), n(rng), n(rng), n(rng));
+  return geometry::makePose(Vec3(u(rng), u(rng), u(rng)), q.normalized());
+}
+
+// Arm 0 holds the needle at a random pose; arm 1 sweeps from park to where it would take another
+// grasp (through the needle and the other hand often enough to collide).
+TEST(MotionCheck, SameVerdictAndFirstCollisionAsAFullCheckAtEverySample) {
+  Fixture f;
+  std::mt19937_64 rng(20261217);
+  std::uniform_int_distribution<int> pick(0, f.grasps.size() - 1);
+  int motions = 0, samples = 0, colliding = 0;
+  for (int attempt = 0; attempt < 400 && motions < 40; ++attempt) {
+    const Pose needle = randomNeedlePose(rng);
+    const auto hold =
+        solveTip(f.setup, 0, needle * f.grasps.needleToTip(f.grasps[pick(rng)]), f.setup.park[0]);
+    const auto take =
+        solveTip(f.setup, 1, needle * f.grasps.needleToTip(f.grasps[pick(rng)]), f.setup.park[1]);
+    if (!hold.ok() || !take.ok()) continue;
+    SceneConfiguration c;
+    c.q = {hold.q, f.setup.park[1]};
+    c.jaw[1] = f.setup.jaw_open;
+    c.needle = needle;
+    c.touch[0] = NeedleTouch::kHand;
+    if (!f.full.collisionFree(c)) continue;  // a restriction needs a clear first configuration
+    ++motions;
+    MotionCheck check(f.restricted, 1, false);
+    ASSERT_TRUE(check.collisionFree(c));
+    constexpr int kSamples = 60;
+    for (int k = 1; k <= kSamples; ++k) {
+      c.q[1] = f.setup.park[1] + (static_cast<double>(k) / kSamples) * (take.q - f.setup.park[1]);
+      std::string what_full, what_restricted;
+      const bool free_full = f.full.collisionFree(c, &what_full);
+      const bool free_restricted = check.collisionFree(c, &what_restricted);
+      ASSERT_EQ(free_restricted, free_full) << "motion " << motions << ", sample " << k;
+      ASSERT_EQ(what_restricted, what_full) << "motion " << motions << ", sample " << k;
+      ++samples;
+      if (!free_full) ++colliding;
+    }
+  }
+  EXPECT_EQ(motions, 40);
+  // Sweeps into a held needle's grasp collide along the way (the open jaws reach the wire, the
+  // other hand): the comparison covers colliding samples, not only clear ones.
+  EXPECT_GT(colliding, samples / 10) << colliding << " of " << samples;
+  EXPECT_LT(colliding, samples) << colliding << " of " << samples;
+}
+
+TEST(MotionCheck, TheFilterIsRestoredAfterTheMotion) {
+  Fixture f;
+  SceneConfiguration c;
+  c.q = {f.setup.park[0], f.setup.park[1]};
+  {
+    MotionCheck check(f.restricted, 1, false);
+    ASSERT_TRUE(check.collisionFree(c));
+  }
+  // The needle between arm 0's jaws, which may not touch it: a pair of two parts that were still
+  // in the motion above, so only a full check (the filter restored) sees it.
+  const Pose tip = f.setup.base[0] * f.setup.kinematics.forward(c.q[0]);
+  c.needle = tip * f.grasps.needleToTip(f.grasps[0]).inverse();
+  EXPECT_FALSE(f.full.collisionFree(c));
+  EXPECT_FALSE(f.restricted.collisionFree(c));
+}
+
+TEST(MotionCheck, AConfigurationThatMovesAStillPartThrows) {
+  Fixture f;
+  SceneConfiguration c;
+  c.q = {f.setup.park[0], f.setup.park[1]};
+  MotionCheck check(f.restricted, 1, false);
+  ASSERT_TRUE(check.collisionFree(c));
+  c.q[1](0) += 0.01;
+  EXPECT_NO_THROW(check.collisionFree(c));
+  c.q[0](0) += 0.01;
+  EXPECT_THROW(check.collisionFree(c), std::logic_error);
+  c.q[0](0) -= 0.01;
+  c.needle.translation().x() += 0.001;
+  EXPECT_THROW(check.collisionFree(c), std::logic_error);
+}
+
+}  // namespace
+}  // namespace needlebench::motion
