@@ -1,6 +1,7 @@
 // The costs the planner and the executors pay per query on the real scene: one collision check
-// of a held-needle configuration, one handoff validity (IK, approach, release, park, all
-// checked), and one physics step with the needle held by contacts.
+// of a held-needle configuration (full, and as a moving arm's sample), a joint move's checks,
+// one handoff validity (IK, approach, release, park, all checked), and one physics step with the
+// needle held by contacts.
 #include <benchmark/benchmark.h>
 
 #include "experiment/trial.hpp"
@@ -33,6 +34,48 @@ void BM_CollisionCheckHeldNeedle(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(h.scene.validity->checker().collisionFree(c));
 }
 BENCHMARK(BM_CollisionCheckHeldNeedle)->Unit(benchmark::kMicrosecond);
+
+// The same scene as a sample of the free arm's motion (motion::MotionCheck after its first full
+// check): only the moving arm's pairs are tested, the holding hand on the needle is not.
+void BM_CollisionCheckMovingArmSample(benchmark::State& st) {
+  Held h;
+  const int free_arm = 1 - h.state.arm;
+  motion::SceneConfiguration c;
+  c.q[static_cast<std::size_t>(h.state.arm)] = h.scene.validity->holdingJoints(h.state).q;
+  c.q[static_cast<std::size_t>(free_arm)] = h.scene.arms.park[static_cast<std::size_t>(free_arm)];
+  c.needle = h.state.needle;
+  c.touch[static_cast<std::size_t>(h.state.arm)] = motion::NeedleTouch::kHand;
+  motion::MotionCheck check(h.scene.validity->checker(), free_arm, false);
+  if (!check.collisionFree(c)) st.SkipWithError("the held-needle scene collides");
+  for (auto _ : st) benchmark::DoNotOptimize(check.collisionFree(c));
+}
+BENCHMARK(BM_CollisionCheckMovingArmSample)->Unit(benchmark::kMicrosecond);
+
+// The free arm from park to a pre-grasp beside the held needle, every sample checked: the
+// planner's most frequent motion (each candidate handoff's to-pre-grasp move).
+void BM_JointMoveFromPark(benchmark::State& st) {
+  Held h;
+  const int free_arm = 1 - h.state.arm;
+  const auto giving = h.scene.validity->holdingJoints(h.state).q;
+  motion::CheckContext ctx;
+  ctx.checker = &h.scene.validity->checker();
+  ctx.scene.q[static_cast<std::size_t>(h.state.arm)] = giving;
+  ctx.scene.jaw[static_cast<std::size_t>(free_arm)] = h.scene.arms.jaw_open;
+  ctx.scene.needle = h.state.needle;
+  ctx.scene.touch[static_cast<std::size_t>(h.state.arm)] = motion::NeedleTouch::kHand;
+  // Halfway from park toward the needle: clear of it, a long sweep of every joint.
+  const auto& park = h.scene.arms.park[static_cast<std::size_t>(free_arm)];
+  robot::JointVector to = park;
+  to(0) += 0.5;
+  to(1) -= 0.3;
+  to(2) += 0.03;
+  to(3) += 1.0;
+  for (auto _ : st) {
+    const auto plan = motion::planJointMove(h.scene.arms, free_arm, park, to, ctx);
+    benchmark::DoNotOptimize(plan.ok());
+  }
+}
+BENCHMARK(BM_JointMoveFromPark)->Unit(benchmark::kMicrosecond);
 
 void BM_HandoffValidity(benchmark::State& st) {
   Held h;

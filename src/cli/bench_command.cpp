@@ -21,6 +21,7 @@
 #include "cli/tracker_bench.hpp"
 #include "experiment/batch.hpp"
 #include "experiment/config.hpp"
+#include "experiment/report.hpp"
 #include "experiment/trial.hpp"
 #include "grasp/grasp_set.hpp"
 #include "motion/handoff.hpp"
@@ -29,9 +30,11 @@
 #include "planning/planner.hpp"
 #include "sim/grip.hpp"
 #include "sim/world.hpp"
+#include "util/build_info.hpp"
 #include "util/error.hpp"
 #include "util/hash.hpp"
 #include "util/seed.hpp"
+#include "util/timing.hpp"
 
 namespace needlebench::cli {
 namespace {
@@ -50,6 +53,7 @@ struct BenchOptions {
   TrackerBenchOptions tracker;  // tracker.poses > 0 (--tracker N): the tracker benchmark instead
   ToolBenchOptions tools;       // tools.poses > 0 (--tools N): tool localization instead
   std::vector<std::string> settings;  // --set SECTION.KEY=VALUE
+  std::string json_path;              // --json: the figures as JSON too
 };
 
 // A fresh directory under the system temp dir, removed with its contents at scope exit.
@@ -82,20 +86,6 @@ struct StepRate {
   bool still_held = false;
   double setup_s = 0;  // scene compile, arm setup, D_grasp and validity, as a trial's first use
 };
-
-// Process CPU seconds (all threads): against wall time it shows whether the workers had cores.
-double cpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-// This thread's CPU seconds: a step cost that other processes on the machine do not inflate.
-double threadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 // The condition's scene with the needle held by one arm (the start state of a drawn problem), the
 // other arm parked: the load of a transfer segment without its motion. Costs in thread CPU time.
@@ -133,16 +123,16 @@ StepRate measureStepRate(const experiment::ResolvedCondition& c, double seconds)
   long world_steps = 0;
   const auto start = Clock::now();
   while (since(start) < seconds) {
-    double t = threadCpuSeconds();
+    double t = util::threadCpuSeconds();
     world.step(kChunk);
-    world_wall += threadCpuSeconds() - t;
+    world_wall += util::threadCpuSeconds() - t;
     world_steps += kChunk;
-    t = threadCpuSeconds();
+    t = util::threadCpuSeconds();
     for (int i = 0; i < kChunk; ++i) {
       mj_step(m, d);
       contacts += d->ncon;
     }
-    r.wall += threadCpuSeconds() - t;
+    r.wall += util::threadCpuSeconds() - t;
     r.steps += kChunk;
   }
   r.mj_step_s = r.wall / static_cast<double>(r.steps);
@@ -165,11 +155,11 @@ TimedBatch timeBatch(const experiment::ExperimentConfig& config, int jobs,
   options.out_dir = dir.path().string();
   options.quiet = true;
   TimedBatch t;
-  const double cpu0 = cpuSeconds();
+  const double cpu0 = util::processCpuSeconds();
   t.batch = experiment::runBatch(
       config, [&registry] { return std::make_unique<experiment::PhysicsTrialRunner>(registry); },
       options);
-  t.cpu = cpuSeconds() - cpu0;
+  t.cpu = util::processCpuSeconds() - cpu0;
   return t;
 }
 
@@ -207,7 +197,7 @@ std::string fmt(const char* format, double a, double b = 0, double c = 0, double
 
 // Planning alone on the real scene: `problems` random problems as in the paper's Section VI,
 // each with its own seeded streams, with the default condition's planner settings.
-void benchPlanning(int problems) {
+BenchFigures benchPlanning(int problems) {
   const experiment::ResolvedCondition condition;
   const experiment::ConditionScene setup(condition);
   const motion::SceneValidity& validity = *setup.validity;
@@ -229,10 +219,10 @@ void benchPlanning(int problems) {
     if (!problem) continue;
     ++generated;
     const long checks0 = validity.checker().checks();
-    const double cpu0 = threadCpuSeconds();
+    const double cpu0 = util::threadCpuSeconds();
     const auto plan =
         planning::planRegrasp(problem->start, problem->goal, validity, config, planner_rng);
-    cpu_times.push_back(threadCpuSeconds() - cpu0);
+    cpu_times.push_back(util::threadCpuSeconds() - cpu0);
     checks.push_back(static_cast<double>(validity.checker().checks() - checks0));
     times.push_back(plan.planning_time);
     iterations.push_back(plan.iterations);
@@ -283,27 +273,62 @@ void benchPlanning(int problems) {
   for (const auto& [k, n] : states) std::printf(" %d:%d", k, n);
   std::printf("\n  plans digest: %s (the same plans give the same digest)\n",
               util::hex64(digest).c_str());
+  const auto spread = [&](const std::vector<double>& v, double scale) {
+    return BenchFigures{{"median", scale * quantileOf(v, 0.5)},
+                        {"p95", scale * quantileOf(v, 0.95)},
+                        {"max", scale * quantileOf(v, 1.0)}};
+  };
+  return BenchFigures{{"bench", "planning"},
+                      {"problems", problems},
+                      {"generated", generated},
+                      {"solved", solved},
+                      {"within_1s", within_limit},
+                      {"time_limit_s", config.time_limit},
+                      {"wall_ms", spread(times, 1e3)},
+                      {"cpu_ms", spread(cpu_times, 1e3)},
+                      {"checks_per_plan", spread(checks, 1.0)},
+                      {"plans_digest", util::hex64(digest)}};
 }
 
+BenchFigures benchTrials(const BenchOptions& o, const execution::ExecutorRegistry& registry);
+
 void benchCommand(const BenchOptions& o, const execution::ExecutorRegistry& registry) {
+  if (!o.json_path.empty()) {
+    // Refused before minutes of measuring, not after.
+    const std::filesystem::path dir = std::filesystem::absolute(o.json_path).parent_path();
+    if (!std::filesystem::is_directory(dir)) {
+      throw util::InputError("--json " + o.json_path + ": no directory " + dir.string());
+    }
+  }
+  BenchFigures figures;
   if (o.tools.poses > 0) {
     ToolBenchOptions tools = o.tools;
     tools.file = o.file;
     tools.condition = o.tracker.condition;
-    benchTools(tools, registry);
-    return;
-  }
-  if (o.tracker.poses > 0) {
+    figures = benchTools(tools, registry);
+  } else if (o.tracker.poses > 0) {
     TrackerBenchOptions tracker = o.tracker;
     tracker.file = o.file;
     tracker.settings = o.settings;
-    benchTracker(tracker, registry);
-    return;
+    figures = benchTracker(tracker, registry);
+  } else if (o.planning_problems > 0) {
+    figures = benchPlanning(o.planning_problems);
+  } else {
+    figures = benchTrials(o, registry);
   }
-  if (o.planning_problems > 0) {
-    benchPlanning(o.planning_problems);
-    return;
-  }
+  if (o.json_path.empty()) return;
+  double load[1] = {0.0};
+  figures["machine"] = {{"hardware_threads", std::thread::hardware_concurrency()},
+                        {"load_average_at_end", getloadavg(load, 1) == 1 ? load[0] : -1.0},
+                        {"mujoco", mj_versionString()},
+                        {"git_revision", util::buildInfo().revision},
+                        {"source_state", util::buildInfo().source_state}};
+  experiment::writeFileAtomic(
+      o.json_path, figures.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+}
+
+// The default bench: step rate, trial throughput at 1 and 2 jobs, and where the time goes.
+BenchFigures benchTrials(const BenchOptions& o, const execution::ExecutorRegistry& registry) {
   if (!(o.seconds > 0) || !std::isfinite(o.seconds)) {
     throw util::InputError("--seconds must be > 0");
   }
@@ -382,6 +407,32 @@ void benchCommand(const BenchOptions& o, const execution::ExecutorRegistry& regi
       "\njaws on it, cost more, so the mj_step share is an estimate. Planning includes redrawn "
       "problems.\nWith fewer free cores than jobs (see 'cores busy' and the load average), the "
       "efficiency\nmeasures the machine's load, not needlebench.\n");
+  const auto batchFigures = [](const TimedBatch& t) {
+    return BenchFigures{{"trials", t.batch.ran},
+                        {"wall_s", t.batch.wall_time},
+                        {"cpu_s", t.cpu},
+                        {"s_per_trial", meanWall(t.batch)}};
+  };
+  return BenchFigures{{"bench", "trials"},
+                      {"experiment", config.name},
+                      {"load_average_at_start", have_load ? load[0] : -1.0},
+                      {"mj_step_us", 1e6 * step.mj_step_s},
+                      {"world_step_us", 1e6 * step.world_step_s},
+                      {"contacts", step.contacts},
+                      {"grip_held", step.still_held},
+                      {"setup_ms", 1e3 * step.setup_s},
+                      {"jobs1", batchFigures(one)},
+                      {"jobs2", batchFigures(two)},
+                      {"parallel_efficiency", r1 > 0 ? r2 / r1 / 2.0 : 0.0},
+                      {"outcomes_differ", diff},
+                      {"steps", steps},
+                      {"wall_split_s",
+                       {{"total", wall},
+                        {"planning", planning},
+                        {"replanning", replanning},
+                        {"mj_step", physics},
+                        {"other", other}}},
+                      {"cost_ratio", physics > 0 ? one.cpu / physics : 0.0}};
 }
 
 }  // namespace
@@ -397,6 +448,8 @@ void addBenchCommand(CLI::App& app, const execution::ExecutorRegistry& registry)
   cmd->add_option("--trials", o->trials, "Trials per condition (jobs=1 and jobs=2 each run them)")
       ->capture_default_str();
   cmd->add_option("--set", o->settings, "SECTION.KEY=VALUE, as for run");
+  cmd->add_option("--json", o->json_path,
+                  "Also write the figures to this file as JSON (for scripts to compare runs)");
   cmd->add_option("--planning", o->planning_problems,
                   "Instead: plan this many random problems on the real scene and report times");
   o->tracker.poses = 0;

@@ -95,7 +95,9 @@ void dumpLook(const std::string& dir, int index, const vision::ToolLookDetail& d
 
 }  // namespace
 
-void benchTools(const ToolBenchOptions& o, const execution::ExecutorRegistry& registry) {
+BenchFigures benchTools(const ToolBenchOptions& o, const execution::ExecutorRegistry& registry) {
+  BenchFigures figures{{"bench", "tools"}, {"poses", o.poses}, {"looks", o.looks}};
+  figures["levels"] = BenchFigures::array();
   if (o.poses < 1) throw util::InputError("--tools must be >= 1");
   if (o.looks < 1) throw util::InputError("--tools-looks must be >= 1");
   experiment::TrackerConfig config = benchTrackerConfig(o.file, o.condition, registry, false);
@@ -190,6 +192,17 @@ void benchTools(const ToolBenchOptions& o, const execution::ExecutorRegistry& re
         1e3 * quantile(dep, 0.95), 1e3 * quantile(lat, 0.5), 1e3 * quantile(lat, 0.95),
         quantile(rot, 0.5), missing);
     std::fflush(stdout);
+    const auto medianAndP95 = [](const std::vector<double>& v, double scale) {
+      return BenchFigures{{"median", scale * quantile(v, 0.5)}, {"p95", scale * quantile(v, 0.95)}};
+    };
+    figures["levels"].push_back({{"calibration", table[l].label},
+                                 {"n", samples.size()},
+                                 {"uncorrected_mm", medianAndP95(unc, 1e3)},
+                                 {"corrected_mm", medianAndP95(res, 1e3)},
+                                 {"depth_mm", medianAndP95(dep, 1e3)},
+                                 {"lateral_mm", medianAndP95(lat, 1e3)},
+                                 {"rotation_rad_median", quantile(rot, 0.5)},
+                                 {"not_found", missing}});
   }
   std::vector<double> cpu, render_s;
   for (const Sample& s : all) {
@@ -203,6 +216,11 @@ void benchTools(const ToolBenchOptions& o, const execution::ExecutorRegistry& re
       "median %.1f ms\n",
       all.size(), 1e3 * quantile(cpu, 0.5), 1e3 * quantile(cpu, 0.95),
       1e3 * quantile(render_s, 0.5));
+  figures["per_look_ms"] = {{"n", all.size()},
+                            {"cpu_median", 1e3 * quantile(cpu, 0.5)},
+                            {"cpu_p95", 1e3 * quantile(cpu, 0.95)},
+                            {"render_wall_median", 1e3 * quantile(render_s, 0.5)}};
+  return figures;
 }
 
 }  // namespace needlebench::cli

@@ -215,7 +215,9 @@ experiment::TrackerConfig benchTrackerConfig(const std::string& file, std::optio
   return benchConditionOf(file, condition, {}, registry, images_only).tracker;
 }
 
-void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistry& registry) {
+BenchFigures benchTracker(const TrackerBenchOptions& o,
+                          const execution::ExecutorRegistry& registry) {
+  BenchFigures figures;
   if (o.poses < 1) throw util::InputError("--tracker must be >= 1");
   if (!(o.prior_error >= 0.0) || !std::isfinite(o.prior_error)) {
     throw util::InputError("--tracker-prior-error must be >= 0");
@@ -363,9 +365,14 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
   std::printf("|%s|%s|%s|%s|%s|%s|\n", std::string(36, '-').c_str(), std::string(7, '-').c_str(),
               std::string(17, '-').c_str(), std::string(17, '-').c_str(),
               std::string(19, '-').c_str(), std::string(8, '-').c_str());
+  figures["bench"] = "tracker";
+  figures["tracker"] = type_name;
+  figures["poses"] = placed;
+  figures["load_average"] = have_load ? load[0] : -1.0;
+  figures["errors"] = BenchFigures::array();
   // Errors of the tracked observations (of the lost ones when `of_lost`).
-  const auto line = [](const char* name, const std::vector<Sample>& all, double min_visible,
-                       double max_visible, bool of_lost = false) {
+  const auto line = [&figures](const char* name, const std::vector<Sample>& all, double min_visible,
+                               double max_visible, bool of_lost = false) {
     std::vector<double> depth, lateral, rotation;
     int n = 0, lost = 0;
     for (const Sample& s : all) {
@@ -382,6 +389,15 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
                 1e3 * quantile(depth, 0.95), 1e3 * quantile(lateral, 0.5),
                 1e3 * quantile(lateral, 0.95), quantile(rotation, 0.5), quantile(rotation, 0.95),
                 100.0 * lost / std::max(1, n));
+    figures["errors"].push_back(
+        {{"views", name},
+         {"n", of_lost ? static_cast<int>(depth.size()) : n},
+         {"depth_mm",
+          {{"median", 1e3 * quantile(depth, 0.5)}, {"p95", 1e3 * quantile(depth, 0.95)}}},
+         {"lateral_mm",
+          {{"median", 1e3 * quantile(lateral, 0.5)}, {"p95", 1e3 * quantile(lateral, 0.95)}}},
+         {"rotation_rad", {{"median", quantile(rotation, 0.5)}, {"p95", quantile(rotation, 0.95)}}},
+         {"lost_share", static_cast<double>(lost) / std::max(1, n)}});
   };
   line("arms retracted (unoccluded)", clear, 0.0, 2.0);
   line("held, all", held, 0.0, 2.0);
@@ -424,6 +440,17 @@ void benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistr
     std::printf("  the first %d observations' frames and masks in %s\n", o.dump,
                 o.dump_dir.c_str());
   }
+  figures["flipped"] = flipped;
+  figures["per_observation_ms"] = {{"n", all.size()},
+                                   {"wall_median", 1e3 * quantile(wall, 0.5)},
+                                   {"wall_p95", 1e3 * quantile(wall, 0.95)},
+                                   {"cpu_median", 1e3 * quantile(cpu, 0.5)},
+                                   {"cpu_p95", 1e3 * quantile(cpu, 0.95)},
+                                   {"render_wall_median", 1e3 * quantile(render_s, 0.5)},
+                                   {"vision_wall_median", 1e3 * quantile(vision_s, 0.5)},
+                                   {"vision_cpu_median", 1e3 * quantile(vision_cpu_s, 0.5)},
+                                   {"vision_cpu_p95", 1e3 * quantile(vision_cpu_s, 0.95)}};
+  return figures;
 }
 
 }  // namespace needlebench::cli

@@ -2,6 +2,7 @@
 // random held-needle poses from the problem generator.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -10,6 +11,10 @@
 #include "experiment/config.hpp"
 
 namespace needlebench::cli {
+
+// A bench's figures for scripts to compare (`bench --json FILE`): one object per run, keys in
+// the order they are printed.
+using BenchFigures = nlohmann::ordered_json;
 
 struct TrackerBenchOptions {
   int poses = 1000;
@@ -26,7 +31,8 @@ struct TrackerBenchOptions {
 };
 
 // The experiment file is read with `registry`'s executor types.
-void benchTracker(const TrackerBenchOptions& options, const execution::ExecutorRegistry& registry);
+BenchFigures benchTracker(const TrackerBenchOptions& options,
+                          const execution::ExecutorRegistry& registry);
 
 // Creates `dir` (and its parents) for a bench's dumps; util::InputError when it cannot.
 void makeDumpDirectory(const std::string& dir);
@@ -50,6 +56,7 @@ struct ToolBenchOptions {
   std::string dump_dir;  // when set: the first `dump` looks' frames with the fitted contours
   int dump = 6;
 };
-void benchTools(const ToolBenchOptions& options, const execution::ExecutorRegistry& registry);
+BenchFigures benchTools(const ToolBenchOptions& options,
+                        const execution::ExecutorRegistry& registry);
 
 }  // namespace needlebench::cli

@@ -7,6 +7,7 @@ namespace needlebench::motion {
 namespace {
 constexpr int kOwnerWorld = -1;
 constexpr int kOwnerNeedle = 2;
+constexpr int kCheckStack = 1 << 16;  // mjtNum: 512 kB for the broadphase's buffers
 }  // namespace
 
 SceneChecker::SceneChecker(std::shared_ptr<const sim::SceneModel> scene, double clearance)
@@ -14,6 +15,12 @@ SceneChecker::SceneChecker(std::shared_ptr<const sim::SceneModel> scene, double 
   model_ = mj_copyModel(nullptr, scene_->checkModel());
   // Contacts are generated up to the margin, so pairs within the clearance are seen.
   for (int g = 0; g < model_->ngeom; ++g) model_->geom_margin[g] = clearance_;
+  // mj_kinematics and mj_collision use no constraint rows, and the collision's stack is a few
+  // body-pair lists: without the scene's njmax 3000 (dense njmax x njmax solver arrays) the data
+  // is kilobytes instead of ~200 MB, and a scene's setup ~0.4 s shorter. The contact buffer
+  // (nconmax) stays.
+  model_->njmax = 1;
+  model_->nstack = std::min(model_->nstack, kCheckStack);
   data_ = mj_makeData(model_);
   const auto& idx = scene_->checkIndex();
   geom_owner_.assign(static_cast<std::size_t>(model_->ngeom), kOwnerWorld);

@@ -54,6 +54,12 @@ add_test(NAME it_trial_frames
                  ${NB_EXE} trial -f ${CMAKE_SOURCE_DIR}/experiments/smoke.yaml --condition 0
                  --trial 0 --frames ${CMAKE_BINARY_DIR}/it_frames --frames-every 500)
 
+# bench --json: the figures for scripts, reproducible plans, and a bad path refused.
+find_program(NB_PYTHON3 python3 REQUIRED)
+add_test(NAME it_bench_json
+         COMMAND ${NB_BASH} ${NB_IT_DIR}/bench_json.sh ${CMAKE_BINARY_DIR}/it_bench_json ${NB_EXE}
+                 ${NB_PYTHON3})
+
 # (c2) The stereo and the fused tracker in a batch: the same trials at --jobs 1 and 2.
 add_test(NAME it_stereo_jobs
          COMMAND ${NB_BASH} ${NB_IT_DIR}/stereo_jobs.sh ${CMAKE_BINARY_DIR}/it_stereo_jobs ${NB_EXE}
