@@ -52,6 +52,27 @@ SceneChecker::SceneChecker(std::shared_ptr<const sim::SceneModel> scene, double 
 }
 
 void SceneChecker::restrictToMoving(int arm, bool needle_moves) {
+  // The moving bodies: the subtrees (under the world) of the arm and, when it moves, the needle.
+  const auto& idx = scene_->checkIndex();
+  const int arm_root = model_->body_rootid[idx.arm[static_cast<std::size_t>(arm)].rcm_body];
+  const int needle_root = model_->body_rootid[idx.needle_body];
+  moving_bodies_.clear();
+  moving_geoms_.clear();
+  moving_sites_.clear();
+  const auto moves = [&](int body) {
+    const int root = model_->body_rootid[body];
+    return root == arm_root || (needle_moves && root == needle_root);
+  };
+  for (int b = 1; b < model_->nbody; ++b) {
+    if (moves(b)) moving_bodies_.push_back(b);
+  }
+  for (int g = 0; g < model_->ngeom; ++g) {
+    if (moves(model_->geom_bodyid[g])) moving_geoms_.push_back(g);
+  }
+  for (int s = 0; s < model_->nsite; ++s) {
+    if (moves(model_->site_bodyid[s])) moving_sites_.push_back(s);
+  }
+  restricted_ = true;
   // MuJoCo collides g1 and g2 when (contype1 & conaffinity2) || (contype2 & conaffinity1).
   // Still geoms: contype shifted up, conaffinity as is, so two still geoms never match. Moving
   // geoms: both bits in both halves, so they match a still geom, and each other, exactly when
@@ -69,6 +90,76 @@ void SceneChecker::restrictToMoving(int arm, bool needle_moves) {
 void SceneChecker::unrestrict() {
   std::copy(contype_.begin(), contype_.end(), model_->geom_contype);
   std::copy(conaffinity_.begin(), conaffinity_.end(), model_->geom_conaffinity);
+  restricted_ = false;
+}
+
+void SceneChecker::movingKinematics() {
+  const mjModel* m = model_;
+  mjData* d = data_;
+  mj_normalizeQuat(m, d->qpos);  // mj_kinematics' first step
+  for (const int i : moving_bodies_) {
+    mjtNum pos[3], quat[4], qloc[4], qtmp[4], vec[3], vec1[3], xanchor[3], xaxis[3];
+    if (m->body_jntnum[i] == 1 && m->jnt_type[m->body_jntadr[i]] == mjJNT_FREE) {
+      const int jid = m->body_jntadr[i];
+      const int qadr = m->jnt_qposadr[jid];
+      mju_copy3(pos, d->qpos + qadr);
+      mju_copy4(quat, d->qpos + qadr + 3);
+      mju_copy3(xanchor, pos);
+      xaxis[0] = xaxis[1] = 0;
+      xaxis[2] = 1;
+      mju_copy3(d->xanchor + 3 * jid, xanchor);
+      mju_copy3(d->xaxis + 3 * jid, xaxis);
+    } else {
+      const int pid = m->body_parentid[i];
+      mju_rotVecMat(vec, m->body_pos + 3 * i, d->xmat + 9 * pid);
+      mju_add3(pos, d->xpos + 3 * pid, vec);
+      mju_mulQuat(quat, d->xquat + 4 * pid, m->body_quat + 4 * i);
+      for (int j = 0; j < m->body_jntnum[i]; ++j) {
+        const int jid = m->body_jntadr[i] + j;
+        const int qadr = m->jnt_qposadr[jid];
+        const int type = m->jnt_type[jid];
+        mju_rotVecQuat(xaxis, m->jnt_axis + 3 * jid, quat);
+        mju_rotVecQuat(xanchor, m->jnt_pos + 3 * jid, quat);
+        mju_addTo3(xanchor, pos);
+        if (type == mjJNT_SLIDE) {
+          mju_addToScl3(pos, xaxis, d->qpos[qadr] - m->qpos0[qadr]);
+        } else if (type == mjJNT_BALL || type == mjJNT_HINGE) {
+          if (type == mjJNT_BALL) {
+            mju_copy4(qloc, d->qpos + qadr);
+          } else {
+            mju_axisAngle2Quat(qloc, m->jnt_axis + 3 * jid, d->qpos[qadr] - m->qpos0[qadr]);
+          }
+          mju_mulQuat(qtmp, quat, qloc);
+          mju_copy4(quat, qtmp);
+          mju_sub3(vec, xanchor, pos);
+          mju_rotVecQuat(vec1, m->jnt_pos + 3 * jid, quat);
+          pos[0] += (vec[0] - vec1[0]);
+          pos[1] += (vec[1] - vec1[1]);
+          pos[2] += (vec[2] - vec1[2]);
+        } else {
+          throw std::logic_error("SceneChecker: a moving body has a joint of unknown type");
+        }
+        mju_copy3(d->xanchor + 3 * jid, xanchor);
+        mju_copy3(d->xaxis + 3 * jid, xaxis);
+      }
+    }
+    mju_normalize4(quat);
+    mju_copy4(d->xquat + 4 * i, quat);
+    mju_copy3(d->xpos + 3 * i, pos);
+    mju_quat2Mat(d->xmat + 9 * i, quat);
+  }
+  for (const int i : moving_bodies_) {
+    mj_local2Global(d, d->xipos + 3 * i, d->ximat + 9 * i, m->body_ipos + 3 * i,
+                    m->body_iquat + 4 * i, i, m->body_sameframe[i]);
+  }
+  for (const int g : moving_geoms_) {
+    mj_local2Global(d, d->geom_xpos + 3 * g, d->geom_xmat + 9 * g, m->geom_pos + 3 * g,
+                    m->geom_quat + 4 * g, m->geom_bodyid[g], m->geom_sameframe[g]);
+  }
+  for (const int s : moving_sites_) {
+    mj_local2Global(d, d->site_xpos + 3 * s, d->site_xmat + 9 * s, m->site_pos + 3 * s,
+                    m->site_quat + 4 * s, m->site_bodyid[s], m->site_sameframe[s]);
+  }
 }
 
 // Needle contacts with an arm's touch links are meant to be there.
@@ -109,7 +200,11 @@ bool SceneChecker::collisionFree(const SceneConfiguration& c, std::string* what)
   }
   geometry::poseToMujoco(c.needle, data_->qpos + idx.needle_qpos,
                          data_->qpos + idx.needle_qpos + 3);
-  mj_kinematics(model_, data_);
+  if (restricted_) {
+    movingKinematics();
+  } else {
+    mj_kinematics(model_, data_);
+  }
   mj_collision(model_, data_);
   for (int i = 0; i < data_->ncon; ++i) {
     const mjContact& con = data_->contact[i];
@@ -127,7 +222,9 @@ bool SceneChecker::collisionFree(const SceneConfiguration& c, std::string* what)
 }
 
 MotionCheck::MotionCheck(SceneChecker& checker, int arm, bool needle_moves)
-    : checker_(checker), arm_(arm), needle_moves_(needle_moves) {}
+    : checker_(checker), arm_(arm), needle_moves_(needle_moves) {
+  if (checker_.restricted_) throw std::logic_error("MotionCheck: the checker already has one");
+}
 
 MotionCheck::~MotionCheck() {
   if (restricted_) checker_.unrestrict();

@@ -45,13 +45,22 @@ class SceneChecker {
   // given) names the first offending pair.
   bool collisionFree(const SceneConfiguration& c, std::string* what = nullptr);
   long checks() const { return checks_; }
+  // The scratch data of the last check: body, geom and site poses as MuJoCo computed them.
+  const mjData* lastData() const { return data_; }
 
  private:
   friend class MotionCheck;
   // Restricts MuJoCo's collision filter to the pairs with at least one geom of `moving` (the
-  // arm's own pairs as before, with the rest of the scene as before), or lifts the restriction.
+  // arm's own pairs as before, with the rest of the scene as before), and the kinematics to the
+  // moving bodies; or lifts both restrictions.
   void restrictToMoving(int arm, bool needle_moves);
   void unrestrict();
+  // mj_kinematics for the moving bodies alone, operation for operation as MuJoCo 2.2.2 does it
+  // (the same mju_ calls in the same order, so the same bits); the still bodies keep the poses
+  // of the last full pass. Only while restricted.
+  void movingKinematics();
+  std::vector<int> moving_bodies_, moving_geoms_, moving_sites_;
+  bool restricted_ = false;
   bool meantToTouch(const SceneConfiguration& c, int needle_owner, int arm_owner,
                     int arm_geom) const;
   std::shared_ptr<const sim::SceneModel> scene_;
@@ -70,8 +79,10 @@ class SceneChecker {
 // check is a full one. Once it has passed, the rest of the scene is known to be clear and it
 // does not move, so the later checks test only the pairs that involve a moving geom: the same
 // verdicts and the same first collision named (MuJoCo orders contacts by body pair, which
-// dropping the other pairs does not change), at a fraction of the cost. A configuration that
-// changes anything else throws std::logic_error.
+// dropping the other pairs does not change), at a fraction of the cost; the kinematics, too, is
+// redone for the moving bodies alone. A configuration that changes anything else throws
+// std::logic_error, and so does a second MotionCheck on a checker that has one live: while one
+// is, check through it, not through the checker.
 class MotionCheck {
  public:
   MotionCheck(SceneChecker& checker, int arm, bool needle_moves);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <random>
 #include <stdexcept>
 
@@ -93,6 +94,57 @@ TEST(MotionCheck, SameVerdictAndFirstCollisionAsAFullCheckAtEverySample) {
   EXPECT_LT(colliding, samples) << colliding << " of " << samples;
 }
 
+// The moving bodies' kinematics, redone alone, gives MuJoCo's own bits: every body, geom and site
+// pose equal to a full mj_kinematics, for an arm's joint move and for a transfer (the needle
+// riding on the arm).
+TEST(MotionCheck, MovingKinematicsIsMujocosBitForBit) {
+  Fixture f;
+  std::mt19937_64 rng(7);
+  std::uniform_int_distribution<int> pick(0, f.grasps.size() - 1);
+  std::normal_distribution<double> n(0.0, 0.05);
+  int compared = 0;
+  for (int attempt = 0; attempt < 200 && compared < 400; ++attempt) {
+    const bool transfer = attempt % 2 == 1;
+    const Pose needle = randomNeedlePose(rng);
+    const Pose needle_T_tip = f.grasps.needleToTip(f.grasps[pick(rng)]);
+    const auto hold = solveTip(f.setup, 0, needle * needle_T_tip, f.setup.park[0]);
+    if (!hold.ok()) continue;
+    SceneConfiguration c;
+    c.q = {hold.q, f.setup.park[1]};
+    c.needle = needle;
+    c.touch[0] = NeedleTouch::kHand;
+    if (!f.full.collisionFree(c)) continue;
+    const int moving = transfer ? 0 : 1;
+    MotionCheck check(f.restricted, moving, transfer);
+    ASSERT_TRUE(check.collisionFree(c));
+    for (int k = 0; k < 20; ++k) {
+      for (int i = 0; i < robot::kArmJoints; ++i) c.q[moving](i) += n(rng);
+      if (transfer) {
+        c.needle = f.setup.base[0] * f.setup.kinematics.forward(c.q[0]) * needle_T_tip.inverse();
+      }
+      f.full.collisionFree(c);
+      check.collisionFree(c);
+      const mjData* a = f.full.lastData();
+      const mjData* b = f.restricted.lastData();
+      const mjModel* m = f.scene->checkModel();
+      const auto same = [](const mjtNum* x, const mjtNum* y, int count) {
+        return std::memcmp(x, y, sizeof(mjtNum) * static_cast<std::size_t>(count)) == 0;
+      };
+      ASSERT_TRUE(same(a->xpos, b->xpos, 3 * m->nbody)) << "sample " << k;
+      ASSERT_TRUE(same(a->xquat, b->xquat, 4 * m->nbody)) << "sample " << k;
+      ASSERT_TRUE(same(a->xmat, b->xmat, 9 * m->nbody)) << "sample " << k;
+      ASSERT_TRUE(same(a->xipos, b->xipos, 3 * m->nbody)) << "sample " << k;
+      ASSERT_TRUE(same(a->xanchor, b->xanchor, 3 * m->njnt)) << "sample " << k;
+      ASSERT_TRUE(same(a->xaxis, b->xaxis, 3 * m->njnt)) << "sample " << k;
+      ASSERT_TRUE(same(a->geom_xpos, b->geom_xpos, 3 * m->ngeom)) << "sample " << k;
+      ASSERT_TRUE(same(a->geom_xmat, b->geom_xmat, 9 * m->ngeom)) << "sample " << k;
+      ASSERT_TRUE(same(a->site_xpos, b->site_xpos, 3 * m->nsite)) << "sample " << k;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 400);
+}
+
 TEST(MotionCheck, TheFilterIsRestoredAfterTheMotion) {
   Fixture f;
   SceneConfiguration c;
@@ -122,6 +174,7 @@ TEST(MotionCheck, AConfigurationThatMovesAStillPartThrows) {
   c.q[0](0) -= 0.01;
   c.needle.translation().x() += 0.001;
   EXPECT_THROW(check.collisionFree(c), std::logic_error);
+  EXPECT_THROW(MotionCheck(f.restricted, 0, false), std::logic_error);  // one live at a time
 }
 
 }  // namespace
