@@ -64,7 +64,12 @@ void SceneChecker::restrictToMoving(int arm, bool needle_moves) {
     return root == arm_root || (needle_moves && root == needle_root);
   };
   for (int b = 1; b < model_->nbody; ++b) {
-    if (moves(b)) moving_bodies_.push_back(b);
+    if (!moves(b)) continue;
+    // movingKinematics places a body by its model pose; a mocap body's would come from mjData.
+    if (model_->body_mocapid[b] >= 0) {
+      throw std::logic_error("SceneChecker: a moving body is a mocap body");
+    }
+    moving_bodies_.push_back(b);
   }
   for (int g = 0; g < model_->ngeom; ++g) {
     if (moves(model_->geom_bodyid[g])) moving_geoms_.push_back(g);
