@@ -8,6 +8,7 @@
 
 #include "grasp/closure.hpp"
 #include "motion/handoff.hpp"
+#include "motion_scene.hpp"
 #include "sim/grip.hpp"
 
 namespace needlebench::motion {
@@ -18,23 +19,11 @@ using geometry::Vec3;
 
 constexpr int kHandoffs = 100;
 
-struct Fixture {
-  std::shared_ptr<const sim::SceneModel> scene =
-      std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
-  ArmSetup setup = makeArmSetup(scene->spec());
-  grasp::GraspSet grasps{grasp::GraspSetSpec::paperDefault(), scene->spec().needle.shape,
-                         scene->spec().jaw.length};
+struct Fixture : MotionScene {
   grasp::ClosureSettings closure;
   SceneChecker checker{scene};
   sim::World world{scene};
 };
-
-Pose randomNeedlePose(std::mt19937_64& rng, double half_extent) {
-  std::uniform_real_distribution<double> u(-half_extent, half_extent);
-  std::normal_distribution<double> n(0.0, 1.0);
-  const Eigen::Quaterniond q(n(rng), n(rng), n(rng), n(rng));
-  return geometry::makePose(Vec3(u(rng), u(rng), u(rng)), q.normalized());
-}
 
 // Finds a needle pose where `arm` holds grasp index `hold` and the other arm can take `take`.
 struct Scripted {

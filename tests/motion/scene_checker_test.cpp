@@ -11,6 +11,7 @@
 #include "grasp/grasp_set.hpp"
 #include "motion/primitives.hpp"
 #include "motion/scene_checker.hpp"
+#include "motion_scene.hpp"
 
 namespace needlebench::motion {
 namespace {
@@ -35,22 +36,10 @@ TEST(SampleOrder, CoarseToFineVisitsEverySampleOnceEndFirst) {
   }
 }
 
-struct Fixture {
-  std::shared_ptr<const sim::SceneModel> scene =
-      std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
-  ArmSetup setup = makeArmSetup(scene->spec());
-  grasp::GraspSet grasps{grasp::GraspSetSpec::paperDefault(), scene->spec().needle.shape,
-                         scene->spec().jaw.length};
+struct Fixture : MotionScene {
   SceneChecker restricted{scene};
   SceneChecker full{scene};
 };
-
-Pose randomNeedlePose(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(-0.02, 0.02);
-  std::normal_distribution<double> n(0.0, 1.0);
-  const Eigen::Quaterniond q(n(rng), n(rng), n(rng), n(rng));
-  return geometry::makePose(Vec3(u(rng), u(rng), u(rng)), q.normalized());
-}
 
 // Arm 0 holds the needle at a random pose; arm 1 sweeps from park to where it would take another
 // grasp (through the needle and the other hand often enough to collide).
@@ -60,7 +49,7 @@ TEST(MotionCheck, SameVerdictAndFirstCollisionAsAFullCheckAtEverySample) {
   std::uniform_int_distribution<int> pick(0, f.grasps.size() - 1);
   int motions = 0, samples = 0, colliding = 0;
   for (int attempt = 0; attempt < 400 && motions < 40; ++attempt) {
-    const Pose needle = randomNeedlePose(rng);
+    const Pose needle = randomNeedlePose(rng, 0.02);
     const auto hold =
         solveTip(f.setup, 0, needle * f.grasps.needleToTip(f.grasps[pick(rng)]), f.setup.park[0]);
     const auto take =
@@ -105,7 +94,7 @@ TEST(MotionCheck, MovingKinematicsIsMujocosBitForBit) {
   int compared = 0;
   for (int attempt = 0; attempt < 200 && compared < 400; ++attempt) {
     const bool transfer = attempt % 2 == 1;
-    const Pose needle = randomNeedlePose(rng);
+    const Pose needle = randomNeedlePose(rng, 0.02);
     const Pose needle_T_tip = f.grasps.needleToTip(f.grasps[pick(rng)]);
     const auto hold = solveTip(f.setup, 0, needle * needle_T_tip, f.setup.park[0]);
     if (!hold.ok()) continue;
