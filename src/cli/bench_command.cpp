@@ -3,10 +3,8 @@
 #include <stdlib.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -38,12 +36,6 @@
 
 namespace needlebench::cli {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 struct BenchOptions {
   double seconds = 3.0;
@@ -90,13 +82,13 @@ struct StepRate {
 // The condition's scene with the needle held by one arm (the start state of a drawn problem), the
 // other arm parked: the load of a transfer segment without its motion. Costs in thread CPU time.
 StepRate measureStepRate(const experiment::ResolvedCondition& c, double seconds) {
-  const auto t0 = Clock::now();
+  const auto t0 = util::WallClock::now();
   const experiment::ConditionScene setup(c);
   const auto& scene = setup.scene;
   const motion::ArmSetup& arms = setup.arms;
   const grasp::GraspSet& grasps = setup.grasps;
   const motion::SceneValidity& validity = *setup.validity;
-  const double setup_s = since(t0);
+  const double setup_s = util::secondsSince(t0);
   util::Rng rng = util::makeStream(1, "problem");
   const auto problem =
       planning::generateProblem(validity, experiment::plannerConfigFor(c.planner), rng);
@@ -121,8 +113,8 @@ StepRate measureStepRate(const experiment::ResolvedCondition& c, double seconds)
   long contacts = 0;
   double world_wall = 0;
   long world_steps = 0;
-  const auto start = Clock::now();
-  while (since(start) < seconds) {
+  const auto start = util::WallClock::now();
+  while (util::secondsSince(start) < seconds) {
     double t = util::threadCpuSeconds();
     world.step(kChunk);
     world_wall += util::threadCpuSeconds() - t;
