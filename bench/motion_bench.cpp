@@ -1,5 +1,6 @@
 // The costs the planner and the executors pay per query on the real scene: one collision check
-// of a held-needle configuration (full, and as a moving arm's sample), a joint move's checks,
+// of a held-needle configuration (full, through mj_collision for comparison, and as a moving
+// arm's sample), a joint move's checks,
 // one handoff validity (IK, approach, release, park, all checked), and one physics step with the
 // needle held by contacts.
 #include <benchmark/benchmark.h>
@@ -34,6 +35,22 @@ void BM_CollisionCheckHeldNeedle(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(h.scene.validity->checker().collisionFree(c));
 }
 BENCHMARK(BM_CollisionCheckHeldNeedle)->Unit(benchmark::kMicrosecond);
+
+// The same check through mj_collision (its broadphase at every call) instead of the candidate
+// pairs: what the pair list saves.
+void BM_CollisionCheckHeldNeedleMujocoSweep(benchmark::State& st) {
+  Held h;
+  motion::SceneChecker checker(h.scene.scene, motion::SceneChecker::kDefaultClearance,
+                               motion::ContactSweep::kMujoco);
+  motion::SceneConfiguration c;
+  c.q[static_cast<std::size_t>(h.state.arm)] = h.scene.validity->holdingJoints(h.state).q;
+  c.q[static_cast<std::size_t>(1 - h.state.arm)] =
+      h.scene.arms.park[static_cast<std::size_t>(1 - h.state.arm)];
+  c.needle = h.state.needle;
+  c.touch[static_cast<std::size_t>(h.state.arm)] = motion::NeedleTouch::kHand;
+  for (auto _ : st) benchmark::DoNotOptimize(checker.collisionFree(c));
+}
+BENCHMARK(BM_CollisionCheckHeldNeedleMujocoSweep)->Unit(benchmark::kMicrosecond);
 
 // The same scene as a sample of the free arm's motion (motion::MotionCheck after its first full
 // check): only the moving arm's pairs are tested, the holding hand on the needle is not.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <utility>
 
 namespace needlebench::motion {
 namespace {
@@ -10,8 +11,9 @@ constexpr int kOwnerNeedle = 2;
 constexpr int kCheckStack = 1 << 16;  // mjtNum: 512 kB for the broadphase's buffers
 }  // namespace
 
-SceneChecker::SceneChecker(std::shared_ptr<const sim::SceneModel> scene, double clearance)
-    : scene_(std::move(scene)), clearance_(clearance) {
+SceneChecker::SceneChecker(std::shared_ptr<const sim::SceneModel> scene, double clearance,
+                           ContactSweep sweep)
+    : sweep_(sweep), scene_(std::move(scene)), clearance_(clearance) {
   model_ = mj_copyModel(nullptr, scene_->checkModel());
   // Contacts are generated up to the margin, so pairs within the clearance are seen.
   for (int g = 0; g < model_->ngeom; ++g) model_->geom_margin[g] = clearance_;
@@ -49,6 +51,96 @@ SceneChecker::SceneChecker(std::shared_ptr<const sim::SceneModel> scene, double 
       throw std::logic_error("SceneChecker: a geom's contype or conaffinity exceeds 16 bits");
     }
   }
+  if (sweep_ == ContactSweep::kCandidatePairs && !buildCandidatePairs()) {
+    sweep_ = ContactSweep::kMujoco;
+  }
+}
+
+// The geom pairs mj_collision (MuJoCo 2.2.2, engine_collision_driver.c) can hand to the
+// narrowphase, in its order: body pairs by signature (b1 < b2), then b1's geoms, then b2's.
+//
+// Why the broadphase can be left out: mj_collideGeoms rejects a pair whose centres are farther
+// apart than rbound1 + rbound2 + max(margin1, margin2). The broadphase keeps a body pair when
+// their boxes (on the scene's covariance axes) overlap; each geom's box is its centre's projection
+// +- (rbound + its own margin). A pair that passes the sphere filter has every projected distance
+// <= rbound1 + rbound2 + max(margins) < the boxes' reach, short of it by the smaller margin (the
+// clearance, > 0), far beyond the float rounding of the sort. Pairs with the world body's geoms,
+// or with a world-welded body holding a plane, skip the sweep and are always kept; any other pair
+// must have both rbounds > 0 (else the model goes to kMujoco).
+bool SceneChecker::buildCandidatePairs() {
+  const mjModel* m = model_;
+  if (mjDISABLED(mjDSBL_CONSTRAINT) || mjDISABLED(mjDSBL_CONTACT) || m->nconmax == 0 ||
+      m->nbody < 2) {
+    return false;  // mj_collision returns at once; nothing to mirror
+  }
+  if (m->npair > 0 || m->opt.collision == mjCOL_PAIR) return false;  // explicit pairs
+  if (mjENABLED(mjENBL_OVERRIDE)) return false;  // mj_assignMargin would override the margin
+  if (!(clearance_ > 0)) return false;           // the margins are the sweep's slack
+  const auto has_plane_or_hfield = [m](int b) {
+    for (int g = m->body_geomadr[b]; g < m->body_geomadr[b] + m->body_geomnum[b]; ++g) {
+      if (m->geom_type[g] == mjGEOM_PLANE || m->geom_type[g] == mjGEOM_HFIELD) return true;
+    }
+    return false;
+  };
+  const auto can_collide = [this, m](int b) {
+    for (int g = m->body_geomadr[b]; g < m->body_geomadr[b] + m->body_geomnum[b]; ++g) {
+      if (contype_[static_cast<std::size_t>(g)] || conaffinity_[static_cast<std::size_t>(g)]) {
+        return true;
+      }
+    }
+    return false;
+  };
+  const auto always_paired = [&](int b) {
+    return can_collide(b) && ((b == 0 && m->body_geomnum[b] > 0) ||
+                              (m->body_weldid[b] == 0 && has_plane_or_hfield(b)));
+  };
+  const auto excluded = [m](int b1, int b2) {
+    const int signature = ((b1 + 1) << 16) + (b2 + 1);
+    for (int k = 0; k < m->nexclude; ++k) {
+      if (m->exclude_signature[k] == signature) return true;
+    }
+    return false;
+  };
+  const bool filter_parent = !mjDISABLED(mjDSBL_FILTERPARENT);
+  pairs_.clear();
+  for (int b1 = 0; b1 < m->nbody; ++b1) {
+    for (int b2 = b1 + 1; b2 < m->nbody; ++b2) {
+      if (excluded(b1, b2)) continue;
+      const bool swept = !always_paired(b1) && !always_paired(b2);
+      for (int h1 = m->body_geomadr[b1]; h1 < m->body_geomadr[b1] + m->body_geomnum[b1]; ++h1) {
+        for (int h2 = m->body_geomadr[b2]; h2 < m->body_geomadr[b2] + m->body_geomnum[b2]; ++h2) {
+          int g1 = h1, g2 = h2;
+          if (m->geom_type[g1] > m->geom_type[g2]) std::swap(g1, g2);
+          const int t1 = m->geom_type[g1], t2 = m->geom_type[g2];
+          if (!mjCOLLISIONFUNC[t1][t2]) continue;
+          // mj_contactFilter: compatible bits, different weld bodies, not weld parent and child.
+          const auto k1 = static_cast<std::size_t>(g1), k2 = static_cast<std::size_t>(g2);
+          if (!(contype_[k1] & conaffinity_[k2]) && !(contype_[k2] & conaffinity_[k1])) continue;
+          const int weld1 = m->body_weldid[m->geom_bodyid[g1]];
+          const int weld2 = m->body_weldid[m->geom_bodyid[g2]];
+          if (weld1 == weld2) continue;
+          if (filter_parent && weld1 && weld2 &&
+              (weld1 == m->body_weldid[m->body_parentid[weld2]] ||
+               weld2 == m->body_weldid[m->body_parentid[weld1]])) {
+            continue;
+          }
+          const bool spheres = m->geom_rbound[g1] > 0 && m->geom_rbound[g2] > 0;
+          if (swept && !spheres) return false;  // the sweep's boxes would decide
+          CandidatePair p{};
+          p.geom1 = g1;
+          p.geom2 = g2;
+          p.collide = mjCOLLISIONFUNC[t1][t2];
+          p.margin = mju_max(m->geom_margin[g1], m->geom_margin[g2]);
+          p.sphere_reach = spheres ? m->geom_rbound[g1] + m->geom_rbound[g2] + p.margin : -1;
+          p.plane1 = t1 == mjGEOM_PLANE && m->geom_rbound[g2] > 0;
+          p.plane2 = t2 == mjGEOM_PLANE && m->geom_rbound[g1] > 0;
+          p.box_box = t1 == mjGEOM_BOX && t2 == mjGEOM_BOX;
+          pairs_.push_back(p);
+        }
+      }
+    }
+  }
+  return true;
 }
 
 void SceneChecker::restrictToMoving(int arm, bool needle_moves) {
@@ -78,6 +170,14 @@ void SceneChecker::restrictToMoving(int arm, bool needle_moves) {
     if (moves(model_->site_bodyid[s])) moving_sites_.push_back(s);
   }
   restricted_ = true;
+  moving_pairs_.clear();
+  for (const CandidatePair& p : pairs_) {
+    const auto moving = [&](int g) {
+      const int owner = geom_owner_[static_cast<std::size_t>(g)];
+      return owner == arm || (needle_moves && owner == kOwnerNeedle);
+    };
+    if (moving(p.geom1) || moving(p.geom2)) moving_pairs_.push_back(p);
+  }
   // MuJoCo collides g1 and g2 when (contype1 & conaffinity2) || (contype2 & conaffinity1).
   // Still geoms: contype shifted up, conaffinity as is, so two still geoms never match. Moving
   // geoms: both bits in both halves, so they match a still geom, and each other, exactly when
@@ -210,7 +310,15 @@ bool SceneChecker::collisionFree(const SceneConfiguration& c, std::string* what)
   } else {
     mj_kinematics(model_, data_);
   }
+  // A contact-filter callback would decide pairs the list cannot know about.
+  if (sweep_ == ContactSweep::kCandidatePairs && !mjcb_contactfilter) {
+    return sweepCandidatePairs(c, what);
+  }
   mj_collision(model_, data_);
+  return judgeMujocoContacts(c, what);
+}
+
+bool SceneChecker::judgeMujocoContacts(const SceneConfiguration& c, std::string* what) const {
   for (int i = 0; i < data_->ncon; ++i) {
     const mjContact& con = data_->contact[i];
     if (con.dist >= clearance_) continue;
@@ -222,6 +330,61 @@ bool SceneChecker::collisionFree(const SceneConfiguration& c, std::string* what)
               mj_id2name(model_, mjOBJ_GEOM, con.geom2);
     }
     return false;
+  }
+  return true;
+}
+
+// mj_collideGeoms for each candidate pair, as far as the verdict needs it: the same filters in
+// the same arithmetic, the narrowphase, box-box de-duplication; the contacts are judged as they
+// come instead of stored, and the sweep stops at the first disallowed one. A contact that
+// mj_collision could not have stored (its buffer of nconmax full) is not judged, as there.
+bool SceneChecker::sweepCandidatePairs(const SceneConfiguration& c, std::string* what) {
+  const mjModel* m = model_;
+  const mjData* d = data_;
+  data_->ncon = 0;
+  const auto plane_distance = [d](int plane, int g) {  // mj_collideGeoms' plane_geom
+    const mjtNum* mat = d->geom_xmat + 9 * plane;
+    const mjtNum normal[3] = {mat[2], mat[5], mat[8]};
+    mjtNum dif[3];
+    mju_sub3(dif, d->geom_xpos + 3 * g, d->geom_xpos + 3 * plane);
+    return mju_dot3(dif, normal);
+  };
+  mjContact con[mjMAXCONPAIR];
+  int stored = 0;
+  for (const CandidatePair& p : restricted_ ? moving_pairs_ : pairs_) {
+    const int g1 = p.geom1, g2 = p.geom2;
+    if (p.sphere_reach >= 0 &&
+        mju_dist3(d->geom_xpos + 3 * g1, d->geom_xpos + 3 * g2) > p.sphere_reach) {
+      continue;
+    }
+    if (p.plane1 && plane_distance(g1, g2) > p.margin + m->geom_rbound[g2]) continue;
+    if (p.plane2 && plane_distance(g2, g1) > p.margin + m->geom_rbound[g1]) continue;
+    int num = p.collide(m, d, con, g1, g2, p.margin);
+    if (num <= 0) continue;
+    if (num > mjMAXCONPAIR) throw std::logic_error("SceneChecker: a narrowphase overflowed");
+    if (p.box_box) {  // a contact repeated later at the same point is dropped, the later kept
+      int kept = 0;
+      for (int i = 0; i < num; ++i) {
+        bool repeated = false;
+        for (int j = i + 1; j < num && !repeated; ++j) {
+          repeated = con[i].pos[0] == con[j].pos[0] && con[i].pos[1] == con[j].pos[1] &&
+                     con[i].pos[2] == con[j].pos[2];
+        }
+        if (!repeated) con[kept++] = con[i];
+      }
+      num = kept;
+    }
+    for (int i = 0; i < num; ++i) {
+      if (stored++ == m->nconmax) return true;  // mj_addContact: full, nothing more is kept
+      if (con[i].dist >= clearance_) continue;
+      const int o1 = geom_owner_[static_cast<std::size_t>(g1)];
+      const int o2 = geom_owner_[static_cast<std::size_t>(g2)];
+      if (meantToTouch(c, o1, o2, g2) || meantToTouch(c, o2, o1, g1)) continue;
+      if (what) {
+        *what = std::string(mj_id2name(m, mjOBJ_GEOM, g1)) + " / " + mj_id2name(m, mjOBJ_GEOM, g2);
+      }
+      return false;
+    }
   }
   return true;
 }

@@ -25,6 +25,19 @@ enum class NeedleTouch {
   kHand,
 };
 
+// How a check finds its contacts. Both give the same verdict and name the same first collision.
+enum class ContactSweep {
+  // MuJoCo's own narrowphase (mjCOLLISIONFUNC) on a list, made once, of the geom pairs that its
+  // dynamic collision can ever test (filter bits, welds, excludes), in mj_collision's order, with
+  // its bounding-sphere filters, stopping at the first disallowed contact. Exact because every
+  // pair that passes the sphere filter also passes the broadphase (the boxes are that sphere grown
+  // by both margins; see the .cpp), which is then not needed. Falls back to kMujoco for a model it
+  // cannot mirror exactly (explicit pairs, margin override, a contact-filter callback...).
+  kCandidatePairs,
+  // mj_collision itself, broadphase and all, at every check: the reference.
+  kMujoco,
+};
+
 struct SceneConfiguration {
   std::array<robot::JointVector, sim::kArms> q{};
   std::array<double, sim::kArms> jaw{0.0, 0.0};
@@ -35,8 +48,11 @@ struct SceneConfiguration {
 
 class SceneChecker {
  public:
-  // clearance: geoms nearer than this (m) count as colliding.
-  explicit SceneChecker(std::shared_ptr<const sim::SceneModel> scene, double clearance = 0.0005);
+  // Geoms nearer than this (m) count as colliding.
+  static constexpr double kDefaultClearance = 0.0005;
+  explicit SceneChecker(std::shared_ptr<const sim::SceneModel> scene,
+                        double clearance = kDefaultClearance,
+                        ContactSweep sweep = ContactSweep::kCandidatePairs);
   ~SceneChecker();
   SceneChecker(const SceneChecker&) = delete;
   SceneChecker& operator=(const SceneChecker&) = delete;
@@ -45,7 +61,10 @@ class SceneChecker {
   // given) names the first offending pair.
   bool collisionFree(const SceneConfiguration& c, std::string* what = nullptr);
   long checks() const { return checks_; }
-  // The scratch data of the last check: body, geom and site poses as MuJoCo computed them.
+  // kCandidatePairs unless asked for kMujoco or the model needs it.
+  ContactSweep sweep() const { return sweep_; }
+  // The scratch data of the last check: body, geom and site poses as MuJoCo computed them (its
+  // contacts only under kMujoco).
   const mjData* lastData() const { return data_; }
 
  private:
@@ -63,6 +82,24 @@ class SceneChecker {
   bool restricted_ = false;
   bool meantToTouch(const SceneConfiguration& c, int needle_owner, int arm_owner,
                     int arm_geom) const;
+  // The first disallowed contact among data_->contact (mj_collision's), or among the candidate
+  // pairs' contacts as they are generated; false when there is one.
+  bool judgeMujocoContacts(const SceneConfiguration& c, std::string* what) const;
+  bool sweepCandidatePairs(const SceneConfiguration& c, std::string* what);
+  // One geom pair that mj_collision would hand to the narrowphase, ordered and filtered as it
+  // does (geom1's type <= geom2's), with its margin and sphere-filter radius precomputed in
+  // MuJoCo's own arithmetic order.
+  struct CandidatePair {
+    int geom1, geom2;
+    mjfCollision collide;
+    mjtNum margin;
+    mjtNum sphere_reach;  // rbound1 + rbound2 + margin; < 0: no sphere filter (an rbound is 0)
+    bool plane1, plane2;  // a plane's own filter, as mj_collideGeoms applies it
+    bool box_box;         // repeated box-box contacts are removed
+  };
+  bool buildCandidatePairs();  // false: the model needs kMujoco
+  std::vector<CandidatePair> pairs_, moving_pairs_;
+  ContactSweep sweep_;
   std::shared_ptr<const sim::SceneModel> scene_;
   mjModel* model_ = nullptr;
   mjData* data_ = nullptr;

@@ -1,12 +1,15 @@
 // A motion's checks: the coarse-to-fine order visits every sample once, and a MotionCheck (which
 // tests only the moving geoms' pairs after its first full check) gives the verdict and the first
-// collision named of a full check at every sample, colliding ones included.
+// collision named of a full check at every sample, colliding ones included. The candidate-pair
+// sweep gives mj_collision's verdict and first collision, full and restricted.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstring>
 #include <random>
+#include <set>
 #include <stdexcept>
+#include <string>
 
 #include "grasp/grasp_set.hpp"
 #include "motion/primitives.hpp"
@@ -38,8 +41,79 @@ TEST(SampleOrder, CoarseToFineVisitsEverySampleOnceEndFirst) {
 
 struct Fixture : MotionScene {
   SceneChecker restricted{scene};
-  SceneChecker full{scene};
+  // The reference: mj_collision at every check.
+  SceneChecker full{scene, SceneChecker::kDefaultClearance, ContactSweep::kMujoco};
 };
+
+TEST(ContactSweep, TheSceneUsesTheCandidatePairs) {
+  Fixture f;
+  EXPECT_EQ(f.restricted.sweep(), ContactSweep::kCandidatePairs);
+  EXPECT_EQ(f.full.sweep(), ContactSweep::kMujoco);
+  // No clearance leaves the sweep's boxes without slack: mj_collision decides.
+  EXPECT_EQ(SceneChecker(f.scene, 0.0).sweep(), ContactSweep::kMujoco);
+}
+
+// Both arms at random joints about a random needle pose, the jaws open or closed, each arm
+// allowed to touch the needle or not: the candidate pairs name the same first collision as
+// mj_collision, over configurations that collide in many different ways.
+TEST(ContactSweep, SameVerdictAndFirstCollisionAsMujocoAtRandomConfigurations) {
+  Fixture f;
+  SceneChecker pairs{f.scene};
+  std::mt19937_64 rng(1217);
+  std::uniform_int_distribution<int> pick(0, f.grasps.size() - 1);
+  std::uniform_int_distribution<int> touch(0, 2);
+  std::normal_distribution<double> n(0.0, 0.08);
+  std::uniform_real_distribution<double> jaw(0.0, f.setup.jaw_open);
+  int compared = 0, colliding = 0, hits_of_the_needle = 0;
+  std::set<std::string> named;
+  for (int attempt = 0; attempt < 2000 && compared < 1000; ++attempt) {
+    const Pose needle = randomNeedlePose(rng, 0.02);
+    SceneConfiguration c;
+    for (int arm = 0; arm < sim::kArms; ++arm) {
+      const auto ik = solveTip(f.setup, arm, needle * f.grasps.needleToTip(f.grasps[pick(rng)]),
+                               f.setup.park[static_cast<std::size_t>(arm)]);
+      if (!ik.ok()) break;
+      c.q[static_cast<std::size_t>(arm)] = ik.q;
+      for (int i = 0; i < robot::kArmJoints; ++i) c.q[static_cast<std::size_t>(arm)](i) += n(rng);
+      c.jaw[static_cast<std::size_t>(arm)] = jaw(rng);
+      c.touch[static_cast<std::size_t>(arm)] = static_cast<NeedleTouch>(touch(rng));
+    }
+    c.needle = needle;
+    std::string what_mujoco, what_pairs;
+    const bool free_mujoco = f.full.collisionFree(c, &what_mujoco);
+    const bool free_pairs = pairs.collisionFree(c, &what_pairs);
+    ASSERT_EQ(free_pairs, free_mujoco) << "configuration " << compared;
+    ASSERT_EQ(what_pairs, what_mujoco) << "configuration " << compared;
+    ++compared;
+    if (!free_mujoco) {
+      ++colliding;
+      named.insert(what_mujoco);
+      if (what_mujoco.find("needle") != std::string::npos) ++hits_of_the_needle;
+    }
+  }
+  EXPECT_EQ(compared, 1000);
+  EXPECT_GT(colliding, compared / 5) << colliding;
+  EXPECT_LT(colliding, compared - compared / 10) << colliding;
+  EXPECT_GT(hits_of_the_needle, 0);
+  EXPECT_GE(named.size(), 10u) << "first collisions of few kinds";
+}
+
+// A contact-filter callback could veto pairs the list knows nothing of: with one set, the checks
+// go through mj_collision (which calls it).
+TEST(ContactSweep, AContactFilterCallbackIsHonoured) {
+  Fixture f;
+  SceneChecker pairs{f.scene};
+  SceneConfiguration c;
+  c.q = {f.setup.park[0], f.setup.park[1]};
+  const Pose tip = f.setup.base[0] * f.setup.kinematics.forward(c.q[0]);
+  c.needle = tip * f.grasps.needleToTip(f.grasps[0]).inverse();  // between jaws it may not touch
+  ASSERT_FALSE(pairs.collisionFree(c));
+  mjcb_contactfilter = [](const mjModel*, mjData*, int, int) { return 1; };  // discard every pair
+  const bool free_with_callback = pairs.collisionFree(c);
+  mjcb_contactfilter = nullptr;
+  EXPECT_TRUE(free_with_callback);
+  EXPECT_FALSE(pairs.collisionFree(c));
+}
 
 // Arm 0 holds the needle at a random pose; arm 1 sweeps from park to where it would take another
 // grasp (through the needle and the other hand often enough to collide).
