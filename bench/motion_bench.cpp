@@ -22,16 +22,22 @@ struct Held {
     util::Rng rng = util::makeStream(util::trialSeed(1, 0, 0), "problem");
     state = planning::generateProblem(*scene.validity, planning::PlannerConfig{}, rng)->start;
   }
+  // The problem's start: one arm holds the needle, the other is parked.
+  motion::SceneConfiguration configuration() const {
+    const auto holding = static_cast<std::size_t>(state.arm);
+    const auto free = static_cast<std::size_t>(1 - state.arm);
+    motion::SceneConfiguration c;
+    c.q[holding] = scene.validity->holdingJoints(state).q;
+    c.q[free] = scene.arms.park[free];
+    c.needle = state.needle;
+    c.touch[holding] = motion::NeedleTouch::kHand;
+    return c;
+  }
 };
 
 void BM_CollisionCheckHeldNeedle(benchmark::State& st) {
   Held h;
-  motion::SceneConfiguration c;
-  c.q[static_cast<std::size_t>(h.state.arm)] = h.scene.validity->holdingJoints(h.state).q;
-  c.q[static_cast<std::size_t>(1 - h.state.arm)] =
-      h.scene.arms.park[static_cast<std::size_t>(1 - h.state.arm)];
-  c.needle = h.state.needle;
-  c.touch[static_cast<std::size_t>(h.state.arm)] = motion::NeedleTouch::kHand;
+  const motion::SceneConfiguration c = h.configuration();
   for (auto _ : st) benchmark::DoNotOptimize(h.scene.validity->checker().collisionFree(c));
 }
 BENCHMARK(BM_CollisionCheckHeldNeedle)->Unit(benchmark::kMicrosecond);
@@ -42,12 +48,7 @@ void BM_CollisionCheckHeldNeedleMujocoSweep(benchmark::State& st) {
   Held h;
   motion::SceneChecker checker(h.scene.scene, motion::SceneChecker::kDefaultClearance,
                                motion::ContactSweep::kMujoco);
-  motion::SceneConfiguration c;
-  c.q[static_cast<std::size_t>(h.state.arm)] = h.scene.validity->holdingJoints(h.state).q;
-  c.q[static_cast<std::size_t>(1 - h.state.arm)] =
-      h.scene.arms.park[static_cast<std::size_t>(1 - h.state.arm)];
-  c.needle = h.state.needle;
-  c.touch[static_cast<std::size_t>(h.state.arm)] = motion::NeedleTouch::kHand;
+  const motion::SceneConfiguration c = h.configuration();
   for (auto _ : st) benchmark::DoNotOptimize(checker.collisionFree(c));
 }
 BENCHMARK(BM_CollisionCheckHeldNeedleMujocoSweep)->Unit(benchmark::kMicrosecond);
@@ -57,11 +58,7 @@ BENCHMARK(BM_CollisionCheckHeldNeedleMujocoSweep)->Unit(benchmark::kMicrosecond)
 void BM_CollisionCheckMovingArmSample(benchmark::State& st) {
   Held h;
   const int free_arm = 1 - h.state.arm;
-  motion::SceneConfiguration c;
-  c.q[static_cast<std::size_t>(h.state.arm)] = h.scene.validity->holdingJoints(h.state).q;
-  c.q[static_cast<std::size_t>(free_arm)] = h.scene.arms.park[static_cast<std::size_t>(free_arm)];
-  c.needle = h.state.needle;
-  c.touch[static_cast<std::size_t>(h.state.arm)] = motion::NeedleTouch::kHand;
+  const motion::SceneConfiguration c = h.configuration();
   motion::MotionCheck check(h.scene.validity->checker(), free_arm, false);
   if (!check.collisionFree(c)) st.SkipWithError("the held-needle scene collides");
   for (auto _ : st) benchmark::DoNotOptimize(check.collisionFree(c));
