@@ -1,8 +1,8 @@
 // The costs the planner and the executors pay per query on the real scene: one collision check
 // of a held-needle configuration (full, through mj_collision for comparison, and as a moving
-// arm's sample), a joint move's checks,
-// one handoff validity (IK, approach, release, park, all checked), and one physics step with the
-// needle held by contacts.
+// arm's sample), a joint move's checks, one handoff validity (IK, approach, release, park, all
+// checked), and one physics step with the needle held by contacts (sim::ImplicitStepper, mj_step
+// for comparison, and the stepper's velocity derivative alone).
 #include <benchmark/benchmark.h>
 
 #include "experiment/trial.hpp"
@@ -102,14 +102,37 @@ void BM_HandoffValidity(benchmark::State& st) {
 }
 BENCHMARK(BM_HandoffValidity)->Unit(benchmark::kMillisecond);
 
+// A world with the problem's needle held by contacts in its arm's jaws.
+std::unique_ptr<sim::World> heldWorld(const Held& h, sim::StepMethod method) {
+  auto world = std::make_unique<sim::World>(h.scene.scene, method);
+  const grasp::ClosureSettings closure;
+  motion::placeHeldNeedle(*world, h.scene.arms, h.scene.grasps, closure, h.state.arm,
+                          h.scene.grasps[h.state.grasp], h.state.needle);
+  return world;
+}
+
 void BM_PhysicsStepHeldNeedle(benchmark::State& st) {
   Held h;
-  sim::World world(h.scene.scene);
-  const grasp::ClosureSettings closure;
-  motion::placeHeldNeedle(world, h.scene.arms, h.scene.grasps, closure, h.state.arm,
-                          h.scene.grasps[h.state.grasp], h.state.needle);
-  for (auto _ : st) world.step();
+  const auto world = heldWorld(h, sim::StepMethod::kSparseDerivative);
+  for (auto _ : st) world->step();
 }
 BENCHMARK(BM_PhysicsStepHeldNeedle)->Unit(benchmark::kMicrosecond);
+
+// The same step through mj_step (2.2.2's dense RNE derivative) instead of sim::ImplicitStepper.
+void BM_PhysicsStepHeldNeedleMjStep(benchmark::State& st) {
+  Held h;
+  const auto world = heldWorld(h, sim::StepMethod::kMujoco);
+  for (auto _ : st) world->step();
+}
+BENCHMARK(BM_PhysicsStepHeldNeedleMjStep)->Unit(benchmark::kMicrosecond);
+
+// The stepper's velocity derivative alone (qDeriv), at the held-needle state.
+void BM_SmoothVelocityDerivative(benchmark::State& st) {
+  Held h;
+  const auto world = heldWorld(h, sim::StepMethod::kSparseDerivative);
+  sim::ImplicitStepper stepper(world->model());
+  for (auto _ : st) stepper.smoothVelocityDerivative(world->data());
+}
+BENCHMARK(BM_SmoothVelocityDerivative)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
