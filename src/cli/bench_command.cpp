@@ -27,6 +27,7 @@
 #include "motion/scene_validity.hpp"
 #include "planning/planner.hpp"
 #include "sim/grip.hpp"
+#include "sim/implicit_step.hpp"
 #include "sim/world.hpp"
 #include "util/build_info.hpp"
 #include "util/error.hpp"
@@ -70,9 +71,10 @@ class TempDir {
 };
 
 struct StepRate {
-  double mj_step_s = 0;     // wall seconds per mj_step alone
+  double step_s = 0;        // CPU seconds per bare physics step (sim::ImplicitStepper, as trials)
+  double mj_step_s = 0;     // per mj_step on the same states (MuJoCo's own, for comparison)
   double world_step_s = 0;  // per World::step (controls, gravity compensation, health check)
-  double contacts = 0;      // mean contacts during the mj_step run
+  double contacts = 0;      // mean contacts during the bare steps
   long steps = 0;
   double wall = 0;
   bool still_held = false;
@@ -104,31 +106,36 @@ StepRate measureStepRate(const experiment::ResolvedCondition& c, double seconds)
 
   StepRate r;
   r.setup_s = setup_s;
-  // mj_step alone and World::step in alternating chunks, so that load from other processes
-  // falls on both alike. World::step leaves ctrl and the gravity compensation in place for the
-  // bare mj_step chunks that follow.
+  // World::step, the bare stepper and mj_step in alternating chunks, so that load from other
+  // processes falls on all alike. World::step leaves ctrl and the gravity compensation in place
+  // for the bare chunks that follow.
   constexpr int kChunk = 200;
   mjModel* m = world.model();
   mjData* d = world.data();
+  sim::ImplicitStepper stepper(m);
   long contacts = 0;
-  double world_wall = 0;
+  double world_cpu = 0, mj_step_cpu = 0;
   long world_steps = 0;
   const auto start = util::WallClock::now();
   while (util::secondsSince(start) < seconds) {
     double t = util::threadCpuSeconds();
     world.step(kChunk);
-    world_wall += util::threadCpuSeconds() - t;
+    world_cpu += util::threadCpuSeconds() - t;
     world_steps += kChunk;
     t = util::threadCpuSeconds();
     for (int i = 0; i < kChunk; ++i) {
-      mj_step(m, d);
+      stepper.step(d);
       contacts += d->ncon;
     }
     r.wall += util::threadCpuSeconds() - t;
     r.steps += kChunk;
+    t = util::threadCpuSeconds();
+    for (int i = 0; i < kChunk; ++i) mj_step(m, d);
+    mj_step_cpu += util::threadCpuSeconds() - t;
   }
-  r.mj_step_s = r.wall / static_cast<double>(r.steps);
-  r.world_step_s = world_wall / static_cast<double>(world_steps);
+  r.step_s = r.wall / static_cast<double>(r.steps);
+  r.mj_step_s = mj_step_cpu / static_cast<double>(r.steps);
+  r.world_step_s = world_cpu / static_cast<double>(world_steps);
   r.contacts = static_cast<double>(contacts) / static_cast<double>(r.steps);
   r.still_held = sim::holdsNeedle(world, problem->start.arm, closure.min_normal_force);
   return r;
@@ -335,7 +342,7 @@ BenchFigures benchTrials(const BenchOptions& o, const execution::ExecutorRegistr
   // Other processes skew every figure here, the parallel efficiency most: say how busy we were.
   double load[1] = {0.0};
   const bool have_load = getloadavg(load, 1) == 1;
-  std::fprintf(stderr, "needlebench bench: mj_step for %.1f s, then %d trials of %s twice...\n",
+  std::fprintf(stderr, "needlebench bench: steps for %.1f s, then %d trials of %s twice...\n",
                o.seconds, total, config.name.c_str());
 
   const StepRate step = measureStepRate(config.conditions.front(), o.seconds);
@@ -352,7 +359,7 @@ BenchFigures benchTrials(const BenchOptions& o, const execution::ExecutorRegistr
     replanning += r.replanning_time;
     steps += std::round(r.sim_time / dt);
   }
-  const double physics = steps * step.mj_step_s;
+  const double physics = steps * step.step_s;
   const double world_physics = steps * step.world_step_s;
   const double other = wall - planning - replanning - physics;
   const double pct = wall > 0 ? 100.0 / wall : 0.0;
@@ -369,10 +376,13 @@ BenchFigures benchTrials(const BenchOptions& o, const execution::ExecutorRegistr
               have_load ? fmt("%.2f", load[0]).c_str() : "unknown");
   std::printf("| %-34s | %s |\n|%s|%s|\n", "measure", "value", std::string(36, '-').c_str(),
               std::string(60, '-').c_str());
-  row(fmt("mj_step, held needle (dt %.2f ms)", 1e3 * dt).c_str(),
-      fmt("%.1f us/step CPU (%.0f steps/s, %.1f contacts), %.1fx real time", 1e6 * step.mj_step_s,
-          1.0 / step.mj_step_s, step.contacts, dt / step.mj_step_s) +
+  row(fmt("physics step, held needle (dt %.2f ms)", 1e3 * dt).c_str(),
+      fmt("%.1f us/step CPU (%.0f steps/s, %.1f contacts), %.1fx real time", 1e6 * step.step_s,
+          1.0 / step.step_s, step.contacts, dt / step.step_s) +
           (step.still_held ? "" : "; grip lost during the run"));
+  row("  mj_step on the same states",
+      fmt("%.1f us/step CPU (the stepper: x%.2f)", 1e6 * step.mj_step_s,
+          step.mj_step_s > 0 ? step.step_s / step.mj_step_s : 0.0));
   row("World::step (controls + checks)",
       fmt("%.1f us/step CPU (%.0f steps/s)", 1e6 * step.world_step_s, 1.0 / step.world_step_s));
   row("scene setup (compile + validity)", fmt("%.0f ms", 1e3 * step.setup_s));
@@ -387,16 +397,18 @@ BenchFigures benchTrials(const BenchOptions& o, const execution::ExecutorRegistr
   row("wall time, jobs=1 (sum of trials)", fmt("%.1f s", wall));
   row("  planning", fmt("%.1f s (%.0f%%)", planning, planning * pct));
   row("  replanning / corrections", fmt("%.1f s (%.0f%%)", replanning, replanning * pct));
-  row("  mj_step (steps x cost)", fmt("%.1f s (%.0f%%)", physics, physics * pct));
-  row("  outside mj_step and planning", fmt("%.1f s (%.0f%%)", other, other * pct));
+  row("  physics (steps x cost)", fmt("%.1f s (%.0f%%)", physics, physics * pct));
+  row("  outside physics and planning", fmt("%.1f s (%.0f%%)", other, other * pct));
   row("  of which World::step overhead",
       fmt("%.1f s (%.0f%%)", world_physics - physics, (world_physics - physics) * pct));
   row("trial cost / (steps x bare step)",
       fmt("%.2f (CPU %.1f s over %.0f steps at %.1f us)", physics > 0 ? one.cpu / physics : 0.0,
-          one.cpu, steps, 1e6 * step.mj_step_s));
+          one.cpu, steps, 1e6 * step.step_s));
   std::printf(
       "\nThe per-step cost is measured with the needle held in one gripper; handoffs, with both "
-      "\njaws on it, cost more, so the mj_step share is an estimate. Planning includes redrawn "
+      "\njaws on it, cost more, so the physics share is an estimate. The physics step is\n"
+      "sim::ImplicitStepper, as in trials (mj_step's bits, without 2.2.2's dense derivative).\n"
+      "Planning includes redrawn "
       "problems.\nWith fewer free cores than jobs (see 'cores busy' and the load average), the "
       "efficiency\nmeasures the machine's load, not needlebench.\n");
   const auto batchFigures = [](const TimedBatch& t) {
@@ -408,6 +420,7 @@ BenchFigures benchTrials(const BenchOptions& o, const execution::ExecutorRegistr
   return BenchFigures{{"bench", "trials"},
                       {"experiment", config.name},
                       {"load_average_at_start", have_load ? load[0] : -1.0},
+                      {"step_us", 1e6 * step.step_s},
                       {"mj_step_us", 1e6 * step.mj_step_s},
                       {"world_step_us", 1e6 * step.world_step_s},
                       {"contacts", step.contacts},
@@ -422,7 +435,7 @@ BenchFigures benchTrials(const BenchOptions& o, const execution::ExecutorRegistr
                        {{"total", wall},
                         {"planning", planning},
                         {"replanning", replanning},
-                        {"mj_step", physics},
+                        {"physics", physics},
                         {"other", other}}},
                       {"cost_ratio", physics > 0 ? one.cpu / physics : 0.0}};
 }
@@ -433,7 +446,7 @@ void addBenchCommand(CLI::App& app, const execution::ExecutorRegistry& registry)
   auto* cmd = app.add_subcommand(
       "bench", "Measure step rate, trial throughput (1 and 2 threads) and time split");
   auto o = std::make_shared<BenchOptions>();
-  cmd->add_option("--seconds", o->seconds, "Wall seconds of the mj_step measurement")
+  cmd->add_option("--seconds", o->seconds, "Wall seconds of the physics step measurement")
       ->capture_default_str();
   cmd->add_option("--experiment,--file,-f", o->file, "Experiment YAML for the trial timings")
       ->capture_default_str();

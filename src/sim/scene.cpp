@@ -448,7 +448,7 @@ std::string buildSceneXml(const SceneSpec& spec, NeedleGeometry needle_geometry)
     << "\" tolerance=\"" << num(spec.solver_tolerance) << "\" integrator=\""
     << spec.integration.integrator << "\" cone=\"elliptic\" impratio=\"" << num(grip.impratio)
     << "\" gravity=\"0 0 -9.81\"/>\n";
-  x << "  <size njmax=\"3000\" nconmax=\"600\"/>\n";
+  x << "  <size njmax=\"" << kConstraintRows << "\" nconmax=\"" << kContactSlots << "\"/>\n";
   const bool tissue = spec.background == Background::kTissue;
   x << "  <visual>\n    <global offwidth=\"1280\" offheight=\"1024\"/>\n"
        "    <quality shadowsize=\"2048\"/>\n    <map znear=\"0.01\" zfar=\"5\"/>\n";

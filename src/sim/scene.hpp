@@ -102,6 +102,11 @@ enum class NeedleGeometry { kContact, kCoarse };
 // MJCF text of the complete scene.
 std::string buildSceneXml(const SceneSpec& spec, NeedleGeometry needle = NeedleGeometry::kContact);
 
+// The generated scene's <size>: constraint rows and contact slots of its mjData. Buffer sizes,
+// not physics: a trial that outgrows them fails with MuJoCo's warning.
+inline constexpr int kConstraintRows = 3000;
+inline constexpr int kContactSlots = 600;
+
 // A file the scene's MJCF refers to (a texture), generated with it: its name as the MJCF writes
 // it (relative to the MJCF's directory) and its bytes.
 struct SceneAsset {

@@ -53,6 +53,30 @@ mjModel* compileXml(const std::string& xml, const std::string& origin,
   return model;
 }
 
+// The generated scene, compiled as compileXml compiles its text but faster. MuJoCo's compiler
+// makes an mjData of the model to set its constants (mj_setConst, which adds no constraint
+// rows), and one sized for kConstraintRows allocates and clears ~0.3 s worth of dense solver
+// arrays. This compiles the text with one row and then restores the two sizes the full compile
+// sets: njmax, and the stack of MuJoCo 2.2.2's heuristic (user_model.cc, nstack unset).
+// tests/sim/scene_test.cpp compares the result with the full compile, byte for byte.
+mjModel* compileGenerated(const SceneSpec& spec, NeedleGeometry geometry,
+                          const std::vector<SceneAsset>& assets) {
+  std::string xml = buildSceneXml(spec, geometry);
+  const std::string rows = "<size njmax=\"" + std::to_string(kConstraintRows) + "\"";
+  const std::size_t at = xml.find(rows);
+  if (at == std::string::npos)
+    throw std::logic_error("compileGenerated: no <size njmax> in the scene");
+  // mj_setConst's own stack needs (a few nv x nv blocks) fit in 1 << 20 mjtNum.
+  xml.replace(at, rows.size(), "<size njmax=\"1\" nstack=\"1048576\"");
+  mjModel* m = compileXml(xml, "generated scene", assets);
+  m->njmax = kConstraintRows;
+  const int rows_in_use = m->njmax + m->neq + m->nv;
+  m->nstack = std::max(1000, 5 * rows_in_use * rows_in_use +
+                                 20 * (m->nq + m->nv + m->nu + m->na + m->nbody + m->njnt +
+                                       m->ngeom + m->nsite + m->neq + m->ntendon + m->nwrap));
+  return m;
+}
+
 SceneIndex buildIndex(const mjModel* m, int segments) {
   SceneIndex idx;
   const auto& g = robot::largeNeedleDriver();
@@ -118,10 +142,8 @@ SceneIndex buildIndex(const mjModel* m, int segments) {
 SceneModel::SceneModel(const SceneSpec& spec) : SceneModel(spec, sceneAssets(spec)) {}
 
 SceneModel::SceneModel(const SceneSpec& spec, const std::vector<SceneAsset>& assets)
-    : SceneModel(
-          compileXml(buildSceneXml(spec), "generated scene", assets),
-          compileXml(buildSceneXml(spec, NeedleGeometry::kCoarse), "generated scene", assets),
-          spec) {}
+    : SceneModel(compileGenerated(spec, NeedleGeometry::kContact, assets),
+                 compileGenerated(spec, NeedleGeometry::kCoarse, assets), spec) {}
 
 SceneModel::SceneModel(mjModel* model, mjModel* check_model, const SceneSpec& spec)
     : model_(model), check_model_(check_model), spec_(spec) {

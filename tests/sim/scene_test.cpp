@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -83,6 +84,31 @@ TEST(Scene, CommittedModelFileIsTheGeneratedScene) {
   text << in.rdbuf();
   EXPECT_EQ(text.str(), buildSceneXml(SceneSpec{}))
       << "stale: run `needlebench model --out models/dual_psm_scene.xml`";
+}
+
+// The generated scene compiles with one constraint row and gets its sizes back (a faster compile):
+// the same model as compiling its text as it is (SceneModel::fromFile), sizes, options and every
+// array byte for byte, for the physics' needle and for the checker's coarse one.
+TEST(Scene, CompilingWithOneConstraintRowGivesTheSameModel) {
+  const SceneSpec spec;
+  const SceneModel fast(spec);
+  for (const NeedleGeometry geometry : {NeedleGeometry::kContact, NeedleGeometry::kCoarse}) {
+    const std::string path = ::testing::TempDir() + "/scene_full_compile.xml";
+    std::ofstream(path) << buildSceneXml(spec, geometry);
+    const auto full = SceneModel::fromFile(path, spec);
+    const mjModel* a = geometry == NeedleGeometry::kContact ? fast.model() : fast.checkModel();
+    const mjModel* b = full->model();
+    EXPECT_EQ(a->njmax, kConstraintRows);
+    // The size fields run from nq to nbuffer, then the options, visual and statistics.
+    const auto sizes = [](const mjModel* m) { return reinterpret_cast<const char*>(&m->nq); };
+    const std::size_t size_bytes = reinterpret_cast<const char*>(&b->nbuffer + 1) - sizes(b);
+    EXPECT_EQ(std::memcmp(sizes(a), sizes(b), size_bytes), 0);
+    EXPECT_EQ(std::memcmp(&a->opt, &b->opt, sizeof(mjOption)), 0);
+    EXPECT_EQ(std::memcmp(&a->vis, &b->vis, sizeof(mjVisual)), 0);
+    EXPECT_EQ(std::memcmp(&a->stat, &b->stat, sizeof(mjStatistic)), 0);
+    ASSERT_EQ(a->nbuffer, b->nbuffer);
+    EXPECT_EQ(std::memcmp(a->buffer, b->buffer, static_cast<std::size_t>(a->nbuffer)), 0);
+  }
 }
 
 TEST(Scene, MissingModelFileIsInputError) {
