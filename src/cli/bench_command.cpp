@@ -71,9 +71,10 @@ class TempDir {
 };
 
 struct StepRate {
-  double step_s = 0;        // CPU seconds per bare physics step (sim::ImplicitStepper, as trials)
-  double mj_step_s = 0;     // per mj_step on the same states (MuJoCo's own, for comparison)
-  double world_step_s = 0;  // per World::step (controls, gravity compensation, health check)
+  // CPU seconds per step, medians over chunks of steps:
+  double step_s = 0;        // bare physics step (sim::ImplicitStepper, as trials step)
+  double mj_step_s = 0;     // mj_step on the same states (MuJoCo's own, for comparison)
+  double world_step_s = 0;  // World::step (controls, gravity compensation, health check)
   double contacts = 0;      // mean contacts during the bare steps
   long steps = 0;
   double wall = 0;
@@ -107,35 +108,40 @@ StepRate measureStepRate(const experiment::ResolvedCondition& c, double seconds)
   StepRate r;
   r.setup_s = setup_s;
   // World::step, the bare stepper and mj_step in alternating chunks, so that load from other
-  // processes falls on all alike. World::step leaves ctrl and the gravity compensation in place
-  // for the bare chunks that follow.
+  // processes falls on all alike; each cost is the median over the chunks, so that a burst of
+  // load during a few chunks does not move it. World::step leaves ctrl and the gravity
+  // compensation in place for the bare chunks that follow.
   constexpr int kChunk = 200;
   mjModel* m = world.model();
   mjData* d = world.data();
   sim::ImplicitStepper stepper(m);
   long contacts = 0;
-  double world_cpu = 0, mj_step_cpu = 0;
-  long world_steps = 0;
+  std::vector<double> world_cpu, step_cpu, mj_step_cpu;
   const auto start = util::WallClock::now();
   while (util::secondsSince(start) < seconds) {
     double t = util::threadCpuSeconds();
     world.step(kChunk);
-    world_cpu += util::threadCpuSeconds() - t;
-    world_steps += kChunk;
+    world_cpu.push_back(util::threadCpuSeconds() - t);
     t = util::threadCpuSeconds();
     for (int i = 0; i < kChunk; ++i) {
       stepper.step(d);
       contacts += d->ncon;
     }
-    r.wall += util::threadCpuSeconds() - t;
+    step_cpu.push_back(util::threadCpuSeconds() - t);
+    r.wall += step_cpu.back();
     r.steps += kChunk;
     t = util::threadCpuSeconds();
     for (int i = 0; i < kChunk; ++i) mj_step(m, d);
-    mj_step_cpu += util::threadCpuSeconds() - t;
+    mj_step_cpu.push_back(util::threadCpuSeconds() - t);
   }
-  r.step_s = r.wall / static_cast<double>(r.steps);
-  r.mj_step_s = mj_step_cpu / static_cast<double>(r.steps);
-  r.world_step_s = world_cpu / static_cast<double>(world_steps);
+  const auto per_step = [](std::vector<double> chunks) {
+    std::nth_element(chunks.begin(), chunks.begin() + static_cast<long>(chunks.size() / 2),
+                     chunks.end());
+    return chunks[chunks.size() / 2] / kChunk;
+  };
+  r.step_s = per_step(step_cpu);
+  r.mj_step_s = per_step(mj_step_cpu);
+  r.world_step_s = per_step(world_cpu);
   r.contacts = static_cast<double>(contacts) / static_cast<double>(r.steps);
   r.still_held = sim::holdsNeedle(world, problem->start.arm, closure.min_normal_force);
   return r;
