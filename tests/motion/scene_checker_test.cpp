@@ -43,6 +43,14 @@ struct Fixture : MotionScene {
   SceneChecker restricted{scene};
   // The reference: mj_collision at every check.
   SceneChecker full{scene, SceneChecker::kDefaultClearance, ContactSweep::kMujoco};
+  // Both arms parked, the needle between arm 0's jaws, which may not touch it: a collision.
+  SceneConfiguration needleInParkedJaws() const {
+    SceneConfiguration c;
+    c.q = {setup.park[0], setup.park[1]};
+    const Pose tip = setup.base[0] * setup.kinematics.forward(c.q[0]);
+    c.needle = tip * grasps.needleToTip(grasps[0]).inverse();
+    return c;
+  }
 };
 
 TEST(ContactSweep, TheSceneUsesTheCandidatePairs) {
@@ -103,10 +111,7 @@ TEST(ContactSweep, SameVerdictAndFirstCollisionAsMujocoAtRandomConfigurations) {
 TEST(ContactSweep, AContactFilterCallbackIsHonoured) {
   Fixture f;
   SceneChecker pairs{f.scene};
-  SceneConfiguration c;
-  c.q = {f.setup.park[0], f.setup.park[1]};
-  const Pose tip = f.setup.base[0] * f.setup.kinematics.forward(c.q[0]);
-  c.needle = tip * f.grasps.needleToTip(f.grasps[0]).inverse();  // between jaws it may not touch
+  const SceneConfiguration c = f.needleInParkedJaws();
   ASSERT_FALSE(pairs.collisionFree(c));
   mjcb_contactfilter = [](const mjModel*, mjData*, int, int) { return 1; };  // discard every pair
   const bool free_with_callback = pairs.collisionFree(c);
@@ -216,10 +221,9 @@ TEST(MotionCheck, TheFilterIsRestoredAfterTheMotion) {
     MotionCheck check(f.restricted, 1, false);
     ASSERT_TRUE(check.collisionFree(c));
   }
-  // The needle between arm 0's jaws, which may not touch it: a pair of two parts that were still
-  // in the motion above, so only a full check (the filter restored) sees it.
-  const Pose tip = f.setup.base[0] * f.setup.kinematics.forward(c.q[0]);
-  c.needle = tip * f.grasps.needleToTip(f.grasps[0]).inverse();
+  // A pair of two parts that were still in the motion above, so only a full check (the filter
+  // restored) sees it.
+  c = f.needleInParkedJaws();
   EXPECT_FALSE(f.full.collisionFree(c));
   EXPECT_FALSE(f.restricted.collisionFree(c));
 }
