@@ -40,7 +40,6 @@ namespace needlebench::vision {
 struct StereoTrackerSettings {
   int width = 640;  // rendered resolution of each view
   int height = 480;
-  // Multisamples of the rendered frames (anti-aliasing); -1 keeps the model's.
   // Anti-aliasing of the rendered frames: multisamples, -1 keeps the model's (4). Costs ~3x the
   // frame in software GL.
   int multisamples = 0;
