@@ -2,9 +2,11 @@
 // of a held-needle configuration (full, through mj_collision for comparison, and as a moving
 // arm's sample), a joint move's checks, one handoff validity (IK, approach, release, park, all
 // checked), and one physics step with the needle held by contacts (sim::ImplicitStepper, mj_step
-// for comparison, and the stepper's velocity derivative alone).
+// for comparison, and the stepper's velocity derivative alone), and the hold watch's check that
+// follows every step a trial takes while an arm holds the needle.
 #include <benchmark/benchmark.h>
 
+#include "execution/executor.hpp"
 #include "experiment/trial.hpp"
 #include "motion/handoff.hpp"
 #include "planning/planner.hpp"
@@ -134,5 +136,19 @@ void BM_SmoothVelocityDerivative(benchmark::State& st) {
   for (auto _ : st) stepper.smoothVelocityDerivative(world->data());
 }
 BENCHMARK(BM_SmoothVelocityDerivative)->Unit(benchmark::kMicrosecond);
+
+// The hold watch's per-step check (slip of the held grasp, both blades' normal forces) at the
+// held-needle state: ExecutionContext runs it after every physics step while an arm holds.
+void BM_HoldWatchCheck(benchmark::State& st) {
+  Held h;
+  const auto world = heldWorld(h, sim::StepMethod::kSparseDerivative);
+  for (int i = 0; i < 50; ++i) world->step();  // settle the contacts so the grasp is held
+  const grasp::ClosureSettings closure;
+  execution::HoldWatch watch(closure, grasp::SlipTolerance{}, h.scene.grasps);
+  watch.arm(*world, h.state.arm);
+  if (!watch.check(*world, h.state.arm)) st.SkipWithError("the settled grasp is not held");
+  for (auto _ : st) benchmark::DoNotOptimize(watch.check(*world, h.state.arm));
+}
+BENCHMARK(BM_HoldWatchCheck)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
