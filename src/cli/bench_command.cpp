@@ -94,7 +94,7 @@ StepRate measureStepRate(const experiment::ResolvedCondition& c, double seconds)
   const double setup_s = util::secondsSince(t0);
   util::Rng rng = util::makeStream(1, "problem");
   const auto problem =
-      planning::generateProblem(validity, experiment::plannerConfigFor(c.planner), rng);
+      planning::generateProblem(validity, c.planner, rng);
   if (!problem) throw std::runtime_error("bench: no valid start state drawn");
   sim::World world(scene);
   std::string why;
@@ -206,7 +206,7 @@ BenchFigures benchPlanning(int problems) {
   const experiment::ResolvedCondition condition;
   const experiment::ConditionScene setup(condition);
   const motion::SceneValidity& validity = *setup.validity;
-  const planning::PlannerConfig config = experiment::plannerConfigFor(condition.planner);
+  const planning::PlannerConfig config = condition.planner;
   std::vector<double> times, cpu_times, checks;
   std::vector<long> iterations;
   std::map<int, int> handoffs, states;

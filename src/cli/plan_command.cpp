@@ -200,7 +200,7 @@ void planCommand(const PlanOptions& o, const execution::ExecutorRegistry& regist
   }
 
   const experiment::ConditionScene s(c);
-  const planning::PlannerConfig planner = experiment::plannerConfigFor(c.planner);
+  const planning::PlannerConfig& planner = c.planner;
   // Same streams, same order of draws as PhysicsTrialRunner::runTraced.
   util::Rng problem_rng = util::makeStream(seed, "problem");
   util::Rng planner_rng = util::makeStream(seed, "planner");

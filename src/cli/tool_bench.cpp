@@ -106,7 +106,7 @@ BenchFigures benchTools(const ToolBenchOptions& o, const execution::ExecutorRegi
   if (!o.dump_dir.empty()) makeDumpDirectory(o.dump_dir);
   const experiment::ResolvedCondition condition;
   const experiment::ConditionScene setup(condition);
-  const planning::PlannerConfig planner = experiment::plannerConfigFor(condition.planner);
+  const planning::PlannerConfig planner = condition.planner;
   sim::World world(setup.scene);
   const grasp::ClosureSettings closure = experiment::closureSettingsFor(condition.grasp);
   const auto rig = std::make_shared<render::RenderRig>();

@@ -230,7 +230,7 @@ BenchFigures benchTracker(const TrackerBenchOptions& o,
   experiment::ResolvedCondition condition;
   condition.scene = chosen.scene;
   const experiment::ConditionScene setup(condition);
-  const planning::PlannerConfig planner = experiment::plannerConfigFor(condition.planner);
+  const planning::PlannerConfig planner = condition.planner;
   const geometry::NeedleShape& shape = setup.scene->spec().needle.shape;
   sim::World world(setup.scene);
   const grasp::ClosureSettings closure = experiment::closureSettingsFor(condition.grasp);

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "execution/parameters.hpp"
+#include "planning/planner_config.hpp"
 #include "sim/scene.hpp"
 #include "uncertainty/perturbation.hpp"
 
@@ -110,16 +111,19 @@ struct GraspSetConfig {
                                         degToRad(110), degToRad(130), degToRad(150)};
 };
 
-struct PlannerConfig {
-  // The budget is counted in iterations, so that a plan does not depend on the machine's load;
-  // the time limit only stops a runaway search (measured: median 144, max 982 iterations).
-  double time_limit = 10.0;  // s
-  int max_iterations = 3000;
-  double range = 0.01;                  // m, object-transfer step
-  double handoff_probability = 0.3;     // chance a sampled motion is a handoff
-  bool simplify = true;                 // shortcut the solution path
-  double workspace_half_extent = 0.03;  // m, needle positions sampled in a cube of this half-size
-};
+// The planner's settings are the planner's own type (planning::PlannerConfig); an experiment
+// file sets six of its fields (the `planner:` keys) and the rest keep the planner's defaults.
+// Two defaults differ for experiment files: the budget is counted in iterations, 3,000
+// (measured: median 144, max 982), so that a plan does not depend on the machine's load, and the
+// time limit, 10 s, only stops a runaway search.
+// The planner's own defaults (1 s, 200,000 iterations) bound a direct call in time instead, so
+// that a plan made with them may depend on the machine's load.
+inline planning::PlannerConfig experimentPlannerDefaults() {
+  planning::PlannerConfig p;
+  p.time_limit = 10.0;  // s
+  p.max_iterations = 3000;
+  return p;
+}
 
 // The executor by registry name (execution/registry.hpp) and its parameters: every parameter
 // its type declares, checked, defaults filled in.
@@ -214,7 +218,7 @@ struct ConditionSettings {
   NeedleConfig needle;
   GraspConfig grasp;
   GraspSetConfig grasp_set;
-  PlannerConfig planner;
+  planning::PlannerConfig planner = experimentPlannerDefaults();
   ExecutorConfig executor;
   SimulationConfig simulation;
   MotionConfig motion;

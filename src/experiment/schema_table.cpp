@@ -194,7 +194,7 @@ SectionSpec graspSetSection() {
 }
 
 SectionSpec plannerSection() {
-  using P = PlannerConfig;
+  using P = planning::PlannerConfig;
   SectionKeys<P> k(&ConditionSettings::planner);
   k.number("time_limit", &P::time_limit, "s", Range::positive(),
            "safety net only: a plan cut by time is not reproducible");

@@ -152,17 +152,6 @@ execution::ExecutorParams executorParamsFor(const ExecutorConfig& c) {
   return execution::commonParametersFrom(c.parameters);
 }
 
-planning::PlannerConfig plannerConfigFor(const PlannerConfig& c) {
-  planning::PlannerConfig p;
-  p.time_limit = c.time_limit;
-  p.max_iterations = c.max_iterations;
-  p.range = c.range;
-  p.handoff_probability = c.handoff_probability;
-  p.simplify = c.simplify;
-  p.workspace_half_extent = c.workspace_half_extent;
-  return p;
-}
-
 ConditionScene::ConditionScene(const ResolvedCondition& c)
     : scene(std::make_shared<const sim::SceneModel>(sceneSpecFor(c))),
       arms(motion::makeArmSetup(scene->spec(), motionLimitsFor(c.motion))),
@@ -286,7 +275,7 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
       calibration_rng_(util::makeStream(seed, "calibration")),
       tools_rng_(util::makeStream(seed, "tools")),
       executor_seed_(util::makeStream(seed, "executor")()),
-      planner_(plannerConfigFor(c.planner)),
+      planner_(c.planner),
       closure_(closureSettingsFor(c.grasp)) {
   TrialRecord& rec = base_;
   rec.condition = c.index;

@@ -57,7 +57,6 @@ struct ConditionScene {
   std::unique_ptr<motion::SceneValidity> validity;
 };
 execution::ExecutorParams executorParamsFor(const ExecutorConfig& c);
-planning::PlannerConfig plannerConfigFor(const PlannerConfig& c);
 
 class TrialSession;
 

@@ -46,6 +46,31 @@ TEST_F(ConfigTest, MinimalFileGetsDefaults) {
   EXPECT_FALSE(c.report.control_condition.has_value());
 }
 
+// The planner section is the planner's own type. A file's defaults stay what they were (10 s,
+// 3,000 iterations, not the planner's 1 s and 200,000), so that no result changes; the fields
+// no key sets are the planner's.
+TEST_F(ConfigTest, PlannerDefaultsAreTheExperimentFilesNotThePlanners) {
+  const ExperimentConfig c = loadExperiment(
+      write("p.yaml", "name: p\nplanner: {range: 0.02}\nconditions:\n  - label: a\n"));
+  const planning::PlannerConfig& p = c.conditions[0].planner;
+  const planning::PlannerConfig planner_own;
+  EXPECT_EQ(p.time_limit, 10.0);
+  EXPECT_EQ(p.max_iterations, 3000);
+  EXPECT_NE(planner_own.time_limit, p.time_limit);
+  EXPECT_NE(planner_own.max_iterations, p.max_iterations);
+  EXPECT_EQ(p.range, 0.02);
+  EXPECT_EQ(p.handoff_probability, planner_own.handoff_probability);
+  EXPECT_EQ(p.workspace_half_extent, planner_own.workspace_half_extent);
+  EXPECT_EQ(p.simplify, planner_own.simplify);
+  EXPECT_EQ(p.rotation_weight, planner_own.rotation_weight);
+  EXPECT_EQ(p.goal_bias, planner_own.goal_bias);
+  EXPECT_EQ(p.handoff_attempts, planner_own.handoff_attempts);
+  EXPECT_EQ(p.key_balance, planner_own.key_balance);
+  EXPECT_EQ(p.nearest_neighbors, planner_own.nearest_neighbors);
+  EXPECT_EQ(p.workspace_centre, planner_own.workspace_centre);
+  EXPECT_NO_THROW(p.validate());
+}
+
 TEST_F(ConfigTest, ConditionOverridesMergeOverExperimentLevel) {
   const ExperimentConfig c = loadExperiment(write("o.yaml", R"(name: o
 trials: 7
