@@ -1,6 +1,5 @@
 #include "planning/planner.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <memory>
 
@@ -12,6 +11,7 @@
 #include "planning/hybrid_space.hpp"
 #include "planning/path_simplifier.hpp"
 #include "planning/random_pose.hpp"
+#include "util/timing.hpp"
 
 namespace needlebench::planning {
 
@@ -21,11 +21,9 @@ PlanResult planRegrasp(const HybridState& start, const HybridState& goal,
                        const HybridValidity& validity, const PlannerConfig& config,
                        util::Rng& rng) {
   config.validate();
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = util::WallClock::now();
   PlanResult result;
-  const auto elapsed = [&t0]() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
+  const auto elapsed = [&t0]() { return util::secondsSince(t0); };
   // Checked here too so a bad input never reaches OMPL (which needs graspCount() > 0).
   if (!hybridStateValid(validity, start)) {
     result.failure = "invalid start";

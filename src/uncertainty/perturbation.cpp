@@ -5,25 +5,16 @@
 #include <stdexcept>
 #include <string>
 
+#include "util/checks.hpp"
+
 namespace needlebench::uncertainty {
-namespace {
-
-// `!(value >= 0)` so that NaN is rejected too.
-void requireNonNegative(double value, const char* field) {
-  if (!std::isfinite(value) || !(value >= 0.0)) {
-    throw std::invalid_argument(std::string("PerturbationSpec.") + field +
-                                " must be finite and >= 0, got " + std::to_string(value));
-  }
-}
-
-}  // namespace
 
 void PerturbationSpec::validate() const {
-  requireNonNegative(magnitude, "magnitude");
-  requireNonNegative(jitter, "jitter");
-  requireNonNegative(p_normal, "p_normal");
-  requireNonNegative(p_radial, "p_radial");
-  requireNonNegative(p_tangent, "p_tangent");
+  util::requireNonNegative(magnitude, "PerturbationSpec.magnitude");
+  util::requireNonNegative(jitter, "PerturbationSpec.jitter");
+  util::requireNonNegative(p_normal, "PerturbationSpec.p_normal");
+  util::requireNonNegative(p_radial, "PerturbationSpec.p_radial");
+  util::requireNonNegative(p_tangent, "PerturbationSpec.p_tangent");
   const double sum = p_normal + p_radial + p_tangent;
   if (std::abs(sum - 1.0) > 1e-9) {
     throw std::invalid_argument(

@@ -1,27 +1,15 @@
 #include "uncertainty/tracking_noise.hpp"
 
-#include <cmath>
 #include <random>
-#include <stdexcept>
-#include <string>
+
+#include "util/checks.hpp"
 
 namespace needlebench::uncertainty {
-namespace {
-
-// `!(value >= 0)` so that NaN is rejected too.
-void requireNonNegative(double value, const char* field) {
-  if (!std::isfinite(value) || !(value >= 0.0)) {
-    throw std::invalid_argument(std::string("TrackingNoiseSpec.") + field +
-                                " must be finite and >= 0, got " + std::to_string(value));
-  }
-}
-
-}  // namespace
 
 void TrackingNoiseSpec::validate() const {
-  requireNonNegative(sigma_rotation, "sigma_rotation");
-  requireNonNegative(sigma_depth, "sigma_depth");
-  requireNonNegative(sigma_lateral, "sigma_lateral");
+  util::requireNonNegative(sigma_rotation, "TrackingNoiseSpec.sigma_rotation");
+  util::requireNonNegative(sigma_depth, "TrackingNoiseSpec.sigma_depth");
+  util::requireNonNegative(sigma_lateral, "TrackingNoiseSpec.sigma_lateral");
 }
 
 bool TrackingNoiseSpec::noiseless() const {
