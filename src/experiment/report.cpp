@@ -142,12 +142,6 @@ json optionalNumber(const std::optional<double>& value) {
   return value ? json(*value) : json(nullptr);
 }
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
-}
-
 ReleaseStats releaseStats(const std::vector<ReleaseMotion>& releases, int injected) {
   ReleaseStats st;
   st.n = static_cast<int>(releases.size());

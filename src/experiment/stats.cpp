@@ -5,6 +5,12 @@
 
 namespace needlebench::experiment {
 
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
+}
+
 Interval wilson(int successes, int n, double z) {
   if (n <= 0) return {0.0, 1.0};
   const double nn = static_cast<double>(n);

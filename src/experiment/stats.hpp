@@ -1,9 +1,16 @@
 // Binomial statistics for success rates: Wilson score intervals for the tables, a band check
 // for CI regression of success counts against a known rate, and Fisher's exact test of two
-// samples (the smoke regression against its committed reference, tests/regression).
+// samples (the smoke regression against its committed reference, tests/regression); and the
+// quantile of the reports' and the benches' medians and tails.
 #pragma once
 
+#include <vector>
+
 namespace needlebench::experiment {
+
+// The q-quantile (q in [0, 1]) of `v`: its element of rank round(q (n - 1)) in ascending order,
+// no interpolation, so that it is always a measured value; 0 when `v` is empty.
+double quantile(std::vector<double> v, double q);
 
 struct Interval {
   double low = 0;

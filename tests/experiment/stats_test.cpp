@@ -2,8 +2,23 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
 namespace needlebench::experiment {
 namespace {
+
+// Nearest rank, no interpolation: every quantile is one of the values.
+TEST(Quantile, NearestRankOfTheSortedValues) {
+  EXPECT_EQ(quantile({}, 0.5), 0.0);
+  EXPECT_EQ(quantile({7.0}, 0.95), 7.0);
+  const std::vector<double> v{5, 1, 4, 2, 3};  // unsorted on purpose
+  EXPECT_EQ(quantile(v, 0.0), 1.0);
+  EXPECT_EQ(quantile(v, 0.5), 3.0);
+  EXPECT_EQ(quantile(v, 1.0), 5.0);
+  EXPECT_EQ(quantile(v, 0.9), 5.0);       // rank round(3.6) = 4
+  EXPECT_EQ(quantile(v, 0.6), 3.0);       // rank round(2.4) = 2
+  EXPECT_EQ(quantile({1, 2}, 0.5), 2.0);  // rank round(0.5) = 1: halves round away from zero
+}
 
 TEST(Wilson, KnownValues) {
   Interval ci = wilson(18, 20);

@@ -7,6 +7,8 @@
 // in the believed camera frame against the true tip in the true camera frame: in the world, the
 // hand-eye error comes on top, as it does for the needle). Only the holding arm is scored (the
 // parked one is mostly out of view).
+#include "benchmarks/tool_bench.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -16,7 +18,8 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "cli/tracker_bench.hpp"
+#include "benchmarks/bench_setup.hpp"
+#include "experiment/stats.hpp"
 #include "experiment/tracker_audit.hpp"
 #include "experiment/tracker_factory.hpp"
 #include "experiment/trial.hpp"
@@ -29,9 +32,10 @@
 #include "util/timing.hpp"
 #include "vision/tool_localization.hpp"
 
-namespace needlebench::cli {
+namespace needlebench::benchmarks {
 namespace {
 
+using experiment::quantile;
 using geometry::Pose;
 using geometry::Vec3;
 
@@ -66,12 +70,6 @@ struct Sample {
   double render_s = 0.0;
 };
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
-}
-
 void dumpLook(const std::string& dir, int index, const vision::ToolLookDetail& d) {
   std::vector<cv::Mat> views;
   for (std::size_t v = 0; v < 2; ++v) {
@@ -95,7 +93,8 @@ void dumpLook(const std::string& dir, int index, const vision::ToolLookDetail& d
 
 }  // namespace
 
-BenchFigures benchTools(const ToolBenchOptions& o, const execution::ExecutorRegistry& registry) {
+BenchFigures benchTools(const ToolBenchOptions& o, const execution::ExecutorRegistry& registry,
+                        std::FILE* out) {
   BenchFigures figures{{"bench", "tools"}, {"poses", o.poses}, {"looks", o.looks}};
   figures["levels"] = BenchFigures::array();
   if (o.poses < 1) throw util::InputError("--tools must be >= 1");
@@ -115,18 +114,19 @@ BenchFigures benchTools(const ToolBenchOptions& o, const execution::ExecutorRegi
   std::fprintf(stderr, "needlebench bench: tool localization on %d held-needle poses a level...\n",
                o.poses);
 
-  std::printf(
+  std::fprintf(
+      out,
       "tool localization: %d random held-needle poses a calibration level (the holding arm "
       "scored), %d look(s) each, the last counted; %dx%d, image noise %.1f, blur %.1f px, "
       "hand-eye %.4f rad / %.4f m\n\n",
       o.poses, o.looks, settings.width, settings.height, settings.effects.noise_sigma,
       settings.effects.blur_sigma_px, looksAtImages(config.type) ? config.hand_eye_rotation : 0.0,
       looksAtImages(config.type) ? config.hand_eye_translation : 0.0);
-  std::printf("| %-11s | %4s | %-17s | %-17s | %-13s | %-13s | %-11s | %-9s |\n", "calibration",
-              "n", "uncorrected mm", "corrected mm", "depth mm", "lateral mm", "rotation",
-              "not found");
-  std::printf(
-      "|%s|%s|%s|%s|%s|%s|%s|%s|\n", std::string(13, '-').c_str(), std::string(6, '-').c_str(),
+  std::fprintf(out, "| %-11s | %4s | %-17s | %-17s | %-13s | %-13s | %-11s | %-9s |\n",
+               "calibration", "n", "uncorrected mm", "corrected mm", "depth mm", "lateral mm",
+               "rotation", "not found");
+  std::fprintf(
+      out, "|%s|%s|%s|%s|%s|%s|%s|%s|\n", std::string(13, '-').c_str(), std::string(6, '-').c_str(),
       std::string(19, '-').c_str(), std::string(19, '-').c_str(), std::string(15, '-').c_str(),
       std::string(15, '-').c_str(), std::string(13, '-').c_str(), std::string(11, '-').c_str());
   std::vector<Sample> all;
@@ -184,14 +184,14 @@ BenchFigures benchTools(const ToolBenchOptions& o, const execution::ExecutorRegi
       lat.push_back(s.lateral);
       rot.push_back(s.rotation);
     }
-    std::printf(
-        "| %-11s | %4zu | %6.2f / %6.2f | %6.2f / %6.2f | %5.2f / %5.2f | %5.2f / %5.2f | "
-        "%.4f | %9d |\n",
-        table[l].label, samples.size(), 1e3 * quantile(unc, 0.5), 1e3 * quantile(unc, 0.95),
-        1e3 * quantile(res, 0.5), 1e3 * quantile(res, 0.95), 1e3 * quantile(dep, 0.5),
-        1e3 * quantile(dep, 0.95), 1e3 * quantile(lat, 0.5), 1e3 * quantile(lat, 0.95),
-        quantile(rot, 0.5), missing);
-    std::fflush(stdout);
+    std::fprintf(out,
+                 "| %-11s | %4zu | %6.2f / %6.2f | %6.2f / %6.2f | %5.2f / %5.2f | %5.2f / %5.2f | "
+                 "%.4f | %9d |\n",
+                 table[l].label, samples.size(), 1e3 * quantile(unc, 0.5),
+                 1e3 * quantile(unc, 0.95), 1e3 * quantile(res, 0.5), 1e3 * quantile(res, 0.95),
+                 1e3 * quantile(dep, 0.5), 1e3 * quantile(dep, 0.95), 1e3 * quantile(lat, 0.5),
+                 1e3 * quantile(lat, 0.95), quantile(rot, 0.5), missing);
+    std::fflush(out);
     const auto medianAndP95 = [](const std::vector<double>& v, double scale) {
       return BenchFigures{{"median", scale * quantile(v, 0.5)}, {"p95", scale * quantile(v, 0.95)}};
     };
@@ -209,7 +209,8 @@ BenchFigures benchTools(const ToolBenchOptions& o, const execution::ExecutorRegi
     cpu.push_back(s.cpu_s);
     render_s.push_back(s.render_s);
   }
-  std::printf(
+  std::fprintf(
+      out,
       "  (median / p95 over the poses; corrected, depth, lateral and rotation of the localized "
       "ones; depth along the camera's axis)\n"
       "  per look (%zu): CPU on the looking thread median %.1f ms, p95 %.1f ms; render wall "
@@ -223,4 +224,4 @@ BenchFigures benchTools(const ToolBenchOptions& o, const execution::ExecutorRegi
   return figures;
 }
 
-}  // namespace needlebench::cli
+}  // namespace needlebench::benchmarks

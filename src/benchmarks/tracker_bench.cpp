@@ -9,7 +9,7 @@
 // tip (joint readings through the nominal kinematics) and looks kFusedLooks times at each held
 // pose, the last look counted: the grasp offset it carries from the first looks on is what
 // lets it keep a mostly hidden needle. Cost is per observation (the last look), render and fit.
-#include "cli/tracker_bench.hpp"
+#include "benchmarks/tracker_bench.hpp"
 
 #include <stdlib.h>
 
@@ -24,7 +24,9 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "benchmarks/bench_setup.hpp"
 #include "experiment/config.hpp"
+#include "experiment/stats.hpp"
 #include "experiment/tracker_factory.hpp"
 #include "experiment/trial.hpp"
 #include "geometry/needle_arc.hpp"
@@ -44,11 +46,12 @@
 #include "vision/needle_segmentation.hpp"
 #include "vision/stereo_tracker.hpp"
 
-namespace needlebench::cli {
+namespace needlebench::benchmarks {
 namespace {
 
 constexpr int kFusedLooks = 3;  // looks of the fused tracker at each held pose
 
+using experiment::quantile;
 using geometry::Pose;
 using geometry::Vec3;
 
@@ -64,12 +67,6 @@ struct Sample {
   double vision_s = 0.0;
   double vision_cpu_s = 0.0;
 };
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
-}
 
 // Fraction of the arc (points of the true pose) that the cameras see: inside the image, not
 // behind anything (the truth renderer's depth) and clear of the tracker's instrument mask; the
@@ -162,68 +159,15 @@ void dumpObservation(const std::string& dir, int index, const vision::StereoObse
 
 }  // namespace
 
-void makeDumpDirectory(const std::string& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir)) {
-    throw util::InputError(dir + ": cannot create directory");
-  }
-}
-
-namespace {
-
-// The condition whose tracker and scene a bench measures, with the --set settings applied: of
-// `file` when `condition` is given, else the default condition with a stereo tracker.
-experiment::ResolvedCondition benchConditionOf(const std::string& file,
-                                               std::optional<int> condition,
-                                               const std::vector<std::string>& settings,
-                                               const execution::ExecutorRegistry& registry,
-                                               bool images_only) {
-  experiment::ExperimentConfig config;
-  int index = 0;
-  if (condition) {
-    const auto experiments = experiment::loadExperimentList(file, registry);
-    if (experiments.size() != 1) {
-      throw util::InputError(file + ": bench needs a single experiment, not a list file");
-    }
-    config = experiments.front();
-    if (*condition < 0 || *condition >= static_cast<int>(config.conditions.size())) {
-      throw util::InputError(file + ": --condition " + std::to_string(*condition) +
-                             " out of range (the experiment has " +
-                             std::to_string(config.conditions.size()) + " conditions)");
-    }
-    index = *condition;
-  } else {
-    config.conditions.resize(1);
-    config.conditions.front().tracker.type = experiment::TrackerType::kStereo;
-  }
-  for (const auto& s : settings) experiment::applySetting(config, s, registry);
-  const experiment::ResolvedCondition& c = config.conditions[static_cast<std::size_t>(index)];
-  if (images_only && !experiment::looksAtImages(c.tracker.type)) {
-    throw util::InputError(file + ": condition " + std::to_string(index) +
-                           " has a gaussian tracker; bench --tracker measures the stereo and "
-                           "fused ones");
-  }
-  return c;
-}
-
-}  // namespace
-
-experiment::TrackerConfig benchTrackerConfig(const std::string& file, std::optional<int> condition,
-                                             const execution::ExecutorRegistry& registry,
-                                             bool images_only) {
-  return benchConditionOf(file, condition, {}, registry, images_only).tracker;
-}
-
-BenchFigures benchTracker(const TrackerBenchOptions& o,
-                          const execution::ExecutorRegistry& registry) {
+BenchFigures benchTracker(const TrackerBenchOptions& o, const execution::ExecutorRegistry& registry,
+                          std::FILE* out) {
   BenchFigures figures;
   if (o.poses < 1) throw util::InputError("--tracker must be >= 1");
   if (!(o.prior_error >= 0.0) || !std::isfinite(o.prior_error)) {
     throw util::InputError("--tracker-prior-error must be >= 0");
   }
   const experiment::ResolvedCondition chosen =
-      benchConditionOf(o.file, o.condition, o.settings, registry, true);
+      benchCondition(o.file, o.condition, o.settings, registry, true);
   const experiment::TrackerConfig& tracker_config = chosen.tracker;
   if (!o.dump_dir.empty()) makeDumpDirectory(o.dump_dir);
   // The default condition's scene, needle and planner, seen as the chosen condition's scene.
@@ -260,7 +204,7 @@ BenchFigures benchTracker(const TrackerBenchOptions& o,
   int placed = 0;
   double first_s = 0.0;
   const auto observe = [&](const Pose& truth, const vision::TrackingHint& hint,
-                           std::vector<Sample>& out, const Pose& prior, std::uint64_t seed) {
+                           std::vector<Sample>& samples, const Pose& prior, std::uint64_t seed) {
     util::Rng tracker_rng = util::makeStream(seed, "tracker");
     const std::unique_ptr<vision::NeedleTracker> tracker =
         experiment::makeTracker(tracker_config, setup.scene->spec(), tracker_rng, rig);
@@ -295,7 +239,7 @@ BenchFigures benchTracker(const TrackerBenchOptions& o,
     s.render_s = d.render_s;
     s.vision_s = d.vision_s;
     s.vision_cpu_s = d.vision_cpu_s;
-    out.push_back(s);
+    samples.push_back(s);
     const int index = static_cast<int>(held.size() + clear.size()) - 1;
     if (!o.dump_dir.empty() && index < o.dump) {
       dumpObservation(o.dump_dir, index, d, shape, truth, obs.needle, prior);
@@ -339,40 +283,44 @@ BenchFigures benchTracker(const TrackerBenchOptions& o,
   const char* threads = std::getenv("LP_NUM_THREADS");
   double load[1] = {0.0};
   const bool have_load = getloadavg(load, 1) == 1;
-  std::printf(
+  std::fprintf(
+      out,
       "%s tracker: %d random held-needle poses (of %d drawn), each observed held and with "
       "the arms retracted; %dx%d; prior: the truth turned %.2f rad about the grasp point\n",
       type_name, placed, o.poses, tracker_config.width, tracker_config.height, o.prior_error);
-  std::printf(
+  std::fprintf(
+      out,
       "  image noise %.1f, blur %.1f px, hand-eye %.4f rad / %.4f m, particles %d; background "
       "%s\n",
       tracker_config.image_noise, tracker_config.blur, tracker_config.hand_eye_rotation,
       tracker_config.hand_eye_translation, tracker_config.particles,
       condition.scene.background == sim::Background::kTissue ? "tissue" : "checker");
   if (fused) {
-    std::printf(
+    std::fprintf(
+        out,
         "  fused: %d looks at each held pose, the last counted; the retracted one is a free "
         "needle (tracked as by the stereo tracker)\n",
         kFusedLooks);
   }
-  std::printf(
-      "  %u hardware threads, LP_NUM_THREADS=%s, load average %s; the first "
-      "observation (%.0f ms, GL setup) is not counted\n\n",
-      std::thread::hardware_concurrency(), threads != nullptr ? threads : "(unset)",
-      have_load ? std::to_string(load[0]).substr(0, 4).c_str() : "unknown", 1e3 * first_s);
-  std::printf("| %-34s | %5s | %-15s | %-15s | %-17s | %-6s |\n", "error, median / p95", "n",
-              "depth mm", "lateral mm", "rotation rad", "lost");
-  std::printf("|%s|%s|%s|%s|%s|%s|\n", std::string(36, '-').c_str(), std::string(7, '-').c_str(),
-              std::string(17, '-').c_str(), std::string(17, '-').c_str(),
-              std::string(19, '-').c_str(), std::string(8, '-').c_str());
+  std::fprintf(out,
+               "  %u hardware threads, LP_NUM_THREADS=%s, load average %s; the first "
+               "observation (%.0f ms, GL setup) is not counted\n\n",
+               std::thread::hardware_concurrency(), threads != nullptr ? threads : "(unset)",
+               have_load ? std::to_string(load[0]).substr(0, 4).c_str() : "unknown", 1e3 * first_s);
+  std::fprintf(out, "| %-34s | %5s | %-15s | %-15s | %-17s | %-6s |\n", "error, median / p95", "n",
+               "depth mm", "lateral mm", "rotation rad", "lost");
+  std::fprintf(out, "|%s|%s|%s|%s|%s|%s|\n", std::string(36, '-').c_str(),
+               std::string(7, '-').c_str(), std::string(17, '-').c_str(),
+               std::string(17, '-').c_str(), std::string(19, '-').c_str(),
+               std::string(8, '-').c_str());
   figures["bench"] = "tracker";
   figures["tracker"] = type_name;
   figures["poses"] = placed;
   figures["load_average"] = have_load ? load[0] : -1.0;
   figures["errors"] = BenchFigures::array();
   // Errors of the tracked observations (of the lost ones when `of_lost`).
-  const auto line = [&figures](const char* name, const std::vector<Sample>& all, double min_visible,
-                               double max_visible, bool of_lost = false) {
+  const auto line = [&figures, out](const char* name, const std::vector<Sample>& all,
+                                    double min_visible, double max_visible, bool of_lost = false) {
     std::vector<double> depth, lateral, rotation;
     int n = 0, lost = 0;
     for (const Sample& s : all) {
@@ -384,11 +332,11 @@ BenchFigures benchTracker(const TrackerBenchOptions& o,
       lateral.push_back(s.lateral);
       rotation.push_back(s.rotation);
     }
-    std::printf("| %-34s | %5d | %6.2f / %6.2f | %6.2f / %6.2f | %7.4f / %7.4f | %5.1f%% |\n", name,
-                of_lost ? static_cast<int>(depth.size()) : n, 1e3 * quantile(depth, 0.5),
-                1e3 * quantile(depth, 0.95), 1e3 * quantile(lateral, 0.5),
-                1e3 * quantile(lateral, 0.95), quantile(rotation, 0.5), quantile(rotation, 0.95),
-                100.0 * lost / std::max(1, n));
+    std::fprintf(out, "| %-34s | %5d | %6.2f / %6.2f | %6.2f / %6.2f | %7.4f / %7.4f | %5.1f%% |\n",
+                 name, of_lost ? static_cast<int>(depth.size()) : n, 1e3 * quantile(depth, 0.5),
+                 1e3 * quantile(depth, 0.95), 1e3 * quantile(lateral, 0.5),
+                 1e3 * quantile(lateral, 0.95), quantile(rotation, 0.5), quantile(rotation, 0.95),
+                 100.0 * lost / std::max(1, n));
     figures["errors"].push_back(
         {{"views", name},
          {"n", of_lost ? static_cast<int>(depth.size()) : n},
@@ -405,15 +353,15 @@ BenchFigures benchTracker(const TrackerBenchOptions& o,
   line("held, 50-75 % visible", held, 0.5, 0.75);
   line("held, < 50 % visible", held, 0.0, 0.5);
   line("held, the lost ones' estimates", held, 0.0, 2.0, true);
-  std::printf(
-      "  (errors of the tracked observations, last row of the lost ones; 'lost' of all;\n"
-      "  visible: of the arc in the view that sees less, not behind anything nor in the\n"
-      "  instrument mask)\n");
+  std::fprintf(out,
+               "  (errors of the tracked observations, last row of the lost ones; 'lost' of all;\n"
+               "  visible: of the arc in the view that sees less, not behind anything nor in the\n"
+               "  instrument mask)\n");
   int flipped = 0;
   for (const auto* set : {&held, &clear}) {
     for (const Sample& s : *set) flipped += !s.lost && s.rotation > 1.5;
   }
-  std::printf("  tracked but turned end for end (rotation error > 1.5 rad): %d\n", flipped);
+  std::fprintf(out, "  tracked but turned end for end (rotation error > 1.5 rad): %d\n", flipped);
   std::vector<Sample> all = held;
   all.insert(all.end(), clear.begin(), clear.end());
   const auto column = [&](auto field) {
@@ -426,19 +374,21 @@ BenchFigures benchTracker(const TrackerBenchOptions& o,
   const auto render_s = column([](const Sample& s) { return s.render_s; });
   const auto vision_s = column([](const Sample& s) { return s.vision_s; });
   const auto vision_cpu_s = column([](const Sample& s) { return s.vision_cpu_s; });
-  std::printf(
+  std::fprintf(
+      out,
       "  per observation (%zu): wall median %.1f ms, p95 %.1f ms; CPU (all threads) median "
       "%.1f ms, p95 %.1f ms\n",
       all.size(), 1e3 * quantile(wall, 0.5), 1e3 * quantile(wall, 0.95), 1e3 * quantile(cpu, 0.5),
       1e3 * quantile(cpu, 0.95));
-  std::printf(
+  std::fprintf(
+      out,
       "    render + image effects: wall median %.1f ms; vision + fit: wall median %.1f ms, CPU "
       "median %.1f ms, p95 %.1f ms\n",
       1e3 * quantile(render_s, 0.5), 1e3 * quantile(vision_s, 0.5),
       1e3 * quantile(vision_cpu_s, 0.5), 1e3 * quantile(vision_cpu_s, 0.95));
   if (!o.dump_dir.empty()) {
-    std::printf("  the first %d observations' frames and masks in %s\n", o.dump,
-                o.dump_dir.c_str());
+    std::fprintf(out, "  the first %d observations' frames and masks in %s\n", o.dump,
+                 o.dump_dir.c_str());
   }
   figures["flipped"] = flipped;
   figures["per_observation_ms"] = {{"n", all.size()},
@@ -453,4 +403,4 @@ BenchFigures benchTracker(const TrackerBenchOptions& o,
   return figures;
 }
 
-}  // namespace needlebench::cli
+}  // namespace needlebench::benchmarks
