@@ -82,8 +82,15 @@ add_custom_target(nb_build_info
           -P ${CMAKE_SOURCE_DIR}/cmake/build_info.cmake
   BYPRODUCTS ${NB_GENERATED_DIR}/nb_build_info.hpp
   VERBATIM)
+# The hash of the physics code (sim::physicsCodeHash; the file list is cmake/physics_code.cmake's):
+# re-run at every build in the same way, so that an edited or added file changes it.
+add_custom_target(nb_physics_code
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${NB_GENERATED_DIR}/nb_physics_code.hpp
+          -P ${CMAKE_SOURCE_DIR}/cmake/physics_code.cmake
+  BYPRODUCTS ${NB_GENERATED_DIR}/nb_physics_code.hpp
+  VERBATIM)
 file(MAKE_DIRECTORY ${NB_GENERATED_DIR})
-add_dependencies(needlebench_lib nb_build_info)
+add_dependencies(needlebench_lib nb_build_info nb_physics_code)
 target_include_directories(needlebench_lib PRIVATE ${NB_GENERATED_DIR})
 target_compile_definitions(needlebench_lib PUBLIC
   $<BUILD_INTERFACE:NB_COMPILER="${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION}">)

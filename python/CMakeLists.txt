@@ -4,7 +4,9 @@
 #   _core               the extension module, in BUILD/python/needlebench/ beside the package's
 #                       pure-Python files (copied from python/needlebench/)
 # Import from the build tree: PYTHONPATH=BUILD/python PYTHON -c "import needlebench".
-add_library(needlebench_python SHARED bindings.cpp python_executor.cpp)
+add_library(needlebench_python SHARED bindings.cpp bind_common.cpp bind_errors.cpp bind_geometry.cpp
+                                     bind_plans.cpp bind_context.cpp bind_experiments.cpp
+                                     bind_trial.cpp python_executor.cpp)
 set_target_properties(needlebench_python PROPERTIES CXX_VISIBILITY_PRESET hidden
                                                     VISIBILITY_INLINES_HIDDEN ON)
 target_include_directories(needlebench_python PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

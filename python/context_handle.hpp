@@ -19,4 +19,8 @@ struct ContextHandle {
   }
 };
 
+// How many Python executors are inside run() now, on any thread (python_executor.cpp); the
+// bindings refuse to start a trial meanwhile (bind.hpp, refuseInsideExecutor).
+int pythonExecutorsRunning();
+
 }  // namespace needlebench::python

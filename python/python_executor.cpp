@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <cctype>
 #include <filesystem>
 #include <functional>
@@ -90,6 +91,8 @@ std::shared_ptr<PythonRuntime> PythonRuntime::embedded(std::string python_path) 
 
 namespace {
 
+std::atomic<int> executors_running{0};
+
 execution::ExecutionStatus statusOf(const py::handle& value) {
   const std::string name = py::isinstance<py::str>(value)
                                ? value.cast<std::string>()
@@ -122,7 +125,8 @@ py::dict parameterDict(const execution::ExecutorParameters& p) {
 
 // Rethrows a Python error from an executor: needlebench.SimulationError as the C++ one (the
 // trial records E with its text and, raised by a command, its kind, DOF and joint),
-// needlebench.TrackingLost as the C++ one (F, its reason), anything else as std::runtime_error (E,
+// needlebench.TrackingLost as the C++ one (F, its reason), needlebench.PrivilegedAccess as the
+// C++ one (E, naming the executor and the call refused), anything else as std::runtime_error (E,
 // "exception: ...").
 [[noreturn]] void rethrow(py::error_already_set& e, const std::string& where) {
   const py::module_ nb = py::module_::import("needlebench");
@@ -143,6 +147,9 @@ py::dict parameterDict(const execution::ExecutorParameters& p) {
     throw util::SimulationError(message, std::move(fault));
   }
   if (e.matches(nb.attr("TrackingLost"))) throw execution::TrackingLost(message);
+  if (e.matches(nb.attr("PrivilegedAccess"))) {
+    throw execution::PrivilegedAccess("python executor " + where + ": " + message);
+  }
   throw std::runtime_error("python executor " + where + ": " + firstLine(e));
 }
 
@@ -159,9 +166,15 @@ class PythonExecutor : public execution::Executor {
                                  execution::ExecutionContext& ctx) override {
     py::gil_scoped_acquire gil;
     auto handle = std::make_shared<ContextHandle>(&ctx);
+    // The handle dies with the run; while it runs, the bindings start no trial
+    // (refuseInsideExecutor).
+    ++executors_running;
     struct Invalidate {
       ContextHandle& h;
-      ~Invalidate() { h.ctx = nullptr; }
+      ~Invalidate() {
+        h.ctx = nullptr;
+        --executors_running;
+      }
     } invalidate{*handle};
     execution::ExecutionStatus status;
     try {
@@ -183,6 +196,8 @@ class PythonExecutor : public execution::Executor {
 };
 
 }  // namespace
+
+int pythonExecutorsRunning() { return executors_running.load(); }
 
 void addPythonExecutor(execution::ExecutorRegistry& registry,
                        std::shared_ptr<PythonRuntime> runtime) {

@@ -7,12 +7,15 @@
 // values, plus "seed", the trial's executor seed) and `run(self, plan, ctx)` returning a
 // needlebench.Status (or its name, e.g. "completed"): COMPLETED or CORRECTION_FAILED, or a
 // command's INSECURE_GRASP / MISSED_GRASP / DROPPED passed on. As for a C++ executor the trial
-// takes I, M and D from the context's physics record alone (ExecutionContext::physicsEvent):
-// one returned without such an event is F. `ctx` is a needlebench.Context, valid during run()
-// only. One instance per trial, made on the worker thread running it; the GIL is
-// held while Python code runs and released while a command moves the physics, so trials on
-// other workers go on meanwhile. Results depend only on the trial (not on --jobs) provided the
-// class keeps no state between instances (module-level variables, the `random` module).
+// takes I, M and D from the runner's physics record alone, which `ctx` does not expose (a
+// command stopped by a slip, a drop or a missed closure returns it): one returned without such
+// an event is F. `ctx` is a needlebench.Context, valid during run() only; a privileged call it
+// refuses (needlebench.PrivilegedAccess) ends the trial E with its message, and so does a Trial,
+// run_trial or run_batch started inside run(). One instance per trial, made on the worker thread
+// running it; the GIL is held while Python code runs and released while a command moves the
+// physics, so trials on other workers go on meanwhile. Results depend only on the trial (not on
+// --jobs) provided the class keeps no state between instances (module-level variables, the `random`
+// module).
 #pragma once
 
 #include <memory>

@@ -26,6 +26,8 @@ class AsPlanned:
                 status = ctx.follow(segment.transfer.trajectory)
             else:
                 ctx.log("segment %d: handoff to PSM%d as planned (Python)" % (k, target.arm + 1))
+                # The executor's own belief: the runner perturbs every release but the plan's
+                # final handoff, whatever this says.
                 last_handoff = "handoff" not in plan.primitives[k + 1:]
                 status = ctx.run_handoff(segment.handoff, target.arm, last_handoff,
                                          k + 1 == len(segments), check_observed_needle=False)

@@ -9,7 +9,12 @@ Python the build found, /usr/bin/python3 on Debian). See python/README.md.
     trial = needlebench.Trial(exp, condition=1)
     obs = trial.reset(seed=123)                                     # estimate, joints, contacts
     trial.handoff_to(grasp=5)                                       # a primitive
+    trial.end()                                                     # the episode ends here
     trial.outcome()["outcome"]                                      # the runner's verdict
+
+The truth (outcome() mid-episode, render_depth(), the referee's event lines, Context's
+true_needle_pose / true_contacts) answers only by name: Trial(..., privileged=True),
+HandoffEnv(..., privileged=True) or `executor: {privileged: true}`; PrivilegedAccess otherwise.
 """
 
 from ._core import (  # noqa: F401

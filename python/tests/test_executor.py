@@ -107,7 +107,8 @@ def test_python_exceptions_end_the_trial_as_the_runner_classifies_them(tmp_path,
 def test_only_the_physics_decides_i_m_d(tmp_path, write):
     # A Python executor, like a C++ one, reports completed or why it gave up: one that claims a
     # drop the physics never saw is F; one that opens the holding jaws, is told the needle
-    # dropped (and that later commands move nothing), then claims completion is D.
+    # dropped by the command's status (and that later commands move nothing), then claims
+    # completion is D. The runner's record itself is not on the context.
     (tmp_path / "claims.py").write_text(
         "import needlebench as nb\n"
         "class Claims:\n"
@@ -126,7 +127,7 @@ def test_only_the_physics_decides_i_m_d(tmp_path, write):
         "        t = ctx.time\n"
         "        assert ctx.step_joints(arm, ctx.joints(arm), steps=100) == nb.Status.DROPPED\n"
         "        assert ctx.time == t\n"
-        "        assert ctx.physics_event[0] == nb.Status.DROPPED\n"
+        "        assert not hasattr(ctx, 'physics_event')\n"
         "        return nb.Status.COMPLETED\n")
     # Slip tolerances out of reach: the opened jaws' slide would be I before the drop.
     p = write("claims.yaml", "name: claims\ntrials: 1\nperturbation: {enabled: false}\n"

@@ -76,10 +76,11 @@ def test_records_are_dicts_and_rows_are_flat():
 
 
 def episode(seed, render_midway):
-    """A reset, raw joint targets, a transfer primitive; what was observed along the way."""
+    """A reset, raw joint targets, a transfer primitive; what was observed along the way (the
+    depth map and the record mid-episode: privileged)."""
     exp = nb.load_experiment(SMOKE)
     exp.set("tracker.sigma_depth=0.001")  # observations draw from the tracker's stream
-    t = nb.Trial(exp, condition=1)
+    t = nb.Trial(exp, condition=1, privileged=True)
     seen = [t.reset(seed=seed)]
     assert t.ready and t.seed == seed
     arm = seen[0]["holding_arm"]
@@ -117,7 +118,7 @@ def test_step_api_is_deterministic_for_a_seed_and_rendering_changes_nothing():
     a = episode(seed, render_midway=True)
     b = episode(seed, render_midway=False)
     assert same(a, b)
-    assert a[-1]["seed"] == seed and a[-1]["outcome"] in "SFIMDTE"
+    assert a[-1]["seed"] == seed and a[-1]["outcome"] in "SFIMDTE" and a[-1]["privileged"]
     c = episode(seed + 1, render_midway=False)
     assert not np.array_equal(a[0]["needle"], c[0]["needle"])
 
@@ -194,6 +195,7 @@ def test_a_python_executor_can_turn_reobservation_on():
     ctx.set_reobservation(below=0.9, max=1)
     ctx.observe(ctx.holding_arm)  # the Gaussian tracker is sure of itself: nothing to turn
     assert ctx.reobservations["count"] == 0
+    t.end()
     record = t.outcome()
     assert record["reobservations"] == 0 and record["reobservations_declined"] == 0
 

@@ -128,6 +128,9 @@ struct MergeOptions {
 void mergeCommand(const MergeOptions& o, const execution::ExecutorRegistry& registry) {
   const std::vector<std::filesystem::path> dirs(o.shard_dirs.begin(), o.shard_dirs.end());
   const experiment::MergeResult result = experiment::mergeShards(o.out, dirs, registry);
+  for (const std::string& warning : result.warnings) {
+    std::cerr << "needlebench merge: warning: " << warning << "\n";
+  }
   for (const auto& summary : result.summaries) {
     std::cout << experiment::markdownSummary(summary) << "\n";
   }

@@ -16,6 +16,7 @@
 #include <mutex>
 #include <new>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -335,7 +336,7 @@ std::vector<TrialRecord> readTrials(const std::filesystem::path& file,
   }
   std::size_t keep = begin;  // bytes of complete lines
   const std::string name = file.string();
-  std::set<std::pair<int, int>> seen;
+  std::map<std::pair<int, int>, std::size_t> seen;  // (condition, trial) -> its line
   for (std::size_t n = 0; n < lines.size(); ++n) {
     const std::string line = text.substr(lines[n].first, lines[n].second - lines[n].first);
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
@@ -378,8 +379,15 @@ std::vector<TrialRecord> readTrials(const std::filesystem::path& file,
                              std::to_string(config.master_seed) + " gives " + std::to_string(seed) +
                              ": a different experiment or --seed; use another --out");
     }
+    // The runner writes each trial once: a second line is corruption, not to be dropped silently.
+    const auto [first, fresh] = seen.emplace(std::make_pair(r.condition, r.trial), n + 1);
+    if (!fresh) {
+      throw util::InputError(where + ": duplicated trial record: condition " +
+                             std::to_string(r.condition) + " trial " + std::to_string(r.trial) +
+                             ", first on line " + std::to_string(first->second) +
+                             " (keep one of the two lines)");
+    }
     if (r.trial >= config.trials) continue;  // kept in the file, outside this run's trials
-    if (!seen.insert({r.condition, r.trial}).second) continue;
     records.push_back(std::move(r));
   }
   if (repair && keep < text.size()) std::filesystem::resize_file(file, keep);

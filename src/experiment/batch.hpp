@@ -105,8 +105,9 @@ std::uint64_t seedOf(const ExperimentConfig& config, int condition, int trial);
 
 // The finished trials recorded in `file` for `config` (sorted; trials beyond config.trials are
 // skipped). Throws util::InputError when a record belongs to another experiment, condition label
-// or seed, or a line before the last is corrupt. A torn last line is ignored; with `repair` the
-// file is truncated to its last complete line.
+// or seed, a trial is recorded twice (FILE:LINE names the second), or a line before the last is
+// corrupt. A torn last line is ignored; with `repair` the file is truncated to its last complete
+// line.
 std::vector<TrialRecord> readTrials(const std::filesystem::path& file,
                                     const ExperimentConfig& config, bool repair = false);
 

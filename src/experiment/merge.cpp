@@ -18,6 +18,8 @@
 #include "experiment/batch.hpp"
 #include "experiment/provenance.hpp"
 #include "experiment/shard.hpp"
+#include "sim/fingerprint.hpp"
+#include "util/build_info.hpp"
 #include "util/error.hpp"
 
 namespace needlebench::experiment {
@@ -170,12 +172,23 @@ std::vector<Shard> readShards(const std::vector<fs::path>& dirs) {
                              ": missing: not a shard's directory (needlebench run --shard K/N "
                              "--out DIR)");
     }
+    // This binary writes the summaries: its physics code must be the one that ran the trials.
+    if (manifest->physics_code != sim::physicsCodeHash()) {
+      const std::string& code = manifest->physics_code;
+      throw util::InputError("merge: " + dir.string() + ": physics code " +
+                             (code.empty() ? "unrecorded (an older needlebench)" : code) +
+                             " in the shard, " + sim::physicsCodeHash() +
+                             " in this needlebench (the physics code changed): merge with the "
+                             "needlebench that ran it");
+    }
     shards.push_back(Shard{dir, std::move(*manifest)});
   }
   const Shard& first = shards.front();
   for (const Shard& s : shards) {
-    const std::string difference = manifestDifference(s.manifest, s.dir.string(), first.manifest,
-                                                      first.dir.string(), /*compare_trials=*/true);
+    // Another revision of the same physics code is allowed (revisionWarnings says so).
+    const std::string difference =
+        manifestDifference(s.manifest, s.dir.string(), first.manifest, first.dir.string(),
+                           /*compare_trials=*/true, /*compare_revision=*/false);
     if (!difference.empty()) {
       throw util::InputError("merge: shards of different runs: " + difference);
     }
@@ -190,6 +203,39 @@ std::vector<Shard> readShards(const std::vector<fs::path>& dirs) {
     }
   }
   return shards;
+}
+
+// "git REVISION" and " (STATE)" unless clean: how a revision is written in the warnings.
+std::string revisionText(const std::string& revision, const std::string& state) {
+  return "git " + revision + (state.empty() || state == "clean" ? "" : " (" + state + ")");
+}
+
+// One line for each shard run from another revision or source state than this binary's.
+std::vector<std::string> revisionWarnings(const std::vector<Shard>& shards) {
+  const util::BuildInfo& self = util::buildInfo();
+  std::vector<std::string> warnings;
+  for (const Shard& s : shards) {
+    const ShardManifest& m = s.manifest;
+    if (m.git_revision == self.revision && m.source_state == self.source_state) continue;
+    warnings.push_back("shard " + shardText(m.shard) + " (" + s.dir.string() + ") was run by " +
+                       revisionText(m.git_revision, m.source_state) + ", this needlebench is " +
+                       revisionText(self.revision, self.source_state) + "; the physics code " +
+                       m.physics_code + " is the same");
+  }
+  return warnings;
+}
+
+// The shards' revisions (or source states) in shard order, each once: "a + b" when they differ.
+std::string joinedDistinct(const std::vector<Shard>& shards, std::string ShardManifest::*field) {
+  std::vector<std::string> seen;
+  std::string out;
+  for (const Shard& s : shards) {
+    const std::string& value = s.manifest.*field;
+    if (std::find(seen.begin(), seen.end(), value) != seen.end()) continue;
+    seen.push_back(value);
+    out += (out.empty() ? "" : " + ") + value;
+  }
+  return out;
 }
 
 // The records of experiment `e` from every shard, checked to be one complete, disjoint split.
@@ -322,8 +368,9 @@ MergeResult mergeShards(const fs::path& out, const std::vector<fs::path>& shard_
   // Everything is checked; from here on only writing can fail.
   StagingDir staging(out);
   Metadata metadata;
-  metadata.git_revision = first.git_revision;
-  metadata.source_state = first.source_state;
+  // Shards of one physics code may come from several revisions: the summaries name them all.
+  metadata.git_revision = joinedDistinct(shards, &ShardManifest::git_revision);
+  metadata.source_state = joinedDistinct(shards, &ShardManifest::source_state);
   if (!first.experiments.empty()) metadata.settings = first.experiments.front().settings;
   metadata.mujoco_version = first.mujoco_version;
   metadata.ompl_version = first.ompl_version;
@@ -333,6 +380,7 @@ MergeResult mergeShards(const fs::path& out, const std::vector<fs::path>& shard_
   metadata.date = utcNow();
   MergeResult result;
   result.shards = first.shard.count;
+  result.warnings = revisionWarnings(shards);
   for (BatchResult& batch : batches) {
     batch.dir = staging.path() / batch.config.name;
     fs::create_directories(batch.dir);
@@ -353,8 +401,19 @@ MergeResult mergeShards(const fs::path& out, const std::vector<fs::path>& shard_
   record["shards"] = first.shard.count;
   record["dirs"] = json::array();
   for (const Shard& s : shards) record["dirs"].push_back(s.dir.string());
-  record["git_revision"] = first.git_revision;
-  record["source_state"] = first.source_state;
+  record["git_revision"] = metadata.git_revision;
+  record["source_state"] = metadata.source_state;
+  record["physics_code"] = first.physics_code;
+  record["shard_revisions"] = json::array();
+  for (const Shard& s : shards) {
+    record["shard_revisions"].push_back({{"dir", s.dir.string()},
+                                         {"shard", shardText(s.manifest.shard)},
+                                         {"git_revision", s.manifest.git_revision},
+                                         {"source_state", s.manifest.source_state}});
+  }
+  record["merged_by"] = {{"git_revision", util::buildInfo().revision},
+                         {"source_state", util::buildInfo().source_state}};
+  record["warnings"] = result.warnings;
   record["date"] = metadata.date;
   writeFileAtomic(staging.path() / "merge.json",
                   record.dump(2, ' ', false, json::error_handler_t::replace) + "\n");

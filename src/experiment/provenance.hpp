@@ -1,9 +1,10 @@
 // What a result must carry to say which physics and which inputs produced it: the physics
-// fingerprint of each condition (sim/fingerprint.hpp) and of an experiment, and the content
-// hashes of the files its executors read (a Python executor's module). The run manifests
-// (experiment/shard.hpp) record them so that --resume and merge refuse to mix runs, and the
-// summaries record the fingerprints so that `needlebench check-results` can tell a committed
-// result older than the physics (experiment/results_check.hpp).
+// fingerprint of each condition (sim/fingerprint.hpp) and of an experiment, the physics code
+// hash of the binary (sim::physicsCodeHash), and the content hashes of the files its executors
+// read (a Python executor's module). The run manifests (experiment/shard.hpp) record them so that
+// --resume and merge refuse to mix runs, and the summaries record the fingerprints and the code
+// hash so that `needlebench check-results` can tell a committed result older than the physics or
+// its code (experiment/results_check.hpp).
 #pragma once
 
 #include <string>

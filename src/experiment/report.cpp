@@ -23,6 +23,7 @@
 #include "experiment/provenance.hpp"
 #include "experiment/schema.hpp"
 #include "experiment/tracker_factory.hpp"
+#include "sim/fingerprint.hpp"
 #include "util/build_info.hpp"
 #include "util/duration.hpp"
 #include "util/error.hpp"
@@ -729,6 +730,7 @@ std::string jsonSummary(const ExperimentSummary& s) {
                      {"complete", s.complete},
                      {"change_column", s.change_column},
                      {"physics_fingerprint", s.physics_fingerprint},
+                     {"physics_code", sim::physicsCodeHash()},
                      {"privileged", privileged}};
   // Only for grids, so that other experiments' summaries keep their shape. Condition k is the
   // cell whose index along axis a is (k / product of the later axes' sizes) % size of a.

@@ -8,6 +8,7 @@
 #include "execution/registry.hpp"
 #include "experiment/config.hpp"
 #include "experiment/provenance.hpp"
+#include "sim/fingerprint.hpp"
 #include "util/error.hpp"
 
 namespace needlebench::experiment {
@@ -45,14 +46,9 @@ std::optional<std::string> historicalReason(const fs::path& dir, const fs::path&
   return std::nullopt;
 }
 
-std::string staleness(const fs::path& summary_path, const fs::path& root,
-                      const execution::ExecutorRegistry& registry) {
-  json summary;
-  try {
-    summary = json::parse(readText(summary_path));
-  } catch (const json::exception& e) {
-    return std::string("not a summary (") + e.what() + ")";
-  }
+// Why the scene fingerprints of the summary are not this binary's; empty when they are.
+std::string sceneStaleness(const json& summary, const fs::path& root,
+                           const execution::ExecutorRegistry& registry) {
   const json& experiment = summary.value("experiment", json::object());
   const std::string recorded = experiment.value("physics_fingerprint", std::string());
   if (recorded.empty()) {
@@ -94,6 +90,38 @@ std::string staleness(const fs::path& summary_path, const fs::path& root,
   return "";
 }
 
+// The state of a summary that is not a historical record: the scene first, then the code.
+ResultStatus assess(const fs::path& summary_path, const fs::path& root,
+                    const execution::ExecutorRegistry& registry) {
+  ResultStatus s;
+  s.dir = summary_path.parent_path();
+  json summary;
+  try {
+    summary = json::parse(readText(summary_path));
+  } catch (const json::exception& e) {
+    s.detail = std::string("not a summary (") + e.what() + ")";
+    return s;
+  }
+  s.detail = sceneStaleness(summary, root, registry);
+  if (!s.detail.empty()) return s;
+  const json& experiment = summary["experiment"];
+  const std::string fingerprint = experiment["physics_fingerprint"];
+  const json* code = experiment.contains("physics_code") ? &experiment["physics_code"] : nullptr;
+  if (code == nullptr) {
+    s.state = ResultStatus::State::kPredatesCode;
+    s.detail = fingerprint + " (scene fingerprint matches; no physics code recorded)";
+  } else if (!code->is_string() || *code != sim::physicsCodeHash()) {
+    const std::string then = code->is_string() ? code->get<std::string>() : code->dump();
+    s.detail = "the physics code changed: code " + then + ", this needlebench's " +
+               sim::physicsCodeHash() + " (scene fingerprint " + fingerprint +
+               " matches): re-run it";
+  } else {
+    s.state = ResultStatus::State::kFresh;
+    s.detail = fingerprint + ", code " + sim::physicsCodeHash();
+  }
+  return s;
+}
+
 }  // namespace
 
 std::optional<std::string> historicalRecordReason(const std::string& readme_text) {
@@ -126,19 +154,11 @@ std::vector<ResultStatus> checkResults(const fs::path& results_dir, const fs::pa
   std::sort(summaries.begin(), summaries.end());
   std::vector<ResultStatus> statuses;
   for (const fs::path& summary : summaries) {
-    ResultStatus s;
-    s.dir = summary.parent_path();
-    if (std::optional<std::string> reason = historicalReason(s.dir, results_dir)) {
-      s.state = ResultStatus::State::kHistorical;
-      s.detail = *reason;
-    } else if (std::string why = staleness(summary, root, registry); !why.empty()) {
-      s.state = ResultStatus::State::kStale;
-      s.detail = why;
+    if (std::optional<std::string> reason = historicalReason(summary.parent_path(), results_dir)) {
+      statuses.push_back({summary.parent_path(), ResultStatus::State::kHistorical, *reason});
     } else {
-      s.state = ResultStatus::State::kFresh;
-      s.detail = json::parse(readText(summary))["experiment"]["physics_fingerprint"];
+      statuses.push_back(assess(summary, root, registry));
     }
-    statuses.push_back(std::move(s));
   }
   return statuses;
 }

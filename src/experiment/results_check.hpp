@@ -3,7 +3,11 @@
 // experiment it names (its `experiment.source`, read again from the checkout, with the run's
 // `metadata.settings` applied): condition by condition and for the experiment. A summary without
 // a fingerprint (written before they were recorded), naming a file that no longer loads or whose
-// conditions changed, or with another fingerprint, is stale.
+// conditions changed, or with another fingerprint, is stale. Then the physics code: a summary
+// records sim::physicsCodeHash (`experiment.physics_code`); one of other code is stale too (the
+// hold rules, closure or integrator changed since), and one without it, whose scene fingerprint
+// matches, predates the code hash (every result written before it was recorded): told apart,
+// not failed, since nothing says its code differs.
 //
 // Unless it is kept as a historical record: a README.md in the summary's directory or in one of
 // its parents below the results directory (results/README.md itself does not count) holding a
@@ -30,10 +34,12 @@ inline constexpr const char* kHistoricalMarker = "Historical record:";
 std::optional<std::string> historicalRecordReason(const std::string& readme_text);
 
 struct ResultStatus {
-  enum class State { kFresh, kHistorical, kStale };
+  enum class State { kFresh, kPredatesCode, kHistorical, kStale };
   std::filesystem::path dir;  // the experiment's result directory (holding summary.json)
   State state = State::kStale;
-  std::string detail;  // fresh: the fingerprint; historical: the reason; stale: why
+  // fresh: the fingerprint and code hash; predates: the fingerprint; historical: the reason;
+  // stale: why
+  std::string detail;
 };
 
 // Every summary.json below `results_dir`, sorted by path. Relative sources are read relative to

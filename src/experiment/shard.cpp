@@ -8,6 +8,7 @@
 #include <numeric>
 
 #include "experiment/json_fields.hpp"
+#include "sim/fingerprint.hpp"
 #include "util/error.hpp"
 
 namespace needlebench::experiment {
@@ -79,6 +80,7 @@ ShardManifest makeShardManifest(const ShardSpec& shard,
   m.shard = shard;
   m.git_revision = metadata.git_revision;
   m.source_state = metadata.source_state;
+  m.physics_code = sim::physicsCodeHash();
   m.mujoco_version = metadata.mujoco_version;
   m.ompl_version = metadata.ompl_version;
   m.compiler = metadata.compiler;
@@ -111,6 +113,7 @@ json manifestJson(const ShardManifest& m, bool sharded) {
   if (sharded) j["shard"] = {{"index", m.shard.index}, {"count", m.shard.count}};
   j["git_revision"] = m.git_revision;
   j["source_state"] = m.source_state;
+  j["physics_code"] = m.physics_code;
   j["mujoco_version"] = m.mujoco_version;
   j["ompl_version"] = m.ompl_version;
   j["compiler"] = m.compiler;
@@ -174,6 +177,8 @@ std::optional<ShardManifest> readManifest(const std::filesystem::path& path, boo
     }
     m.git_revision = f::text(j, "", "git_revision");
     m.source_state = f::text(j, "", "source_state");
+    // Absent in manifests written before it was recorded: empty, so that it differs from any.
+    if (j.contains("physics_code")) m.physics_code = f::text(j, "", "physics_code");
     m.mujoco_version = f::text(j, "", "mujoco_version");
     m.ompl_version = f::text(j, "", "ompl_version");
     m.compiler = f::text(j, "", "compiler");
@@ -243,7 +248,7 @@ std::optional<ShardManifest> readRunManifest(const std::filesystem::path& experi
 
 std::string manifestDifference(const ShardManifest& a, const std::string& a_name,
                                const ShardManifest& b, const std::string& b_name,
-                               bool compare_trials) {
+                               bool compare_trials, bool compare_revision) {
   // "<what>: <x> in A, <y> in B (<why>)"
   auto differs = [&](const std::string& what, const std::string& x, const std::string& y,
                      const std::string& why) {
@@ -297,10 +302,15 @@ std::string manifestDifference(const ShardManifest& a, const std::string& a_name
       }
     }
   }
-  if (a.git_revision != b.git_revision) {
+  if (a.physics_code != b.physics_code) {
+    auto code = [](const std::string& c) { return c.empty() ? std::string("unrecorded") : c; };
+    return differs("physics code", code(a.physics_code), code(b.physics_code),
+                   "different physics code");
+  }
+  if (compare_revision && a.git_revision != b.git_revision) {
     return differs("git revision", a.git_revision, b.git_revision, "a different code revision");
   }
-  if (a.source_state != b.source_state) {
+  if (compare_revision && a.source_state != b.source_state) {
     return differs("source state", a.source_state, b.source_state, "a different uncommitted tree");
   }
   if (a.mujoco_version != b.mujoco_version || a.ompl_version != b.ompl_version ||

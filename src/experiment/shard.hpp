@@ -16,14 +16,17 @@
 // summaries) plus the manifest OUT/shard.json, which lets merge and --resume check that shards
 // belong together:
 //   {"format": "needlebench-shard-2", "shard": {"index": K, "count": N},
-//    "git_revision": ..., "source_state": ..., "mujoco_version": ..., "ompl_version": ...,
-//    "compiler": ..., "jobs": J, "experiments": [{"name": ..., "source": ..., "source_text": <the
-//    file's content>, "settings": [--set assignments], "master_seed": ..., "trials": ...,
-//    "conditions": ..., "physics_fingerprint": ..., "executor_files": [{"path": ..., "hash":
+//    "git_revision": ..., "source_state": ..., "physics_code": ..., "mujoco_version": ...,
+//    "ompl_version": ..., "compiler": ..., "jobs": J, "experiments": [{"name": ..., "source": ...,
+//    "source_text": <the file's content>, "settings": [--set assignments], "master_seed": ...,
+//    "trials": ..., "conditions": ..., "physics_fingerprint": ..., "executor_files": [{"path": ...,
+//    "hash":
 //    ...}], "wall_time": s}, ...]}
 // An unsharded run writes the same manifest for each experiment, OUT/<experiment>/manifest.json
 // (format "needlebench-run-1", no "shard", one experiment), so that its --resume is checked too.
-// Git revision and source state are the binary's (util/build_info.hpp), baked in at build time.
+// Git revision, source state and physics code hash are the binary's (util/build_info.hpp,
+// sim::physicsCodeHash), baked in at build time. A manifest written before the code hash was
+// recorded reads with an empty physics_code, which matches no binary's.
 #pragma once
 
 #include <cstdint>
@@ -76,6 +79,7 @@ struct ShardManifest {
   ShardSpec shard;  // 0/1 in an unsharded run's manifest
   std::string git_revision;
   std::string source_state;
+  std::string physics_code;  // sim::physicsCodeHash of the binary that ran it
   std::string mujoco_version;
   std::string ompl_version;
   std::string compiler;
@@ -103,12 +107,12 @@ std::optional<ShardManifest> readRunManifest(const std::filesystem::path& experi
 
 // The first way in which run `a` (called `a_name` in the text) differs from run `b`: shard
 // count, experiments, their sources and contents, --set settings, master seeds, trials (if
-// `compare_trials`), physics fingerprints, executor files, code revision, source state and
-// library versions. Shard index, jobs and wall times do not count. Empty when
-// they are runs of the same thing. E.g. "master seed of 'smoke': 7 in B, 2020 in A (a different
-// --seed)".
+// `compare_trials`), physics fingerprints, executor files, physics code, code revision and source
+// state (if `compare_revision`) and library versions. Shard index, jobs and wall times do not
+// count. Empty when they are runs of the same thing. E.g. "master seed of 'smoke': 7 in B, 2020
+// in A (a different --seed)".
 std::string manifestDifference(const ShardManifest& a, const std::string& a_name,
                                const ShardManifest& b, const std::string& b_name,
-                               bool compare_trials);
+                               bool compare_trials, bool compare_revision = true);
 
 }  // namespace needlebench::experiment

@@ -2,6 +2,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include "nb_physics_code.hpp"  // generated into the build directory
 #include "util/hash.hpp"
 
 namespace needlebench::sim {
@@ -22,5 +23,12 @@ std::string physicsFingerprintText(const SceneSpec& spec) {
 std::string physicsFingerprint(const SceneSpec& spec) {
   return util::contentHash(physicsFingerprintText(spec));
 }
+
+const std::string& physicsCodeHash() {
+  static const std::string hash = NB_PHYSICS_CODE_HASH;
+  return hash;
+}
+
+int physicsCodeFiles() { return NB_PHYSICS_CODE_FILES; }
 
 }  // namespace needlebench::sim

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -15,6 +16,8 @@
 #include "experiment/provenance.hpp"
 #include "experiment/shard.hpp"
 #include "run_fixture.hpp"
+#include "sim/fingerprint.hpp"
+#include "util/build_info.hpp"
 #include "util/error.hpp"
 
 namespace needlebench::experiment {
@@ -129,11 +132,6 @@ TEST_F(MergeTest, RefusesShardsOfDifferentRuns) {
   EXPECT_NE(refusal({dirs[0], dirs[1], trials}).find("(a different --trials)"), std::string::npos);
   const fs::path two = runShard("two", 1, 2);
   EXPECT_NE(refusal({dirs[0], two}).find("shard count: 2 in"), std::string::npos);
-  metadata_.git_revision = "def";
-  const fs::path revision = runShard("revision", 2, 3);
-  EXPECT_NE(refusal({dirs[0], dirs[1], revision}).find("(a different code revision)"),
-            std::string::npos);
-  metadata_.git_revision = "abc";
   std::ofstream(dir_ / "main.yaml", std::ios::app) << "title: edited\n";
   experiments_ = loadExperimentList((dir_ / "list.yaml").string());
   const fs::path file = runShard("file", 2, 3);
@@ -148,8 +146,8 @@ TEST_F(MergeTest, RefusesShardsOfDifferentRuns) {
 }
 
 // Shards run with --set merge with the same settings; merge refuses shards of other physics
-// (each other's, or this binary's) and of another uncommitted tree.
-TEST_F(MergeTest, AppliesTheShardsSettingsAndRefusesOtherPhysicsOrTrees) {
+// (each other's, or this binary's).
+TEST_F(MergeTest, AppliesTheShardsSettingsAndRefusesOtherPhysics) {
   metadata_.settings = {"grasp.squeeze=8"};
   for (ExperimentConfig& e : experiments_) applySetting(e, "grasp.squeeze=8");
   const std::vector<fs::path> dirs = runShards(2);
@@ -157,11 +155,6 @@ TEST_F(MergeTest, AppliesTheShardsSettingsAndRefusesOtherPhysicsOrTrees) {
   EXPECT_EQ(merged.summaries[0].conditions[0].config.grasp.squeeze, 8.0);
   EXPECT_EQ(merged.summaries[0].metadata.settings, metadata_.settings);
   EXPECT_EQ(merged.summaries[0].physics_fingerprint, experimentFingerprint(experiments_[0]));
-
-  metadata_.source_state = "diff:0000111122223333";
-  const fs::path dirty = runShard("dirty", 1, 2);
-  EXPECT_NE(refusal({dirs[0], dirty}, "m2").find("(a different uncommitted tree)"),
-            std::string::npos);
 
   auto setPhysics = [](const fs::path& dir, const std::string& fingerprint) {
     const fs::path manifest = shardManifestPath(dir);
@@ -182,6 +175,74 @@ TEST_F(MergeTest, AppliesTheShardsSettingsAndRefusesOtherPhysicsOrTrees) {
                       " in this needlebench (different physics)"),
             std::string::npos);
   EXPECT_FALSE(fs::exists(dir_ / "m3"));
+}
+
+// The physics code of every shard must be this binary's; another revision or uncommitted tree
+// of the same code is merged, with a warning, and recorded.
+TEST_F(MergeTest, RefusesOtherPhysicsCodeAndWarnsOfOtherRevisions) {
+  metadata_.git_revision = util::buildInfo().revision;
+  metadata_.source_state = util::buildInfo().source_state;
+  std::vector<fs::path> dirs = runShards(3);
+  metadata_.git_revision = "def";
+  metadata_.source_state = "diff:0000111122223333";
+  const fs::path other = runShard("other", 2, 3);
+  const MergeResult merged = mergeShards(dir_ / "merged", {dirs[0], dirs[1], other});
+  ASSERT_EQ(merged.warnings.size(), 1u);
+  EXPECT_EQ(merged.warnings[0], "shard 2/3 (" + other.string() +
+                                    ") was run by git def (diff:0000111122223333), this "
+                                    "needlebench is git " +
+                                    util::buildInfo().revision +
+                                    (util::buildInfo().source_state == "clean"
+                                         ? ""
+                                         : " (" + util::buildInfo().source_state + ")") +
+                                    "; the physics code " + sim::physicsCodeHash() +
+                                    " is the same");
+  EXPECT_EQ(merged.summaries[0].metadata.git_revision, util::buildInfo().revision + " + def");
+  const nlohmann::json record = nlohmann::json::parse(textOf(dir_ / "merged" / "merge.json"));
+  EXPECT_EQ(record["physics_code"], sim::physicsCodeHash());
+  EXPECT_EQ(record["shard_revisions"][2]["git_revision"], "def");
+  EXPECT_EQ(record["shard_revisions"][2]["source_state"], "diff:0000111122223333");
+  EXPECT_EQ(record["merged_by"]["git_revision"], util::buildInfo().revision);
+  EXPECT_EQ(record["warnings"], merged.warnings);
+  EXPECT_EQ(nlohmann::json::parse(textOf(dir_ / "merged" / "control_exp" /
+                                         "summary.json"))["experiment"]["physics_code"],
+            sim::physicsCodeHash());
+
+  // Another physics code: refused, naming the shard and both hashes, whatever its revision.
+  auto setCode = [](const fs::path& dir, const std::optional<std::string>& code) {
+    nlohmann::json j = nlohmann::json::parse(textOf(shardManifestPath(dir)));
+    if (code) {
+      j["physics_code"] = *code;
+    } else {
+      j.erase("physics_code");
+    }
+    std::ofstream(shardManifestPath(dir)) << j.dump(2);
+  };
+  setCode(dirs[1], "fedcba9876543210");
+  EXPECT_EQ(refusal(dirs, "m2"), "merge: " + dirs[1].string() +
+                                     ": physics code fedcba9876543210 in the shard, " +
+                                     sim::physicsCodeHash() +
+                                     " in this needlebench (the physics code changed): merge "
+                                     "with the needlebench that ran it");
+  setCode(dirs[1], std::nullopt);  // a shard.json older than the code hash
+  EXPECT_NE(refusal(dirs, "m2").find("physics code unrecorded (an older needlebench) in the shard"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_ / "m2"));
+}
+
+// A trial twice in one shard's trials.jsonl is corruption: refused, not dropped.
+TEST_F(MergeTest, RefusesATrialTwiceInOneShard) {
+  const std::vector<fs::path> dirs = runShards(2);
+  const fs::path log = dirs[1] / "main_exp" / "trials.jsonl";
+  const std::vector<std::string> lines = linesOf(log);
+  std::ofstream(log, std::ios::app) << lines[1] << "\n";
+  const TrialRecord twice = parseTrialRecord(lines[1]);
+  EXPECT_EQ(refusal(dirs), log.string() + ":" + std::to_string(lines.size() + 1) +
+                               ": duplicated trial record: condition " +
+                               std::to_string(twice.condition) + " trial " +
+                               std::to_string(twice.trial) +
+                               ", first on line 2 (keep one of the two lines)");
+  EXPECT_FALSE(fs::exists(dir_ / "merged"));
 }
 
 TEST_F(MergeTest, RefusesMissingDuplicatedAndMisplacedTrials) {

@@ -1,11 +1,13 @@
 // needlebench check-results: a fresh result passes, a stale one (no fingerprint, other physics,
-// a changed experiment file) fails, and a historical record passes only with its reason.
+// other physics code, a changed experiment file) fails, one without the physics code hash passes
+// apart, and a historical record passes only with its reason.
 #include "experiment/results_check.hpp"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -13,6 +15,7 @@
 #include "experiment/config.hpp"
 #include "experiment/report.hpp"
 #include "run_fixture.hpp"
+#include "sim/fingerprint.hpp"
 
 namespace needlebench::experiment {
 namespace {
@@ -56,6 +59,12 @@ class ResultsCheck : public RunDirTest {
     writeSummaries(out, summarize(config, {}, m));
     return out;
   }
+  // Edits the summary.json of result directory `out`.
+  void editSummary(const fs::path& out, const std::function<void(nlohmann::json&)>& edit) {
+    nlohmann::json j = nlohmann::json::parse(textOf(out / "summary.json"));
+    edit(j);
+    std::ofstream(out / "summary.json") << j.dump(2);
+  }
   std::vector<ResultStatus> check() {
     return checkResults(dir_ / "results", dir_, execution::ExecutorRegistry::builtins());
   }
@@ -68,6 +77,39 @@ TEST_F(ResultsCheck, AFreshResultPasses) {
   EXPECT_EQ(statuses[0].state, State::kFresh) << statuses[0].detail;
   EXPECT_EQ(statuses[0].dir, out);
   EXPECT_EQ(statuses[0].detail.rfind("mixed:", 0), 0u);  // the two conditions' physics differ
+  EXPECT_NE(statuses[0].detail.find(", code " + sim::physicsCodeHash()), std::string::npos)
+      << statuses[0].detail;
+  EXPECT_EQ(nlohmann::json::parse(textOf(out / "summary.json"))["experiment"]["physics_code"],
+            sim::physicsCodeHash());
+}
+
+TEST_F(ResultsCheck, AResultOfOtherPhysicsCodeIsStale) {
+  const fs::path out = writeResult("old_code");
+  editSummary(out, [](nlohmann::json& j) { j["experiment"]["physics_code"] = "0123456789abcdef"; });
+  const auto statuses = check();
+  ASSERT_EQ(statuses.size(), 1u);
+  EXPECT_EQ(statuses[0].state, State::kStale);
+  EXPECT_NE(statuses[0].detail.find("the physics code changed: code 0123456789abcdef, this "
+                                    "needlebench's " +
+                                    sim::physicsCodeHash()),
+            std::string::npos)
+      << statuses[0].detail;
+}
+
+// Every result committed before summaries recorded the code hash: not stale, told apart.
+TEST_F(ResultsCheck, ASummaryWithoutTheCodeHashPredatesIt) {
+  const fs::path out = writeResult("before");
+  editSummary(out, [](nlohmann::json& j) { j["experiment"].erase("physics_code"); });
+  auto statuses = check();
+  ASSERT_EQ(statuses.size(), 1u);
+  EXPECT_EQ(statuses[0].state, State::kPredatesCode) << statuses[0].detail;
+  EXPECT_NE(statuses[0].detail.find("scene fingerprint matches"), std::string::npos);
+  // Its scene fingerprint still decides: other physics is stale, code hash or not.
+  writeExperiment("grasp: {friction: 0.6}\n");
+  statuses = check();
+  EXPECT_EQ(statuses[0].state, State::kStale);
+  EXPECT_NE(statuses[0].detail.find("condition 0 (a): physics "), std::string::npos)
+      << statuses[0].detail;
 }
 
 TEST_F(ResultsCheck, ResultsWithTheirSettingsPass) {
@@ -90,9 +132,7 @@ TEST_F(ResultsCheck, AResultOfOtherPhysicsIsStale) {
 
 TEST_F(ResultsCheck, ASummaryWithoutAFingerprintIsStale) {
   const fs::path out = writeResult("unrecorded");
-  nlohmann::json j = nlohmann::json::parse(textOf(out / "summary.json"));
-  j["experiment"].erase("physics_fingerprint");
-  std::ofstream(out / "summary.json") << j.dump(2);
+  editSummary(out, [](nlohmann::json& j) { j["experiment"].erase("physics_fingerprint"); });
   const auto statuses = check();
   ASSERT_EQ(statuses.size(), 1u);
   EXPECT_EQ(statuses[0].state, State::kStale);

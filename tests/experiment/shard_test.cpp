@@ -17,6 +17,7 @@
 #include "experiment/batch.hpp"
 #include "experiment/provenance.hpp"
 #include "run_fixture.hpp"
+#include "sim/fingerprint.hpp"
 #include "util/error.hpp"
 #include "util/hash.hpp"
 #include "util/seed.hpp"
@@ -156,6 +157,7 @@ TEST_F(ShardRun, WritesAManifestThatReadsBack) {
   EXPECT_EQ(m->shard.index, 1);
   EXPECT_EQ(m->shard.count, 3);
   EXPECT_EQ(m->git_revision, "abc");
+  EXPECT_EQ(m->physics_code, sim::physicsCodeHash());
   EXPECT_EQ(m->jobs, 2);
   ASSERT_EQ(m->experiments.size(), 1u);
   EXPECT_EQ(m->experiments[0].name, "exp");
@@ -312,6 +314,13 @@ TEST(ManifestDifference, NamesTheFirstDifference) {
   state.source_state = "diff:1111222233334444";
   EXPECT_EQ(manifestDifference(state, "B", a, "A", true),
             "source state: diff:1111222233334444 in B, clean in A (a different uncommitted tree)");
+  // Without compare_revision (merge) revision and source state do not count; the code does.
+  EXPECT_EQ(manifestDifference(revision, "B", a, "A", true, false), "");
+  EXPECT_EQ(manifestDifference(state, "B", a, "A", true, false), "");
+  ShardManifest code = b;
+  code.physics_code = "00000000000000cc";
+  EXPECT_EQ(manifestDifference(code, "B", a, "A", true, false),
+            "physics code: 00000000000000cc in B, unrecorded in A (different physics code)");
 }
 
 // An unsharded run's manifest: --resume refuses every difference with one line, before touching
@@ -380,8 +389,47 @@ TEST_F(UnshardedRun, WritesAManifestAndResumesOnlyTheSameRun) {
                 .find("physics fingerprint of 'exp': " + experimentFingerprint(experiments_[0]) +
                       " in this run, fedcba9876543210 in"),
             std::string::npos);
+  // A manifest written before the physics code hash was recorded: of unknown code.
+  j["experiments"][0]["physics_fingerprint"] = experimentFingerprint(experiments_[0]);
+  j.erase("physics_code");
+  std::ofstream(manifest) << j.dump(2);
+  EXPECT_NE(refusal([&] { run(resume()); })
+                .find("physics code: " + sim::physicsCodeHash() + " in this run, unrecorded in " +
+                      manifest.string() + " (different physics code)"),
+            std::string::npos);
   fs::remove(manifest);
   EXPECT_NE(refusal([&] { run(resume()); }).find("trials without"), std::string::npos);
+}
+
+// A trial twice in trials.jsonl is corruption: --resume refuses it, naming the line, before it
+// writes anything (the file and the manifest stay as they are).
+TEST_F(UnshardedRun, ResumeRefusesATrialTwice) {
+  std::atomic<bool> stop{false};
+  std::atomic<int> counter{0};
+  TrialRunnerFactory stopping = [&] {
+    return std::make_unique<FakeRunner>(-1, &stop, &counter, 4);
+  };
+  runExperiments(experiments_, stopping, options("u", 1), metadata_, &stop);
+  const fs::path log = dir_ / "u" / "exp" / "trials.jsonl";
+  const std::vector<std::string> lines = linesOf(log);
+  ASSERT_GE(lines.size(), 2u);
+  std::ofstream(log, std::ios::app) << lines[0] << "\n";
+  const std::string manifest = textOf(runManifestPath(dir_ / "u" / "exp"));
+  const TrialRecord twice = parseTrialRecord(lines[0]);
+  EXPECT_EQ(refusal([&] { run(resume()); }), log.string() + ":" + std::to_string(lines.size() + 1) +
+                                                 ": duplicated trial record: condition " +
+                                                 std::to_string(twice.condition) + " trial " +
+                                                 std::to_string(twice.trial) +
+                                                 ", first on line 1 (keep one of the two lines)");
+  EXPECT_EQ(textOf(runManifestPath(dir_ / "u" / "exp")), manifest);
+  // With the copy removed it resumes to the whole run.
+  {
+    std::ofstream out(log, std::ios::trunc);
+    for (const std::string& line : lines) out << line << "\n";
+  }
+  const RunResult rest = run(resume());
+  EXPECT_FALSE(rest.stopped);
+  EXPECT_EQ(rest.batches[0].records.size(), 18u);
 }
 
 // A file an executor parameter names (a Python module) is hashed into the manifest; a changed

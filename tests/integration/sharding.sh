@@ -9,10 +9,12 @@
 #              and merged with the other three equals the reference
 #   plot_grid  a 2 x 2 grid in 2 shards, merged and drawn by scripts/plot as a heat map
 #   provenance --resume of the unsharded reference refuses, with exit status 2 and one line, a
-#              manifest of another git revision, source state or physics, other --set settings,
-#              and trials without a manifest; merge refuses shards of another source state and
-#              of physics other than its own; check-results passes a fresh result, fails a stale
-#              one (exit 1) and passes it again as a historical record
+#              manifest of another git revision, source state, physics or physics code, other
+#              --set settings, a trial twice in trials.jsonl, and trials without a manifest;
+#              merge warns of a shard of another source state and merges it, and refuses shards
+#              of physics or physics code other than its own; check-results passes a fresh
+#              result, one without a physics code (counted apart), fails a stale one (exit 1),
+#              one of other physics code, and passes it again as a historical record
 # Usage: sharding.sh KIND WORK NEEDLEBENCH SOURCE_DIR
 set -euo pipefail
 kind=$1
@@ -135,6 +137,17 @@ json.dump(j, open(sys.argv[1], "w"), indent=2)' "$1" "$2"
       'j["experiments"][0]["physics_fingerprint"] = "fedcba9876543210"'
     "${expect[@]}" -m "physics fingerprint of 'smoke': " 2 "${resume[@]}"
     fresh
+    setjson "$dir/run/smoke/manifest.json" 'j["physics_code"] = "fedcba9876543210"'
+    "${expect[@]}" -m "physics code: " 2 "${resume[@]}"
+    fresh
+    # A trial twice: refused with its line, and nothing written.
+    head -n 1 "$dir/run/smoke/trials.jsonl" >>"$dir/run/smoke/trials.jsonl"
+    cp "$dir/run/smoke/trials.jsonl" "$dir/twice.jsonl"
+    n=$(lines "$dir/run/smoke/trials.jsonl")
+    "${expect[@]}" -m "trials.jsonl:$n: duplicated trial record: condition " 2 "${resume[@]}"
+    cmp -s "$dir/run/smoke/trials.jsonl" "$dir/twice.jsonl" ||
+      { echo "FAIL: a refused --resume changed trials.jsonl" >&2; exit 1; }
+    fresh
     "${expect[@]}" -m "--set of 'smoke': ['grasp.squeeze=8'] in this run, [] in" 2 \
       "${resume[@]}" --set grasp.squeeze=8
     rm "$dir/run/smoke/manifest.json"
@@ -146,12 +159,19 @@ json.dump(j, open(sys.argv[1], "w"), indent=2)' "$1" "$2"
 
     shards=$work/merged.shards
     for k in 0 1 2 3; do cp -r "$shards/$k" "$dir/shard$k"; done
+    # Another source state of the same physics code: merged, with a warning naming the shard.
     setjson "$dir/shard3/shard.json" 'j["source_state"] = "diff:0123456789abcdef"'
-    "${expect[@]}" -m "(a different uncommitted tree)" 2 \
+    "${expect[@]}" -m "warning: shard 3/4 ($dir/shard3) was run by git " 0 \
+      "$nb" merge "$dir/merged_states" "$dir/shard0" "$dir/shard1" "$dir/shard2" "$dir/shard3"
+    grep -q '"source_state": "diff:0123456789abcdef"' "$dir/merged_states/merge.json"
+    setjson "$dir/shard3/shard.json" 'j["physics_code"] = "fedcba9876543210"'
+    "${expect[@]}" -m "merge: $dir/shard3: physics code fedcba9876543210 in the shard, " 2 \
       "$nb" merge "$dir/merged" "$dir/shard0" "$dir/shard1" "$dir/shard2" "$dir/shard3"
+    code=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["physics_code"])' \
+      "$dir/shard0/shard.json")
     for k in 0 1 2 3; do
-      setjson "$dir/shard$k/shard.json" \
-        'j["source_state"] = "clean"; j["experiments"][0]["physics_fingerprint"] = "fedcba9876543210"'
+      setjson "$dir/shard$k/shard.json" "j['source_state'] = 'clean'; j['physics_code'] = '$code'
+j['experiments'][0]['physics_fingerprint'] = 'fedcba9876543210'"
     done
     "${expect[@]}" -m "fedcba9876543210 in the shards, " 2 \
       "$nb" merge "$dir/merged" "$dir/shard0" "$dir/shard1" "$dir/shard2" "$dir/shard3"
@@ -160,7 +180,20 @@ json.dump(j, open(sys.argv[1], "w"), indent=2)' "$1" "$2"
     mkdir -p "$dir/results/kept"
     cp -r "$work/reference/smoke" "$dir/results/kept/smoke"
     out=$("$nb" check-results "$dir/results" --root /)
-    echo "$out" | grep -q "^1 fresh, 0 historical, 0 stale"
+    echo "$out" | grep -q "^1 fresh, 0 historical, 0 stale$"
+    summary=$dir/results/kept/smoke/summary.json
+    cp "$summary" "$dir/summary.json"
+    setjson "$summary" 'del j["experiment"]["physics_code"]'
+    out=$("$nb" check-results "$dir/results" --root /)
+    echo "$out" | grep -q "^predates .*(scene fingerprint matches; no physics code recorded)$"
+    echo "$out" | grep -qF "0 fresh, 0 historical, 0 stale; 1 predate the code fingerprint"
+    setjson "$summary" 'j["experiment"]["physics_code"] = "fedcba9876543210"'
+    "${expect[@]}" -m "results are older than this needlebench's physics or physics code" 1 \
+      "$nb" check-results "$dir/results" --root /
+    out=$("$nb" check-results "$dir/results" --root / 2>/dev/null || true)
+    echo "$out" | grep -q "^stale .*: the physics code changed: code fedcba9876543210" ||
+      { echo "FAIL: check-results did not name the changed physics code" >&2; exit 1; }
+    cp "$dir/summary.json" "$summary"
     setjson "$dir/results/kept/smoke/summary.json" \
       'j["experiment"]["physics_fingerprint"] = "fedcba9876543210"'
     "${expect[@]}" -m "results are older than this needlebench's physics" 1 \
