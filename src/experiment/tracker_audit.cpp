@@ -6,27 +6,28 @@
 
 namespace needlebench::experiment {
 
-AuditedTracker::AuditedTracker(vision::NeedleTracker& inner, const geometry::Vec3& viewing_axis)
-    : inner_(inner), axis_(viewing_axis.normalized()) {}
+AuditedTracker::AuditedTracker(vision::NeedleTracker& inner, const sim::World& truth,
+                               const geometry::Vec3& viewing_axis)
+    : inner_(inner), truth_(truth), axis_(viewing_axis.normalized()) {}
 
-geometry::Pose AuditedTracker::observe(const sim::World& world) {
-  return track(world, vision::TrackingHint{}).needle;
+geometry::Pose AuditedTracker::observe(const vision::SensorView& view) {
+  return track(view, vision::TrackingHint{}).needle;
 }
 
-vision::NeedleObservation AuditedTracker::track(const sim::World& world,
+vision::NeedleObservation AuditedTracker::track(const vision::SensorView& view,
                                                 const vision::TrackingHint& hint) {
-  const vision::NeedleObservation o = inner_.track(world, hint);
-  record(world, o);
+  const vision::NeedleObservation o = inner_.track(view, hint);
+  record(o);
   return o;
 }
 
-void AuditedTracker::record(const sim::World& world, const vision::NeedleObservation& o) {
+void AuditedTracker::record(const vision::NeedleObservation& o) {
   ++sums_.observations;
   if (o.lost) {
     ++sums_.lost;
     return;
   }
-  const geometry::Pose truth = world.needlePose();
+  const geometry::Pose truth = truth_.needlePose();
   const geometry::Vec3 error = o.needle.translation() - truth.translation();
   const double depth = error.dot(axis_);
   sums_.depth_error += std::abs(depth);
@@ -47,12 +48,13 @@ TrackingAudit AuditedTracker::audit() const {
 
 ToolTipResidual toolTipResidual(const vision::ToolLocalizer& tools, const sim::World& world,
                                 const motion::ArmSetup& nominal, int arm,
-                                const geometry::Pose& world_T_true_left) {
+                                const geometry::Pose& world_T_true_left,
+                                const geometry::Pose& hand_eye_error) {
   const auto a = static_cast<std::size_t>(arm);
   const geometry::Pose believed =
       nominal.base[a] * nominal.kinematics.forward(world.armJoints(arm));
   const geometry::Pose truth = world.toolTipPose(arm);
-  const geometry::Pose world_T_left = world_T_true_left * tools.handEyeError();
+  const geometry::Pose world_T_left = world_T_true_left * hand_eye_error;
   const geometry::Pose seen = world_T_left.inverse() * tools.worldCorrection(arm) * believed;
   const geometry::Pose true_seen = world_T_true_left.inverse() * truth;
   ToolTipResidual r;
@@ -68,7 +70,8 @@ void ToolLookAudit::record(const sim::World& world) {
     if (!tools_.estimate(arm).localized) continue;
     ++sums_.localized;
     sums_.tip_error +=
-        toolTipResidual(tools_, world, nominal_, arm, world_T_true_left_).error.norm();
+        toolTipResidual(tools_, world, nominal_, arm, world_T_true_left_, hand_eye_error_)
+            .error.norm();
   }
 }
 

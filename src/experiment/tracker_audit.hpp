@@ -19,21 +19,25 @@ struct TrackingAudit {
   double rotation_error = 0;  // rad
 };
 
-// Forwards to `inner` and records each report against world.needlePose().
+// Forwards to `inner` (passing it the view alone) and records each report against the truth,
+// truth.needlePose(): the runner's side, which keeps the world the view is over.
 class AuditedTracker : public vision::NeedleTracker {
  public:
-  // `viewing_axis`: the true endoscope's axis in the world frame (unit).
-  AuditedTracker(vision::NeedleTracker& inner, const geometry::Vec3& viewing_axis);
-  geometry::Pose observe(const sim::World& world) override;
-  vision::NeedleObservation track(const sim::World& world,
+  // `viewing_axis`: the true endoscope's axis in the world frame (unit). Keeps references to
+  // `inner` and `truth`, which must outlive it.
+  AuditedTracker(vision::NeedleTracker& inner, const sim::World& truth,
+                 const geometry::Vec3& viewing_axis);
+  geometry::Pose observe(const vision::SensorView& view) override;
+  vision::NeedleObservation track(const vision::SensorView& view,
                                   const vision::TrackingHint& hint) override;
   void handedOff(const vision::HandoffNotice& notice) override { inner_.handedOff(notice); }
   // The means so far.
   TrackingAudit audit() const;
 
  private:
-  void record(const sim::World& world, const vision::NeedleObservation& o);
+  void record(const vision::NeedleObservation& o);
   vision::NeedleTracker& inner_;
+  const sim::World& truth_;
   geometry::Vec3 axis_;
   TrackingAudit sums_;
 };
@@ -41,7 +45,8 @@ class AuditedTracker : public vision::NeedleTracker {
 // Where tool localization puts `arm`'s tool tip against where it is, each in the left endoscope
 // camera's frame as it is known (the corrected tip from the camera the robot believes, hand-eye
 // error included; the true tip from the true camera): the error that a grasp placed by what the
-// camera sees inherits. `nominal`: the arms as the robot believes them (no correction).
+// camera sees inherits. `nominal`: the arms as the robot believes them (no correction);
+// `hand_eye_error`: the SensorView's (vision::SensorSetup::hand_eye_error).
 struct ToolTipResidual {
   geometry::Vec3 error = geometry::Vec3::Zero();  // m, corrected - true, camera frame (z: depth)
   double rotation = 0;                            // rad
@@ -49,7 +54,8 @@ struct ToolTipResidual {
 };
 ToolTipResidual toolTipResidual(const vision::ToolLocalizer& tools, const sim::World& world,
                                 const motion::ArmSetup& nominal, int arm,
-                                const geometry::Pose& world_T_true_left);
+                                const geometry::Pose& world_T_true_left,
+                                const geometry::Pose& hand_eye_error);
 
 // Tool localization in the loop: looks made, and the mean residual tool-tip error (the norm of
 // ToolTipResidual::error) over each look's localized arms.
@@ -63,8 +69,11 @@ struct ToolAudit {
 class ToolLookAudit {
  public:
   ToolLookAudit(const vision::ToolLocalizer& tools, const motion::ArmSetup& nominal,
-                const geometry::Pose& world_T_true_left)
-      : tools_(tools), nominal_(nominal), world_T_true_left_(world_T_true_left) {}
+                const geometry::Pose& world_T_true_left, const geometry::Pose& hand_eye_error)
+      : tools_(tools),
+        nominal_(nominal),
+        world_T_true_left_(world_T_true_left),
+        hand_eye_error_(hand_eye_error) {}
   void record(const sim::World& world);
   ToolAudit audit() const;
 
@@ -72,6 +81,7 @@ class ToolLookAudit {
   const vision::ToolLocalizer& tools_;
   const motion::ArmSetup& nominal_;
   geometry::Pose world_T_true_left_;
+  geometry::Pose hand_eye_error_;
   ToolAudit sums_;
 };
 

@@ -14,8 +14,6 @@ vision::StereoTrackerSettings stereoTrackerSettingsFor(const TrackerConfig& conf
     s.needle_finish = render::SurfaceFinish{static_cast<float>(*config.specular),
                                             static_cast<float>(config.shininess)};
   }
-  s.hand_eye_sigma_rotation = config.hand_eye_rotation;
-  s.hand_eye_sigma_translation = config.hand_eye_translation;
   if (!config.mask_instruments) s.instrument_margin_px = -1;
   s.fit.particles = config.particles;
   s.fit.lost_below = config.lost_below;
@@ -45,38 +43,39 @@ vision::ToolLocalizationSettings toolLocalizationSettingsFor(const TrackerConfig
   s.multisamples = stereo.multisamples;
   s.shadows = stereo.shadows;
   s.effects = stereo.effects;
+  s.needle_finish = stereo.needle_finish;
   return s;
 }
 
 std::unique_ptr<vision::ToolLocalizer> makeToolLocalizer(const TrackerConfig& config,
-                                                         const vision::NeedleTracker& tracker,
-                                                         util::Rng& rng,
-                                                         std::shared_ptr<render::RenderRig> rig) {
+                                                         util::Rng& rng) {
   if (!config.tools) return nullptr;
-  geometry::Pose hand_eye = geometry::Pose::Identity();
-  if (const auto* fused = dynamic_cast<const vision::FusedTracker*>(&tracker)) {
-    hand_eye = fused->stereo().handEyeError();
-  } else if (const auto* stereo = dynamic_cast<const vision::StereoTracker*>(&tracker)) {
-    hand_eye = stereo->handEyeError();
-  }
-  return std::make_unique<vision::ToolLocalizer>(toolLocalizationSettingsFor(config), hand_eye, rng,
-                                                 std::move(rig));
+  return std::make_unique<vision::ToolLocalizer>(toolLocalizationSettingsFor(config), rng);
 }
 
-std::unique_ptr<vision::NeedleTracker> makeTracker(const TrackerConfig& config,
-                                                   const sim::SceneSpec& scene, util::Rng& rng,
-                                                   std::shared_ptr<render::RenderRig> rig) {
+TrackerKit makeTracker(const TrackerConfig& config, const sim::SceneSpec& scene,
+                       const sim::World& world, util::Rng& rng,
+                       std::shared_ptr<render::RenderRig> rig) {
+  TrackerKit kit;
+  kit.sensors.rig = std::move(rig);
+  if (looksAtImages(config.type)) {
+    // First on the tracker's stream, where the stereo tracker drew it when it drew its own.
+    kit.sensors.hand_eye_error =
+        vision::drawHandEyeError(config.hand_eye_rotation, config.hand_eye_translation, rng);
+  }
   if (config.type == TrackerType::kFused) {
-    return std::make_unique<vision::FusedTracker>(fusedTrackerSettingsFor(config),
-                                                  scene.needle.shape, rng, std::move(rig));
+    kit.tracker = std::make_unique<vision::FusedTracker>(fusedTrackerSettingsFor(config),
+                                                         scene.needle.shape, rng);
+  } else if (config.type == TrackerType::kStereo) {
+    kit.tracker = std::make_unique<vision::StereoTracker>(stereoTrackerSettingsFor(config),
+                                                          scene.needle.shape, rng);
+  } else {
+    const uncertainty::TrackingNoiseSpec noise{config.sigma_rotation, config.sigma_depth,
+                                               config.sigma_lateral};
+    kit.tracker = std::make_unique<vision::NoisyTracker>(noise, sim::endoscopeCameraPose(scene, 0),
+                                                         rng, world);
   }
-  if (config.type == TrackerType::kStereo) {
-    return std::make_unique<vision::StereoTracker>(stereoTrackerSettingsFor(config),
-                                                   scene.needle.shape, rng, std::move(rig));
-  }
-  const uncertainty::TrackingNoiseSpec noise{config.sigma_rotation, config.sigma_depth,
-                                             config.sigma_lateral};
-  return std::make_unique<vision::NoisyTracker>(noise, sim::endoscopeCameraPose(scene, 0), rng);
+  return kit;
 }
 
 execution::RetryPolicy retryPolicyFor(const TrackerConfig& config, double timestep) {

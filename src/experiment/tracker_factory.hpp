@@ -16,13 +16,22 @@
 
 namespace needlebench::experiment {
 
-// gaussian: vision::NoisyTracker along endo_left's axes (what trials use today); stereo:
-// vision::StereoTracker, rendering through `rig` when given (the worker's, so that its GL
-// context is made once per worker rather than once per trial; ~0.5 s), else its own. The
-// tracker keeps a reference to `rng`, which must outlive it.
-std::unique_ptr<vision::NeedleTracker> makeTracker(
-    const TrackerConfig& config, const sim::SceneSpec& scene, util::Rng& rng,
-    std::shared_ptr<render::RenderRig> rig = nullptr);
+// A trial's tracker and the endoscope it looks through (the SensorView's setup).
+struct TrackerKit {
+  std::unique_ptr<vision::NeedleTracker> tracker;
+  vision::SensorSetup sensors;
+};
+
+// gaussian: vision::NoisyTracker along endo_left's axes, reading the truth from `world` (the
+// paper's simulated sensor); stereo: vision::StereoTracker; fused: vision::FusedTracker. The
+// image trackers see through a SensorView made with `sensors`: rendering through `rig` (the
+// worker's, so that its GL context is made once per worker rather than once per trial; ~0.5 s;
+// null: the view makes its own), with the hand-eye error drawn from `rng` before the tracker is
+// made (seven draws; none for the Gaussian tracker, whose reports have no calibration error).
+// The tracker keeps references to `rng` and `world`, which must outlive it.
+TrackerKit makeTracker(const TrackerConfig& config, const sim::SceneSpec& scene,
+                       const sim::World& world, util::Rng& rng,
+                       std::shared_ptr<render::RenderRig> rig = nullptr);
 
 // The stereo tracker's settings from the configuration (the rest at their defaults).
 vision::StereoTrackerSettings stereoTrackerSettingsFor(const TrackerConfig& config);
@@ -35,14 +44,11 @@ bool looksAtImages(TrackerType type);
 // Tool localization (`tracker.tools`): the needle tracker's resolution and image knobs (stereo,
 // fused; the Gaussian tracker's condition has none: clean images), the rest at their defaults.
 vision::ToolLocalizationSettings toolLocalizationSettingsFor(const TrackerConfig& config);
-// The condition's tool localizer, or null without `tracker.tools`. It sees the tools through
-// the same hand-eye error as `tracker` sees the needle (an image tracker's; the Gaussian
-// tracker reports the needle without one) and renders through `rig`. Keeps a reference to
-// `rng` (the trial's `tools` stream), which must outlive it.
+// The condition's tool localizer, or null without `tracker.tools`. Given the needle tracker's
+// SensorView, it sees the tools through the same hand-eye error as the tracker sees the needle.
+// Keeps a reference to `rng` (the trial's `tools` stream), which must outlive it.
 std::unique_ptr<vision::ToolLocalizer> makeToolLocalizer(const TrackerConfig& config,
-                                                         const vision::NeedleTracker& tracker,
-                                                         util::Rng& rng,
-                                                         std::shared_ptr<render::RenderRig> rig);
+                                                         util::Rng& rng);
 
 // Lost-track handling: `retries` re-observations, `retry_wait` seconds apart (in steps of
 // `timestep`). The Gaussian tracker is never lost, so for it this never waits.

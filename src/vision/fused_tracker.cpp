@@ -93,8 +93,8 @@ void FusedTrackerSettings::validate() const {
 }
 
 FusedTracker::FusedTracker(const FusedTrackerSettings& settings, const geometry::NeedleShape& shape,
-                           util::Rng& rng, std::shared_ptr<render::RenderRig> rig)
-    : settings_(settings), stereo_(settings.stereo, shape, rng, std::move(rig)) {
+                           util::Rng& rng)
+    : settings_(settings), stereo_(settings.stereo, shape, rng) {
   settings_.validate();
 }
 
@@ -117,7 +117,7 @@ void FusedTracker::start(int arm, const Pose& tip_T_needle, const Matrix6& p) {
   rejected_in_a_row_ = 0;
 }
 
-Pose FusedTracker::observe(const sim::World& world) { return track(world).needle; }
+Pose FusedTracker::observe(const SensorView& view) { return track(view).needle; }
 
 void FusedTracker::handedOff(const HandoffNotice& notice) {
   if (arm_ != notice.giving) {
@@ -185,11 +185,11 @@ NeedleObservation FusedTracker::report(const Pose& world_T_tip, const std::strin
   return o;
 }
 
-NeedleObservation FusedTracker::track(const sim::World& world, const TrackingHint& hint) {
+NeedleObservation FusedTracker::track(const SensorView& view, const TrackingHint& hint) {
   look_ = FusedLookDetail{};
   if (hint.holding_arm < 0 || !hint.holding_tip) {
     // A free needle: the stereo tracker as it is.
-    NeedleObservation o = stereo_.track(world, hint);
+    NeedleObservation o = stereo_.track(view, hint);
     look_.stereo = o;
     if (!o.lost) last_world_ = o.needle;
     return o;
@@ -205,7 +205,7 @@ NeedleObservation FusedTracker::track(const sim::World& world, const TrackingHin
             diagonal(settings_.prior_sigma_position, settings_.prior_sigma_rotation));
     } else {
       // Nothing known: the images alone; a confident fit starts the filter.
-      NeedleObservation o = stereo_.track(world, hint);
+      NeedleObservation o = stereo_.track(view, hint);
       look_.stereo = o;
       if (o.lost) return o;
       start(hint.holding_arm, tip.inverse() * o.needle, measurementNoise(o, tip));
@@ -220,7 +220,7 @@ NeedleObservation FusedTracker::track(const sim::World& world, const TrackingHin
   const Pose predicted = tip * offset_;
   std::vector<Pose> seeds{predicted};
   if (hint.prior) seeds.push_back(*hint.prior);
-  const NeedleObservation seen = stereo_.look(world, seeds, predicted);
+  const NeedleObservation seen = stereo_.look(view, seeds, predicted);
   look_.stereo = seen;
   const bool has_fit = stereo_.lastDetail().fit.evaluations > 0;
   std::string why_unseen = seen.why;

@@ -28,7 +28,7 @@
 // covariance carried over and the handoff's noise added. A needle no jaw holds is tracked by the
 // stereo tracker as it is.
 //
-// Nothing here reads the simulation's truth: it sees the rendered images (through the stereo
+// Nothing here reads the simulation's truth: it sees the SensorView (through the stereo
 // tracker), the hint's believed tips and the handoff notices. Draws: only the stereo tracker's.
 #pragma once
 
@@ -92,10 +92,10 @@ struct FusedLookDetail {
 class FusedTracker : public NeedleTracker {
  public:
   FusedTracker(const FusedTrackerSettings& settings, const geometry::NeedleShape& shape,
-               util::Rng& rng, std::shared_ptr<render::RenderRig> rig = nullptr);
+               util::Rng& rng);
 
-  geometry::Pose observe(const sim::World& world) override;
-  NeedleObservation track(const sim::World& world, const TrackingHint& hint = {}) override;
+  geometry::Pose observe(const SensorView& view) override;
+  NeedleObservation track(const SensorView& view, const TrackingHint& hint = {}) override;
   void handedOff(const HandoffNotice& notice) override;
 
   // The filter's state: the holding arm (-1: none yet), tip_T_needle and its covariance.

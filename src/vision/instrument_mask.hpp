@@ -25,6 +25,7 @@ struct ArmReadings {
   std::array<robot::JointVector, sim::kArms> q{};
   std::array<double, sim::kArms> jaw{};
 };
+// The runner's (and SensorView's) reading of a world; a tracker has SensorView::readings().
 ArmReadings readArms(const sim::World& world);
 
 // The arms as the robot believes them: writes the readings into `d`, data of the nominal model

@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <random>
 #include <stdexcept>
 #include <string>
 
@@ -16,21 +15,6 @@ namespace {
 
 using geometry::Pose;
 using geometry::Vec3;
-
-// left_true_T_left_believed. Always seven draws (see the header).
-Pose drawHandEyeError(double sigma_rotation, double sigma_translation, util::Rng& rng) {
-  std::normal_distribution<double> normal(0.0, 1.0);
-  const double ax = normal(rng), ay = normal(rng), az = normal(rng);
-  const double angle = normal(rng);
-  const double tx = normal(rng), ty = normal(rng), tz = normal(rng);
-  Pose error = Pose::Identity();
-  const Vec3 axis(ax, ay, az);
-  if (sigma_rotation > 0.0 && axis.squaredNorm() > 0.0) {
-    error.linear() = geometry::rotationAboutAxis(axis, sigma_rotation * angle);
-  }
-  if (sigma_translation > 0.0) error.translation() = sigma_translation * Vec3(tx, ty, tz);
-  return error;
-}
 
 // Bounding box of the seeds' projected arcs, grown by `margin` px, within the image.
 cv::Rect seedWindow(const render::PinholeCamera& camera, const geometry::NeedleShape& shape,
@@ -82,10 +66,6 @@ void StereoTrackerSettings::validate() const {
                                 std::to_string(width) + "x" + std::to_string(height));
   }
   effects.validate();
-  util::requireNonNegative(hand_eye_sigma_rotation,
-                           "StereoTrackerSettings.hand_eye_sigma_rotation");
-  util::requireNonNegative(hand_eye_sigma_translation,
-                           "StereoTrackerSettings.hand_eye_sigma_translation");
   if (fit.particles < 1 || fit.filter_rounds < 1 || fit.lm_iterations < 1) {
     throw std::invalid_argument(
         "StereoTrackerSettings.fit: particles, filter_rounds and lm_iterations must be >= 1");
@@ -96,50 +76,30 @@ StereoTracker::StereoTracker(const StereoTrackerSettings& settings,
                              const geometry::NeedleShape& shape, util::Rng& rng)
     : settings_(settings), shape_(shape), rng_(rng) {
   settings_.validate();
-  hand_eye_error_ = drawHandEyeError(settings_.hand_eye_sigma_rotation,
-                                     settings_.hand_eye_sigma_translation, rng_);
   fit_seed_ = rng_();
 }
 
-StereoTracker::StereoTracker(const StereoTrackerSettings& settings,
-                             const geometry::NeedleShape& shape, util::Rng& rng,
-                             std::shared_ptr<render::RenderRig> rig)
-    : StereoTracker(settings, shape, rng) {
-  if (rig) rig_ = std::move(rig);
+RenderRequest StereoTracker::request() const {
+  return RenderRequest{settings_.width, settings_.height, settings_.multisamples, settings_.shadows,
+                       settings_.needle_finish};
 }
 
-render::Renderer& StereoTracker::prepareRenderer(const sim::World& world) {
-  if (!rig_) rig_ = std::make_shared<render::RenderRig>();
-  const mjModel* m = world.model();
-  render::Renderer& renderer =
-      rig_->prepare(m, world.data(), settings_.width, settings_.height,
-                    render::RenderOptions::colourOnly(settings_.multisamples, settings_.shadows));
-  // Another tracker may have shared the rig: this one's finishes, every time.
-  renderer.clearSurfaceFinishes();
-  if (settings_.needle_finish) {
-    for (int g = 0; g < m->ngeom; ++g) {
-      for (const int body : world.index().segment_body) {
-        if (m->geom_bodyid[g] == body) renderer.setSurfaceFinish(g, *settings_.needle_finish);
-      }
-    }
-  }
-  if (model_ != m) {
-    model_ = m;
-    camera_ids_ = {world.index().camera[0], world.index().camera[1]};
-    const sim::SceneSpec& spec = world.scene().spec();
-    nominal_depth_ = (spec.workspace_centre - spec.endoscope_position).norm();
-    // The instruments are masked where the robot believes them: its readings on the nominal
-    // model (nominal bases and kinematics), never the true arms of the world's model.
-    belief_ = std::make_unique<BelievedArms>(world.scene().model());
-    instrument_geoms_ = distalInstrumentGeoms(belief_->model(), world.index());
-    fit_settings_ = settings_.fit;
-  }
-  return renderer;
+void StereoTracker::prepareScene(const SensorView& view) {
+  const sim::SceneModel& scene = view.nominal();
+  if (scene_ == &scene) return;
+  scene_ = &scene;
+  const sim::SceneSpec& spec = scene.spec();
+  nominal_depth_ = (spec.workspace_centre - spec.endoscope_position).norm();
+  // The instruments are masked where the robot believes them: its readings on the nominal
+  // model (nominal bases and kinematics).
+  belief_ = std::make_unique<BelievedArms>(scene.model());
+  instrument_geoms_ = distalInstrumentGeoms(belief_->model(), scene.index());
+  fit_settings_ = settings_.fit;
 }
 
-Pose StereoTracker::observe(const sim::World& world) { return track(world).needle; }
+Pose StereoTracker::observe(const SensorView& view) { return track(view).needle; }
 
-NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHint& hint) {
+NeedleObservation StereoTracker::track(const SensorView& view, const TrackingHint& hint) {
   // Seeds, in the world: the prior, the last estimate carried along with the holding tip, the
   // last estimate as it was.
   std::vector<Pose> seeds;
@@ -149,7 +109,7 @@ NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHi
     seeds.push_back(*hint.holding_tip * *last_tip_T_needle_);
   }
   if (last_world_) seeds.push_back(*last_world_);
-  NeedleObservation o = look(world, seeds, hint.prior);
+  NeedleObservation o = look(view, seeds, hint.prior);
   // Nothing to fit: the best guess there is.
   if (detail_.fit.evaluations == 0) {
     o.needle = last_world_ ? *last_world_ : (hint.prior ? *hint.prior : Pose::Identity());
@@ -165,28 +125,19 @@ NeedleObservation StereoTracker::track(const sim::World& world, const TrackingHi
   return o;
 }
 
-NeedleObservation StereoTracker::look(const sim::World& world, const std::vector<Pose>& seeds_world,
+NeedleObservation StereoTracker::look(const SensorView& view, const std::vector<Pose>& seeds_world,
                                       const std::optional<Pose>& prior_world) {
   const auto t0 = util::WallClock::now();
-  render::Renderer& renderer = prepareRenderer(world);
-  const mjModel* m = world.model();
-  mjData* scratch = rig_->scratch();
-  colours_ = needleColours(m, world.index());
+  prepareScene(view);
+  colours_ = needleColours(view.nominal().model(), view.nominal().index());
 
   // The fit works in the left camera's frame; the stereo pair's relative pose is calibrated
   // exactly, the pair's pose in the robot frame (hand-eye) is not.
   StereoObservationDetail& d = detail_;
   d.render_s = d.vision_s = d.vision_cpu_s = 0.0;
-  std::array<render::PinholeCamera, 2> in_fit_frame;
-  for (std::size_t v = 0; v < 2; ++v) {
-    in_fit_frame[v] = render::PinholeCamera::fromMujoco(m, scratch, camera_ids_[v], settings_.width,
-                                                        settings_.height);
-  }
-  const Pose world_T_true_left = in_fit_frame[0].world_T_camera;
-  const Pose left_T_right = world_T_true_left.inverse() * in_fit_frame[1].world_T_camera;
-  const Pose world_T_left = world_T_true_left * hand_eye_error_;
-  in_fit_frame[0].world_T_camera = Pose::Identity();
-  in_fit_frame[1].world_T_camera = left_T_right;
+  const StereoCameras cameras = view.cameras(request());
+  const std::array<render::PinholeCamera, 2>& in_fit_frame = cameras.in_left;
+  const Pose& world_T_left = cameras.world_T_left;
   for (std::size_t v = 0; v < 2; ++v) {
     d.believed_cameras[v] = in_fit_frame[v];
     d.believed_cameras[v].world_T_camera = world_T_left * in_fit_frame[v].world_T_camera;
@@ -208,10 +159,9 @@ NeedleObservation StereoTracker::look(const sim::World& world, const std::vector
   }
   const std::optional<Pose> prior =
       prior_world ? std::optional<Pose>(left_T_world * *prior_world) : std::nullopt;
-  NeedleObservation o = lookAndFit(world, renderer, windows, in_fit_frame, seeds, prior, t0);
+  NeedleObservation o = lookAndFit(view, windows, in_fit_frame, seeds, prior, t0);
   if (o.lost && (windows[0] != full || windows[1] != full) && maySpillOver(d, full)) {
-    o = lookAndFit(world, renderer, {full, full}, in_fit_frame, seeds, prior,
-                   util::WallClock::now());
+    o = lookAndFit(view, {full, full}, in_fit_frame, seeds, prior, util::WallClock::now());
   }
   if (d.fit.evaluations > 0) {
     o.needle = world_T_left * d.fit.pose;
@@ -223,17 +173,16 @@ NeedleObservation StereoTracker::look(const sim::World& world, const std::vector
   return o;
 }
 
-NeedleObservation StereoTracker::lookAndFit(const sim::World& world, render::Renderer& renderer,
+NeedleObservation StereoTracker::lookAndFit(const SensorView& view,
                                             const std::array<cv::Rect, 2>& windows,
                                             const std::array<render::PinholeCamera, 2>& cameras,
                                             const std::vector<Pose>& seeds,
                                             const std::optional<Pose>& prior,
                                             util::WallClock::time_point t0) {
-  const mjModel* m = world.model();
-  mjData* scratch = rig_->scratch();
   StereoObservationDetail& d = detail_;
+  std::array<render::Frame, 2> frames = view.render(request(), windows);
   for (std::size_t v = 0; v < 2; ++v) {
-    render::Frame frame = renderer.render(m, scratch, camera_ids_[v], windows[v]);
+    render::Frame& frame = frames[v];
     render::applyImageEffects(frame.rgb, settings_.effects, rng_);
     // The full image with only the window rendered (black beyond it), for overlays.
     d.frames[v].width = settings_.width;
@@ -257,7 +206,7 @@ NeedleObservation StereoTracker::lookAndFit(const sim::World& world, render::Ren
   std::vector<ViewEvidence> views;
   const int margin = static_cast<int>(std::ceil(settings_.fit.truncation_px)) + 2;
   if (settings_.instrument_margin_px >= 0) {
-    belief_->pose(world.index(), readArms(world));
+    belief_->pose(view.nominal().index(), view.readings());
   }
   for (std::size_t v = 0; v < 2; ++v) {
     cv::Mat excluded;

@@ -457,10 +457,8 @@ cv::Mat segmentInstruments(const cv::Mat& rgb, double max_chroma, int thin_px) {
   return mask;
 }
 
-ToolLocalizer::ToolLocalizer(const ToolLocalizationSettings& settings,
-                             const geometry::Pose& hand_eye_error, util::Rng& rng,
-                             std::shared_ptr<render::RenderRig> rig)
-    : settings_(settings), hand_eye_error_(hand_eye_error), rng_(rng), rig_(std::move(rig)) {
+ToolLocalizer::ToolLocalizer(const ToolLocalizationSettings& settings, util::Rng& rng)
+    : settings_(settings), rng_(rng) {
   settings_.validate();
 }
 
@@ -470,31 +468,24 @@ Pose ToolLocalizer::worldCorrection(int arm) const {
   return world_T_left_ * e.correction * world_T_left_.inverse();
 }
 
-void ToolLocalizer::localize(const sim::World& world) {
+void ToolLocalizer::localize(const SensorView& view) {
   const auto t0 = util::WallClock::now();
-  if (!rig_) rig_ = std::make_shared<render::RenderRig>();
-  const mjModel* m = world.model();
-  render::Renderer& renderer =
-      rig_->prepare(m, world.data(), settings_.width, settings_.height,
-                    render::RenderOptions::colourOnly(settings_.multisamples, settings_.shadows));
-  mjData* scratch = rig_->scratch();
-  std::array<render::PinholeCamera, 2> cameras;
+  const RenderRequest request{settings_.width, settings_.height, settings_.multisamples,
+                              settings_.shadows, settings_.needle_finish};
+  const StereoCameras seen = view.cameras(request);
+  std::array<render::Frame, 2> frames = view.render(request);
+  std::array<render::PinholeCamera, 2> cameras = seen.in_left;
   std::array<cv::Mat, 2> rgb;
   for (std::size_t v = 0; v < 2; ++v) {
-    const int id = world.index().camera[v];
-    cameras[v] =
-        render::PinholeCamera::fromMujoco(m, scratch, id, settings_.width, settings_.height);
-    render::Frame frame = renderer.render(m, scratch, id);
-    render::applyImageEffects(frame.rgb, settings_.effects, rng_);
-    rgb[v] = frame.rgb;
+    render::applyImageEffects(frames[v].rgb, settings_.effects, rng_);
+    rgb[v] = frames[v].rgb;
   }
-  // The pair's relative pose is calibrated exactly, its pose in the robot frame is not.
-  const Pose world_T_true_left = cameras[0].world_T_camera;
-  const Pose left_T_right = world_T_true_left.inverse() * cameras[1].world_T_camera;
-  cameras[0].world_T_camera = world_T_true_left * hand_eye_error_;
+  // In the world as the robot believes it: the pair's pose in the robot frame from the view.
+  const Pose left_T_right = cameras[1].world_T_camera;
+  cameras[0].world_T_camera = seen.world_T_left;
   cameras[1].world_T_camera = cameras[0].world_T_camera * left_T_right;
   const double render_s = util::secondsSince(t0);
-  localizeFrames(rgb, cameras, world.scene(), readArms(world));
+  localizeFrames(rgb, cameras, view.nominal(), view.readings());
   detail_.render_s = render_s;
 }
 

@@ -7,8 +7,9 @@
 //
 // in the left endoscope camera's frame, where left_T_tool_believed is the joint readings through
 // the nominal kinematics on the nominal base, seen from where the robot believes the camera is
-// (the needle tracker's hand-eye error). In the world as the robot knows it (the frame its needle
-// estimates are in) the tool is then worldCorrection(arm) * believed: the corrected tool tip.
+// (the SensorView's believed cameras: the same hand-eye error as the needle tracker's). In the
+// world as the robot knows it (the frame its needle estimates are in) the tool is then
+// worldCorrection(arm) * believed: the corrected tool tip.
 //
 // A look renders both views (the same image knobs as the needle tracker), segments the
 // instruments by colour (grey steel and black shaft on tissue: low chroma; the needle's wire
@@ -30,8 +31,8 @@
 // error grows to 1.3-2.6 mm (the chroma threshold sits off the blurred edge's middle; across the
 // axis 0.2-0.6 mm).
 //
-// It learns the arms only from the rendered images and the joint and jaw readings (the nominal
-// model posed at them, vision/instrument_mask.hpp); localizeFrames() takes nothing of the world.
+// It learns the arms only from the SensorView's images, believed cameras and joint and jaw
+// readings (the nominal model posed at them, vision/instrument_mask.hpp).
 //
 // Draws: per look, each view's image noise (one draw each, only when noise is on), from the
 // generator passed in; nothing else.
@@ -39,6 +40,7 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,10 +49,10 @@
 #include "geometry/pose.hpp"
 #include "render/camera.hpp"
 #include "render/image_effects.hpp"
-#include "render/render_rig.hpp"
 #include "sim/world.hpp"
 #include "util/seed.hpp"
 #include "vision/instrument_mask.hpp"
+#include "vision/sensor_view.hpp"
 
 namespace needlebench::vision {
 
@@ -60,6 +62,8 @@ struct ToolLocalizationSettings {
   int multisamples = 0;
   bool shadows = false;
   render::ImageEffects effects;  // blur and sensor noise of both views
+  // The needle's surface as rendered (the needle tracker's); empty: the scene's.
+  std::optional<render::SurfaceFinish> needle_finish;
   // The first look's prior on the correction (1 sigma, per axis; rotation about the believed
   // tool tip), and the drift allowed between looks.
   double prior_sigma_position = 0.005;  // m
@@ -131,17 +135,14 @@ cv::Mat segmentInstruments(const cv::Mat& rgb, double max_chroma, int thin_px);
 
 class ToolLocalizer {
  public:
-  // `world_T_left_believed_error`: the needle tracker's hand-eye error (left_true_T_left_believed,
-  // StereoTracker::handEyeError(); identity with the Gaussian tracker, whose reports have none),
-  // so that the tools are corrected in the same frame as the needle is reported. Renders through
-  // `rig` (the worker's, shared with the needle tracker) when given.
-  ToolLocalizer(const ToolLocalizationSettings& settings, const geometry::Pose& hand_eye_error,
-                util::Rng& rng, std::shared_ptr<render::RenderRig> rig = nullptr);
+  // The tools are corrected in the frame the view's believed cameras put the world in: the one
+  // the needle tracker reports the needle in, given the same view.
+  ToolLocalizer(const ToolLocalizationSettings& settings, util::Rng& rng);
   ToolLocalizer(const ToolLocalizer&) = delete;
   ToolLocalizer& operator=(const ToolLocalizer&) = delete;
 
-  // One look: renders both views of the world's current state and localizes both arms.
-  void localize(const sim::World& world);
+  // One look: both views of the current state from `view`, and both arms localized in them.
+  void localize(const SensorView& view);
   // The same from frames already rendered (RGB, full size, effects applied), the cameras where
   // the robot believes them (world frame, hand-eye error included), the nominal scene and the
   // readings: nothing of the true world.
@@ -155,13 +156,10 @@ class ToolLocalizer {
   geometry::Pose worldCorrection(int arm) const;
   const ToolLookDetail& lastDetail() const { return detail_; }
   const ToolLocalizationSettings& settings() const { return settings_; }
-  const geometry::Pose& handEyeError() const { return hand_eye_error_; }
 
  private:
   ToolLocalizationSettings settings_;
-  geometry::Pose hand_eye_error_;
   util::Rng& rng_;
-  std::shared_ptr<render::RenderRig> rig_;
   std::unique_ptr<BelievedArms> belief_;
   const mjModel* belief_of_ = nullptr;                        // the nominal model belief_ copies
   geometry::Pose world_T_left_ = geometry::Pose::Identity();  // believed, at the last look

@@ -2,8 +2,9 @@
 // the one interface execution/ talks to. Trackers: NoisyTracker (the truth plus Gaussian noise,
 // the paper's), StereoTracker (renders the endoscope pair and fits the needle), FusedTracker
 // (the held needle's grasp offset carried by the joint readings, corrected by stereo looks).
-// The image trackers learn the world only through rendered images, joint readings and what the
-// caller tells them (hints, handoff notices); they never read the true needle or arm poses.
+// Every tracker is handed a vision::SensorView (rendered images, believed cameras, joint readings,
+// time, the nominal scene) and what the caller tells it (hints, handoff notices), never the
+// World. The Gaussian one is the runner's simulated sensor: it gets the truth at construction.
 #pragma once
 
 #include <optional>
@@ -13,6 +14,7 @@
 #include "sim/world.hpp"
 #include "uncertainty/tracking_noise.hpp"
 #include "util/seed.hpp"
+#include "vision/sensor_view.hpp"
 
 namespace needlebench::vision {
 
@@ -55,25 +57,27 @@ class NeedleTracker {
  public:
   virtual ~NeedleTracker() = default;
   // The reported world_T_needle. Never changes the simulated needle.
-  virtual geometry::Pose observe(const sim::World& world) = 0;
+  virtual geometry::Pose observe(const SensorView& view) = 0;
   // The reported pose with its confidence and whether the track is lost. By default observe()
   // with full confidence, never lost (a tracker that always sees the needle).
-  virtual NeedleObservation track(const sim::World& world, const TrackingHint& hint = {});
+  virtual NeedleObservation track(const SensorView& view, const TrackingHint& hint = {});
   // Told at every handoff's release (ExecutionContext::runHandoff); by default ignored.
   virtual void handedOff(const HandoffNotice& /*notice*/) {}
 };
 
 // Truth from the simulation plus noise redrawn at each observation, expressed along the axes of
-// the endoscope camera (depth = its viewing axis).
+// the endoscope camera (depth = its viewing axis): the paper's sensor, not a method. The runner
+// gives it `truth` (which must outlive it) at construction; it ignores the view.
 class NoisyTracker : public NeedleTracker {
  public:
   NoisyTracker(const uncertainty::TrackingNoiseSpec& noise, const geometry::Pose& world_T_camera,
-               util::Rng& rng);
-  geometry::Pose observe(const sim::World& world) override;
+               util::Rng& rng, const sim::World& truth);
+  geometry::Pose observe(const SensorView& view) override;
   // observe(), never lost, with the noise's sigmas as its uncertainty.
-  NeedleObservation track(const sim::World& world, const TrackingHint& hint = {}) override;
+  NeedleObservation track(const SensorView& view, const TrackingHint& hint = {}) override;
 
  private:
+  const sim::World& truth_;
   uncertainty::TrackingNoiseSpec noise_;
   geometry::Pose camera_;
   util::Rng& rng_;

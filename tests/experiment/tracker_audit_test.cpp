@@ -17,22 +17,28 @@ namespace {
 using geometry::Pose;
 using geometry::Vec3;
 
-// Reports the truth moved by a fixed offset; every third observation is lost (and wildly off).
+// Reports the truth (given at construction, as the runner gives the Gaussian tracker its)
+// moved by a fixed offset; every third observation is lost (and wildly off). Remembers the view
+// it was handed.
 class OffsetTracker : public vision::NeedleTracker {
  public:
-  explicit OffsetTracker(const Pose& offset) : offset_(offset) {}
-  Pose observe(const sim::World& world) override { return world.needlePose() * offset_; }
-  vision::NeedleObservation track(const sim::World& world, const vision::TrackingHint&) override {
+  OffsetTracker(const sim::World& truth, const Pose& offset) : truth_(truth), offset_(offset) {}
+  Pose observe(const vision::SensorView&) override { return truth_.needlePose() * offset_; }
+  vision::NeedleObservation track(const vision::SensorView& view,
+                                  const vision::TrackingHint&) override {
+    seen = &view;
     vision::NeedleObservation o;
     o.lost = ++calls_ % 3 == 0;
     o.needle = o.lost
                    ? geometry::makePose(Vec3(1, 1, 1), geometry::Mat3::Identity())
                    : Pose(geometry::makePose(offset_.translation(), geometry::Mat3::Identity()) *
-                          world.needlePose() * geometry::makePose(Vec3::Zero(), offset_.linear()));
+                          truth_.needlePose() * geometry::makePose(Vec3::Zero(), offset_.linear()));
     return o;
   }
+  const vision::SensorView* seen = nullptr;
 
  private:
+  const sim::World& truth_;
   Pose offset_;
   int calls_ = 0;
 };
@@ -43,9 +49,12 @@ TEST(TrackerAudit, SplitsTheErrorAlongTheViewAndLeavesLostOnesOut) {
   // 2 mm along the viewing axis (z here), 1 mm across it, and 0.03 rad about x.
   const Pose offset =
       geometry::makePose(Vec3(0.001, 0.0, 0.002), geometry::rotationAboutAxis(Vec3::UnitX(), 0.03));
-  OffsetTracker inner(offset);
-  AuditedTracker audited(inner, Vec3(0, 0, 2));  // normalised by the audit
-  for (int i = 0; i < 6; ++i) audited.track(world, {});
+  OffsetTracker inner(world, offset);
+  AuditedTracker audited(inner, world, Vec3(0, 0, 2));  // normalised by the audit
+  const vision::SensorView view(world);
+  for (int i = 0; i < 6; ++i) audited.track(view, {});
+  // The wrapped tracker is handed the view it was given, nothing else.
+  EXPECT_EQ(inner.seen, &view);
   const TrackingAudit a = audited.audit();
   EXPECT_EQ(a.observations, 6);
   EXPECT_EQ(a.lost, 2);
@@ -55,8 +64,10 @@ TEST(TrackerAudit, SplitsTheErrorAlongTheViewAndLeavesLostOnesOut) {
 }
 
 TEST(TrackerAudit, NoObservationsGiveZeros) {
-  OffsetTracker inner(Pose::Identity());
-  AuditedTracker audited(inner, Vec3::UnitZ());
+  const auto scene = std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
+  sim::World world(scene);
+  OffsetTracker inner(world, Pose::Identity());
+  AuditedTracker audited(inner, world, Vec3::UnitZ());
   const TrackingAudit a = audited.audit();
   EXPECT_EQ(a.observations, 0);
   EXPECT_EQ(a.depth_error, 0.0);
@@ -77,21 +88,23 @@ TEST(ToolLookAudit, CountsLooksAndMeasuresTheCorrectedTipAgainstTheTruth) {
   bench.world.setArmError(arm, error);
   bench.place(problem->start);
   util::Rng rng(7);
-  vision::ToolLocalizer tools(vision::ToolLocalizationSettings{}, Pose::Identity(), rng);
+  vision::ToolLocalizer tools(vision::ToolLocalizationSettings{}, rng);
   const Pose world_T_left = sim::endoscopeCameraPose(bench.scene->spec(), 0);
-  ToolLookAudit audit(tools, bench.setup, world_T_left);
+  const Pose hand_eye = Pose::Identity();
+  ToolLookAudit audit(tools, bench.setup, world_T_left, hand_eye);
   EXPECT_EQ(audit.audit().looks, 0);
   // Before any look the correction is the identity: the residual is the calibration error.
   const ToolTipResidual before =
-      toolTipResidual(tools, bench.world, bench.setup, arm, world_T_left);
+      toolTipResidual(tools, bench.world, bench.setup, arm, world_T_left, hand_eye);
   EXPECT_NEAR(before.error.norm(), before.uncorrected, 1e-9);
   EXPECT_GT(before.uncorrected, 0.002);
-  tools.localize(bench.world);
+  tools.localize(vision::SensorView(bench.world));
   audit.record(bench.world);
   const ToolAudit a = audit.audit();
   EXPECT_EQ(a.looks, 1);
   EXPECT_EQ(a.localized, 1);
-  const ToolTipResidual after = toolTipResidual(tools, bench.world, bench.setup, arm, world_T_left);
+  const ToolTipResidual after =
+      toolTipResidual(tools, bench.world, bench.setup, arm, world_T_left, hand_eye);
   EXPECT_DOUBLE_EQ(a.tip_error, after.error.norm());
   EXPECT_LT(a.tip_error, 0.0005);
   EXPECT_NEAR(after.uncorrected, before.uncorrected, 1e-9);

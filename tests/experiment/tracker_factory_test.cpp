@@ -1,12 +1,22 @@
-// The factory: the Gaussian tracker by default, the stereo one with its settings mapped.
+// The factory: the Gaussian tracker by default, the stereo one with its settings mapped, and
+// the endoscope's setup (the hand-eye error drawn where the stereo tracker drew it itself).
 #include "experiment/tracker_factory.hpp"
+
+#include <memory>
 
 #include <gtest/gtest.h>
 
+#include "sim/world.hpp"
 #include "vision/stereo_tracker.hpp"
 
 namespace needlebench::experiment {
 namespace {
+
+struct Scene {
+  std::shared_ptr<const sim::SceneModel> model =
+      std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
+  sim::World world{model};
+};
 
 TEST(TrackerFactory, MapsTheStereoSettings) {
   TrackerConfig s;
@@ -29,7 +39,6 @@ TEST(TrackerFactory, MapsTheStereoSettings) {
   ASSERT_TRUE(t.needle_finish.has_value());
   EXPECT_FLOAT_EQ(t.needle_finish->specular, 0.9f);
   EXPECT_FLOAT_EQ(t.needle_finish->shininess, 0.7f);
-  EXPECT_DOUBLE_EQ(t.hand_eye_sigma_rotation, 0.005);
   EXPECT_LT(t.instrument_margin_px, 0);
   EXPECT_EQ(t.fit.particles, 64);
   EXPECT_DOUBLE_EQ(t.fit.lost_below, 0.4);
@@ -40,18 +49,28 @@ TEST(TrackerFactory, MapsTheStereoSettings) {
 
 TEST(TrackerFactory, MakesTheTrackerTheConfigurationNames) {
   sim::SceneSpec scene;
+  Scene s;
   TrackerConfig config;
   config.sigma_depth = 0.002;
   util::Rng rng(3), stereo_rng(3);
-  const auto gaussian = makeTracker(config, scene, rng);
-  ASSERT_NE(dynamic_cast<vision::NoisyTracker*>(gaussian.get()), nullptr);
+  const TrackerKit gaussian = makeTracker(config, scene, s.world, rng);
+  ASSERT_NE(dynamic_cast<vision::NoisyTracker*>(gaussian.tracker.get()), nullptr);
+  // The Gaussian tracker draws nothing at construction and has no calibration error.
+  EXPECT_EQ(rng(), util::Rng(3)());
+  EXPECT_TRUE(gaussian.sensors.hand_eye_error.isApprox(geometry::Pose::Identity(), 0.0));
   config.type = TrackerType::kStereo;
-  const auto stereo = makeTracker(config, scene, stereo_rng);
-  ASSERT_NE(dynamic_cast<vision::StereoTracker*>(stereo.get()), nullptr);
+  const auto rig = std::make_shared<render::RenderRig>();
+  const TrackerKit stereo = makeTracker(config, scene, s.world, stereo_rng, rig);
+  ASSERT_NE(dynamic_cast<vision::StereoTracker*>(stereo.tracker.get()), nullptr);
+  EXPECT_EQ(stereo.sensors.rig, rig);
   // No GL until the first observation: making one is cheap and needs no context.
-  EXPECT_TRUE(dynamic_cast<vision::StereoTracker*>(stereo.get())
-                  ->handEyeError()
-                  .isApprox(geometry::Pose::Identity(), 0.0));
+  EXPECT_TRUE(stereo.sensors.hand_eye_error.isApprox(geometry::Pose::Identity(), 0.0));
+  // The stream as the stereo tracker drew it when it drew its own calibration error: seven
+  // draws of it, then the fit's seed.
+  util::Rng expected(3);
+  vision::drawHandEyeError(0.0, 0.0, expected);
+  expected();
+  EXPECT_EQ(stereo_rng(), expected());
 }
 
 TEST(TrackerFactory, MapsAndMakesTheFusedTracker) {
@@ -76,36 +95,46 @@ TEST(TrackerFactory, MapsAndMakesTheFusedTracker) {
   EXPECT_TRUE(looksAtImages(TrackerType::kStereo));
   EXPECT_FALSE(looksAtImages(TrackerType::kGaussian));
   util::Rng rng(3);
-  const auto fused = makeTracker(config, sim::SceneSpec{}, rng);
-  ASSERT_NE(dynamic_cast<vision::FusedTracker*>(fused.get()), nullptr);
+  Scene s;
+  const TrackerKit fused = makeTracker(config, sim::SceneSpec{}, s.world, rng);
+  ASSERT_NE(dynamic_cast<vision::FusedTracker*>(fused.tracker.get()), nullptr);
+  util::Rng expected(3);
+  vision::drawHandEyeError(0.0, 0.0, expected);
+  expected();
+  EXPECT_EQ(rng(), expected());
 }
 
-// Tool localization: none unless asked for; the image knobs of an image tracker, none of the
-// Gaussian one's; the needle tracker's hand-eye error; and no draw from the generator at
-// construction (the trial's `tools` stream is drawn only by noisy looks).
-TEST(TrackerFactory, MakesTheToolLocalizerOnlyWhenAskedWithTheTrackersHandEye) {
+// Tool localization: none unless asked for; the image knobs of an image tracker (its needle
+// finish too), none of the Gaussian one's; no draw from the generator at construction (the
+// trial's `tools` stream is drawn only by noisy looks). The hand-eye error it sees through is the
+// view's: the one drawn for the needle tracker, of the condition's sigmas.
+TEST(TrackerFactory, MakesTheToolLocalizerOnlyWhenAskedAndDrawsTheHandEyeError) {
   TrackerConfig c;
   c.type = TrackerType::kStereo;
   c.image_noise = 6.0;
+  c.specular = 0.9;
   c.hand_eye_rotation = 0.005;
   c.hand_eye_translation = 0.001;
+  Scene s;
   util::Rng tracker_rng(3), tools_rng(4);
-  const auto tracker = makeTracker(c, sim::SceneSpec{}, tracker_rng);
-  EXPECT_EQ(makeToolLocalizer(c, *tracker, tools_rng, nullptr), nullptr);
+  const TrackerKit kit = makeTracker(c, sim::SceneSpec{}, s.world, tracker_rng);
+  util::Rng drawn(3);
+  EXPECT_TRUE(
+      kit.sensors.hand_eye_error.isApprox(vision::drawHandEyeError(0.005, 0.001, drawn), 0.0));
+  EXPECT_FALSE(kit.sensors.hand_eye_error.isApprox(geometry::Pose::Identity()));
+  EXPECT_EQ(makeToolLocalizer(c, tools_rng), nullptr);
   c.tools = true;
-  const auto tools = makeToolLocalizer(c, *tracker, tools_rng, nullptr);
+  const auto tools = makeToolLocalizer(c, tools_rng);
   ASSERT_NE(tools, nullptr);
   EXPECT_DOUBLE_EQ(tools->settings().effects.noise_sigma, 6.0);
+  ASSERT_TRUE(tools->settings().needle_finish.has_value());
+  EXPECT_FLOAT_EQ(tools->settings().needle_finish->specular, 0.9f);
   EXPECT_EQ(tools_rng(), util::Rng(4)());
-  const auto& stereo = dynamic_cast<const vision::StereoTracker&>(*tracker);
-  EXPECT_FALSE(stereo.handEyeError().isApprox(geometry::Pose::Identity()));
-  EXPECT_TRUE(tools->handEyeError().isApprox(stereo.handEyeError()));
   c.type = TrackerType::kGaussian;
   EXPECT_DOUBLE_EQ(toolLocalizationSettingsFor(c).effects.noise_sigma, 0.0);
-  const auto gaussian = makeTracker(c, sim::SceneSpec{}, tracker_rng);
-  EXPECT_TRUE(makeToolLocalizer(c, *gaussian, tools_rng, nullptr)
-                  ->handEyeError()
-                  .isApprox(geometry::Pose::Identity()));
+  EXPECT_FALSE(toolLocalizationSettingsFor(c).needle_finish.has_value());
+  const TrackerKit gaussian = makeTracker(c, sim::SceneSpec{}, s.world, tracker_rng);
+  EXPECT_TRUE(gaussian.sensors.hand_eye_error.isApprox(geometry::Pose::Identity(), 0.0));
 }
 
 }  // namespace

@@ -42,10 +42,11 @@ void moveHeld(HeldNeedle& h, const robot::JointVector& dq) {
 TEST(FusedTracker, AHiddenNeedleIsCarriedByTheJointReadingsWithGrowingUncertainty) {
   HeldNeedle h;
   util::Rng rng = util::makeStream(1, "tracker");
+  const SensorView view = h.view(rng);
   FusedTracker tracker(FusedTrackerSettings{}, h.bench.grasps.shape(), rng);
   NeedleObservation o;
   for (int look = 0; look < 3; ++look) {
-    o = tracker.track(h.bench.world, h.heldHint());
+    o = tracker.track(view, h.heldHint());
     ASSERT_FALSE(o.lost) << o.why;
     EXPECT_TRUE(tracker.lastLook().fit_used) << look;
   }
@@ -62,7 +63,7 @@ TEST(FusedTracker, AHiddenNeedleIsCarriedByTheJointReadingsWithGrowingUncertaint
   constexpr int kHidden = 6;
   for (int look = 0; look < kHidden; ++look) {
     moveHeld(h, dq);
-    o = tracker.track(h.bench.world, h.heldHint());
+    o = tracker.track(view, h.heldHint());
     EXPECT_FALSE(tracker.lastLook().fit_used);
     ASSERT_FALSE(o.lost) << look << ": " << o.why;
     // The stated bound: the error of the last seen estimate, carried exactly by the kinematics
@@ -84,10 +85,11 @@ TEST(FusedTracker, AHiddenNeedleIsCarriedByTheJointReadingsWithGrowingUncertaint
   tight.prior_sigma_rotation = 0.05;
   tight.max_sigma_rotation = 0.1;
   util::Rng rng2 = util::makeStream(1, "tracker");
+  const SensorView strict_view = h.view(rng2);
   FusedTracker strict(tight, h.bench.grasps.shape(), rng2);
   int looks = 0;
   do {
-    o = strict.track(h.bench.world, h.heldHint());
+    o = strict.track(strict_view, h.heldHint());
     ++looks;
   } while (!o.lost && looks < 50);
   EXPECT_TRUE(o.lost);
@@ -101,9 +103,10 @@ TEST(FusedTracker, AHiddenNeedleIsCarriedByTheJointReadingsWithGrowingUncertaint
 TEST(FusedTracker, FollowsASlipInTheJawsWithinAFewLooks) {
   HeldNeedle h;
   util::Rng rng = util::makeStream(2, "tracker");
+  const SensorView view = h.view(rng);
   FusedTracker tracker(FusedTrackerSettings{}, h.bench.grasps.shape(), rng);
   for (int look = 0; look < 3; ++look) {
-    ASSERT_FALSE(tracker.track(h.bench.world, h.heldHint()).lost);
+    ASSERT_FALSE(tracker.track(view, h.heldHint()).lost);
   }
   // The needle turns 0.15 rad in the jaws about its normal at the grasp point.
   const Pose grasp = h.graspPoint();
@@ -116,22 +119,23 @@ TEST(FusedTracker, FollowsASlipInTheJawsWithinAFewLooks) {
   constexpr int kLooks = 5;
   int followed_at = -1;
   for (int look = 1; look <= kLooks; ++look) {
-    const NeedleObservation o = tracker.track(h.bench.world, h.heldHint());
+    const NeedleObservation o = tracker.track(view, h.heldHint());
     ASSERT_FALSE(o.lost) << o.why;
     const geometry::PoseError e = geometry::poseError(o.needle, slipped);
     if (followed_at < 0 && e.position < 0.0015 && e.rotation < 0.04) followed_at = look;
   }
   EXPECT_GT(followed_at, 0) << "not followed within " << kLooks << " looks";
   const geometry::PoseError last =
-      geometry::poseError(tracker.track(h.bench.world, h.heldHint()).needle, slipped);
+      geometry::poseError(tracker.track(view, h.heldHint()).needle, slipped);
   EXPECT_LT(last.rotation, 0.04);
 }
 
 TEST(FusedTracker, AHandoffStartsTheReceivingJawFromTheLastEstimate) {
   HeldNeedle h;
   util::Rng rng = util::makeStream(3, "tracker");
+  const SensorView view = h.view(rng);
   FusedTracker tracker(FusedTrackerSettings{}, h.bench.grasps.shape(), rng);
-  const NeedleObservation before = tracker.track(h.bench.world, h.heldHint());
+  const NeedleObservation before = tracker.track(view, h.heldHint());
   ASSERT_FALSE(before.lost) << before.why;
   const Matrix6 p_before = tracker.covariance();
   const Pose offset_before = tracker.offset();
@@ -161,10 +165,12 @@ TEST(FusedTracker, AFreeNeedleIsTrackedAsTheStereoTrackerTracksIt) {
   HeldNeedle h;
   util::Rng a = util::makeStream(4, "tracker");
   util::Rng b = util::makeStream(4, "tracker");
+  const SensorView fused_view = h.view(a);
   FusedTracker fused(FusedTrackerSettings{}, h.bench.grasps.shape(), a);
+  const SensorView stereo_view = h.view(b);
   StereoTracker stereo(StereoTrackerSettings{}, h.bench.grasps.shape(), b);
-  const NeedleObservation f = fused.track(h.bench.world, h.hint());  // no holding tip
-  const NeedleObservation s = stereo.track(h.bench.world, h.hint());
+  const NeedleObservation f = fused.track(fused_view, h.hint());  // no holding tip
+  const NeedleObservation s = stereo.track(stereo_view, h.hint());
   EXPECT_FALSE(fused.lastLook().held);
   EXPECT_EQ(f.needle.matrix(), s.needle.matrix());
   EXPECT_EQ(f.confidence, s.confidence);
@@ -185,10 +191,11 @@ TEST(FusedTracker, TracksHeldNeedlesOnTissue) {
   for (const std::uint64_t seed : {4u, 5u, 6u, 7u}) {
     HeldNeedle h(seed, spec);
     util::Rng rng = util::makeStream(seed, "tracker");
+    const SensorView view = h.view(rng);
     FusedTracker tracker(FusedTrackerSettings{}, h.bench.grasps.shape(), rng);
     NeedleObservation o;
     for (int look = 0; look < 3; ++look) {
-      o = tracker.track(h.bench.world, h.heldHint());
+      o = tracker.track(view, h.heldHint());
       ASSERT_FALSE(o.lost) << seed << ": " << o.why;
     }
     const geometry::PoseError e = geometry::poseError(o.needle, h.bench.world.needlePose());

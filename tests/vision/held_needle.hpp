@@ -7,6 +7,7 @@
 
 #include "../execution/scene_bench.hpp"
 #include "geometry/needle_arc.hpp"
+#include "vision/sensor_view.hpp"
 #include "vision/tracker.hpp"
 
 namespace needlebench::vision {
@@ -48,6 +49,13 @@ struct HeldNeedle {
     TrackingHint h = hint();
     h.holding_tip = believedTip();
     return h;
+  }
+  // The bench's world as a tracker sees it, with the hand-eye error drawn from `rng` first, as
+  // a trial's runner draws it before making an image tracker on the same stream.
+  SensorView view(util::Rng& rng, double sigma_rotation = 0.0, double sigma_translation = 0.0,
+                  std::shared_ptr<render::RenderRig> rig = nullptr) const {
+    return SensorView(bench.world,
+                      {std::move(rig), drawHandEyeError(sigma_rotation, sigma_translation, rng)});
   }
   static constexpr std::uint64_t kSeed = 4;
 };

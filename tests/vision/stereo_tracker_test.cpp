@@ -30,8 +30,9 @@ TEST(StereoTracker, ReportsAHeldNeedleNearTheTruthAndLeavesTheWorldAlone) {
   const std::vector<double> qpos(h.bench.world.data()->qpos,
                                  h.bench.world.data()->qpos + h.bench.world.model()->nq);
   util::Rng rng = util::makeStream(1, "tracker");
+  const SensorView view = h.view(rng);
   StereoTracker tracker(StereoTrackerSettings{}, h.bench.grasps.shape(), rng);
-  const NeedleObservation o = tracker.track(h.bench.world, h.hint());
+  const NeedleObservation o = tracker.track(view, h.hint());
   ASSERT_FALSE(o.lost) << o.why;
   const geometry::PoseError e = geometry::poseError(o.needle, h.truth);
   // Measured 0.51 mm and 0.017 rad (the prior was 0.2 rad off).
@@ -48,24 +49,26 @@ TEST(StereoTracker, ReportsAHeldNeedleNearTheTruthAndLeavesTheWorldAlone) {
 TEST(StereoTracker, NoiseOffGivesTheSameEstimateTwiceAndNoiseOnDoesNot) {
   HeldNeedle h;
   util::Rng rng = util::makeStream(2, "tracker");
+  const SensorView view = h.view(rng);
   StereoTracker quiet(StereoTrackerSettings{}, h.bench.grasps.shape(), rng);
-  const NeedleObservation a = quiet.track(h.bench.world, h.hint());
+  const NeedleObservation a = quiet.track(view, h.hint());
   quiet.forget();
-  const NeedleObservation b = quiet.track(h.bench.world, h.hint());
+  const NeedleObservation b = quiet.track(view, h.hint());
   EXPECT_TRUE(samePose(a.needle, b.needle));
   EXPECT_EQ(a.confidence, b.confidence);
   // With its last estimate as a further seed the third look starts elsewhere but ends close
   // (measured 0.15 mm).
-  const NeedleObservation c = quiet.track(h.bench.world, h.hint());
+  const NeedleObservation c = quiet.track(view, h.hint());
   EXPECT_LT(geometry::poseError(a.needle, c.needle).position, 5e-4);
 
   StereoTrackerSettings noisy_settings;
   noisy_settings.effects.noise_sigma = 6.0;
   util::Rng noisy_rng = util::makeStream(2, "tracker");
+  const SensorView noisy_view = h.view(noisy_rng);
   StereoTracker noisy(noisy_settings, h.bench.grasps.shape(), noisy_rng);
-  const NeedleObservation n1 = noisy.track(h.bench.world, h.hint());
+  const NeedleObservation n1 = noisy.track(noisy_view, h.hint());
   noisy.forget();
-  const NeedleObservation n2 = noisy.track(h.bench.world, h.hint());
+  const NeedleObservation n2 = noisy.track(noisy_view, h.hint());
   ASSERT_FALSE(n1.lost || n2.lost);
   EXPECT_FALSE(samePose(n1.needle, n2.needle));
   // Still on the needle: measured 1.2 mm from the truth.
@@ -75,6 +78,7 @@ TEST(StereoTracker, NoiseOffGivesTheSameEstimateTwiceAndNoiseOnDoesNot) {
 TEST(StereoTracker, NeedleOutOfViewIsLost) {
   HeldNeedle h;
   util::Rng rng = util::makeStream(3, "tracker");
+  const SensorView view = h.view(rng);
   StereoTracker tracker(StereoTrackerSettings{}, h.bench.grasps.shape(), rng);
   // Far to the side of the endoscope's field of view (about +-4 cm at the workspace).
   const Pose away = Pose(Eigen::Translation3d(0.15, 0.0, 0.0)) * h.truth;
@@ -82,7 +86,7 @@ TEST(StereoTracker, NeedleOutOfViewIsLost) {
   h.bench.world.forward();
   TrackingHint hint;
   hint.prior = away;
-  const NeedleObservation o = tracker.track(h.bench.world, hint);
+  const NeedleObservation o = tracker.track(view, hint);
   EXPECT_TRUE(o.lost);
   EXPECT_EQ(o.confidence, 0.0);
   EXPECT_NE(o.why.find("not seen"), std::string::npos) << o.why;
@@ -95,8 +99,9 @@ TEST(StereoTracker, TwoTrackersInTwoThreadsGiveWhatOneThreadGives) {
   HeldNeedle second(7);
   const auto observe = [](HeldNeedle& h, std::uint64_t seed, NeedleObservation& out) {
     util::Rng rng = util::makeStream(seed, "tracker");
+    const SensorView view = h.view(rng);
     StereoTracker tracker(StereoTrackerSettings{}, h.bench.grasps.shape(), rng);
-    out = tracker.track(h.bench.world, h.hint());
+    out = tracker.track(view, h.hint());
   };
   NeedleObservation one_a, one_b, two_a, two_b;
   observe(first, 10, one_a);
@@ -114,19 +119,18 @@ TEST(StereoTracker, TwoTrackersInTwoThreadsGiveWhatOneThreadGives) {
 
 TEST(StereoTracker, HandEyeErrorMovesTheReportWithTheBelievedCamera) {
   HeldNeedle h;
-  StereoTrackerSettings settings;
-  settings.hand_eye_sigma_rotation = 0.01;
-  settings.hand_eye_sigma_translation = 0.002;
   util::Rng rng = util::makeStream(5, "tracker");
-  StereoTracker tracker(settings, h.bench.grasps.shape(), rng);
-  const Pose error = tracker.handEyeError();
+  util::Rng draws = rng;
+  const Pose error = drawHandEyeError(0.01, 0.002, draws);
+  const SensorView view = h.view(rng, 0.01, 0.002);
+  StereoTracker tracker(StereoTrackerSettings{}, h.bench.grasps.shape(), rng);
   EXPECT_GT(error.translation().norm(), 1e-4);
   // What a perfect fit in the camera frame reports through the believed camera pose.
   const Pose world_T_left = sim::endoscopeCameraPose(h.bench.scene->spec(), 0);
   const Pose expected = world_T_left * error * world_T_left.inverse() * h.truth;
   // The prior comes from the robot's side (kinematics and the planned grasp): seen through the
   // wrong calibration it is off by the error as well, and the images win.
-  const NeedleObservation o = tracker.track(h.bench.world, h.hint());
+  const NeedleObservation o = tracker.track(view, h.hint());
   ASSERT_FALSE(o.lost) << o.why;
   EXPECT_LT(geometry::poseError(o.needle, expected).position, 0.0015);
   EXPECT_LT(geometry::poseError(o.needle, expected).rotation, 0.04);
@@ -142,6 +146,7 @@ TEST(StereoTracker, TheInstrumentMaskSitsWhereTheRobotBelievesItsToolsAre) {
   sim::World& world = h.bench.world;
   const int arm = h.state.arm;
   util::Rng rng = util::makeStream(6, "tracker");
+  const SensorView view = h.view(rng);
   StereoTracker tracker(StereoTrackerSettings{}, h.bench.grasps.shape(), rng);
   const std::vector<int> geoms = distalInstrumentGeoms(world.model(), world.index());
   const auto trueMask = [&] {
@@ -151,7 +156,7 @@ TEST(StereoTracker, TheInstrumentMaskSitsWhereTheRobotBelievesItsToolsAre) {
   const auto overlap = [](const cv::Mat& a, const cv::Mat& b) {
     return static_cast<double>(cv::countNonZero(a & b)) / cv::countNonZero(a | b);
   };
-  tracker.track(world, h.hint());
+  tracker.track(view, h.hint());
   const cv::Mat exact = tracker.lastDetail().excluded[0].clone();
   ASSERT_GT(cv::countNonZero(exact), 500);
   // Exact calibration: belief and truth agree.
@@ -166,7 +171,7 @@ TEST(StereoTracker, TheInstrumentMaskSitsWhereTheRobotBelievesItsToolsAre) {
   world.setArmError(arm, error);
   ASSERT_EQ(world.armJoints(arm), readings);
   ASSERT_GT((world.rcmPose(arm).translation() - rcm.translation()).norm(), 0.0079);
-  tracker.track(world, h.hint());
+  tracker.track(view, h.hint());
   const cv::Mat believed = tracker.lastDetail().excluded[0];
   // The mask is where it was (the robot believes nothing moved) ...
   EXPECT_EQ(cv::countNonZero(believed != exact), 0);

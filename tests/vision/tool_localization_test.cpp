@@ -131,8 +131,9 @@ void expectLocalized(const ToolScene& s, const ToolLocalizer& localizer, double 
 TEST(ToolLocalization, RecoversAnInjectedErrorAtTheToolTip) {
   ToolScene s(injected());
   util::Rng rng(7);
-  ToolLocalizer localizer(ToolLocalizationSettings{}, Pose::Identity(), rng);
-  localizer.localize(s.bench.world);
+  ToolLocalizer localizer(ToolLocalizationSettings{}, rng);
+  const SensorView view(s.bench.world);
+  localizer.localize(view);
   dump(localizer, "injected");
   // 3.6 mm of error at the tip (base 2.2 mm and 0.012 rad, joint offsets of 2-3 mm's level).
   EXPECT_GT(s.uncorrected(s.state.arm), 0.003);
@@ -140,8 +141,8 @@ TEST(ToolLocalization, RecoversAnInjectedErrorAtTheToolTip) {
   expectLocalized(s, localizer, 0.0005, "injected");
   // Two more looks at the same images start from the estimate (the filter) and stay on it.
   const Pose first = localizer.worldCorrection(s.state.arm);
-  localizer.localize(s.bench.world);
-  localizer.localize(s.bench.world);
+  localizer.localize(view);
+  localizer.localize(view);
   EXPECT_LT(geometry::poseError(first, localizer.worldCorrection(s.state.arm)).position, 0.0005);
   expectLocalized(s, localizer, 0.0005, "injected, third look");
 }
@@ -149,8 +150,8 @@ TEST(ToolLocalization, RecoversAnInjectedErrorAtTheToolTip) {
 TEST(ToolLocalization, NoErrorStaysNearZero) {
   ToolScene s(sim::ArmError{});
   util::Rng rng(7);
-  ToolLocalizer localizer(ToolLocalizationSettings{}, Pose::Identity(), rng);
-  localizer.localize(s.bench.world);
+  ToolLocalizer localizer(ToolLocalizationSettings{}, rng);
+  localizer.localize(SensorView(s.bench.world));
   dump(localizer, "exact");
   // Measured 0.05 mm.
   expectLocalized(s, localizer, 0.00025, "exact");
@@ -162,8 +163,8 @@ TEST(ToolLocalization, NoErrorStaysNearZero) {
 TEST(ToolLocalization, SeesTheTrueArmsOnlyThroughTheImages) {
   ToolScene wrong(injected());
   util::Rng rng(7);
-  ToolLocalizer seen(ToolLocalizationSettings{}, Pose::Identity(), rng);
-  seen.localize(wrong.bench.world);
+  ToolLocalizer seen(ToolLocalizationSettings{}, rng);
+  seen.localize(SensorView(wrong.bench.world));
   const int arm = wrong.state.arm;
   ASSERT_TRUE(seen.estimate(arm).localized);
 
@@ -186,15 +187,15 @@ TEST(ToolLocalization, SeesTheTrueArmsOnlyThroughTheImages) {
     cameras[v].height = 480;
   }
   util::Rng rng2(7);
-  ToolLocalizer from_frames(ToolLocalizationSettings{}, Pose::Identity(), rng2);
+  ToolLocalizer from_frames(ToolLocalizationSettings{}, rng2);
   from_frames.localizeFrames(seen.lastDetail().frames, cameras, *exact.scene, readings);
   EXPECT_LT(
       geometry::poseError(from_frames.worldCorrection(arm), seen.worldCorrection(arm)).position,
       1e-6);
 
   util::Rng rng3(7);
-  ToolLocalizer own(ToolLocalizationSettings{}, Pose::Identity(), rng3);
-  own.localize(exact.world);
+  ToolLocalizer own(ToolLocalizationSettings{}, rng3);
+  own.localize(SensorView(exact.world));
   const Pose believed = exact.setup.base[static_cast<std::size_t>(arm)] *
                         exact.setup.kinematics.forward(exact.world.armJoints(arm));
   EXPECT_LT(((own.worldCorrection(arm) * believed).translation() - believed.translation()).norm(),

@@ -20,14 +20,16 @@ TEST(NoisyTracker, NoiselessReportsTheTruthAndDepthNoiseIsAlongTheCameraAxis) {
   b.place(s);
   const Pose camera = sim::endoscopeCameraPose(b.scene->spec(), 0);
   util::Rng rng(99);
-  NoisyTracker exact(uncertainty::TrackingNoiseSpec{}, camera, rng);
-  EXPECT_EQ(exact.observe(b.world).matrix(), b.world.needlePose().matrix());
-  NoisyTracker noisy(uncertainty::TrackingNoiseSpec{0.0, 0.002, 0.0}, camera, rng);
+  // The truth is the runner's to give, at construction; the view is not read.
+  const SensorView view(b.world);
+  NoisyTracker exact(uncertainty::TrackingNoiseSpec{}, camera, rng, b.world);
+  EXPECT_EQ(exact.observe(view).matrix(), b.world.needlePose().matrix());
+  NoisyTracker noisy(uncertainty::TrackingNoiseSpec{0.0, 0.002, 0.0}, camera, rng, b.world);
   const Vec3 depth_axis = -camera.linear().col(2);
   double sum2 = 0.0, lateral2 = 0.0;
   const int n = 10000;
   for (int i = 0; i < n; ++i) {
-    const Vec3 d = noisy.observe(b.world).translation() - b.world.needlePose().translation();
+    const Vec3 d = noisy.observe(view).translation() - b.world.needlePose().translation();
     sum2 += std::pow(d.dot(depth_axis), 2);
     lateral2 += (d - d.dot(depth_axis) * depth_axis).squaredNorm();
   }
