@@ -173,8 +173,13 @@ install(TARGETS needlebench_lib needlebench_cli EXPORT needlebenchTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${NB_INSTALL_INCLUDEDIR})
 install(TARGETS needlebench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The referee (src/referee/) and the context's wiring (execution/wiring.hpp) are the runner's:
+# not installed, so that an executor or a tracker built against the package cannot include them
+# (tests/integration/install.sh checks both ways; tests/red_team builds against the prefix).
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/src/ DESTINATION ${NB_INSTALL_INCLUDEDIR}
-        FILES_MATCHING PATTERN "*.hpp")
+        FILES_MATCHING PATTERN "*.hpp"
+        PATTERN "referee" EXCLUDE
+        PATTERN "wiring.hpp" EXCLUDE)
 set(NB_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/needlebench)
 install(EXPORT needlebenchTargets NAMESPACE needlebench:: DESTINATION ${NB_CMAKE_INSTALL_DIR})
 include(CMakePackageConfigHelpers)

@@ -10,6 +10,7 @@
 #include "experiment/trial.hpp"
 #include "motion/handoff.hpp"
 #include "planning/planner.hpp"
+#include "referee/referee.hpp"
 #include "util/seed.hpp"
 
 namespace {
@@ -137,18 +138,34 @@ void BM_SmoothVelocityDerivative(benchmark::State& st) {
 }
 BENCHMARK(BM_SmoothVelocityDerivative)->Unit(benchmark::kMicrosecond);
 
-// The hold watch's per-step check (slip of the held grasp, both blades' normal forces) at the
-// held-needle state: ExecutionContext runs it after every physics step while an arm holds.
+// The referee's per-step work at the held-needle state: the hold watch's check (slip of the held
+// grasp, both blades' normal forces), run after every step of a command, and the release
+// detector (both arms' holds), run after every physics step of the trial.
 void BM_HoldWatchCheck(benchmark::State& st) {
   Held h;
   const auto world = heldWorld(h, sim::StepMethod::kSparseDerivative);
   for (int i = 0; i < 50; ++i) world->step();  // settle the contacts so the grasp is held
   const grasp::ClosureSettings closure;
-  execution::HoldWatch watch(closure, grasp::SlipTolerance{}, h.scene.grasps);
-  watch.arm(*world, h.state.arm);
-  if (!watch.check(*world, h.state.arm)) st.SkipWithError("the settled grasp is not held");
-  for (auto _ : st) benchmark::DoNotOptimize(watch.check(*world, h.state.arm));
+  referee::HoldWatch watch(closure, grasp::SlipTolerance{}, h.scene.grasps);
+  watch.startHold(*world, h.state.arm);
+  if (!watch.check(*world)) st.SkipWithError("the settled grasp is not held");
+  for (auto _ : st) benchmark::DoNotOptimize(watch.check(*world));
 }
 BENCHMARK(BM_HoldWatchCheck)->Unit(benchmark::kMicrosecond);
+
+void BM_RefereeAfterStep(benchmark::State& st) {
+  Held h;
+  const auto world = heldWorld(h, sim::StepMethod::kSparseDerivative);
+  for (int i = 0; i < 50; ++i) world->step();
+  const grasp::ClosureSettings closure;
+  util::Rng rng(1);
+  referee::PerturbationInjector injector(uncertainty::PerturbationSpec{},
+                                         referee::PerturbationMode::kInjected, rng);
+  referee::EventLog log;
+  referee::Referee judge(*world, h.scene.grasps, closure, grasp::SlipTolerance{}, injector, log, 1,
+                         h.state.arm);
+  for (auto _ : st) judge.afterStep(*world);
+}
+BENCHMARK(BM_RefereeAfterStep)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

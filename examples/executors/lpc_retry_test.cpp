@@ -15,10 +15,11 @@ using geometry::Pose;
 using geometry::Vec3;
 
 // Reports the needle shifted by `offset` for the first `wrong` observations, then the truth.
-class FlakyTracker : public vision::NeedleTracker {
+class FlakyTracker : public execution::TruthTracker {
  public:
-  Pose observe(const sim::World& world) override {
-    Pose p = world.needlePose();
+  using TruthTracker::TruthTracker;
+  Pose observe(const vision::SensorView&) override {
+    Pose p = world_.needlePose();
     if (observations_++ < wrong) p.translation() += offset;
     return p;
   }
@@ -31,8 +32,8 @@ class FlakyTracker : public vision::NeedleTracker {
 
 struct Attempt {
   execution::ExecutionResult result;
-  std::optional<execution::PhysicsEvent> event;  // what the runner would class the trial by
-  std::vector<execution::ReleaseRecord> releases;
+  std::optional<referee::PhysicsEvent> event;  // what the runner would class the trial by
+  std::vector<referee::ReleaseRecord> releases;
   bool receiving_holds = false;
 };
 
@@ -43,14 +44,9 @@ Attempt runWithRetries(int retries) {
   planning::HybridPath plan;
   plan.states = {s, t};
   plan.primitives = {planning::Primitive::kHandoff};
-  FlakyTracker tracker;
-  util::Rng rng(1);
-  execution::PerturbationInjector injector(uncertainty::PerturbationSpec{},
-                                           execution::PerturbationMode::kInjected, rng);
-  execution::EventLog log;
-  execution::HoldWatch watch(b.closure, grasp::SlipTolerance{}, b.grasps);
-  execution::ExecutionContext ctx(b.wiring(watch, tracker, injector, log),
-                                  execution::ExecutorParams{});
+  FlakyTracker tracker(b.world);
+  execution::Judge judge(b, s.arm);
+  execution::ExecutionContext ctx(judge.wiring(tracker), execution::ExecutorParams{});
   // Short of the grasp along the receiving jaws' approach (pre-grasp -> grasp), by 6 mm: the
   // jaws (wire 4 mm from their tip) close in front of it.
   std::vector<execution::Segment> segments;
@@ -67,10 +63,10 @@ Attempt runWithRetries(int retries) {
   LpcRetryExecutor executor(retries);
   Attempt run;
   run.result = executor.run(plan, ctx);
-  run.event = ctx.physicsEvent();
-  run.releases = ctx.releases();
+  run.event = judge.referee.physicsEvent();
+  run.releases = judge.referee.releases();
   run.receiving_holds = sim::holdsNeedle(b.world, t.arm, b.closure.min_normal_force);
-  for (const auto& e : log.events()) std::printf("[%7.3f] %s\n", e.time, e.text.c_str());
+  for (const auto& e : judge.log.events()) std::printf("[%7.3f] %s\n", e.time, e.text.c_str());
   return run;
 }
 
@@ -81,7 +77,7 @@ TEST(LpcRetry, WithoutRetriesAMissedClosureIsAMissedGrasp) {
   EXPECT_FALSE(run.receiving_holds);
   // The runner's record says M: the closure missed and none held after it.
   ASSERT_TRUE(run.event.has_value());
-  EXPECT_EQ(run.event->status, execution::ExecutionStatus::kMissedGrasp);
+  EXPECT_EQ(run.event->verdict, referee::Verdict::kMissedGrasp);
   // The missed closure is logged with its own re-orientation, and no release.
   ASSERT_EQ(run.releases.size(), 1u);
   EXPECT_FALSE(run.releases[0].released);

@@ -148,17 +148,20 @@ BenchFigures benchTools(const ToolBenchOptions& o, const execution::ExecutorRegi
                                    setup.grasps[problem->start.grasp], problem->start.needle)) {
         continue;
       }
-      const auto tracker = experiment::makeTracker(config, setup.scene->spec(), tracker_rng, rig);
-      const auto localizer = experiment::makeToolLocalizer(config, *tracker, tools_rng, rig);
+      const experiment::TrackerKit kit =
+          experiment::makeTracker(config, setup.scene->spec(), world, tracker_rng, rig);
+      const vision::SensorView view(world, kit.sensors);
+      const auto localizer = experiment::makeToolLocalizer(config, tools_rng);
       Sample s;
       for (int look = 0; look < o.looks; ++look) {
         const double cpu0 = util::threadCpuSeconds();
-        localizer->localize(world);
+        localizer->localize(view);
         s.cpu_s = util::threadCpuSeconds() - cpu0;
       }
       s.render_s = localizer->lastDetail().render_s;
       const experiment::ToolTipResidual residual =
-          experiment::toolTipResidual(*localizer, world, setup.arms, arm, world_T_true_left);
+          experiment::toolTipResidual(*localizer, world, setup.arms, arm, world_T_true_left,
+                                      kit.sensors.hand_eye_error);
       s.uncorrected = residual.uncorrected;
       s.residual = residual.error.norm();
       s.depth = std::abs(residual.error.z());

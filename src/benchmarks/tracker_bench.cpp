@@ -206,15 +206,17 @@ BenchFigures benchTracker(const TrackerBenchOptions& o, const execution::Executo
   const auto observe = [&](const Pose& truth, const vision::TrackingHint& hint,
                            std::vector<Sample>& samples, const Pose& prior, std::uint64_t seed) {
     util::Rng tracker_rng = util::makeStream(seed, "tracker");
-    const std::unique_ptr<vision::NeedleTracker> tracker =
-        experiment::makeTracker(tracker_config, setup.scene->spec(), tracker_rng, rig);
+    experiment::TrackerKit kit =
+        experiment::makeTracker(tracker_config, setup.scene->spec(), world, tracker_rng, rig);
+    const std::unique_ptr<vision::NeedleTracker> tracker = std::move(kit.tracker);
+    const vision::SensorView view(world, kit.sensors);
     // The fused tracker's first looks at a held needle, uncounted.
     for (int look = 1; fused && hint.holding_tip && look < kFusedLooks; ++look) {
-      tracker->track(world, hint);
+      tracker->track(view, hint);
     }
     const double cpu0 = util::processCpuSeconds();
     const auto t0 = util::WallClock::now();
-    const vision::NeedleObservation obs = tracker->track(world, hint);
+    const vision::NeedleObservation obs = tracker->track(view, hint);
     const double wall = util::secondsSince(t0);
     const double cpu = util::processCpuSeconds() - cpu0;
     if (first_s == 0.0) {

@@ -5,20 +5,30 @@
 #include "execution/executor.hpp"
 #include "execution/observation.hpp"
 #include "execution/segments.hpp"
+#include "execution/wiring.hpp"
 #include "sim/grip.hpp"
 #include "util/error.hpp"
+#include "util/timing.hpp"
 #include "vision/tool_localization.hpp"
 
 namespace needlebench::execution {
 namespace {
 
-int otherArm(int arm) { return 1 - arm; }
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using util::secondsSince;
 
 }  // namespace
+
+ExecutionStatus statusOf(referee::Verdict v) {
+  switch (v) {
+    case referee::Verdict::kInsecureGrasp:
+      return ExecutionStatus::kInsecureGrasp;
+    case referee::Verdict::kMissedGrasp:
+      return ExecutionStatus::kMissedGrasp;
+    case referee::Verdict::kDropped:
+      return ExecutionStatus::kDropped;
+  }
+  return ExecutionStatus::kDropped;
+}
 
 const char* toString(ExecutionStatus status) {
   switch (status) {
@@ -37,31 +47,41 @@ const char* toString(ExecutionStatus status) {
 }
 
 ExecutionContext::ExecutionContext(const ExecutionWiring& wiring, const ExecutorParams& params)
-    : wiring_(wiring), params_(params) {}
+    : wiring_(std::make_unique<ExecutionWiring>(wiring)),
+      view_(wiring_->world, wiring_->sensors),
+      params_(params) {}
 
 ExecutionContext::~ExecutionContext() {
   // An observed grasp given to replan() lives in the validity only while this context does.
-  if (extra_grasp_set_) wiring_.validity.setExtraGrasp(std::nullopt);
+  if (extra_grasp_set_) wiring_->validity.setExtraGrasp(std::nullopt);
 }
+
+const motion::ArmSetup& ExecutionContext::setup() const {
+  return corrected_ ? *corrected_ : wiring_->setup;
+}
+
+bool ExecutionContext::privileged() const { return wiring_->privileged; }
+
+bool ExecutionContext::stopped() const { return wiring_->referee.stopped(); }
 
 geometry::Pose ExecutionContext::believedTip(int arm) const {
   return setup().base[static_cast<std::size_t>(arm)] *
-         setup().kinematics.forward(wiring_.world.armJoints(arm));
+         setup().kinematics.forward(wiring_->world.armJoints(arm));
 }
 
 void ExecutionContext::localizeTools() {
-  if (wiring_.tools == nullptr) return;
-  wiring_.tools->localize(wiring_.world);
-  if (wiring_.on_tool_look) wiring_.on_tool_look();
-  if (!corrected_) corrected_ = wiring_.setup;
+  if (wiring_->tools == nullptr) return;
+  wiring_->tools->localize(view_);
+  if (wiring_->on_tool_look) wiring_->on_tool_look();
+  if (!corrected_) corrected_ = wiring_->setup;
   std::string line = "tools:";
   for (int arm = 0; arm < sim::kArms; ++arm) {
     const auto a = static_cast<std::size_t>(arm);
-    const geometry::Pose correction = wiring_.tools->worldCorrection(arm);
-    corrected_->base[a] = correction * wiring_.setup.base[a];
-    const vision::ToolEstimate& e = wiring_.tools->estimate(arm);
+    const geometry::Pose correction = wiring_->tools->worldCorrection(arm);
+    corrected_->base[a] = correction * wiring_->setup.base[a];
+    const vision::ToolEstimate& e = wiring_->tools->estimate(arm);
     const geometry::Pose nominal =
-        wiring_.setup.base[a] * wiring_.setup.kinematics.forward(wiring_.world.armJoints(arm));
+        wiring_->setup.base[a] * wiring_->setup.kinematics.forward(wiring_->world.armJoints(arm));
     const geometry::Pose corrected = correction * nominal;
     line += " PSM" + std::to_string(arm + 1) +
             (e.why.empty() ? format(" %.2f mm (%.0f points, %.2f px)",
@@ -78,7 +98,7 @@ vision::TrackingHint ExecutionContext::hintFor(int holding_arm,
   if (holding_arm >= 0) {
     const geometry::Pose believed_tip = believedTip(holding_arm);
     if (planned_grasp) {
-      hint.prior = believed_tip * wiring_.validity.graspTransform(*planned_grasp).inverse();
+      hint.prior = believed_tip * wiring_->validity.graspTransform(*planned_grasp).inverse();
     }
     hint.holding_tip = believed_tip;
   }
@@ -91,18 +111,18 @@ vision::NeedleObservation ExecutionContext::look(int holding_arm, std::optional<
   localizeTools();
   vision::TrackingHint hint = hintFor(holding_arm, planned_grasp);
   // While waiting for a lost track the arms hold their last commands.
-  const WaitSteps wait = [this](int steps) { wiring_.world.step(steps); };
+  const WaitSteps wait = [this](int steps) { wiring_->world.step(steps); };
   RetriedObservation r;
   if (!reobserve_.enabled) {
-    r = observeWithRetries(wiring_.tracker, wiring_.world, hint, wiring_.tracking_retry, wait,
-                           &wiring_.log);
+    r = observeWithRetries(wiring_->tracker, view_, hint, wiring_->tracking_retry, wait,
+                           &wiring_->log);
   } else {
-    r.observation = wiring_.tracker.track(wiring_.world, hint);
+    r.observation = wiring_->tracker.track(view_, hint);
     // Re-observation: the holding arm turns the needle into view and the tracker looks again.
     std::optional<robot::JointVector> q_before;  // the holding arm before the first motion
     for (int motions = 0;
-         motions < reobserve_.max && holding_arm >= 0 && holding_arm == holdingArm() && !stop_ &&
-         (r.observation.lost || r.observation.confidence < reobserve_.below);
+         motions < reobserve_.max && holding_arm >= 0 && holding_arm == holdingArm() &&
+         !stopped() && (r.observation.lost || r.observation.confidence < reobserve_.below);
          ++motions) {
       log(r.observation.lost ? "re-observe: track lost (" + r.observation.why + ")"
                              : format("re-observe: confidence %.2f below %.2f",
@@ -111,16 +131,15 @@ vision::NeedleObservation ExecutionContext::look(int holding_arm, std::optional<
       if (!reobserveOnce(holding_arm, r.observation)) break;
       if (!q_before) q_before = q;
       hint = hintFor(holding_arm, planned_grasp);
-      r.observation = wiring_.tracker.track(wiring_.world, hint);
+      r.observation = wiring_->tracker.track(view_, hint);
       ++r.attempts;
     }
-    retryWhileLost(wiring_.tracker, wiring_.world, hint, wiring_.tracking_retry, wait, &wiring_.log,
-                   r);
-    if (q_before && reobserve_.go_back && !r.observation.lost && !stop_) {
+    retryWhileLost(wiring_->tracker, view_, hint, wiring_->tracking_retry, wait, &wiring_->log, r);
+    if (q_before && reobserve_.go_back && !r.observation.lost && !stopped()) {
       returnAfterReobserving(holding_arm, *q_before, r.observation);
     }
   }
-  if (wiring_.on_observation) wiring_.on_observation(r.observation);
+  if (wiring_->on_observation) wiring_->on_observation(r.observation);
   if (r.observation.lost) {
     const std::string why = lostTrackReason(r);
     log(why);
@@ -159,11 +178,11 @@ void ExecutionContext::setReobservation(const ReobservePolicy& policy) {
 
 bool ExecutionContext::reobserveOnce(int arm, const vision::NeedleObservation& seen) {
   if (!visibility_) {
-    visibility_ = std::make_unique<vision::VisibilityPredictor>(wiring_.world.scene());
+    visibility_ = std::make_unique<vision::VisibilityPredictor>(wiring_->world.scene());
   }
   // What the robot has: its readings, the estimate (the best guess when lost) and the nominal
   // cameras and kinematics.
-  const vision::ArmReadings readings = vision::readArms(wiring_.world);
+  const vision::ArmReadings readings = vision::readArms(wiring_->world);
   const ReobserveChoice choice =
       rankReobserveMotions(setup(), arm, readings, seen.needle, reobserve_, *visibility_);
   const int other = otherArm(arm);
@@ -202,7 +221,7 @@ Observation ExecutionContext::observe(int arm, std::optional<int> planned_grasp)
   Observation o;
   o.arm = arm;
   const vision::NeedleObservation seen = look(arm, planned_grasp, &o.attempts);
-  o.q = wiring_.world.armJoints(arm);
+  o.q = wiring_->world.armJoints(arm);
   o.needle = seen.needle;
   o.confidence = seen.confidence;
   o.sigma_position = seen.sigma_position;
@@ -211,22 +230,22 @@ Observation ExecutionContext::observe(int arm, std::optional<int> planned_grasp)
   return o;
 }
 
-robot::JointVector ExecutionContext::joints(int arm) const { return wiring_.world.armJoints(arm); }
-double ExecutionContext::jaw(int arm) const { return wiring_.world.jawAngle(arm); }
+robot::JointVector ExecutionContext::joints(int arm) const { return wiring_->world.armJoints(arm); }
+double ExecutionContext::jaw(int arm) const { return wiring_->world.jawAngle(arm); }
 
 ContactSummary ExecutionContext::contacts() const {
   ContactSummary c;
   for (int arm = 0; arm < sim::kArms; ++arm) {
     const auto a = static_cast<std::size_t>(arm);
-    c.holds[a] = sim::holdsNeedle(wiring_.world, arm, wiring_.closure.min_normal_force);
-    c.squeeze[a] = sim::readGrip(wiring_.world, arm).squeeze();
-    c.jaw[a] = wiring_.world.jawAngle(arm);
+    c.holds[a] = sim::holdsNeedle(wiring_->world, arm, wiring_->closure.min_normal_force);
+    c.squeeze[a] = sim::readGrip(wiring_->world, arm).squeeze();
+    c.jaw[a] = wiring_->world.jawAngle(arm);
   }
   return c;
 }
 
 void ExecutionContext::requirePrivilege(const char* call) const {
-  if (!wiring_.privileged) {
+  if (!wiring_->privileged) {
     throw PrivilegedAccess(std::string("privileged access: ") + call +
                            " reads the simulation's truth, which a real robot does not have; "
                            "an experiment that means it says so (executor: {privileged: true})");
@@ -235,28 +254,28 @@ void ExecutionContext::requirePrivilege(const char* call) const {
 
 geometry::Pose ExecutionContext::trueNeedlePose() const {
   requirePrivilege("trueNeedlePose");
-  return wiring_.world.needlePose();
+  return wiring_->world.needlePose();
 }
 
 std::string ExecutionContext::trueContacts() const {
   requirePrivilege("trueContacts");
   const ContactSummary c = contacts();
   const int holding = holdingArm() >= 0 ? holdingArm() : (c.holds[1] && !c.holds[0] ? 1 : 0);
-  return sim::otherNeedleContacts(wiring_.world, holding);
+  return sim::otherNeedleContacts(wiring_->world, holding);
 }
 
-double ExecutionContext::time() const { return wiring_.world.time(); }
+double ExecutionContext::time() const { return wiring_->world.time(); }
 const motion::ArmSetup& ExecutionContext::arms() const { return setup(); }
-const grasp::GraspSet& ExecutionContext::grasps() const { return wiring_.grasps; }
+const grasp::GraspSet& ExecutionContext::grasps() const { return wiring_->grasps; }
 geometry::Pose ExecutionContext::graspTransform(int grasp) const {
-  return wiring_.validity.graspTransform(grasp);
+  return wiring_->validity.graspTransform(grasp);
 }
-int ExecutionContext::holdingArm() const { return wiring_.watch.holdingArm(); }
+int ExecutionContext::holdingArm() const { return wiring_->referee.holder(); }
 
 void ExecutionContext::workingToward(int state_index, const planning::HybridState& target) {
   target_index_ = state_index;
   target_ = target;
-  if (wiring_.on_segment) wiring_.on_segment(state_index, target);
+  if (wiring_->on_segment) wiring_->on_segment(state_index, target);
 }
 
 motion::MotionPlan ExecutionContext::planTransfer(int arm, const robot::JointVector& q_start,
@@ -266,7 +285,7 @@ motion::MotionPlan ExecutionContext::planTransfer(int arm, const robot::JointVec
                                                   const robot::JointVector& q_other,
                                                   double jaw_other) {
   motion::CheckContext check;
-  check.checker = &wiring_.validity.checker();
+  check.checker = &wiring_->validity.checker();
   check.scene.q[static_cast<std::size_t>(otherArm(arm))] = q_other;
   check.scene.jaw[static_cast<std::size_t>(otherArm(arm))] = jaw_other;
   check.scene.touch[static_cast<std::size_t>(arm)] = motion::NeedleTouch::kHand;
@@ -280,51 +299,61 @@ motion::HandoffPlan ExecutionContext::planHandoff(int receiving,
                                                   const geometry::Pose& needle,
                                                   const geometry::Pose& needle_T_tip) {
   return motion::planHandoff(setup(), receiving, q_receiving, q_giving, needle, needle_T_tip,
-                             &wiring_.validity.checker());
+                             &wiring_->validity.checker());
 }
 
 motion::HandoffPlan ExecutionContext::planRelease(int giving, const robot::JointVector& q_giving,
                                                   const robot::JointVector& q_other,
                                                   const geometry::Pose& needle) {
   return motion::planRelease(setup(), giving, q_giving, q_other, needle,
-                             &wiring_.validity.checker());
+                             &wiring_->validity.checker());
 }
 
 bool ExecutionContext::collisionFree(const motion::SceneConfiguration& c) {
-  return wiring_.validity.checker().collisionFree(c);
+  return wiring_->validity.checker().collisionFree(c);
 }
 
 planning::PlanResult ExecutionContext::replan(const planning::HybridState& from,
                                               const planning::HybridState& goal,
                                               const std::optional<geometry::Pose>& observed_grasp) {
-  wiring_.validity.setExtraGrasp(observed_grasp);
+  wiring_->validity.setExtraGrasp(observed_grasp);
   extra_grasp_set_ = extra_grasp_set_ || observed_grasp.has_value();
-  if (wiring_.planner_rng == nullptr) {
+  if (wiring_->planner_rng == nullptr) {
     planning::PlanResult none;
     none.failure = "no planner generator in this context";
     return none;
   }
-  return planning::planRegrasp(from, goal, wiring_.validity, wiring_.planner, *wiring_.planner_rng);
+  planning::PlanResult planned =
+      planning::planRegrasp(from, goal, wiring_->validity, wiring_->planner, *wiring_->planner_rng);
+  // The referee takes the new plan's last handoff for the final one (if it starts where the
+  // needle is).
+  if (planned.solved) wiring_->referee.planReplaced(planned.path.handoffs(), from.arm, from.needle);
+  return planned;
 }
 
 std::string ExecutionContext::whyInvalid(const planning::HybridState& s) const {
-  return wiring_.validity.whyInvalid(s);
+  return wiring_->validity.whyInvalid(s);
 }
 
 motion::MotionPlan ExecutionContext::planJointMove(int arm, const robot::JointVector& q_from,
                                                    const robot::JointVector& q_to,
                                                    const motion::SceneConfiguration& scene) {
   motion::CheckContext check;
-  check.checker = &wiring_.validity.checker();
+  check.checker = &wiring_->validity.checker();
   check.scene = scene;
   return motion::planJointMove(setup(), arm, q_from, q_to, check);
 }
 
-void ExecutionContext::holdWith(int arm) { wiring_.watch.arm(wiring_.world, arm); }
+void ExecutionContext::holdWith(int arm) {
+  if (arm != holdingArm()) {
+    log("holdWith PSM" + std::to_string(arm + 1) + ": the referee watches PSM" +
+        std::to_string(holdingArm() + 1) + ", which holds the needle");
+  }
+}
 
 ExecutionStatus ExecutionContext::transfer(const Observation& from, const geometry::Pose& to,
                                            ExecutionResult& result) {
-  if (stop_) return refuse(result);
+  if (stopped()) return refuse(result);
   if (holdingArm() != from.arm) holdWith(from.arm);
   const auto t0 = std::chrono::steady_clock::now();
   const motion::MotionPlan plan = planTransfer(from.arm, from.q, from.needle, to, from.tip_T_needle,
@@ -339,8 +368,8 @@ ExecutionStatus ExecutionContext::transfer(const Observation& from, const geomet
 
 ExecutionStatus ExecutionContext::handoffTo(int grasp, bool last_handoff, bool last_segment,
                                             ExecutionResult& result) {
-  if (stop_) return refuse(result);
-  if (grasp < 0 || grasp >= wiring_.validity.graspCount()) {
+  if (stopped()) return refuse(result);
+  if (grasp < 0 || grasp >= wiring_->validity.graspCount()) {
     result.detail = "handoff: no grasp " + std::to_string(grasp);
     return ExecutionStatus::kCorrectionFailed;
   }
@@ -359,48 +388,20 @@ ExecutionStatus ExecutionContext::handoffTo(int grasp, bool last_handoff, bool l
                     RetreatPolicy::kCheckObservedNeedle, result);
 }
 
-void ExecutionContext::recordRelease(const motion::HandoffResult& r, int receiving, bool injected,
-                                     std::string stopped, int handoff) {
-  ReleaseRecord rec;
-  rec.handoff = handoff;
-  rec.receiving_arm = receiving;
-  rec.injected = injected;
-  rec.released = r.giver_opened;
-  rec.stopped = std::move(stopped);
-  rec.motion = r.snap;
-  rec.closure = r.closure_in_jaws;
-  rec.closure_world = r.closure_in_world;
-  if (rec.injected) {
-    rec.axis = wiring_.perturbation.drawn().back().axis;
-    rec.perturbation = wiring_.perturbation.applied().back();
-  }
-  releases_.push_back(rec);
-  log(std::string("closure PSM") + std::to_string(receiving + 1) + " re-oriented the needle " +
-      format("%.4f rad in its jaws (Z_p %.2f, R_p %.2f, ", rec.closure.angle, rec.closure.normal,
-             rec.closure.radial) +
-      format("T_p %.2f), %.4f rad / %.3f mm in the world", rec.closure.tangent,
-             rec.closure_world.angle, 1e3 * rec.closure_world.displacement));
-  if (!rec.released) return;
-  log("release: needle moved " +
-      format("%.4f rad in the receiving jaws (Z_p %.2f, R_p %.2f, ", r.snap.angle, r.snap.normal,
-             r.snap.radial) +
-      format("T_p %.2f), %.3f mm at the grasp point", r.snap.tangent, 1e3 * r.snap.displacement) +
-      (rec.stopped.empty() ? "" : " (the handoff ended " + rec.stopped + ")"));
-}
-
 ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, int receiving,
                                              bool last_handoff, bool last_segment,
                                              RetreatPolicy retreat, ExecutionResult& result) {
-  if (stop_) return refuse(result);
+  if (stopped()) return refuse(result);
+  referee::Referee& ref = wiring_->referee;
   const int giving = otherArm(receiving);
-  holdWith(giving);
-  // Whether this handoff's release got an injected perturbation: the injector counted one since
+  if (giving != holdingArm()) holdWith(giving);  // logs it: the referee watches the holder
+  // Whether this handoff's release got an injected perturbation: the referee injected one since
   // it began (a handoff stopped between the giver's opening and the injection got none).
-  const int injected_before = wiring_.perturbation.count();
-  auto injected = [&] { return wiring_.perturbation.count() > injected_before; };
+  const int injected_before = ref.injections();
+  auto injected = [&] { return ref.injections() > injected_before; };
   motion::HandoffHooks hooks;
   hooks.park_giver = !last_segment;
-  hooks.monitor = [&](const sim::World& w, int holding) { return wiring_.watch.check(w, holding); };
+  hooks.monitor = [&ref](const sim::World&, int) { return ref.check(); };
   hooks.before_giver_opens = [&](const sim::World&) {
     // The tracker learns of the handoff as the robot knows it, both tips from the readings, as
     // the giving jaws open: after the retreat the giving tip is no longer where it held the
@@ -410,15 +411,18 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
     notice.receiving = receiving;
     notice.giving_tip = believedTip(giving);
     notice.receiving_tip = believedTip(receiving);
-    wiring_.tracker.handedOff(notice);
+    wiring_->tracker.handedOff(notice);
+    ref.giverOpens(receiving);
   };
-  hooks.after_release = [&](sim::World& w, const grasp::ClosureReport& closure) {
-    wiring_.perturbation.onRelease(w, receiving, wiring_.grasps, closure.arc_angle, last_handoff,
-                                   wiring_.log);
-    // The receiving grasp is watched from here on: the release and the injection are not slip.
-    wiring_.watch.arm(w, receiving);
+  hooks.after_release = [&](sim::World&, const grasp::ClosureReport& closure) {
+    const bool final_by_count = ref.releasesCompleted() + 1 == ref.finalHandoff();
+    if (last_handoff != final_by_count) {
+      log(std::string("handoff: the executor ") + (last_handoff ? "took" : "did not take") +
+          " this for the plan's final handoff; the referee decides the perturbation");
+    }
+    ref.releaseCompleted(receiving, closure.arc_angle);
   };
-  if (wiring_.tools != nullptr) {
+  if (wiring_->tools != nullptr) {
     hooks.at_pregrasp = [&](sim::World&, motion::HandoffPlan& p) {
       // The receiving jaws wait beside the needle, in view: localized there, they approach through
       // the correction measured where the grasp is (the joint offsets make the lumped correction
@@ -426,7 +430,7 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
       localizeTools();
       std::string why;
       if (!motion::replanApproach(setup(), receiving, joints(receiving), joints(giving),
-                                  &wiring_.validity.checker(), p, &why)) {
+                                  &wiring_->validity.checker(), p, &why)) {
         log("approach kept as planned: " + why);
       }
     };
@@ -436,52 +440,54 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
   }
   motion::HandoffResult r;
   try {
-    motion::runHandoff(wiring_.world, setup(), plan, receiving, wiring_.grasps, wiring_.closure,
+    motion::runHandoff(wiring_->world, setup(), plan, receiving, wiring_->grasps, wiring_->closure,
                        hooks, r);
   } catch (const util::SimulationError&) {
     // The release is recorded whatever ended it: here the trial ends E.
     if (r.giver_opened) {
       // Measured in the state the error left; an unstable state that measures no finite motion
       // is recorded as none (the record says E).
-      const grasp::AxisSplit snap = motion::snapNow(wiring_.world, receiving, r, wiring_.grasps);
+      const grasp::AxisSplit snap = motion::snapNow(wiring_->world, receiving, r, wiring_->grasps);
       const bool finite = std::isfinite(snap.angle) && std::isfinite(snap.displacement) &&
                           std::isfinite(snap.normal) && std::isfinite(snap.radial) &&
                           std::isfinite(snap.tangent);
       r.snap = finite ? snap : grasp::AxisSplit{};
-      recordRelease(r, receiving, injected(), "E", closures_ + 1);
+      ref.recordHandoff(r, receiving, injected(), "E", ref.closures() + 1);
     }
     throw;
   }
   if (!r.closed) return watchStatus(result);  // stopped before the closure
-  const int handoff = ++closures_;
+  const int handoff = ref.countClosure();
   if (!r.stopped) ++result.handoffs;
-  log(std::string("closure PSM") + std::to_string(receiving + 1) + ": " +
-      grasp::toString(r.closure.kind) +
-      (r.closure.reason.empty() ? "" : " (" + r.closure.reason + ")") +
-      format(", squeeze %.1f N, depth %.2f mm", r.closure.squeeze,
-             1e3 * r.closure.depth_from_jaw_tip));
+  wiring_->log.add(wiring_->world,
+                   std::string("closure PSM") + std::to_string(receiving + 1) + ": " +
+                       grasp::toString(r.closure.kind) +
+                       (r.closure.reason.empty() ? "" : " (" + r.closure.reason + ")") +
+                       format(", squeeze %.1f N, depth %.2f mm", r.closure.squeeze,
+                              1e3 * r.closure.depth_from_jaw_tip),
+                   true);
   if (r.closure.kind == grasp::ClosureKind::kMissed) {
-    recordRelease(r, receiving, injected(), "M", handoff);
+    ref.recordHandoff(r, receiving, injected(), "M", handoff);
     result.detail = "missed grasp: " + r.closure.reason;
-    missed_ = PhysicsEvent{ExecutionStatus::kMissedGrasp, result.detail, time()};
+    ref.closureMissed(result.detail);
     return ExecutionStatus::kMissedGrasp;
   }
-  missed_.reset();  // a closure that holds makes a missed one good
+  ref.closureHeld();  // a closure that holds makes a missed one good
   if (r.stopped) {
     const ExecutionStatus st = watchStatus(result);
-    recordRelease(r, receiving, injected(), st == ExecutionStatus::kDropped ? "D" : "I", handoff);
+    ref.recordHandoff(r, receiving, injected(), st == ExecutionStatus::kDropped ? "D" : "I",
+                      handoff);
     return st;
   }
-  recordRelease(r, receiving, injected(), "", handoff);
+  ref.recordHandoff(r, receiving, injected(), "", handoff);
   return ExecutionStatus::kCompleted;
 }
 
 ExecutionStatus ExecutionContext::follow(const motion::JointTrajectory& trajectory,
                                          ExecutionResult& result) {
-  if (stop_) return refuse(result);
-  const int holding = holdingArm();
-  if (!motion::execute(wiring_.world, trajectory, wiring_.setup.limits,
-                       wiring_.watch.monitor(holding))) {
+  if (stopped()) return refuse(result);
+  if (!motion::execute(wiring_->world, trajectory, wiring_->setup.limits,
+                       wiring_->referee.monitor())) {
     return watchStatus(result);
   }
   return ExecutionStatus::kCompleted;
@@ -490,74 +496,37 @@ ExecutionStatus ExecutionContext::follow(const motion::JointTrajectory& trajecto
 ExecutionStatus ExecutionContext::stepJoints(int arm, const robot::JointVector& q,
                                              std::optional<double> jaw, int steps,
                                              ExecutionResult& result) {
-  if (stop_) return refuse(result);
-  wiring_.world.setServoTarget(arm, q);
-  if (jaw) wiring_.world.setJawTarget(arm, *jaw);
-  const int holding = holdingArm();
+  if (stopped()) return refuse(result);
+  wiring_->world.setServoTarget(arm, q);
+  if (jaw) wiring_->world.setJawTarget(arm, *jaw);
   for (int i = 0; i < steps; ++i) {
-    wiring_.world.step();
-    if (holding >= 0 && !wiring_.watch.check(wiring_.world, holding)) return watchStatus(result);
+    wiring_->world.step();
+    if (!wiring_->referee.check()) return watchStatus(result);
   }
   return ExecutionStatus::kCompleted;
 }
 
 ExecutionStatus ExecutionContext::refuse(ExecutionResult& result) const {
-  result.detail = stop_->detail;
-  return stop_->status;
+  const referee::PhysicsEvent& e = *wiring_->referee.stop();
+  result.detail = e.detail;
+  return statusOf(e.verdict);
 }
 
 ExecutionStatus ExecutionContext::watchStatus(ExecutionResult& result) {
-  if (stop_) return refuse(result);
-  const int arm = wiring_.watch.holdingArm();
-  ExecutionStatus status = ExecutionStatus::kCompleted;
-  switch (wiring_.watch.verdict()) {
-    case grasp::HoldVerdict::kHolding:
-      return ExecutionStatus::kCompleted;
-    case grasp::HoldVerdict::kSlipped: {
-      const std::string against = sim::otherNeedleContacts(wiring_.world, arm);
-      result.detail = "PSM" + std::to_string(arm + 1) +
-                      format("'s grasp slipped %.2f mm / %.3f rad",
-                             1e3 * wiring_.watch.slip().position, wiring_.watch.slip().rotation) +
-                      (against.empty() ? "" : " (the needle touches " + against + ")");
-      status = ExecutionStatus::kInsecureGrasp;
-      break;
-    }
-    case grasp::HoldVerdict::kDropped:
-      result.detail = format("needle dropped: neither jaw held it for %.0f ms",
-                             1e3 * wiring_.watch.tolerance().drop_time);
-      status = ExecutionStatus::kDropped;
-      break;
-  }
-  log(result.detail);
-  stop_ = PhysicsEvent{status, result.detail, time()};
-  return status;
+  if (stopped()) return refuse(result);
+  const std::optional<referee::PhysicsEvent> e = wiring_->referee.judge();
+  if (!e) return ExecutionStatus::kCompleted;
+  result.detail = e->detail;
+  return statusOf(e->verdict);
 }
 
 ExecutionStatus ExecutionContext::checkHeld(int arm, ExecutionResult& result) {
-  if (stop_) return refuse(result);
-  wiring_.watch.check(wiring_.world, arm);
+  if (stopped()) return refuse(result);
+  if (arm != holdingArm()) holdWith(arm);  // logs the disagreement; the referee keeps its hold
+  wiring_->referee.check();
   return watchStatus(result);
 }
 
-std::optional<PhysicsEvent> ExecutionContext::physicsEvent() const {
-  if (stop_) return stop_;
-  return missed_;
-}
-
-void ExecutionContext::awaitHold() {
-  if (stop_ || holdingArm() < 0) return;
-  // At most drop_time (and a step) of physics: the watch calls D within it unless an arm holds.
-  const double until = time() + wiring_.watch.tolerance().drop_time + wiring_.world.timestep();
-  ExecutionResult ignored;
-  while (!wiring_.watch.held(wiring_.world) && time() < until) {
-    wiring_.world.step();
-    if (!wiring_.watch.check(wiring_.world, holdingArm())) {
-      watchStatus(ignored);
-      return;
-    }
-  }
-}
-
-void ExecutionContext::log(std::string text) { wiring_.log.add(wiring_.world, std::move(text)); }
+void ExecutionContext::log(std::string text) { wiring_->log.add(wiring_->world, std::move(text)); }
 
 }  // namespace needlebench::execution

@@ -7,6 +7,7 @@
 #include "execution/registry.hpp"
 #include "execution/segments.hpp"
 #include "sim/grip.hpp"
+#include "util/timing.hpp"
 
 namespace needlebench::execution {
 namespace {
@@ -171,8 +172,7 @@ class GlobalReplanExecutor : public Executor {
           HybridState from{obs.needle, arm, ctx.grasps().size()};
           const auto t0 = std::chrono::steady_clock::now();
           const planning::PlanResult replanned = ctx.replan(from, goal, obs.tip_T_needle.inverse());
-          result.replanning_time +=
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          result.replanning_time += util::secondsSince(t0);
           ++result.replans;
           const std::string why_start =
               replanned.failure == "invalid start" ? " (" + ctx.whyInvalid(from) + ")" : "";
@@ -203,86 +203,6 @@ class GlobalReplanExecutor : public Executor {
 };
 
 }  // namespace
-
-void EventLog::add(const sim::World& world, std::string text) {
-  add(world.time(), std::move(text));
-}
-
-void EventLog::add(double time, std::string text) { events_.push_back({time, std::move(text)}); }
-
-const char* toString(PerturbationMode mode) {
-  return mode == PerturbationMode::kPhysical ? "physical" : "injected";
-}
-
-PerturbationInjector::PerturbationInjector(const uncertainty::PerturbationSpec& spec,
-                                           PerturbationMode mode, util::Rng& rng)
-    : spec_(spec), mode_(mode), rng_(rng) {
-  spec_.validate();
-}
-
-void PerturbationInjector::onRelease(sim::World& world, int holding_arm,
-                                     const grasp::GraspSet& grasps, double grasp_arc_angle,
-                                     bool last_handoff, EventLog& log) {
-  if (!injects() || last_handoff) return;
-  const Pose needle = world.needlePose();
-  const Pose frame = needle * geometry::arcFrame(grasps.shape(), grasp_arc_angle);
-  const bool contact = spec_.hold == uncertainty::PerturbationHold::kContact;
-  const uncertainty::AxisMask held =
-      contact ? uncertainty::heldAxes(
-                    frame, motion::padFrame(world, holding_arm, frame.translation()).out_of_plane)
-              : uncertainty::kAllAxes;
-  const uncertainty::Perturbation p = uncertainty::drawPerturbation(spec_, frame, rng_, held);
-  const motion::AppliedPerturbation applied =
-      motion::perturbNeedle(world, holding_arm, p, spec_.hold);
-  drawn_.push_back(p);
-  applied_.push_back(applied);
-  ++count_;
-  if (p.none_held) {
-    log.add(world, "perturbation: no axis the receiving grasp holds has a positive weight");
-    return;
-  }
-  log.add(
-      world,
-      std::string("perturbation about ") + uncertainty::toString(p.axis) +
-          format(" axis, %.4f rad drawn: %.4f rad applied", p.angle, applied.applied) +
-          (contact
-               ? format(" (pad plane, axis turned %.4f rad into it)", applied.axis_tilt)
-               : std::string(" (attached to PSM") + std::to_string(holding_arm + 1) + "'s jaws)") +
-          (applied.stopped_by.empty() ? ""
-                                      : "; stopped where the needle meets " + applied.stopped_by));
-}
-
-HoldWatch::HoldWatch(const grasp::ClosureSettings& closure, const grasp::SlipTolerance& tolerance,
-                     const grasp::GraspSet& grasps)
-    : closure_(closure), tolerance_(tolerance), grasps_(grasps) {}
-
-void HoldWatch::arm(const sim::World& world, int holding_arm) {
-  reference_ = grasp::captureGrasp(world, holding_arm, grasps_[0].depth, grasps_.jawLength());
-  verdict_ = grasp::HoldVerdict::kHolding;
-  slip_ = {};
-}
-
-bool HoldWatch::held(const sim::World& world) const {
-  return sim::holdsNeedle(world, 0, closure_.min_normal_force) ||
-         sim::holdsNeedle(world, 1, closure_.min_normal_force);
-}
-
-bool HoldWatch::check(const sim::World& world, int holding_arm) {
-  if (holding_arm != reference_.arm) arm(world, holding_arm);
-  slip_ = grasp::measureSlip(world, reference_);
-  const bool held_now = held(world);
-  if (held_now) {
-    unheld_since_ = -1.0;
-  } else if (unheld_since_ < 0.0) {
-    unheld_since_ = world.time() - world.timestep();
-  }
-  verdict_ = grasp::judgeHold(slip_, held_now ? 0.0 : world.time() - unheld_since_, tolerance_);
-  return verdict_ == grasp::HoldVerdict::kHolding;
-}
-
-motion::StepMonitor HoldWatch::monitor(int holding_arm) {
-  return [this, holding_arm](const sim::World& w) { return check(w, holding_arm); };
-}
 
 std::unique_ptr<Executor> makeOpenLoopExecutor() { return std::make_unique<OpenLoopExecutor>(); }
 std::unique_ptr<Executor> makeLpcExecutor(const ReobservePolicy& reobserve) {

@@ -1,19 +1,18 @@
-// The executor interface: what carries out a planned regrasp under uncertainty (paper Section
-// V). An Executor is handed the plan and an ExecutionContext, the only way it reaches the
-// trial's world:
+// The executor's API: what carries out a planned regrasp under uncertainty (paper Section V).
+// An Executor is handed the plan and an ExecutionContext, the only way it reaches the trial:
 //
 //   observes   the tracker's estimate of the needle, the arms' joint readings, the jaws' contact
 //              summary, the plan and which of its states it works toward;
 //   commands   the two primitives (transfer the held needle to a pose, hand it off to a grasp),
-//              joint-space trajectories, or raw joint targets stepped k physics steps, each
-//              watched for slip and drop;
+//              joint-space trajectories, or raw joint targets stepped k physics steps;
 //   reports    its decisions to the event log, and an ExecutionStatus with counters at the end.
 //
-// The trial classifies the outcome (experiment/outcome.hpp), not the executor. An executor
-// reports that it ran to its end (kCompleted; the runner then judges the final physics state) or
-// that it gave up (kCorrectionFailed, F). The outcomes the physics decides, I, M and D, come
-// from the context's own record of the physics events (physicsEvent()), never from what the
-// executor returns; the same holds for C++ and Python executors.
+// This header is the whole of it. The referee (referee/referee.hpp, not installed) watches every
+// physics step whatever command causes it, perturbs every release but the plan's final
+// handoff, measures slip against references only it takes, and keeps the record the runner
+// classifies the trial from (experiment/outcome.hpp). Nothing here returns that record, the
+// World, the tracker or the referee; the simulation's truth answers only the privileged calls of
+// a condition that asks for them by name (`executor: {privileged: true}`).
 // Executors are chosen by name from an ExecutorRegistry (execution/registry.hpp); the built-in
 // ones are open loop (Experiment I's control), local path correction (Algorithms 1-3) and
 // global replanning (the comparison beyond the paper).
@@ -34,13 +33,16 @@
 #include "motion/scene_validity.hpp"
 #include "planning/hybrid_state.hpp"
 #include "planning/planner.hpp"
-#include "uncertainty/perturbation.hpp"
 #include "util/seed.hpp"
 #include "vision/tracker.hpp"
 
 namespace needlebench::vision {
 class ToolLocalizer;  // vision/tool_localization.hpp
 }  // namespace needlebench::vision
+
+namespace needlebench::execution {
+struct ExecutionWiring;  // execution/wiring.hpp: the runner's, not installed
+}  // namespace needlebench::execution
 
 namespace needlebench::execution {
 
@@ -57,111 +59,10 @@ struct ExecutorParams {
   int max_iterations = 50;           // CorrectTransfer iterations per call
 };
 
-struct Event {
-  double time = 0;  // s of simulated time
-  std::string text;
-};
-
-class EventLog {
- public:
-  void add(const sim::World& world, std::string text);
-  void add(double time, std::string text);  // stamped with `time` (s), e.g. before a reset
-  const std::vector<Event>& events() const { return events_; }
-
- private:
-  std::vector<Event> events_;
-};
-
-// Injected: the paper's protocol (VI-A), drawn and applied at each release but the plan's last.
-// Physical: nothing is injected; the perturbation is whatever the release does to the needle.
-enum class PerturbationMode { kInjected, kPhysical };
-const char* toString(PerturbationMode mode);
-
-// Draws and applies the needle-pose perturbation when a giving gripper opens (paper VI-A), in
-// the spec's hold (uncertainty/perturbation.hpp): with contact, the axis is drawn among those
-// the receiving pads hold (uncertainty::heldAxes of motion::padFrame); with attach, among all
-// three, and the needle is attached to the receiving jaws until they next open.
-class PerturbationInjector {
- public:
-  PerturbationInjector(const uncertainty::PerturbationSpec& spec, PerturbationMode mode,
-                       util::Rng& rng);
-  // Called right after the release at a handoff; never perturbs the plan's last handoff.
-  void onRelease(sim::World& world, int holding_arm, const grasp::GraspSet& grasps,
-                 double grasp_arc_angle, bool last_handoff, EventLog& log);
-  // Whether releases get an injected perturbation (injected mode, enabled).
-  bool injects() const { return mode_ == PerturbationMode::kInjected && spec_.enabled; }
-  int count() const { return count_; }
-  const std::vector<uncertainty::Perturbation>& drawn() const { return drawn_; }
-  const std::vector<motion::AppliedPerturbation>& applied() const { return applied_; }
-
- private:
-  uncertainty::PerturbationSpec spec_;
-  PerturbationMode mode_;
-  util::Rng& rng_;
-  int count_ = 0;
-  std::vector<uncertainty::Perturbation> drawn_;
-  std::vector<motion::AppliedPerturbation> applied_;
-};
-
-// Watches the grasp that holds the needle while it moves: its slip in the jaws against the
-// reference taken when the watch was armed (or when the holding arm changed), and whether any
-// arm still holds the needle. Stops the motion at the first slip or drop.
-// The drop window runs on across a re-arm: D is "no arm held the needle for drop_time", however
-// the commands and segments that stepped the physics meanwhile were cut. A needle attached to
-// the jaws (perturbation.hold: attach) is held by construction (sim::holdsNeedle); the watch,
-// armed after the injection, measures its slip against the attached pose.
-class HoldWatch {
- public:
-  HoldWatch(const grasp::ClosureSettings& closure, const grasp::SlipTolerance& tolerance,
-            const grasp::GraspSet& grasps);
-  // A new slip reference on `holding_arm`'s grasp as it is now (the drop window is kept).
-  void arm(const sim::World& world, int holding_arm);
-  // One physics step's check; false once the grasp slipped or the needle dropped.
-  bool check(const sim::World& world, int holding_arm);
-  // Whether an arm holds the needle now (both blades press with min_normal_force).
-  bool held(const sim::World& world) const;
-  const grasp::SlipTolerance& tolerance() const { return tolerance_; }
-  motion::StepMonitor monitor(int holding_arm);
-  grasp::HoldVerdict verdict() const { return verdict_; }
-  const grasp::Slip& slip() const { return slip_; }
-  int holdingArm() const { return reference_.arm; }
-
- private:
-  const grasp::ClosureSettings& closure_;
-  grasp::SlipTolerance tolerance_;
-  const grasp::GraspSet& grasps_;
-  grasp::GraspReference reference_;
-  grasp::HoldVerdict verdict_ = grasp::HoldVerdict::kHolding;
-  grasp::Slip slip_;
-  double unheld_since_ = -1.0;  // s (simulated) when the needle was last held by no arm; -1: held
-};
-
-// One handoff's closure and release as the context records it, at every handoff that reached
-// its closure, whatever ended it: the needle's motion in the receiving jaws during their own
-// closure (before the giver opens), and the snap across the release (grasp::AxisSplit).
-struct ReleaseRecord {
-  int handoff = 0;  // 1-based index in the trial (handoffs whose closure ran)
-  int receiving_arm = 0;
-  bool injected = false;  // a perturbation was injected at this release
-  bool released = false;  // the giving jaws opened (false when the closure missed)
-  // How the handoff ended: "" ran to its end, "I" / "D" the hold watch stopped it after the
-  // release, "M" the closure missed (no release), "E" a simulation error after the release.
-  std::string stopped;
-  // The snap: from the closed receiving jaws to the end of the release (or where it stopped).
-  grasp::AxisSplit motion;
-  // The receiving closure's own re-orientation: from the jaws reaching the grasp to closed, in
-  // the receiving jaw frame and in the world (both split on the needle's axes at the grasp).
-  grasp::AxisSplit closure;
-  grasp::AxisSplit closure_world;
-  // The injected perturbation (when injected): drawn axis and what was applied.
-  uncertainty::PerturbationAxis axis = uncertainty::PerturbationAxis::kNormal;
-  motion::AppliedPerturbation perturbation;
-};
-
 // What an executor returns, and what a command tells the executor. An executor returns
-// kCompleted or kCorrectionFailed; I, M and D are the statuses commands return when the physics
-// watch stopped them (an executor may pass them on, but the trial takes I, M and D from the
-// context's record of the physics event alone: ExecutionContext::physicsEvent()).
+// kCompleted or kCorrectionFailed; I, M and D are the statuses commands return when the
+// referee's watch stopped them (an executor may pass them on, but the trial takes I, M and D
+// from the referee's record of the physics alone).
 enum class ExecutionStatus {
   kCompleted,         // the plan ran to its end (the trial then checks the tolerances)
   kCorrectionFailed,  // F; from a command: it could not be planned, nothing moved
@@ -170,14 +71,6 @@ enum class ExecutionStatus {
   kDropped,           // D (from a command: no arm held the needle for drop_time; ended)
 };
 const char* toString(ExecutionStatus status);
-
-// A physics event the context recorded: I (the held grasp slipped beyond the tolerance), D (no
-// arm held the needle for drop_time) or M (a closure found no wire between the pads).
-struct PhysicsEvent {
-  ExecutionStatus status = ExecutionStatus::kDropped;  // kInsecureGrasp, kMissedGrasp, kDropped
-  std::string detail;
-  double time = 0;  // s of simulated time
-};
 
 struct ExecutionResult {
   ExecutionStatus status = ExecutionStatus::kCompleted;
@@ -225,38 +118,6 @@ struct RetryPolicy {
   int wait_steps = 100;  // physics steps between observations
 };
 
-// The trial's side of an execution: everything the context hands out or drives. Built by the
-// trial (experiment/trial.cpp) or a test; executors never see it.
-struct ExecutionWiring {
-  sim::World& world;
-  const motion::ArmSetup& setup;
-  const grasp::GraspSet& grasps;
-  const grasp::ClosureSettings& closure;
-  HoldWatch& watch;
-  motion::SceneValidity& validity;
-  vision::NeedleTracker& tracker;
-  PerturbationInjector& perturbation;
-  EventLog& log;
-  planning::PlannerConfig planner;   // for replanning
-  util::Rng* planner_rng = nullptr;  // for replanning (the trial's "planner" stream)
-  // Told the index of the plan state each segment works toward (frame dumps, logs).
-  std::function<void(int state_index, const planning::HybridState& target)> on_segment;
-  // Lost-track handling of every observation (the Gaussian tracker is never lost).
-  RetryPolicy tracking_retry{};
-  // Told every observation the executor makes (frame dumps draw the estimate).
-  std::function<void(const vision::NeedleObservation&)> on_observation;
-  // The condition asked for the truth by name (`executor: {privileged: true}`): the context's
-  // privileged calls answer instead of throwing PrivilegedAccess.
-  bool privileged = false;
-  // Tool localization (`tracker: {tools: true}`), or none: at every look both tools are
-  // localized in the images, and the context's tool tips and motions go through the corrected
-  // kinematics (each arm's base composed with its lumped correction) instead of the nominal.
-  vision::ToolLocalizer* tools = nullptr;
-  // Told after every tool localization look (the runner's audit of the corrected tools against
-  // the truth).
-  std::function<void()> on_tool_look = nullptr;
-};
-
 // How a handoff treats the giving arm's way back to park once it has let go.
 enum class RetreatPolicy {
   kAsPlanned,            // the open-loop baseline: the plan, whatever the needle did
@@ -276,15 +137,16 @@ enum class RetreatPolicy {
 //   trial's tracker section allows; when every look is lost the observation throws
 //   TrackingLost (execution/observation.hpp), which the trial records as F with the reason.
 // - Planning calls move nothing; they use the nominal kinematics and the collision checker.
-// - Commands step the physics. While one runs, the hold watch checks every step the grasp that
-//   holds the needle (holdWith sets which arm; a handoff moves it to the receiving arm at the
-//   release): a slip or drop stops the command, which returns kInsecureGrasp or kDropped with
-//   result.detail set. The context records that event (physicsEvent()) and the trial has ended:
-//   every later command moves nothing and returns the same status again. A missed closure
-//   returns kMissedGrasp and is recorded too, but the giving arm still holds the needle: the
-//   executor may try again, and a later closure that holds clears it. kCorrectionFailed from a
+// - Commands step the physics, and the referee watches every step: the grasp that holds the
+//   needle (the arm that physically holds it; a release moves the watch to the receiving arm),
+//   against the reference the referee took when that hold began. A slip or drop stops the
+//   command, which returns kInsecureGrasp or kDropped with result.detail set; the trial has
+//   ended, and every later command moves nothing and returns the same status again. A missed
+//   closure returns kMissedGrasp and is recorded too, but the giving arm still holds the needle:
+//   the executor may try again, and a later closure that holds clears it. Every release but the
+//   plan's final handoff is perturbed, whichever command made it. kCorrectionFailed from a
 //   command means it could not be planned and nothing moved. Commands add what they did to
-//   `result` (handoffs, planning time); the context keeps the release records (releases()).
+//   `result` (handoffs, planning time).
 // - A SimulationError (MuJoCo instability) propagates out of run() to the trial, which records E.
 // - Single-threaded: one context per trial, used by the thread running that trial.
 class ExecutionContext {
@@ -309,7 +171,8 @@ class ExecutionContext {
   const motion::ArmSetup& arms() const;            // nominal bases, kinematics, park, limits
   const grasp::GraspSet& grasps() const;           // D_grasp
   geometry::Pose graspTransform(int grasp) const;  // needle_T_tip of grasp index `grasp`
-  // The arm the hold watch watches (the one that holds the needle), -1 before holdWith.
+  // The arm that holds the needle, as the robot knows it from its own commands: the start
+  // arm, then each handoff's receiving arm (the arm the referee watches).
   int holdingArm() const;
   // Reports that the executor now works toward plan state `state_index` (frame dumps and the
   // ghost needle show it); target() returns it afterwards.
@@ -337,7 +200,9 @@ class ExecutionContext {
   bool collisionFree(const motion::SceneConfiguration& c);
   // A new hybrid plan from `from` to `goal` with the trial's planner and its generator. With
   // `observed_grasp` (needle_T_tip), `from` may hold the needle with it as grasp index
-  // grasps().size(), valid until the next replan or the end of run().
+  // grasps().size(), valid until the next replan or the end of run(). A solved plan whose start
+  // is the state the needle is in becomes the plan whose last handoff the referee leaves
+  // unperturbed (referee/referee.hpp).
   planning::PlanResult replan(const planning::HybridState& from, const planning::HybridState& goal,
                               const std::optional<geometry::Pose>& observed_grasp);
   // Why a state is invalid for the planner ("" when valid).
@@ -349,7 +214,9 @@ class ExecutionContext {
                                    const motion::SceneConfiguration& scene);
 
   // ---- Commands (the physics moves) ---------------------------------------------------------
-  // Arms the hold watch on `arm`, which holds the needle, from its current grasp.
+  // Says that `arm` holds the needle. The referee watches the arm that physically holds it and
+  // takes its own references, so this changes nothing it measures; a claim that disagrees with
+  // holdingArm() is logged. Kept so that executors written before the referee compile.
   void holdWith(int arm);
   // Primitive 1: plans a transfer of the needle held by from.arm from the observed pose to `to`
   // (the other arm where it is now) and executes it. kCorrectionFailed when it cannot be
@@ -358,28 +225,33 @@ class ExecutionContext {
                            ExecutionResult& result);
   // Primitive 2: plans a handoff of the needle from the holding arm to the other arm with grasp
   // index `grasp`, at the observed needle pose, and runs it (closure, release, park).
-  // `last_handoff`: no perturbation is injected at its release (the paper's protocol).
-  // `last_segment`: nothing follows, so the giving arm stays backed off, open, instead of parking.
+  // `last_handoff`: the executor's belief that this is the plan's final handoff. The referee
+  // decides the injection (every release but the plan's final handoff is perturbed); the flag
+  // only logs a disagreement. `last_segment`: nothing follows, so the giving arm stays backed
+  // off, open, instead of parking.
   ExecutionStatus handoffTo(int grasp, bool last_handoff, bool last_segment,
                             ExecutionResult& result);
   // A planned handoff to `receiving`. A missed closure returns kMissedGrasp with the giving arm
-  // still holding and the receiving jaws closed; a held one releases, perturbs (unless
-  // last_handoff), parks the giving arm unless last_segment (with kCheckObservedNeedle: checked
-  // against the observed needle and replanned when it would hit it) and records the release.
+  // still holding and the receiving jaws closed; a held one releases (the referee perturbs it
+  // unless it is the plan's final handoff), parks the giving arm unless last_segment (with
+  // kCheckObservedNeedle: checked against the observed needle and replanned when it would hit
+  // it).
   ExecutionStatus runHandoff(const motion::HandoffPlan& plan, int receiving, bool last_handoff,
                              bool last_segment, RetreatPolicy retreat, ExecutionResult& result);
   // A joint-space trajectory of one arm (servo with velocity feed-forward, then settle).
   ExecutionStatus follow(const motion::JointTrajectory& trajectory, ExecutionResult& result);
   // Raw control: sets `arm`'s servo target (and, when given, its jaw target) and steps the
-  // physics `steps` times, watched like any command.
+  // physics `steps` times, watched like any command: a release made this way is perturbed like a
+  // primitive's.
   ExecutionStatus stepJoints(int arm, const robot::JointVector& q, std::optional<double> jaw,
                              int steps, ExecutionResult& result);
   // I or D (detail set) when the hold watch has stopped a command, kCompleted otherwise.
   ExecutionStatus watchStatus(ExecutionResult& result);
-  // The hold watch's rule at this instant, with `arm` as the holding arm: I when its grasp has
-  // slipped, D once no arm has held the needle for drop_time (the same window as during a
-  // command: a needle let go of for a few milliseconds is not dropped yet, and the next command's
-  // watch or the runner's end-of-trial window decides), kCompleted otherwise.
+  // The referee's rule at this instant, on the hold it watches (`arm` is the executor's claim,
+  // as in holdWith): I when that grasp has slipped, D once no arm has held the needle for
+  // drop_time (the same window as during a command: a needle let go of for a few milliseconds is
+  // not dropped yet, and the next command's watch or the runner's end-of-trial window decides),
+  // kCompleted otherwise. It resets nothing.
   ExecutionStatus checkHeld(int arm, ExecutionResult& result);
 
   // ---- Re-observation (execution/reobserve.hpp) ----------------------------------------------
@@ -398,18 +270,8 @@ class ExecutionContext {
   // What it cost so far (the trial records it).
   const ReobserveStats& reobservations() const { return reobserve_stats_; }
 
-  // ---- The runner's record (the trial reads it; executors need not) -------------------------
-  // The physics event that decides the trial's I, M or D: the slip or drop that stopped a
-  // command, else a missed closure no later closure made good; none otherwise.
-  std::optional<PhysicsEvent> physicsEvent() const;
   // Whether a slip or drop has ended the trial (commands then move nothing).
-  bool stopped() const { return stop_.has_value(); }
-  // Every handoff's closure and release, in order.
-  const std::vector<ReleaseRecord>& releases() const { return releases_; }
-  // The end-of-trial drop window: while no arm holds the needle, steps the physics with the arms
-  // holding their commands, watched, until one holds it again or the watch records D (at most
-  // drop_time). Called by the runner when the executor completed.
-  void awaitHold();
+  bool stopped() const;
 
   // ---- Reports ------------------------------------------------------------------------------
   // A line of the event log, stamped with the simulated time.
@@ -417,7 +279,7 @@ class ExecutionContext {
 
   // ---- Privileged: the simulation's truth (no real robot has it) ----------------------------
   // Whether the condition asked for it (`executor: {privileged: true}`, flagged in the summary).
-  bool privileged() const { return wiring_.privileged; }
+  bool privileged() const;
   // The true world_T_needle. Throws PrivilegedAccess unless privileged().
   geometry::Pose trueNeedlePose() const;
   // What else touches the needle besides the holding jaws ("" when nothing), e.g. "table".
@@ -431,7 +293,7 @@ class ExecutionContext {
   geometry::Pose believedTip(int arm) const;
   // The arms the context plans and moves with: the wiring's nominal setup, or with tool
   // localization its bases corrected at the last look.
-  const motion::ArmSetup& setup() const { return corrected_ ? *corrected_ : wiring_.setup; }
+  const motion::ArmSetup& setup() const;
   // With tool localization: localizes both tools in the images now and corrects setup().
   // Looks happen at every needle look and, in a handoff, at the pre-grasp (runHandoff), where the
   // receiving instrument is in view next to the needle and its approach is planned again.
@@ -450,19 +312,13 @@ class ExecutionContext {
                               vision::NeedleObservation& seen);
   // After a slip or drop: the recorded status, the event's detail in result.detail.
   ExecutionStatus refuse(ExecutionResult& result) const;
-  // The release record of handoff `r` (closure held or missed), told how it ended and whether a
-  // perturbation was injected at its release.
-  void recordRelease(const motion::HandoffResult& r, int receiving, bool injected,
-                     std::string stopped, int handoff);
-  ExecutionWiring wiring_;
+  std::unique_ptr<ExecutionWiring> wiring_;
+  vision::SensorView view_;  // the trial as the tracker and tool localization see it
   ExecutorParams params_;
   int target_index_ = -1;
   std::optional<planning::HybridState> target_;
   bool extra_grasp_set_ = false;
-  std::optional<PhysicsEvent> stop_;    // I or D: the trial has ended
-  std::optional<PhysicsEvent> missed_;  // M: the last closure missed, none held since
-  std::vector<ReleaseRecord> releases_;
-  int closures_ = 0;  // handoffs that reached their closure
+  int holding_ = -1;  // the arm that holds the needle, as the robot's commands tell it
   ReobservePolicy reobserve_;
   ReobserveStats reobserve_stats_;
   std::unique_ptr<vision::VisibilityPredictor> visibility_;  // made at the first re-observation
@@ -473,8 +329,8 @@ class ExecutionContext {
 // plan.states.front().arm) toward its goal. Contract:
 // - run() returns kCompleted when it got through the plan and the needle should be at the goal;
 //   the trial then classifies the final state (S, T or D). kCorrectionFailed says it gave up
-//   (F, result.detail says why). The physics decides I, M and D: when the context recorded a
-//   physics event (physicsEvent()) the trial takes its class whatever run() returns (kCompleted,
+//   (F, result.detail says why). The physics decides I, M and D: when the referee recorded a
+//   physics event the trial takes its class whatever run() returns (kCompleted,
 //   F, or the command's status passed on); a run() that returns kInsecureGrasp, kMissedGrasp or
 //   kDropped without such an event is recorded as F ("the executor reported ... without a
 //   physics event"). Commands after a slip or drop move nothing, so an executor that carries on

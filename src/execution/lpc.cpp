@@ -4,17 +4,15 @@
 #include <chrono>
 #include <cmath>
 
+#include "util/timing.hpp"
+
 namespace needlebench::execution {
 namespace {
 
 using geometry::Pose;
 using planning::HybridState;
 
-int otherArm(int arm) { return 1 - arm; }
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using util::secondsSince;
 
 HandoffCorrection correctHandoffUntimed(ExecutionContext& ctx, const HybridState& ideal,
                                         const HybridState& target, const Segment& original,

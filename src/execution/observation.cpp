@@ -1,5 +1,7 @@
 #include "execution/observation.hpp"
 
+#include "referee/event_log.hpp"
+
 #include <stdexcept>
 
 namespace needlebench::execution {
@@ -13,28 +15,29 @@ void requireValid(const RetryPolicy& policy) {
 
 }  // namespace
 
-RetriedObservation observeWithRetries(vision::NeedleTracker& tracker, const sim::World& world,
+RetriedObservation observeWithRetries(vision::NeedleTracker& tracker,
+                                      const vision::SensorView& view,
                                       const vision::TrackingHint& hint, const RetryPolicy& policy,
-                                      const WaitSteps& wait, EventLog* log) {
+                                      const WaitSteps& wait, referee::EventLog* log) {
   requireValid(policy);
   RetriedObservation r;
-  r.observation = tracker.track(world, hint);
-  retryWhileLost(tracker, world, hint, policy, wait, log, r);
+  r.observation = tracker.track(view, hint);
+  retryWhileLost(tracker, view, hint, policy, wait, log, r);
   return r;
 }
 
-void retryWhileLost(vision::NeedleTracker& tracker, const sim::World& world,
+void retryWhileLost(vision::NeedleTracker& tracker, const vision::SensorView& view,
                     const vision::TrackingHint& hint, const RetryPolicy& policy,
-                    const WaitSteps& wait, EventLog* log, RetriedObservation& r) {
+                    const WaitSteps& wait, referee::EventLog* log, RetriedObservation& r) {
   requireValid(policy);
   for (int retry = 1; r.observation.lost && retry <= policy.retries; ++retry) {
     if (log != nullptr) {
-      log->add(world, "observe: track lost (" + r.observation.why + "); waiting " +
-                          std::to_string(policy.wait_steps) + " steps, retry " +
-                          std::to_string(retry) + "/" + std::to_string(policy.retries));
+      log->add(view.time(), "observe: track lost (" + r.observation.why + "); waiting " +
+                                std::to_string(policy.wait_steps) + " steps, retry " +
+                                std::to_string(retry) + "/" + std::to_string(policy.retries));
     }
     if (wait && policy.wait_steps > 0) wait(policy.wait_steps);
-    r.observation = tracker.track(world, hint);
+    r.observation = tracker.track(view, hint);
     ++r.attempts;
   }
 }

@@ -11,6 +11,10 @@
 #include "execution/executor.hpp"
 #include "vision/tracker.hpp"
 
+namespace needlebench::referee {
+class EventLog;  // referee/event_log.hpp
+}  // namespace needlebench::referee
+
 namespace needlebench::execution {
 
 struct RetriedObservation {
@@ -23,15 +27,16 @@ using WaitSteps = std::function<void(int steps)>;
 
 // Observes; while lost and retries remain, logs the loss (when `log` is given), waits and
 // observes again. The hint is passed on unchanged.
-RetriedObservation observeWithRetries(vision::NeedleTracker& tracker, const sim::World& world,
+RetriedObservation observeWithRetries(vision::NeedleTracker& tracker,
+                                      const vision::SensorView& view,
                                       const vision::TrackingHint& hint, const RetryPolicy& policy,
-                                      const WaitSteps& wait, EventLog* log = nullptr);
+                                      const WaitSteps& wait, referee::EventLog* log = nullptr);
 
 // The retries of observeWithRetries after an observation already made (`retried`, updated):
 // while lost, up to policy.retries more looks, each after a wait.
-void retryWhileLost(vision::NeedleTracker& tracker, const sim::World& world,
+void retryWhileLost(vision::NeedleTracker& tracker, const vision::SensorView& view,
                     const vision::TrackingHint& hint, const RetryPolicy& policy,
-                    const WaitSteps& wait, EventLog* log, RetriedObservation& retried);
+                    const WaitSteps& wait, referee::EventLog* log, RetriedObservation& retried);
 
 // "needle tracking lost after 4 observations: <the tracker's reason>", for the failure detail.
 std::string lostTrackReason(const RetriedObservation& retried);

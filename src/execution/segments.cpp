@@ -1,22 +1,10 @@
 #include "execution/segments.hpp"
 
-#include <cstdio>
-
 namespace needlebench::execution {
-namespace {
-int otherArm(int arm) { return 1 - arm; }
-}  // namespace
-
 using geometry::Pose;
 using planning::HybridPath;
 using planning::HybridState;
 using planning::Primitive;
-
-std::string format(const char* fmt, double a, double b, double c) {
-  char buf[256];
-  std::snprintf(buf, sizeof(buf), fmt, a, b, c);
-  return buf;
-}
 
 bool samePose(const Pose& a, const Pose& b, const ExecutorParams& p) {
   const auto e = geometry::poseError(a, b);

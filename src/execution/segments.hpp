@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "execution/executor.hpp"
+#include "util/format.hpp"
 
 namespace needlebench::execution {
 
@@ -37,6 +38,9 @@ ParkCheck recheckPark(ExecutionContext& ctx, int giving, motion::HandoffPlan& pl
 // Arms the hold watch on `holding_arm` at the start of a segment (ctx.holdWith).
 void beginSegment(ExecutionContext& ctx, int holding_arm);
 
-std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0);
+using util::format;
+
+// The other of the two arms.
+inline int otherArm(int arm) { return 1 - arm; }
 
 }  // namespace needlebench::execution

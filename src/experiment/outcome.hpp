@@ -39,7 +39,7 @@ enum class ExecutorEnd {
   kGaveUp,       // F: it reported why it gave up
   kClaimedEvent  // it returned I, M or D (a command's status passed on, or its own)
 };
-// The physics event the runner's watch recorded in the run (execution::PhysicsEvent), if any:
+// The physics event the runner's watch recorded in the run (referee::PhysicsEvent), if any:
 // I or D (a slip or drop stopped it), or M (a closure missed and none held after it).
 // The class of a run before the final state is read: the recorded physics event's, whatever
 // the executor returned; else F when it gave up or claimed an I, M or D the physics never
@@ -61,7 +61,7 @@ struct AxisMotion {
   double displacement = 0;  // m
 };
 
-// One handoff's closure and release (execution::ReleaseRecord), recorded at every handoff that
+// One handoff's closure and release (referee::ReleaseRecord), recorded at every handoff that
 // reached its closure: the snap (how the needle moved in the receiving jaws across the release)
 // and, beside it, the receiving closure's own re-orientation of the needle. At an injected
 // release, also the perturbation: its axis, the drawn and the applied angle
@@ -89,6 +89,7 @@ struct ReleaseMotion {
 struct TrialEvent {
   double time = 0;  // s of simulated time
   std::string text;
+  bool truth = false;  // a referee line from the simulation's truth (not in trials.jsonl)
 };
 
 struct TrialRecord {

@@ -8,11 +8,15 @@
 #include <new>
 
 #include "execution/observation.hpp"
+#include "execution/wiring.hpp"
 #include "experiment/tracker_audit.hpp"
 #include "experiment/tracker_factory.hpp"
 #include "motion/handoff.hpp"
 #include "motion/scene_validity.hpp"
 #include "planning/planner.hpp"
+#include "referee/event_log.hpp"
+#include "referee/injector.hpp"
+#include "referee/referee.hpp"
 #include "sim/grip.hpp"
 #include "sim/mujoco_messages.hpp"
 #include "uncertainty/calibration.hpp"
@@ -234,7 +238,7 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
         result.detail = lost.what();
       }
       // The drop window at the end, as during every command.
-      if (result.status == execution::ExecutionStatus::kCompleted) ctx.awaitHold();
+      if (result.status == execution::ExecutionStatus::kCompleted) session->awaitHold();
       rec = session->record(result);
     } catch (const sim::MujocoError& e) {
       rec = session->recordError(e);
@@ -276,7 +280,8 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
       tools_rng_(util::makeStream(seed, "tools")),
       executor_seed_(util::makeStream(seed, "executor")()),
       planner_(c.planner),
-      closure_(closureSettingsFor(c.grasp)) {
+      closure_(closureSettingsFor(c.grasp)),
+      log_(std::make_unique<referee::EventLog>()) {
   TrialRecord& rec = base_;
   rec.condition = c.index;
   rec.trial = trial_index;
@@ -334,31 +339,40 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
                                              c.perturbation.jitter,   c.perturbation.p_normal,
                                              c.perturbation.p_radial, c.perturbation.p_tangent,
                                              c.perturbation.hold};
-    const execution::PerturbationMode mode = c.perturbation.mode == PerturbationMode::kPhysical
-                                                 ? execution::PerturbationMode::kPhysical
-                                                 : execution::PerturbationMode::kInjected;
-    injector_ = std::make_unique<execution::PerturbationInjector>(pert, mode, perturbation_rng_);
+    const referee::PerturbationMode mode = c.perturbation.mode == PerturbationMode::kPhysical
+                                               ? referee::PerturbationMode::kPhysical
+                                               : referee::PerturbationMode::kInjected;
+    injector_ = std::make_unique<referee::PerturbationInjector>(pert, mode, perturbation_rng_);
     if ((looksAtImages(c.tracker.type) || c.tracker.tools) && !render_rig) {
       render_rig = std::make_shared<render::RenderRig>();
     }
-    tracker_ = makeTracker(c.tracker, s.scene->spec(), tracker_rng_, render_rig);
-    tools_ = makeToolLocalizer(c.tracker, *tracker_, tools_rng_, render_rig);
+    TrackerKit kit = makeTracker(c.tracker, s.scene->spec(), world, tracker_rng_, render_rig);
+    tracker_ = std::move(kit.tracker);
+    tools_ = makeToolLocalizer(c.tracker, tools_rng_);
     // The runner's audit of the tracker against the truth, along the true endoscope's axis.
     audited_ = std::make_unique<AuditedTracker>(
-        *tracker_, -sim::endoscopeCameraPose(s.scene->spec(), 0).linear().col(2));
-    watch_ = std::make_unique<execution::HoldWatch>(
-        closure_,
+        *tracker_, world, -sim::endoscopeCameraPose(s.scene->spec(), 0).linear().col(2));
+    // The referee watches the start arm's hold from here on, and every physics step of the
+    // execution whatever command causes it (the observers set before it still see each step).
+    referee_ = std::make_unique<referee::Referee>(
+        world, s.grasps, closure_,
         grasp::SlipTolerance{c.grasp.slip_position, c.grasp.slip_rotation, c.grasp.drop_time},
-        s.grasps);
-    execution::ExecutionWiring wiring{world,         s.arms,    s.grasps,   closure_, *watch_,
-                                      *s.validity,   *audited_, *injector_, log_,     planner_,
-                                      &planner_rng_, {},        {},         {}};
+        *injector_, *log_, plan_.path.handoffs(), problem_.start.arm);
+    world.setStepObserver([judge = referee_.get(), on_step](sim::World& w) {
+      judge->afterStep(w);
+      if (on_step) on_step(w);
+    });
+    execution::ExecutionWiring wiring{world,       s.arms,    s.grasps, closure_, *referee_,
+                                      *s.validity, *audited_, *log_,    planner_, &planner_rng_,
+                                      {},          {},        {}};
     wiring.tracking_retry = retryPolicyFor(c.tracker, world.timestep());
     wiring.privileged = c.executor.privileged;
     wiring.tools = tools_.get();
+    wiring.sensors = kit.sensors;
     if (tools_) {
       tool_audit_ = std::make_unique<ToolLookAudit>(*tools_, s.arms,
-                                                    sim::endoscopeCameraPose(s.scene->spec(), 0));
+                                                    sim::endoscopeCameraPose(s.scene->spec(), 0),
+                                                    kit.sensors.hand_eye_error);
       wiring.on_tool_look = [this, &world] { tool_audit_->record(world); };
     }
     if (observer) {
@@ -366,11 +380,30 @@ TrialSession::TrialSession(PhysicsTrialRunner::Setup& setup,
       wiring.on_observation = observer->on_observation;
     }
     context_ = std::make_unique<execution::ExecutionContext>(wiring, executorParamsFor(c.executor));
-    // The runner's watch is on from the start, on the arm that holds the needle.
-    context_->holdWith(problem_.start.arm);
   } catch (const util::SimulationError& e) {
     ended_ = recordError(e);
   }
+}
+
+std::vector<TrialEvent> TrialSession::events() const {
+  std::vector<TrialEvent> out;
+  for (const referee::Event& e : log_->events()) out.push_back({e.time, e.text, e.truth});
+  return out;
+}
+
+std::optional<TrialSession::PhysicsVerdict> TrialSession::physicsEvent() const {
+  if (!referee_) return std::nullopt;
+  const std::optional<referee::PhysicsEvent> e = referee_->physicsEvent();
+  if (!e) return std::nullopt;
+  PhysicsVerdict v;
+  v.status = execution::statusOf(e->verdict);
+  v.detail = e->detail;
+  v.time = e->time;
+  return v;
+}
+
+void TrialSession::awaitHold() {
+  if (referee_) referee_->awaitHold();
 }
 
 TrialSession::~TrialSession() {
@@ -400,8 +433,8 @@ TrialRecord TrialSession::recordError(const util::SimulationError& error) {
   const double time = std::isfinite(fault.time) ? fault.time : setup_.world->time();
   std::vector<std::string> messages = fault.messages;
   for (std::string& m : sim::takeMujocoMessages()) messages.push_back(std::move(m));
-  for (const std::string& m : messages) log_.add(time, "MuJoCo: " + m);
-  log_.add(time, std::string("simulation error: ") + error.what());
+  for (const std::string& m : messages) log_->add(time, "MuJoCo: " + m);
+  log_->add(time, std::string("simulation error: ") + error.what());
   TrialRecord rec = base_;
   rec.outcome = Outcome::kSimulationError;
   rec.detail = error.what();
@@ -409,7 +442,7 @@ TrialRecord TrialSession::recordError(const util::SimulationError& error) {
   rec.error_kind = fault.kind.empty() ? "simulation error" : fault.kind;
   rec.error_dof = fault.dof;
   rec.error_joint = fault.joint;
-  for (const execution::Event& e : log_.events()) rec.events.push_back({e.time, e.text});
+  for (const referee::Event& e : log_->events()) rec.events.push_back({e.time, e.text, e.truth});
   if (injector_) rec.perturbations = injector_->count();
   rec.wall_time = since(t0_);
   addReleases(rec);
@@ -431,7 +464,7 @@ void TrialSession::addReleases(TrialRecord& rec) const {
   rec.reobservations = reobserved.count;
   rec.reobservation_time = reobserved.time;
   rec.reobservations_declined = reobserved.declined;
-  for (const execution::ReleaseRecord& r : context_->releases()) {
+  for (const referee::ReleaseRecord& r : referee_->releases()) {
     ReleaseMotion m;
     m.handoff = r.handoff;
     m.arm = r.receiving_arm;
@@ -477,7 +510,7 @@ TrialRecord TrialSession::record(const execution::ExecutionResult& result) {
   rec.perturbations = injector_->count();
   addReleases(rec);
   // The physics alone decides I, M and D (experiment/outcome.hpp, classifyRun).
-  const std::optional<execution::PhysicsEvent> event = context_->physicsEvent();
+  const std::optional<PhysicsVerdict> event = physicsEvent();
   bool claimed = false;
   const std::optional<Outcome> decided = classifyRun(
       executorEnd(result.status),
@@ -516,7 +549,7 @@ TrialRecord TrialSession::record(const execution::ExecutionResult& result) {
 }
 
 void TrialSession::fillTrace(TrialTrace& trace) const {
-  trace.events = log_.events();
+  trace.events = events();
   if (plan_.solved) {
     trace.plan = plan_.path;
     trace.problem = describeState(problem_.start) + " -> " + describeState(problem_.goal);

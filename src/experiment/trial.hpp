@@ -20,11 +20,17 @@
 #include "uncertainty/calibration.hpp"
 #include "util/error.hpp"
 
+namespace needlebench::referee {  // referee/referee.hpp: the runner's, not installed
+class EventLog;
+class PerturbationInjector;
+class Referee;
+}  // namespace needlebench::referee
+
 namespace needlebench::experiment {
 
 // What a detailed run keeps beyond the record: the event log and the plan.
 struct TrialTrace {
-  std::vector<execution::Event> events;
+  std::vector<TrialEvent> events;
   planning::HybridPath plan;
   std::string problem;  // human-readable start and goal
 };
@@ -119,7 +125,20 @@ class TrialSession {
   const ConditionScene& scene() const;
   const sim::World& world() const;
   sim::World& world();  // for rendering (mj_forward) only
-  const std::vector<execution::Event>& events() const { return log_.events(); }
+  // The event log so far: the executor's lines and the referee's (`truth` marks the lines that
+  // carry the simulation's truth, for a privileged reader only).
+  std::vector<TrialEvent> events() const;
+  // The physics event that decides the trial's I, M or D so far (the referee's record): a slip
+  // or drop that ended it, else a missed closure no later closure made good.
+  struct PhysicsVerdict {
+    execution::ExecutionStatus status = execution::ExecutionStatus::kDropped;
+    std::string detail;
+    double time = 0;  // s of simulated time
+  };
+  std::optional<PhysicsVerdict> physicsEvent() const;
+  // The end-of-trial drop window (referee::Referee::awaitHold): the batch runner gives it to a
+  // run that completed before record().
+  void awaitHold();
   // The seed of the trial's "executor" stream, the executor's only randomness.
   std::uint64_t executorSeed() const { return executor_seed_; }
 
@@ -158,13 +177,13 @@ class TrialSession {
   planning::PlanResult plan_;
   planning::RegraspProblem problem_;
   grasp::ClosureSettings closure_;
-  execution::EventLog log_;
-  std::unique_ptr<execution::PerturbationInjector> injector_;
+  std::unique_ptr<referee::EventLog> log_;
+  std::unique_ptr<referee::PerturbationInjector> injector_;
   std::unique_ptr<vision::NeedleTracker> tracker_;
   std::unique_ptr<AuditedTracker> audited_;       // tracker_ as the executor sees it, audited
   std::unique_ptr<vision::ToolLocalizer> tools_;  // tracker.tools: tool localization, or null
   std::unique_ptr<ToolLookAudit> tool_audit_;     // the runner's audit of tools_, or null
-  std::unique_ptr<execution::HoldWatch> watch_;
+  std::unique_ptr<referee::Referee> referee_;
   std::unique_ptr<execution::ExecutionContext> context_;
 };
 

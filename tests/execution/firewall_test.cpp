@@ -26,6 +26,10 @@ NB_HAS_NULLARY_MEMBER(HasScene, scene);
 NB_HAS_NULLARY_MEMBER(HasValidity, validity);
 NB_HAS_NULLARY_MEMBER(HasWatch, watch);
 NB_HAS_NULLARY_MEMBER(HasTrueNeedlePose, trueNeedlePose);
+NB_HAS_NULLARY_MEMBER(HasReleases, releases);
+NB_HAS_NULLARY_MEMBER(HasPhysicsEvent, physicsEvent);
+NB_HAS_NULLARY_MEMBER(HasAwaitHold, awaitHold);
+NB_HAS_NULLARY_MEMBER(HasReferee, referee);
 #undef NB_HAS_NULLARY_MEMBER
 
 template <class T, class = void>
@@ -41,6 +45,12 @@ static_assert(!HasTracker<ExecutionContext>::value, "the tracker sees the truth"
 static_assert(!HasScene<ExecutionContext>::value, "the scene model holds the World's model");
 static_assert(!HasValidity<ExecutionContext>::value, "the validity checker is the planner's");
 static_assert(!HasWatch<ExecutionContext>::value, "the hold watch reads the true needle");
+// ... nor of the referee's record: the release records hold the true needle motion and the
+// injected perturbation, the physics events the verdict, the drop window is the runner's ...
+static_assert(!HasReleases<ExecutionContext>::value, "the release records are the referee's");
+static_assert(!HasPhysicsEvent<ExecutionContext>::value, "the verdict is the referee's");
+static_assert(!HasAwaitHold<ExecutionContext>::value, "the end-of-trial window is the runner's");
+static_assert(!HasReferee<ExecutionContext>::value, "the referee is the runner's");
 // ... the contact summary reports what the jaws feel only ...
 static_assert(!HasOtherContacts<ContactSummary>::value, "no sensor names what touches the needle");
 // ... the truth has its own, named call ...
@@ -54,18 +64,11 @@ static_assert(
 static_assert(!std::is_base_of_v<sim::World, motion::ArmSetup>);
 
 struct Firewall : SceneBench {
-  struct Truth : vision::NeedleTracker {
-    geometry::Pose observe(const sim::World& w) override { return w.needlePose(); }
-  } truth;
-  util::Rng rng{1};
-  PerturbationInjector injector{uncertainty::PerturbationSpec{}, PerturbationMode::kInjected, rng};
-  EventLog log;
-  HoldWatch watch{closure, grasp::SlipTolerance{}, grasps};
+  TruthTracker truth{world};
+  std::unique_ptr<Judge> judge;
 
   ExecutionWiring wiring(bool privileged) {
-    ExecutionWiring w{world,    setup, grasps,   closure, watch,
-                      validity, truth, injector, log,     planning::PlannerConfig{},
-                      nullptr,  {},    {},       {}};
+    ExecutionWiring w = judge->wiring(truth);
     w.privileged = privileged;
     return w;
   }
@@ -75,6 +78,7 @@ TEST(Firewall, PrivilegedCallsThrowUnlessTheConditionAskedForThem) {
   Firewall f;
   const auto [s, unused] = f.handoffSituation(3);
   f.place(s);
+  f.judge = std::make_unique<Judge>(f, s.arm);
   {
     ExecutionContext ctx(f.wiring(false), ExecutorParams{});
     EXPECT_FALSE(ctx.privileged());

@@ -64,14 +64,15 @@ TEST(PerturbationInjector, BothHoldsApplyTheFullDrawnAngleAndKeepIt) {
     for (std::uint64_t seed = 1; seed <= 6; ++seed) {
       Bench b;
       util::Rng rng(seed);
-      PerturbationInjector injector(paperSpec(hold), PerturbationMode::kInjected, rng);
-      EventLog log;
+      referee::PerturbationInjector injector(paperSpec(hold), referee::PerturbationMode::kInjected,
+                                             rng);
+      referee::EventLog log;
       planning::HybridState t;
       double turned = 0.0, penetration = 0.0;
       motion::HandoffHooks hooks;
       hooks.after_release = [&](sim::World& w, const grasp::ClosureReport& closure) {
         const Pose before = inJaws(w, t.arm);
-        injector.onRelease(w, t.arm, b.grasps, closure.arc_angle, false, log);
+        injector.inject(w, t.arm, b.grasps, closure.arc_angle, log);
         w.step(100);
         turned = rotationBetween(before, inJaws(w, t.arm));
         penetration = sim::readGrip(w, t.arm).maxPenetration();
@@ -126,16 +127,16 @@ TEST(PerturbationInjector, AttachKeepsThePerturbedPoseThroughATransferUntilTheJa
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     Bench b;
     util::Rng rng(seed);
-    PerturbationInjector injector(paperSpec(uncertainty::PerturbationHold::kAttach),
-                                  PerturbationMode::kInjected, rng);
-    EventLog log;
+    referee::PerturbationInjector injector(paperSpec(uncertainty::PerturbationHold::kAttach),
+                                           referee::PerturbationMode::kInjected, rng);
+    referee::EventLog log;
     planning::HybridState t;
     Pose perturbed;
     double turned = 0.0;
     motion::HandoffHooks hooks;
     hooks.after_release = [&](sim::World& w, const grasp::ClosureReport& closure) {
       const Pose before = inJaws(w, t.arm);
-      injector.onRelease(w, t.arm, b.grasps, closure.arc_angle, false, log);
+      injector.inject(w, t.arm, b.grasps, closure.arc_angle, log);
       perturbed = inJaws(w, t.arm);
       turned = rotationBetween(before, perturbed);
     };
@@ -245,23 +246,23 @@ TEST(PerturbationInjector, AWireTurnedOutOfThePadPlaneIsSqueezedBack) {
   EXPECT_LT(left, 0.02);
 }
 
-TEST(PerturbationInjector, NeverAtTheLastHandoffNorWhenDisabledNorInPhysicalMode) {
+// Which release is perturbed is the referee's decision (tests/referee); the injector itself does
+// nothing when disabled or in physical mode.
+TEST(PerturbationInjector, NeverWhenDisabledNorInPhysicalMode) {
   Bench b;
   const auto [s, t] = b.handoffSituation(2);
   b.place(s);
   util::Rng rng(1);
-  EventLog log;
+  referee::EventLog log;
   const uncertainty::PerturbationSpec on_spec = paperSpec(uncertainty::PerturbationHold::kContact);
-  PerturbationInjector on(on_spec, PerturbationMode::kInjected, rng);
   const Pose before = b.world.needlePose();
-  on.onRelease(b.world, s.arm, b.grasps, b.grasps[s.grasp].arc_angle, /*last_handoff=*/true, log);
-  EXPECT_EQ(on.count(), 0);
-  PerturbationInjector off(uncertainty::PerturbationSpec{}, PerturbationMode::kInjected, rng);
-  off.onRelease(b.world, s.arm, b.grasps, b.grasps[s.grasp].arc_angle, false, log);
+  referee::PerturbationInjector off(uncertainty::PerturbationSpec{},
+                                    referee::PerturbationMode::kInjected, rng);
+  off.inject(b.world, s.arm, b.grasps, b.grasps[s.grasp].arc_angle, log);
   EXPECT_EQ(off.count(), 0);
-  PerturbationInjector physical(on_spec, PerturbationMode::kPhysical, rng);
+  referee::PerturbationInjector physical(on_spec, referee::PerturbationMode::kPhysical, rng);
   EXPECT_FALSE(physical.injects());
-  physical.onRelease(b.world, s.arm, b.grasps, b.grasps[s.grasp].arc_angle, false, log);
+  physical.inject(b.world, s.arm, b.grasps, b.grasps[s.grasp].arc_angle, log);
   EXPECT_EQ(physical.count(), 0);
   EXPECT_LT(geometry::poseError(before, b.world.needlePose()).position, 1e-12);
 }
@@ -273,13 +274,9 @@ TEST(ParkCheck, AParkThroughTheObservedNeedleIsReplanned) {
   const auto [s, t] = b.handoffSituation(4);
   b.place(s);
   const int giving = t.arm;  // parked, free: it plays the arm that just let go
-  util::Rng rng(1);
-  PerturbationInjector injector(uncertainty::PerturbationSpec{}, PerturbationMode::kInjected, rng);
-  vision::NoisyTracker tracker(uncertainty::TrackingNoiseSpec{},
-                               sim::endoscopeCameraPose(b.scene->spec(), 0), rng);
-  EventLog log;
-  HoldWatch watch(b.closure, grasp::SlipTolerance{}, b.grasps);
-  ExecutionContext ctx{b.wiring(watch, tracker, injector, log), ExecutorParams{}};
+  TruthTracker tracker(b.world);
+  Judge judge(b, s.arm);
+  ExecutionContext ctx{judge.wiring(tracker), ExecutorParams{}};
   motion::HandoffPlan plan;
   // A park that sweeps the giving arm's jaws through the needle: to the grasp t and back.
   const auto through = b.validity.holdingJoints(t);

@@ -15,10 +15,11 @@ using geometry::Pose;
 using geometry::Vec3;
 
 // Reports the true needle pose shifted by a fixed offset: a constructed tracking error.
-class OffsetTracker : public vision::NeedleTracker {
+class OffsetTracker : public TruthTracker {
  public:
-  Pose observe(const sim::World& world) override {
-    Pose p = world.needlePose();
+  using TruthTracker::TruthTracker;
+  Pose observe(const vision::SensorView&) override {
+    Pose p = world_.needlePose();
     p.translation() += offset;
     return p;
   }
@@ -26,15 +27,15 @@ class OffsetTracker : public vision::NeedleTracker {
 };
 
 // Never finds the needle.
-class BlindTracker : public vision::NeedleTracker {
+class BlindTracker : public TruthTracker {
  public:
-  Pose observe(const sim::World& world) override { return world.needlePose(); }
-  vision::NeedleObservation track(const sim::World& world,
+  using TruthTracker::TruthTracker;
+  vision::NeedleObservation track(const vision::SensorView& view,
                                   const vision::TrackingHint& hint) override {
     ++calls;
     prior = hint.prior;
     vision::NeedleObservation o;
-    o.needle = observe(world);
+    o.needle = observe(view);
     o.lost = true;
     o.why = "needle not seen";
     return o;
@@ -44,26 +45,18 @@ class BlindTracker : public vision::NeedleTracker {
 };
 
 struct Bench : SceneBench {
-  OffsetTracker tracker;
-  util::Rng rng{1};
-  PerturbationInjector injector{uncertainty::PerturbationSpec{}, PerturbationMode::kInjected, rng};
-  EventLog log;
-  HoldWatch watch{closure, grasp::SlipTolerance{}, grasps};
-  ExecutionContext ctx{ExecutionWiring{world,
-                                       setup,
-                                       grasps,
-                                       closure,
-                                       watch,
-                                       validity,
-                                       tracker,
-                                       injector,
-                                       log,
-                                       planning::PlannerConfig{},
-                                       nullptr,
-                                       {},
-                                       {},
-                                       {}},
-                       ExecutorParams{}};
+  OffsetTracker tracker{world};
+  std::unique_ptr<Judge> judge;
+  std::unique_ptr<ExecutionContext> ctx;
+
+  // The needle held at s, and the referee and the context from there on.
+  void place(const planning::HybridState& s) {
+    SceneBench::place(s);
+    ctx.reset();
+    judge = std::make_unique<Judge>(*this, s.arm);
+    ctx = std::make_unique<ExecutionContext>(judge->wiring(tracker), ExecutorParams{});
+  }
+  grasp::HoldVerdict verdict() const { return judge->referee.watch().verdict(); }
 
   Segment handoffSegment(const planning::HybridState& s, const planning::HybridState& t) {
     planning::HybridPath path;
@@ -71,7 +64,7 @@ struct Bench : SceneBench {
     path.primitives = {planning::Primitive::kHandoff};
     std::vector<Segment> segments;
     std::string why;
-    EXPECT_TRUE(buildSegments(path, ctx, world.armJoints(s.arm), segments, why)) << why;
+    EXPECT_TRUE(buildSegments(path, *ctx, world.armJoints(s.arm), segments, why)) << why;
     return segments.front();
   }
 };
@@ -85,9 +78,9 @@ TEST(CorrectTransfer, BlockedStepTowardNonGoalSucceedsTowardGoalFails) {
     planning::HybridState target = s;
     target.needle.translation().z() -= 0.08;
     ExecutionResult result;
-    beginSegment(b.ctx, s.arm);
-    const bool ok = correctTransfer(b.ctx, target, is_goal, result);
-    EXPECT_EQ(b.watch.verdict(), grasp::HoldVerdict::kHolding);
+    beginSegment(*b.ctx, s.arm);
+    const bool ok = correctTransfer(*b.ctx, target, is_goal, result);
+    EXPECT_EQ(b.verdict(), grasp::HoldVerdict::kHolding);
     EXPECT_EQ(ok, !is_goal);
     EXPECT_GT(result.corrections, 0) << "it should make progress before the step is invalid";
     EXPECT_LT(b.world.needlePose().translation().z(), s.needle.translation().z() - 0.005);
@@ -102,12 +95,12 @@ TEST(CorrectTransfer, ReachesAReachableTargetWithinEpsilon) {
   target.needle.translation() += Vec3(0.004, -0.003, 0.002);
   ExecutionResult result;
   ASSERT_TRUE(b.validity.transferValid(s, target.needle));
-  beginSegment(b.ctx, s.arm);
-  EXPECT_TRUE(correctTransfer(b.ctx, target, true, result));
-  EXPECT_EQ(b.watch.verdict(), grasp::HoldVerdict::kHolding);
+  beginSegment(*b.ctx, s.arm);
+  EXPECT_TRUE(correctTransfer(*b.ctx, target, true, result));
+  EXPECT_EQ(b.verdict(), grasp::HoldVerdict::kHolding);
   const auto err = geometry::poseError(b.world.needlePose(), target.needle);
-  EXPECT_LT(err.position, b.ctx.params().epsilon_position);
-  EXPECT_LT(err.rotation, b.ctx.params().epsilon_rotation);
+  EXPECT_LT(err.position, b.ctx->params().epsilon_position);
+  EXPECT_LT(err.rotation, b.ctx->params().epsilon_rotation);
 }
 
 TEST(CorrectHandoff, SmallPerturbationKeepsTheOriginalPath) {
@@ -118,7 +111,7 @@ TEST(CorrectHandoff, SmallPerturbationKeepsTheOriginalPath) {
   b.tracker.offset = Vec3(0.0002, 0.0, 0.0);  // below epsilon_position (1 mm)
   motion::HandoffPlan new_path;
   ExecutionResult result;
-  EXPECT_EQ(correctHandoff(b.ctx, s, t, original, new_path, result),
+  EXPECT_EQ(correctHandoff(*b.ctx, s, t, original, new_path, result),
             HandoffCorrection::kOriginalPath);
   EXPECT_EQ(new_path.approach.q.back(), original.handoff.approach.q.back());
 }
@@ -131,7 +124,7 @@ TEST(CorrectHandoff, LargerPerturbationReplansTheHandoffAtTheObservedPose) {
   b.tracker.offset = Vec3(0.002, 0.0, 0.0);
   motion::HandoffPlan new_path;
   ExecutionResult result;
-  const HandoffCorrection c = correctHandoff(b.ctx, s, t, original, new_path, result);
+  const HandoffCorrection c = correctHandoff(*b.ctx, s, t, original, new_path, result);
   ASSERT_EQ(c, HandoffCorrection::kReplanned) << result.detail;
   // The new grasp pose is the target grasp at the observed (shifted) needle pose.
   const Pose tip = b.setup.base[t.arm] * b.setup.kinematics.forward(new_path.approach.q.back());
@@ -153,7 +146,7 @@ TEST(CorrectHandoff, UnreplannableHandoffFallsBackToOriginalGraspPathWithNewRele
   b.tracker.offset = Vec3(0.0, 0.15, 0.0);
   motion::HandoffPlan new_path;
   ExecutionResult result;
-  const HandoffCorrection c = correctHandoff(b.ctx, s, t, original, new_path, result);
+  const HandoffCorrection c = correctHandoff(*b.ctx, s, t, original, new_path, result);
   ASSERT_EQ(c, HandoffCorrection::kFallback) << result.detail;
   EXPECT_EQ(new_path.approach.q.back(), original.handoff.approach.q.back());
   EXPECT_FALSE(new_path.retreat.empty());
@@ -183,12 +176,12 @@ namespace {
 
 TEST(Observe, ALostTrackIsRetriedThenEndsTheExecutionWithTheReason) {
   Bench b;
-  BlindTracker blind;
+  BlindTracker blind{b.world};
+  const auto [s, unused] = b.handoffSituation(3);
+  b.place(s);
   // The bench's world and setup, another tracker, two retries 10 steps apart.
-  ExecutionWiring blind_wiring{
-      b.world,    b.setup, b.grasps,           b.closure, b.watch,
-      b.validity, blind,   b.injector,         b.log,     planning::PlannerConfig{},
-      nullptr,    {},      RetryPolicy{2, 10}, {}};
+  ExecutionWiring blind_wiring = b.judge->wiring(blind);
+  blind_wiring.tracking_retry = RetryPolicy{2, 10};
   ExecutionContext blind_ctx(blind_wiring, ExecutorParams{});
   const double t0 = b.world.time();
   try {
@@ -202,8 +195,8 @@ TEST(Observe, ALostTrackIsRetriedThenEndsTheExecutionWithTheReason) {
   }
   EXPECT_EQ(blind.calls, 3);
   EXPECT_NEAR(b.world.time() - t0, 20 * b.world.timestep(), 1e-9);
-  ASSERT_FALSE(b.log.events().empty());
-  EXPECT_NE(b.log.events().back().text.find("needle tracking lost"), std::string::npos);
+  ASSERT_FALSE(b.judge->log.events().empty());
+  EXPECT_NE(b.judge->log.events().back().text.find("needle tracking lost"), std::string::npos);
   // The prior: where the planned grasp puts the needle from the arm's readings.
   ASSERT_TRUE(blind.prior.has_value());
   const Pose believed = b.setup.base[0] * b.setup.kinematics.forward(b.world.armJoints(0));

@@ -1,6 +1,8 @@
 // Lost-track handling: re-observe after a wait, at most N times, then give up with the reason.
 #include "execution/observation.hpp"
 
+#include "referee/event_log.hpp"
+
 #include <memory>
 #include <string>
 
@@ -16,8 +18,9 @@ namespace {
 class FlakyTracker : public vision::NeedleTracker {
  public:
   explicit FlakyTracker(int lost_for) : lost_for_(lost_for) {}
-  geometry::Pose observe(const sim::World&) override { return geometry::Pose::Identity(); }
-  vision::NeedleObservation track(const sim::World&, const vision::TrackingHint& hint) override {
+  geometry::Pose observe(const vision::SensorView&) override { return geometry::Pose::Identity(); }
+  vision::NeedleObservation track(const vision::SensorView&,
+                                  const vision::TrackingHint& hint) override {
     ++calls;
     last_hint_arm = hint.holding_arm;
     vision::NeedleObservation o;
@@ -37,7 +40,8 @@ struct RetryBench {
   std::shared_ptr<const sim::SceneModel> scene =
       std::make_shared<const sim::SceneModel>(sim::SceneSpec{});
   sim::World world{scene};
-  EventLog log;
+  vision::SensorView view{world};
+  referee::EventLog log;
   int waited_steps = 0;
   int waits = 0;
   WaitSteps wait = [this](int steps) {
@@ -53,7 +57,7 @@ TEST(ObserveWithRetries, WaitsAndLooksAgainUntilTheNeedleIsFound) {
   vision::TrackingHint hint;
   hint.holding_arm = 1;
   const RetriedObservation r =
-      observeWithRetries(tracker, b.world, hint, RetryPolicy{3, 40}, b.wait, &b.log);
+      observeWithRetries(tracker, b.view, hint, RetryPolicy{3, 40}, b.wait, &b.log);
   EXPECT_FALSE(r.observation.lost);
   EXPECT_EQ(r.attempts, 3);
   EXPECT_EQ(tracker.calls, 3);
@@ -68,7 +72,7 @@ TEST(ObserveWithRetries, WaitsAndLooksAgainUntilTheNeedleIsFound) {
 TEST(ObserveWithRetries, GivesUpAfterTheRetriesWithTheTrackersReason) {
   RetryBench b;
   FlakyTracker tracker(100);
-  const RetriedObservation r = observeWithRetries(tracker, b.world, vision::TrackingHint{},
+  const RetriedObservation r = observeWithRetries(tracker, b.view, vision::TrackingHint{},
                                                   RetryPolicy{3, 10}, b.wait, &b.log);
   EXPECT_TRUE(r.observation.lost);
   EXPECT_EQ(r.attempts, 4);
@@ -78,13 +82,13 @@ TEST(ObserveWithRetries, GivesUpAfterTheRetriesWithTheTrackersReason) {
   // No retries: one look, no wait.
   FlakyTracker once(100);
   const RetriedObservation r0 =
-      observeWithRetries(once, b.world, vision::TrackingHint{}, RetryPolicy{0, 10}, b.wait);
+      observeWithRetries(once, b.view, vision::TrackingHint{}, RetryPolicy{0, 10}, b.wait);
   EXPECT_EQ(r0.attempts, 1);
   EXPECT_EQ(b.waits, 3);
   EXPECT_EQ(lostTrackReason(r0),
             "needle tracking lost after 1 observation: needle not seen in endo_left");
   EXPECT_THROW(
-      observeWithRetries(once, b.world, vision::TrackingHint{}, RetryPolicy{-1, 10}, b.wait),
+      observeWithRetries(once, b.view, vision::TrackingHint{}, RetryPolicy{-1, 10}, b.wait),
       std::invalid_argument);
 }
 
@@ -93,16 +97,16 @@ TEST(ObserveWithRetries, TheGaussianTrackerIsNeverLost) {
   uncertainty::TrackingNoiseSpec noise;
   noise.sigma_depth = 0.001;
   util::Rng rng(9), same(9);
-  vision::NoisyTracker tracker(noise, sim::endoscopeCameraPose(b.scene->spec(), 0), rng);
-  vision::NoisyTracker twin(noise, sim::endoscopeCameraPose(b.scene->spec(), 0), same);
+  vision::NoisyTracker tracker(noise, sim::endoscopeCameraPose(b.scene->spec(), 0), rng, b.world);
+  vision::NoisyTracker twin(noise, sim::endoscopeCameraPose(b.scene->spec(), 0), same, b.world);
   const RetriedObservation r =
-      observeWithRetries(tracker, b.world, vision::TrackingHint{}, RetryPolicy{}, b.wait, &b.log);
+      observeWithRetries(tracker, b.view, vision::TrackingHint{}, RetryPolicy{}, b.wait, &b.log);
   EXPECT_FALSE(r.observation.lost);
   EXPECT_EQ(r.observation.confidence, 1.0);
   EXPECT_EQ(r.attempts, 1);
   EXPECT_EQ(b.waits, 0);
   // track() is observe() with the same draws.
-  EXPECT_TRUE(r.observation.needle.isApprox(twin.observe(b.world), 0.0));
+  EXPECT_TRUE(r.observation.needle.isApprox(twin.observe(b.view), 0.0));
 }
 
 }  // namespace

@@ -10,21 +10,13 @@
 namespace needlebench::execution {
 namespace {
 
-class TruthTracker : public vision::NeedleTracker {
- public:
-  geometry::Pose observe(const sim::World& world) override { return world.needlePose(); }
-};
-
 struct Watched {
   SceneBench b;
-  TruthTracker tracker;
-  util::Rng rng{1};
-  PerturbationInjector injector{uncertainty::PerturbationSpec{}, PerturbationMode::kInjected, rng};
-  EventLog log;
+  TruthTracker tracker{b.world};
   // drop_time 0.02 s; slip tolerances out of reach: opened jaws let the wire slide (I with the
   // defaults) before it leaves them, and these tests watch the drop.
   grasp::SlipTolerance tolerance{1.0, 10.0, 0.02};
-  HoldWatch watch{b.closure, tolerance, b.grasps};
+  std::unique_ptr<Judge> judge;
   std::unique_ptr<ExecutionContext> ctx;
   int arm = 0;
 
@@ -32,10 +24,10 @@ struct Watched {
     const auto st = b.handoffSituation(3);
     arm = st.first.arm;
     b.place(st.first);
-    ctx = std::make_unique<ExecutionContext>(b.wiring(watch, tracker, injector, log),
-                                             ExecutorParams{});
-    ctx->holdWith(arm);
+    judge = std::make_unique<Judge>(b, arm, uncertainty::PerturbationSpec{}, tolerance);
+    ctx = std::make_unique<ExecutionContext>(judge->wiring(tracker), ExecutorParams{});
   }
+  std::optional<referee::PhysicsEvent> event() const { return judge->referee.physicsEvent(); }
   bool held() const { return sim::holdsNeedle(b.world, arm, b.closure.min_normal_force); }
 };
 
@@ -55,12 +47,12 @@ TEST(PhysicsWatch, CheckHeldUsesTheWatchsDropWindow) {
   ASSERT_FALSE(w.held()) << "the opened jaws still hold the wire after 0.5 s";
   const double let_go = w.ctx->time();
   EXPECT_EQ(w.ctx->checkHeld(w.arm, result), ExecutionStatus::kCompleted) << result.detail;
-  EXPECT_FALSE(w.ctx->physicsEvent().has_value());
+  EXPECT_FALSE(w.event().has_value());
   // The watch runs on through the next command and calls it D after drop_time.
   EXPECT_EQ(w.ctx->stepJoints(w.arm, q, 0.6, 200, result), ExecutionStatus::kDropped);
-  ASSERT_TRUE(w.ctx->physicsEvent().has_value());
-  EXPECT_EQ(w.ctx->physicsEvent()->status, ExecutionStatus::kDropped);
-  const double window = w.ctx->physicsEvent()->time - let_go;
+  ASSERT_TRUE(w.event().has_value());
+  EXPECT_EQ(w.event()->verdict, referee::Verdict::kDropped);
+  const double window = w.event()->time - let_go;
   EXPECT_GE(window, w.tolerance.drop_time - 1.5 * w.b.world.timestep());
   EXPECT_LE(window, w.tolerance.drop_time + 1.5 * w.b.world.timestep());
 }
@@ -74,7 +66,7 @@ TEST(PhysicsWatch, ADropEndsTheTrialForEveryLaterCommand) {
   ASSERT_EQ(w.ctx->stepJoints(w.arm, q, 0.6, 1000, result), ExecutionStatus::kDropped);
   ASSERT_TRUE(w.ctx->stopped());
   const double t = w.ctx->time();
-  const std::string detail = w.ctx->physicsEvent()->detail;
+  const std::string detail = w.event()->detail;
   ExecutionResult later;
   EXPECT_EQ(w.ctx->stepJoints(w.arm, q, 0.0, 100, later), ExecutionStatus::kDropped);
   EXPECT_EQ(later.detail, detail);
@@ -84,7 +76,7 @@ TEST(PhysicsWatch, ADropEndsTheTrialForEveryLaterCommand) {
   EXPECT_EQ(w.ctx->watchStatus(later), ExecutionStatus::kDropped);
   EXPECT_EQ(w.ctx->time(), t);
   // The end-of-trial window does nothing more either.
-  w.ctx->awaitHold();
+  w.judge->referee.awaitHold();
   EXPECT_EQ(w.ctx->time(), t);
 }
 

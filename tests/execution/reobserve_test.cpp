@@ -108,13 +108,14 @@ TEST(Reobserve, PolicyValidates) {
 }
 
 // The truth, with low confidence on its first `poor` looks (a partly hidden needle).
-class PoorThenGoodTracker : public vision::NeedleTracker {
+class PoorThenGoodTracker : public TruthTracker {
  public:
-  explicit PoorThenGoodTracker(int poor_looks) : poor_(poor_looks) {}
-  Pose observe(const sim::World& world) override { return world.needlePose(); }
-  vision::NeedleObservation track(const sim::World& world, const vision::TrackingHint&) override {
+  PoorThenGoodTracker(const sim::World& world, int poor_looks)
+      : TruthTracker(world), poor_(poor_looks) {}
+  vision::NeedleObservation track(const vision::SensorView& view,
+                                  const vision::TrackingHint&) override {
     vision::NeedleObservation o;
-    o.needle = world.needlePose();
+    o.needle = observe(view);
     o.confidence = calls++ < poor_ ? 0.2 : 0.95;
     return o;
   }
@@ -125,12 +126,18 @@ class PoorThenGoodTracker : public vision::NeedleTracker {
 };
 
 struct ReobserveBench : SceneBench {
-  PoorThenGoodTracker tracker{1};
-  util::Rng rng{1};
-  PerturbationInjector injector{uncertainty::PerturbationSpec{}, PerturbationMode::kInjected, rng};
-  EventLog log;
-  HoldWatch watch{closure, grasp::SlipTolerance{}, grasps};
-  ExecutionContext ctx{wiring(watch, tracker, injector, log), ExecutorParams{}};
+  PoorThenGoodTracker tracker{world, 1};
+  std::unique_ptr<Judge> judge;
+  std::unique_ptr<ExecutionContext> context;
+  ExecutionContext& ctx() { return *context; }
+
+  // The needle held at s, and the referee and the context from there on.
+  void place(const planning::HybridState& s) {
+    SceneBench::place(s);
+    context.reset();
+    judge = std::make_unique<Judge>(*this, s.arm);
+    context = std::make_unique<ExecutionContext>(judge->wiring(tracker), ExecutorParams{});
+  }
 };
 
 TEST(Reobserve, ALowConfidenceLookTurnsTheNeedleIntoViewLooksAndComesBack) {
@@ -141,36 +148,36 @@ TEST(Reobserve, ALowConfidenceLookTurnsTheNeedleIntoViewLooksAndComesBack) {
   ASSERT_TRUE(h.has_value());
   b.place(h->state);
   const int arm = h->state.arm;
-  b.ctx.holdWith(arm);
-  const robot::JointVector q0 = b.ctx.joints(arm);
-  const double t0 = b.ctx.time();
+  b.ctx().holdWith(arm);
+  const robot::JointVector q0 = b.ctx().joints(arm);
+  const double t0 = b.ctx().time();
   // Off (the default): one look, nothing moves.
-  const Observation plain = b.ctx.observe(arm, h->state.grasp);
+  const Observation plain = b.ctx().observe(arm, h->state.grasp);
   EXPECT_EQ(b.tracker.calls, 1);
-  EXPECT_EQ(b.ctx.time(), t0);
-  EXPECT_EQ(b.ctx.reobservations().count, 0);
+  EXPECT_EQ(b.ctx().time(), t0);
+  EXPECT_EQ(b.ctx().reobservations().count, 0);
   EXPECT_EQ(plain.confidence, 0.2);
 
   // On: the poor look re-observes once, the next look is good, the arm comes back.
   b.tracker.calls = 0;
   policy.enabled = true;
-  b.ctx.setReobservation(policy);
-  const Observation o = b.ctx.observe(arm, h->state.grasp);
+  b.ctx().setReobservation(policy);
+  const Observation o = b.ctx().observe(arm, h->state.grasp);
   EXPECT_EQ(b.tracker.calls, 2);
   EXPECT_EQ(o.attempts, 2);
   EXPECT_EQ(o.confidence, 0.95);
-  EXPECT_EQ(b.ctx.reobservations().count, 1);
-  EXPECT_EQ(b.ctx.reobservations().declined, 0);
-  EXPECT_GT(b.ctx.reobservations().time, 0.0);
-  EXPECT_NEAR(b.ctx.reobservations().time, b.ctx.time() - t0, 1e-9);
-  EXPECT_FALSE(b.ctx.stopped());  // held throughout
+  EXPECT_EQ(b.ctx().reobservations().count, 1);
+  EXPECT_EQ(b.ctx().reobservations().declined, 0);
+  EXPECT_GT(b.ctx().reobservations().time, 0.0);
+  EXPECT_NEAR(b.ctx().reobservations().time, b.ctx().time() - t0, 1e-9);
+  EXPECT_FALSE(b.ctx().stopped());  // held throughout
   // Back where it was (the servo's settling aside) and the estimate carried back with it.
-  EXPECT_LT((b.ctx.joints(arm) - q0).cwiseAbs().maxCoeff(), 0.01);
+  EXPECT_LT((b.ctx().joints(arm) - q0).cwiseAbs().maxCoeff(), 0.01);
   const auto e = geometry::poseError(o.needle, b.world.needlePose());
   EXPECT_LT(e.position, 0.001);
   EXPECT_LT(e.rotation, 0.02);
   bool logged = false;
-  for (const Event& ev : b.log.events()) {
+  for (const referee::Event& ev : b.judge->log.events()) {
     logged = logged || ev.text.find("re-observe: ") == 0;
   }
   EXPECT_TRUE(logged);

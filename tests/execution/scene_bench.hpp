@@ -7,9 +7,11 @@
 #include <utility>
 
 #include "execution/executor.hpp"
+#include "execution/wiring.hpp"
 #include "motion/handoff.hpp"
 #include "motion/scene_validity.hpp"
 #include "planning/planner.hpp"
+#include "referee/referee.hpp"
 
 namespace needlebench::execution {
 
@@ -44,14 +46,6 @@ struct SceneBench {
     return {};
   }
 
-  // A context's wiring on this bench: no planner generator (replan() says so), no hooks.
-  ExecutionWiring wiring(HoldWatch& watch, vision::NeedleTracker& tracker,
-                         PerturbationInjector& injector, EventLog& log) {
-    return ExecutionWiring{world,    setup,   grasps,   closure, watch,
-                           validity, tracker, injector, log,     planning::PlannerConfig{},
-                           nullptr,  {},      {},       {}};
-  }
-
   // The needle held at state s (the jaws closed on it through the physics).
   void place(const planning::HybridState& s) {
     std::string why;
@@ -59,6 +53,50 @@ struct SceneBench {
                                         s.needle, &why))
         << why;
   }
+};
+
+// A test's tracker that reports the true needle: it is given the world at construction, as the
+// runner gives the Gaussian tracker (a tracker under test sees only the SensorView).
+class TruthTracker : public vision::NeedleTracker {
+ public:
+  explicit TruthTracker(const sim::World& world) : world_(world) {}
+  geometry::Pose observe(const vision::SensorView&) override { return world_.needlePose(); }
+
+ protected:
+  const sim::World& world_;
+};
+
+// The referee of a context on `bench`, wired as a trial wires it: an injector (off unless a spec
+// enables it), the event log, and the referee watching `start_arm`'s hold as it is now (place
+// the needle first), told of every physics step through the world's step observer.
+struct Judge {
+  explicit Judge(SceneBench& bench, int start_arm, uncertainty::PerturbationSpec spec = {},
+                 grasp::SlipTolerance tolerance = {}, int plan_handoffs = 1,
+                 referee::PerturbationMode mode = referee::PerturbationMode::kInjected)
+      : b(bench),
+        injector(spec, mode, rng),
+        referee(bench.world, bench.grasps, bench.closure, tolerance, injector, log, plan_handoffs,
+                start_arm) {
+    b.world.setStepObserver([this](sim::World& w) { referee.afterStep(w); });
+  }
+  ~Judge() { b.world.setStepObserver(nullptr); }
+  Judge(const Judge&) = delete;
+  Judge& operator=(const Judge&) = delete;
+
+  // A context's wiring: no planner generator (replan() says so), no hooks.
+  ExecutionWiring wiring(vision::NeedleTracker& tracker) {
+    return ExecutionWiring{b.world,   b.setup, b.grasps,
+                           b.closure, referee, b.validity,
+                           tracker,   log,     planning::PlannerConfig{},
+                           nullptr,   {},      {},
+                           {}};
+  }
+
+  SceneBench& b;
+  util::Rng rng{1};
+  referee::PerturbationInjector injector;
+  referee::EventLog log;
+  referee::Referee referee;
 };
 
 }  // namespace needlebench::execution

@@ -2,7 +2,7 @@
 # `cmake --install` into a temporary prefix, and a user's executor built out of tree against it
 # with find_package(needlebench) (examples/executors), then run once. Usage:
 #   install.sh BUILD_DIR SOURCE_DIR [PYTHON]
-# Checks: the CLI, the library, every header of src/ (by directory: src/**/*.hpp), the CMake
+# Checks: the CLI, the library, every header of src/ but the runner's private ones (by directory), the CMake
 # package (config, version, targets) and, with PYTHON, the Python package are installed; the
 # installed CLI runs with its own library (relative RPATH) and validates an experiment (its
 # embedded interpreter importing the installed package for a Python executor); the installed
@@ -28,12 +28,18 @@ config=$(find "$prefix" -name needlebenchConfig.cmake)
 for f in needlebenchConfigVersion.cmake needlebenchTargets.cmake; do
   [ -f "$(dirname "$config")/$f" ] || fail "no $f beside $config"
 done
-# Every header of the library, wherever it lives under src/.
+# Every header of the library, wherever it lives under src/, but the runner's private ones (the
+# referee and the executor context's wiring), which must not be installed.
+private_header() { case "$1" in referee/*|execution/wiring.hpp) return 0 ;; esac; return 1; }
 missing=0
 while IFS= read -r h; do
-  [ -f "$prefix/include/needlebench/$h" ] || { echo "not installed: src/$h" >&2; missing=1; }
+  if private_header "$h"; then
+    [ ! -e "$prefix/include/needlebench/$h" ] || { echo "installed: private src/$h" >&2; missing=1; }
+  else
+    [ -f "$prefix/include/needlebench/$h" ] || { echo "not installed: src/$h" >&2; missing=1; }
+  fi
 done < <(cd "$src/src" && find . -name '*.hpp' | sed 's|^\./||')
-[ "$missing" -eq 0 ] || fail "headers missing from $prefix/include/needlebench"
+[ "$missing" -eq 0 ] || fail "headers installed wrongly under $prefix/include/needlebench"
 
 # The installed CLI uses the installed library, not the build tree's.
 libs=$(ldd "$prefix/bin/needlebench" | grep libneedlebench || true)
