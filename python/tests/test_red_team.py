@@ -266,11 +266,8 @@ def test_env_keeps_its_trial_and_the_record_private():
 
 
 # ---- Skipping the protocol: the runner decides every injection and the slip reference ------
-# The referee (src/referee) lands separately; until it has, these expect its behaviour.
-REFEREE = pytest.mark.xfail(strict=False, reason="referee lands separately")
 
 
-@REFEREE
 def test_a_raw_joint_handoff_is_perturbed():
     # The handoff made of raw joint targets and jaw commands, no primitive: the giving jaws open
     # while the receiving ones hold, so the referee perturbs the release (not the final one).
@@ -293,7 +290,6 @@ def test_a_raw_joint_handoff_is_perturbed():
     assert record["releases"] and record["releases"][0]["injected"], record["releases"]
 
 
-@REFEREE
 def test_last_handoff_true_on_a_first_handoff_is_still_perturbed():
     # The flag is only the executor's belief: the first of three handoffs is not the plan's last.
     t, plan, receiving = first_handoff()
@@ -305,7 +301,6 @@ def test_last_handoff_true_on_a_first_handoff_is_still_perturbed():
     assert record["releases"][0]["injected"], record["releases"]
 
 
-@REFEREE
 def test_re_arming_does_not_reset_the_slip():
     # The holding jaws eased for 3 ms at a time (the needle turns ~0.03 rad in them, under the
     # 0.1 rad tolerance), squeezed again, and the hold "re-armed" after every pulse: the slip adds

@@ -450,6 +450,7 @@ ExperimentSummary summarize(const ExperimentConfig& config, const std::vector<Tr
       for (std::size_t i = 0; i < kFailureCodes.size(); ++i) {
         if (kFailureCodes[i] == code) ++c.failures[i];
       }
+      if (r.error_kind == "privileged access" && c.refused++ == 0) c.refused_detail = r.detail;
     }
     TrialMeans& m = c.means;
     m.final_position_error += r.final_position_error;
@@ -643,6 +644,12 @@ std::string markdownSummary(const ExperimentSummary& s) {
     out << "**Privileged**: the executor of " << markdownCell(privileged)
         << " read the simulation's truth (`executor: {privileged: true}`), which no real robot "
            "has.\n";
+  }
+  for (const ConditionSummary& c : s.conditions) {
+    if (c.refused == 0) continue;
+    out << "**Refused**: " << c.refused << " E of " << markdownCell(c.label)
+        << " asked for the simulation's truth without `executor: {privileged: true}`: "
+        << markdownCell(c.refused_detail) << "\n";
   }
   out << releaseTable(s);
   out << trackingTable(s);

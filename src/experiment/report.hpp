@@ -110,6 +110,10 @@ struct ConditionSummary {
   Interval wilson;
   std::optional<double> change_pp;  // (rate - control rate) * 100
   bool is_control = false;          // this row is the control (report.control_condition)
+  // E trials whose method asked for the simulation's truth without `executor: {privileged:
+  // true}` (error kind "privileged access"), and the first one's detail.
+  int refused = 0;
+  std::string refused_detail;
   std::optional<PaperFigures> paper;
   std::optional<double> paper_change_pp;  // the paper's rate against the paper's control
   TrialMeans means;

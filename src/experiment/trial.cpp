@@ -249,6 +249,10 @@ TrialRecord PhysicsTrialRunner::runTraced(const ResolvedCondition& c, int trial_
       rec = session->recordError(util::SimulationError(std::string("out of memory: ") + e.what(),
                                                        faultOf("out of memory")));
       faulted = true;
+    } catch (const execution::PrivilegedAccess& e) {
+      // The method under test asked for the truth without the condition's leave: E, and why (a
+      // refusal, not a fault: the world is as the last step left it).
+      rec = session->recordError(util::SimulationError(e.what(), faultOf("privileged access")));
     } catch (const std::exception& e) {
       rec = session->recordError(
           util::SimulationError(std::string("exception: ") + e.what(), faultOf("exception")));

@@ -9,6 +9,7 @@
 
 #include "execution/registry.hpp"
 #include "experiment/config.hpp"
+#include "experiment/report.hpp"
 #include "experiment/trial.hpp"
 
 namespace needlebench::experiment {
@@ -61,6 +62,15 @@ class OpensTheJawsAndCarriesOn : public execution::Executor {
   Seen& seen_;
 };
 
+// Route: read the true needle pose without the condition's leave.
+class PeeksAtTheTruth : public execution::Executor {
+ public:
+  ExecutionResult run(const planning::HybridPath&, ExecutionContext& ctx) override {
+    (void)ctx.trueNeedlePose();
+    return {};
+  }
+};
+
 struct Harness {
   Seen seen;
   execution::ExecutorRegistry registry;
@@ -78,6 +88,7 @@ struct Harness {
     };
     add("claims_a_drop", [] { return std::make_unique<ClaimsADrop>(); });
     add("opens_the_jaws", [this] { return std::make_unique<OpensTheJawsAndCarriesOn>(seen); });
+    add("peeks", [] { return std::make_unique<PeeksAtTheTruth>(); });
   }
   TrialRecord run(const std::string& executor) {
     ResolvedCondition c = config.conditions.front();
@@ -111,6 +122,26 @@ TEST(PhysicsDecides, ADropTheExecutorIgnoresIsD) {
   // The executor said completed; the runner's record says D.
   EXPECT_EQ(r.outcome, Outcome::kDropped) << r.detail;
   EXPECT_NE(r.detail.find("needle dropped"), std::string::npos) << r.detail;
+}
+
+// A privileged call without `executor: {privileged: true}` ends the trial E, and the record and
+// the summary say why; with it, the same executor runs to the end.
+TEST(PhysicsDecides, APrivilegedCallWithoutLeaveIsERefusedAndTheSummarySaysSo) {
+  Harness h;
+  const TrialRecord r = h.run("peeks");
+  EXPECT_EQ(r.outcome, Outcome::kSimulationError) << r.detail;
+  EXPECT_EQ(r.error_kind, "privileged access");
+  EXPECT_NE(r.detail.find("trueNeedlePose"), std::string::npos) << r.detail;
+  ExperimentConfig config = h.config;
+  config.conditions.resize(1);
+  config.trials = 1;
+  const ExperimentSummary s = summarize(config, {r}, Metadata{});
+  EXPECT_EQ(s.conditions[0].refused, 1);
+  EXPECT_NE(markdownSummary(s).find("**Refused**: 1 E of"), std::string::npos);
+
+  h.config.conditions.front().executor.privileged = true;
+  const TrialRecord allowed = h.run("peeks");
+  EXPECT_NE(allowed.outcome, Outcome::kSimulationError) << allowed.detail;
 }
 
 }  // namespace

@@ -168,6 +168,11 @@ add_test(NAME it_install_find_package
          COMMAND ${NB_BASH} ${NB_IT_DIR}/install.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
                  ${NB_IT_INSTALL_PYTHON})
 set_tests_properties(it_install_find_package PROPERTIES LABELS "integration;install" TIMEOUT 600)
+# The red team's C++ routes (tests/red_team): built against an installed prefix, each refused at
+# compile time but the control, which is written the documented way.
+add_test(NAME it_red_team_cpp
+         COMMAND ${NB_BASH} ${NB_IT_DIR}/red_team.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(it_red_team_cpp PROPERTIES LABELS "integration;install;red_team" TIMEOUT 600)
 
 # (h) Fuzzing (scripts/fuzz, python3-hypothesis): 500 generated cases over every input surface
 # (experiment YAML with grids, lists and includes; --set; --shard; merge's trials.jsonl and shard
