@@ -354,7 +354,7 @@ void ExecutionContext::holdWith(int arm) {
 ExecutionStatus ExecutionContext::transfer(const Observation& from, const geometry::Pose& to,
                                            ExecutionResult& result) {
   if (stopped()) return refuse(result);
-  if (holdingArm() != from.arm) holdWith(from.arm);
+  holdWith(from.arm);
   const auto t0 = std::chrono::steady_clock::now();
   const motion::MotionPlan plan = planTransfer(from.arm, from.q, from.needle, to, from.tip_T_needle,
                                                joints(otherArm(from.arm)), jaw(otherArm(from.arm)));
@@ -394,7 +394,7 @@ ExecutionStatus ExecutionContext::runHandoff(const motion::HandoffPlan& plan, in
   if (stopped()) return refuse(result);
   referee::Referee& ref = wiring_->referee;
   const int giving = otherArm(receiving);
-  if (giving != holdingArm()) holdWith(giving);  // logs it: the referee watches the holder
+  holdWith(giving);  // only logs a disagreement: the referee watches the holder
   // Whether this handoff's release got an injected perturbation: the referee injected one since
   // it began (a handoff stopped between the giver's opening and the injection got none).
   const int injected_before = ref.injections();
@@ -522,7 +522,7 @@ ExecutionStatus ExecutionContext::watchStatus(ExecutionResult& result) {
 
 ExecutionStatus ExecutionContext::checkHeld(int arm, ExecutionResult& result) {
   if (stopped()) return refuse(result);
-  if (arm != holdingArm()) holdWith(arm);  // logs the disagreement; the referee keeps its hold
+  holdWith(arm);  // only logs a disagreement: the referee keeps its hold
   wiring_->referee.check();
   return watchStatus(result);
 }

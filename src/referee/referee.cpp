@@ -30,16 +30,16 @@ void Referee::afterStep(sim::World& world) {
   const int giving = watch_.watchedArm();
   if (giving < 0) return;
   const int receiving = 1 - giving;
-  const bool giver_holds = watch_.holds(world, giving);
-  const bool receiver_holds = watch_.holds(world, receiving);
-  if (giver_holds && receiver_holds) {
-    both_held_ = true;
+  // Cheapest test first: this runs after every physics step. Until both arms have held the
+  // needle together no release can happen (the receiver, which mostly holds nothing, first).
+  if (!both_held_) {
+    both_held_ = watch_.holds(world, receiving) && watch_.holds(world, giving);
     return;
   }
   // A primitive completes its own release, after the retreat (releaseCompleted). Otherwise the
   // giving jaws, commanded open, have let go of a needle the other jaws hold: a release.
-  if (primitive_releasing_ || !both_held_ || giver_holds || !receiver_holds ||
-      world.jawTarget(giving) <= 0.0) {
+  if (primitive_releasing_ || world.jawTarget(giving) <= 0.0 || watch_.holds(world, giving) ||
+      !watch_.holds(world, receiving)) {
     return;
   }
   log_.add(world, "release: PSM" + std::to_string(giving + 1) + " let go while PSM" +
