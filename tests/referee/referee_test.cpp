@@ -150,5 +150,44 @@ TEST(Referee, TruthLinesAreMarked) {
   EXPECT_EQ(truth, 2);
 }
 
+// Route: ask the trial's planner for a plan from a made-up state so that the next release counts
+// as the final one. A plan from the state the needle is in moves the final handoff; one from
+// another holder, or from a needle pose beyond the tolerance, is logged and changes nothing.
+TEST(Referee, OnlyAReplanFromTheTrueStateMovesTheFinalHandoff) {
+  Refereed r(2);
+  Referee& ref = r.judge->referee;
+  const geometry::Pose truth = r.b.world.needlePose();
+  geometry::Pose near = truth;
+  near.translation().x() += 0.5 * Referee::kReplanStartPosition;
+  geometry::Pose far = truth;
+  far.translation().x() += 2.0 * Referee::kReplanStartPosition;
+  const geometry::Pose turned =
+      truth * geometry::makePose(geometry::Vec3::Zero(),
+                                 geometry::rotationAboutAxis(geometry::Vec3::UnitZ(),
+                                                             2.0 * Referee::kReplanStartRotation));
+  EXPECT_EQ(ref.finalHandoff(), 2);
+  ref.planReplaced(1, r.s.arm, far);
+  ref.planReplaced(1, r.s.arm, turned);
+  ref.planReplaced(1, 1 - r.s.arm, truth);
+  EXPECT_EQ(ref.finalHandoff(), 2);
+  int ignored = 0;
+  for (const Event& e : r.judge->log.events()) {
+    ignored += e.text.find("is not the state the needle is in") != std::string::npos;
+  }
+  EXPECT_EQ(ignored, 3);
+  ref.planReplaced(1, r.s.arm, near);
+  EXPECT_EQ(ref.finalHandoff(), 1);
+  // Counted from the releases so far: after this plan's one handoff, none is left unperturbed.
+  ASSERT_TRUE(r.plan.ok()) << r.plan.detail;
+  ExecutionResult result;
+  ASSERT_EQ(r.ctx->runHandoff(r.plan, r.t.arm, false, false, execution::RetreatPolicy::kAsPlanned,
+                              result),
+            ExecutionStatus::kCompleted)
+      << result.detail;
+  EXPECT_EQ(ref.injections(), 0);
+  ref.planReplaced(0, r.t.arm, r.b.world.needlePose());
+  EXPECT_EQ(ref.finalHandoff(), 1);  // a plan with no handoff leaves every later release perturbed
+}
+
 }  // namespace
 }  // namespace needlebench::referee
