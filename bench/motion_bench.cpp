@@ -7,10 +7,10 @@
 #include <benchmark/benchmark.h>
 
 #include "execution/executor.hpp"
-#include "experiment/trial.hpp"
 #include "motion/handoff.hpp"
 #include "planning/planner.hpp"
 #include "referee/referee.hpp"
+#include "runner/trial.hpp"
 #include "util/seed.hpp"
 
 namespace {
@@ -18,8 +18,8 @@ namespace {
 using namespace needlebench;
 
 struct Held {
-  experiment::ResolvedCondition condition;
-  experiment::ConditionScene scene{condition};
+  description::ResolvedCondition condition;
+  runner::ConditionScene scene{condition};
   planning::HybridState state;
   Held() {
     util::Rng rng = util::makeStream(util::trialSeed(1, 0, 0), "problem");

@@ -32,9 +32,9 @@ set(physics_code_files
     # the execution context: how commands reach the physics and events come back
     src/execution/context.cpp
     # the outcome classes and how a trial's end is classified
-    src/experiment/outcome.cpp
+    src/runner/outcome.cpp
     # the trial runner: scene, seeds, the order of a trial's steps
-    src/experiment/trial.cpp)
+    src/runner/trial.cpp)
 
 set(files "")
 foreach(folder ${physics_code_folders})

@@ -15,10 +15,10 @@
 
 #include <string>
 
+#include "description/config.hpp"
 #include "execution/executor.hpp"
 #include "execution/registry.hpp"
-#include "experiment/config.hpp"
-#include "experiment/outcome.hpp"
+#include "runner/outcome.hpp"
 
 namespace needlebench::python {
 
@@ -37,15 +37,15 @@ geometry::Pose toPose(const Matrix4& m);
 robot::JointVector jointsOf(const Eigen::VectorXd& q);  // std::invalid_argument unless 6
 
 // A record as the dict of its trials.jsonl line.
-pybind11::object recordDict(const experiment::TrialRecord& r, const std::string& experiment,
+pybind11::object recordDict(const runner::TrialRecord& r, const std::string& experiment,
                             const std::string& label);
 pybind11::dict contactDict(const execution::ContactSummary& c);
 
 // The registry a module function uses: the one given, or the module's.
 const execution::ExecutorRegistry& registryOr(const pybind11::object& given);
 // An Experiment, or the path of one loaded with that registry.
-experiment::ExperimentConfig experimentOf(const pybind11::object& e,
-                                          const pybind11::object& registry);
+description::ExperimentConfig experimentOf(const pybind11::object& e,
+                                           const pybind11::object& registry);
 
 // A Python executor run by the batch runner cannot start a trial of its own: a second run of
 // its own trial (same seed, same commands) would show it the outcome and the perturbations.

@@ -3,7 +3,7 @@
 
 #include "bind.hpp"
 #include "context_handle.hpp"
-#include "experiment/batch.hpp"
+#include "runner/batch.hpp"
 
 namespace py = pybind11;
 
@@ -26,10 +26,9 @@ robot::JointVector jointsOf(const Eigen::VectorXd& q) {
   return robot::JointVector(q);
 }
 
-py::object recordDict(const experiment::TrialRecord& r, const std::string& experiment,
+py::object recordDict(const runner::TrialRecord& r, const std::string& experiment,
                       const std::string& label) {
-  return py::module_::import("json").attr("loads")(
-      experiment::trialRecordJson(r, experiment, label));
+  return py::module_::import("json").attr("loads")(runner::trialRecordJson(r, experiment, label));
 }
 
 py::dict contactDict(const execution::ContactSummary& c) {
@@ -49,12 +48,12 @@ const execution::ExecutorRegistry& registryOr(const py::object& given) {
   return given.cast<const execution::ExecutorRegistry&>();
 }
 
-experiment::ExperimentConfig experimentOf(const py::object& e, const py::object& registry) {
-  if (py::isinstance<experiment::ExperimentConfig>(e)) {
-    return e.cast<experiment::ExperimentConfig>();
+description::ExperimentConfig experimentOf(const py::object& e, const py::object& registry) {
+  if (py::isinstance<description::ExperimentConfig>(e)) {
+    return e.cast<description::ExperimentConfig>();
   }
   const std::string path = py::str(e);
-  return experiment::loadExperiment(path, registryOr(registry));
+  return description::loadExperiment(path, registryOr(registry));
 }
 
 void refuseInsideExecutor(const char* call) {

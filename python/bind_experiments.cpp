@@ -11,9 +11,9 @@
 #include <thread>
 
 #include "bind.hpp"
-#include "experiment/batch.hpp"
-#include "experiment/trial.hpp"
 #include "python_executor.hpp"
+#include "runner/batch.hpp"
+#include "runner/trial.hpp"
 #include "util/error.hpp"
 
 namespace py = pybind11;
@@ -29,20 +29,20 @@ void defineExperiments(py::module_& m) {
     m.attr("registry") = py::cast(std::move(registry));
   }
 
-  py::class_<experiment::ExperimentConfig>(m, "Experiment")
-      .def_readonly("name", &experiment::ExperimentConfig::name)
-      .def_readonly("title", &experiment::ExperimentConfig::title)
-      .def_readonly("source", &experiment::ExperimentConfig::source)
-      .def_readonly("trials", &experiment::ExperimentConfig::trials)
-      .def_readonly("master_seed", &experiment::ExperimentConfig::master_seed)
+  py::class_<description::ExperimentConfig>(m, "Experiment")
+      .def_readonly("name", &description::ExperimentConfig::name)
+      .def_readonly("title", &description::ExperimentConfig::title)
+      .def_readonly("source", &description::ExperimentConfig::source)
+      .def_readonly("trials", &description::ExperimentConfig::trials)
+      .def_readonly("master_seed", &description::ExperimentConfig::master_seed)
       .def_property_readonly("conditions",
-                             [](const experiment::ExperimentConfig& c) {
+                             [](const description::ExperimentConfig& c) {
                                std::vector<std::string> labels;
                                for (const auto& k : c.conditions) labels.push_back(k.label);
                                return labels;
                              })
       .def("executor",
-           [](const experiment::ExperimentConfig& c, int k) {
+           [](const description::ExperimentConfig& c, int k) {
              const auto& e = c.conditions.at(static_cast<std::size_t>(k)).executor;
              py::dict d;
              d["type"] = e.type;
@@ -51,12 +51,12 @@ void defineExperiments(py::module_& m) {
              }
              return d;
            })
-      .def("seed_of", &experiment::seedOf, py::arg("condition"), py::arg("trial"))
+      .def("seed_of", &runner::seedOf, py::arg("condition"), py::arg("trial"))
       .def(
           "set",
-          [](experiment::ExperimentConfig& c, const std::string& assignment,
+          [](description::ExperimentConfig& c, const std::string& assignment,
              const py::object& registry) {
-            experiment::applySetting(c, assignment, registryOr(registry));
+            description::applySetting(c, assignment, registryOr(registry));
           },
           py::arg("assignment"), py::arg("registry") = py::none(),
           "--set SECTION.KEY=VALUE on every condition");
@@ -64,7 +64,7 @@ void defineExperiments(py::module_& m) {
   m.def(
       "load_experiment",
       [](const std::string& path, const py::object& registry) {
-        return experiment::loadExperiment(path, registryOr(registry));
+        return description::loadExperiment(path, registryOr(registry));
       },
       py::arg("path"), py::arg("registry") = py::none(),
       "Loads an experiment file strictly (InputError 'FILE:LINE:COL: key ...' on bad input)");
@@ -75,9 +75,9 @@ void defineExperiments(py::module_& m) {
          std::optional<std::uint64_t> seed, std::vector<int> conditions, bool resume,
          const py::object& registry_arg) {
         refuseInsideExecutor("run_batch()");
-        const experiment::ExperimentConfig config = experimentOf(e, registry_arg);
+        const description::ExperimentConfig config = experimentOf(e, registry_arg);
         const execution::ExecutorRegistry& registry = registryOr(registry_arg);
-        experiment::BatchOptions o;
+        runner::BatchOptions o;
         o.jobs = jobs;
         o.out_dir = out;
         o.quiet = true;
@@ -93,15 +93,15 @@ void defineExperiments(py::module_& m) {
         // their trials, the summaries are written (incomplete) and KeyboardInterrupt is raised.
         std::atomic<bool> stop{false};
         std::atomic<bool> done{false};
-        experiment::RunResult run;
+        runner::RunResult run;
         std::exception_ptr failure;
-        const experiment::Metadata metadata = experiment::collectMetadata();
+        const runner::Metadata metadata = runner::collectMetadata();
         std::thread runner([&] {
           try {
-            run = experiment::runExperiments(
+            run = runner::runExperiments(
                 {config},
-                [&registry] { return std::make_unique<experiment::PhysicsTrialRunner>(registry); },
-                o, metadata, &stop);
+                [&registry] { return std::make_unique<runner::PhysicsTrialRunner>(registry); }, o,
+                metadata, &stop);
           } catch (...) {
             failure = std::current_exception();
           }
@@ -126,7 +126,7 @@ void defineExperiments(py::module_& m) {
         }
         if (failure) std::rethrow_exception(failure);
         if (interrupted) throw *interrupted;
-        experiment::BatchResult result = std::move(run.batches.front());
+        runner::BatchResult result = std::move(run.batches.front());
         py::list records;
         for (const auto& r : result.records) {
           records.append(
@@ -145,18 +145,17 @@ void defineExperiments(py::module_& m) {
       "run_trial",
       [](const py::object& e, int condition, int trial, const py::object& registry_arg) {
         refuseInsideExecutor("run_trial()");
-        const experiment::ExperimentConfig config = experimentOf(e, registry_arg);
+        const description::ExperimentConfig config = experimentOf(e, registry_arg);
         if (condition < 0 || condition >= static_cast<int>(config.conditions.size())) {
           throw util::InputError("no condition " + std::to_string(condition));
         }
         const auto& c = config.conditions[static_cast<std::size_t>(condition)];
         const execution::ExecutorRegistry& registry = registryOr(registry_arg);
-        experiment::TrialRecord r;
+        runner::TrialRecord r;
         {
           py::gil_scoped_release release;
-          experiment::PhysicsTrialRunner runner(registry);
-          r = experiment::runOneTrial(runner, c, trial,
-                                      experiment::seedOf(config, condition, trial));
+          runner::PhysicsTrialRunner runner(registry);
+          r = runner::runOneTrial(runner, c, trial, runner::seedOf(config, condition, trial));
         }
         return recordDict(r, config.name, c.label);
       },

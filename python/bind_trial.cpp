@@ -13,10 +13,10 @@
 #include "bind.hpp"
 #include "context_handle.hpp"
 #include "execution/observation.hpp"
-#include "experiment/batch.hpp"
-#include "experiment/trial.hpp"
 #include "render/render_rig.hpp"
 #include "render/renderer.hpp"
+#include "runner/batch.hpp"
+#include "runner/trial.hpp"
 #include "util/error.hpp"
 
 namespace py = pybind11;
@@ -36,7 +36,7 @@ using execution::ExecutionStatus;
 // of the current episode and the context handle its commands add to.
 class StepTrial {
  public:
-  StepTrial(experiment::ExperimentConfig config, int condition,
+  StepTrial(description::ExperimentConfig config, int condition,
             const execution::ExecutorRegistry& registry, bool privileged)
       : config_(std::move(config)), condition_(condition), runner_(registry) {
     if (condition < 0 || condition >= static_cast<int>(config_.conditions.size())) {
@@ -54,7 +54,7 @@ class StepTrial {
   void reset(std::optional<std::uint64_t> seed, int trial) {
     close();
     const auto& c = config_.conditions[static_cast<std::size_t>(condition_)];
-    const std::uint64_t s = seed ? *seed : experiment::seedOf(config_, condition_, trial);
+    const std::uint64_t s = seed ? *seed : runner::seedOf(config_, condition_, trial);
     seed_ = s;
     session_ = runner_.start(c, trial, s);
     handle_ = std::make_shared<ContextHandle>(session_->ready() ? &session_->context() : nullptr);
@@ -64,7 +64,7 @@ class StepTrial {
     if (!session_->ready()) finish();  // no plan, or the start state could not be placed
   }
 
-  experiment::TrialSession& session() {
+  runner::TrialSession& session() {
     if (!session_) throw std::runtime_error("call reset() first");
     return *session_;
   }
@@ -86,7 +86,7 @@ class StepTrial {
     if (!session().ready()) throw std::runtime_error("the trial ended before it started");
     if (final_) {
       throw std::runtime_error("the episode has ended (" +
-                               std::string(1, experiment::outcomeCode(final_->outcome)) +
+                               std::string(1, runner::outcomeCode(final_->outcome)) +
                                "): call reset()");
     }
     try {
@@ -138,7 +138,7 @@ class StepTrial {
              "classification, or end()) reads the simulation's truth: the true needle pose, "
              "the grasp and tracking errors, the injected perturbations");
     }
-    experiment::TrialRecord r = final_ ? *final_ : current();
+    runner::TrialRecord r = final_ ? *final_ : current();
     py::object d =
         recordDict(r, config_.name, config_.conditions[static_cast<std::size_t>(condition_)].label);
     if (privileged_) d["privileged"] = true;
@@ -193,8 +193,8 @@ class StepTrial {
     }
   }
   // The runner's classification of the trial as it stands.
-  experiment::TrialRecord current() {
-    experiment::TrialSession& s = session();
+  runner::TrialRecord current() {
+    runner::TrialSession& s = session();
     if (error_) return s.recordError(*error_);
     execution::ExecutionResult result = handle_ ? handle_->result : execution::ExecutionResult{};
     result.status = status_;
@@ -203,14 +203,14 @@ class StepTrial {
   // Ends the episode after a failure, or once the runner would call the trial a success.
   void settle() {
     if (final_) return;
-    experiment::TrialRecord r = current();
+    runner::TrialRecord r = current();
     const bool failed = error_ || status_ != ExecutionStatus::kCompleted;
-    if (failed || r.outcome == experiment::Outcome::kSuccess) finish(std::move(r));
+    if (failed || r.outcome == runner::Outcome::kSuccess) finish(std::move(r));
   }
   // The episode has ended: its record is kept, and the context commands nothing any more (an
   // ended episode's record cannot be read and then changed).
   void finish() { finish(current()); }
-  void finish(experiment::TrialRecord r) {
+  void finish(runner::TrialRecord r) {
     final_ = std::move(r);
     if (handle_) handle_->ctx = nullptr;
   }
@@ -219,21 +219,21 @@ class StepTrial {
     handle_.reset();
     session_.reset();
   }
-  experiment::ExperimentConfig config_;
+  description::ExperimentConfig config_;
   int condition_;
   bool privileged_ = false;
-  experiment::PhysicsTrialRunner runner_;
-  std::unique_ptr<experiment::TrialSession> session_;
+  runner::PhysicsTrialRunner runner_;
+  std::unique_ptr<runner::TrialSession> session_;
   std::shared_ptr<ContextHandle> handle_;
   ExecutionStatus status_ = ExecutionStatus::kCompleted;
   std::uint64_t seed_ = 0;
   std::optional<util::SimulationError> error_;
-  std::optional<experiment::TrialRecord> final_;  // the record at the episode's end
+  std::optional<runner::TrialRecord> final_;  // the record at the episode's end
   render::RenderRig rig_;  // declared last: its GL objects go before the session's world
 };
 
 py::dict observationDict(StepTrial& t) {
-  experiment::TrialSession& s = t.session();
+  runner::TrialSession& s = t.session();
   py::dict d;
   if (!s.ready()) return d;
   execution::ExecutionContext& ctx = s.context();

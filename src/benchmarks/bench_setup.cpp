@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <system_error>
 
-#include "experiment/tracker_factory.hpp"
+#include "runner/tracker_factory.hpp"
 #include "util/error.hpp"
 
 namespace needlebench::benchmarks {
@@ -16,14 +16,14 @@ void makeDumpDirectory(const std::string& dir) {
   }
 }
 
-experiment::ResolvedCondition benchCondition(const std::string& file, std::optional<int> condition,
-                                             const std::vector<std::string>& settings,
-                                             const execution::ExecutorRegistry& registry,
-                                             bool images_only) {
-  experiment::ExperimentConfig config;
+description::ResolvedCondition benchCondition(const std::string& file, std::optional<int> condition,
+                                              const std::vector<std::string>& settings,
+                                              const execution::ExecutorRegistry& registry,
+                                              bool images_only) {
+  description::ExperimentConfig config;
   int index = 0;
   if (condition) {
-    const auto experiments = experiment::loadExperimentList(file, registry);
+    const auto experiments = description::loadExperimentList(file, registry);
     if (experiments.size() != 1) {
       throw util::InputError(file + ": bench needs a single experiment, not a list file");
     }
@@ -36,11 +36,11 @@ experiment::ResolvedCondition benchCondition(const std::string& file, std::optio
     index = *condition;
   } else {
     config.conditions.resize(1);
-    config.conditions.front().tracker.type = experiment::TrackerType::kStereo;
+    config.conditions.front().tracker.type = description::TrackerType::kStereo;
   }
-  for (const auto& s : settings) experiment::applySetting(config, s, registry);
-  const experiment::ResolvedCondition& c = config.conditions[static_cast<std::size_t>(index)];
-  if (images_only && !experiment::looksAtImages(c.tracker.type)) {
+  for (const auto& s : settings) description::applySetting(config, s, registry);
+  const description::ResolvedCondition& c = config.conditions[static_cast<std::size_t>(index)];
+  if (images_only && !runner::looksAtImages(c.tracker.type)) {
     throw util::InputError(file + ": condition " + std::to_string(index) +
                            " has a gaussian tracker; bench --tracker measures the stereo and "
                            "fused ones");
@@ -48,9 +48,9 @@ experiment::ResolvedCondition benchCondition(const std::string& file, std::optio
   return c;
 }
 
-experiment::TrackerConfig benchTrackerConfig(const std::string& file, std::optional<int> condition,
-                                             const execution::ExecutorRegistry& registry,
-                                             bool images_only) {
+description::TrackerConfig benchTrackerConfig(const std::string& file, std::optional<int> condition,
+                                              const execution::ExecutorRegistry& registry,
+                                              bool images_only) {
   return benchCondition(file, condition, {}, registry, images_only).tracker;
 }
 

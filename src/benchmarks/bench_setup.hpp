@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "description/config.hpp"
 #include "execution/registry.hpp"
-#include "experiment/config.hpp"
 
 namespace needlebench::benchmarks {
 
@@ -18,14 +18,14 @@ void makeDumpDirectory(const std::string& dir);
 // SECTION.KEY=VALUE) applied: condition `condition` of `file` (a single experiment, read with
 // `registry`'s executor types) when given, else the default condition with a stereo tracker.
 // `images_only`: a Gaussian tracker is refused (util::InputError).
-experiment::ResolvedCondition benchCondition(const std::string& file, std::optional<int> condition,
-                                             const std::vector<std::string>& settings,
-                                             const execution::ExecutorRegistry& registry,
-                                             bool images_only);
+description::ResolvedCondition benchCondition(const std::string& file, std::optional<int> condition,
+                                              const std::vector<std::string>& settings,
+                                              const execution::ExecutorRegistry& registry,
+                                              bool images_only);
 
 // benchCondition's tracker section, without settings.
-experiment::TrackerConfig benchTrackerConfig(const std::string& file, std::optional<int> condition,
-                                             const execution::ExecutorRegistry& registry,
-                                             bool images_only);
+description::TrackerConfig benchTrackerConfig(const std::string& file, std::optional<int> condition,
+                                              const execution::ExecutorRegistry& registry,
+                                              bool images_only);
 
 }  // namespace needlebench::benchmarks

@@ -5,16 +5,16 @@
 #include <string_view>
 #include <vector>
 
-#include "experiment/config.hpp"
-#include "experiment/trial.hpp"
+#include "description/config.hpp"
 #include "motion/scene_validity.hpp"
+#include "runner/trial.hpp"
 #include "util/seed.hpp"
 #include "util/timing.hpp"
 
 namespace needlebench::benchmarks {
 namespace {
 
-// The element of rank floor(q (n - 1)) of an ascending `v` (experiment::quantile rounds the
+// The element of rank floor(q (n - 1)) of an ascending `v` (reports::quantile rounds the
 // rank instead): this bench's figures have always been read so, and stay comparable.
 double lowerQuantile(const std::vector<double>& sorted, double q) {
   return sorted.empty()
@@ -40,8 +40,8 @@ void PlansDigest::add(const planning::PlanResult& plan) {
 std::string PlansDigest::hex() const { return util::hex64(digest_); }
 
 BenchFigures benchPlanning(int problems, std::FILE* out) {
-  const experiment::ResolvedCondition condition;
-  const experiment::ConditionScene setup(condition);
+  const description::ResolvedCondition condition;
+  const runner::ConditionScene setup(condition);
   const motion::SceneValidity& validity = *setup.validity;
   const planning::PlannerConfig& config = condition.planner;
   std::vector<double> times, cpu_times, checks;

@@ -19,13 +19,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include "benchmarks/bench_setup.hpp"
-#include "experiment/stats.hpp"
-#include "experiment/tracker_audit.hpp"
-#include "experiment/tracker_factory.hpp"
-#include "experiment/trial.hpp"
 #include "motion/handoff.hpp"
 #include "planning/planner.hpp"
 #include "render/image_io.hpp"
+#include "reports/stats.hpp"
+#include "runner/tracker_audit.hpp"
+#include "runner/tracker_factory.hpp"
+#include "runner/trial.hpp"
 #include "uncertainty/calibration.hpp"
 #include "util/error.hpp"
 #include "util/seed.hpp"
@@ -35,9 +35,9 @@
 namespace needlebench::benchmarks {
 namespace {
 
-using experiment::quantile;
 using geometry::Pose;
 using geometry::Vec3;
+using reports::quantile;
 
 struct Level {
   const char* label;
@@ -48,12 +48,12 @@ struct Level {
 // pattern scaled, as Experiment IV's calibration.scale does.
 std::vector<Level> levels() {
   const auto level = [](const char* label, double scale) {
-    experiment::CalibrationConfig c;
+    description::CalibrationConfig c;
     c.sigma_base_rotation = 0.004;
     c.sigma_base_translation = 0.0004;
     c.sigma_joint_offset = {0.002, 0.002, 0.0004, 0.01, 0.01, 0.01};
     c.scale = scale;
-    return Level{label, experiment::calibrationSpecFor(c)};
+    return Level{label, runner::calibrationSpecFor(c)};
   };
   return {level("exact", 0.0), level("0.5 mm", 0.5), level("1 mm", 1.0), level("2 mm", 2.0),
           level("3 mm", 3.0)};
@@ -99,17 +99,17 @@ BenchFigures benchTools(const ToolBenchOptions& o, const execution::ExecutorRegi
   figures["levels"] = BenchFigures::array();
   if (o.poses < 1) throw util::InputError("--tools must be >= 1");
   if (o.looks < 1) throw util::InputError("--tools-looks must be >= 1");
-  experiment::TrackerConfig config = benchTrackerConfig(o.file, o.condition, registry, false);
-  if (!o.condition) config.type = experiment::TrackerType::kGaussian;  // clean images
+  description::TrackerConfig config = benchTrackerConfig(o.file, o.condition, registry, false);
+  if (!o.condition) config.type = description::TrackerType::kGaussian;  // clean images
   config.tools = true;
   if (!o.dump_dir.empty()) makeDumpDirectory(o.dump_dir);
-  const experiment::ResolvedCondition condition;
-  const experiment::ConditionScene setup(condition);
+  const description::ResolvedCondition condition;
+  const runner::ConditionScene setup(condition);
   const planning::PlannerConfig planner = condition.planner;
   sim::World world(setup.scene);
-  const grasp::ClosureSettings closure = experiment::closureSettingsFor(condition.grasp);
+  const grasp::ClosureSettings closure = runner::closureSettingsFor(condition.grasp);
   const auto rig = std::make_shared<render::RenderRig>();
-  const vision::ToolLocalizationSettings settings = experiment::toolLocalizationSettingsFor(config);
+  const vision::ToolLocalizationSettings settings = runner::toolLocalizationSettingsFor(config);
   const Pose world_T_true_left = sim::endoscopeCameraPose(setup.scene->spec(), 0);
   std::fprintf(stderr, "needlebench bench: tool localization on %d held-needle poses a level...\n",
                o.poses);
@@ -120,8 +120,9 @@ BenchFigures benchTools(const ToolBenchOptions& o, const execution::ExecutorRegi
       "scored), %d look(s) each, the last counted; %dx%d, image noise %.1f, blur %.1f px, "
       "hand-eye %.4f rad / %.4f m\n\n",
       o.poses, o.looks, settings.width, settings.height, settings.effects.noise_sigma,
-      settings.effects.blur_sigma_px, looksAtImages(config.type) ? config.hand_eye_rotation : 0.0,
-      looksAtImages(config.type) ? config.hand_eye_translation : 0.0);
+      settings.effects.blur_sigma_px,
+      runner::looksAtImages(config.type) ? config.hand_eye_rotation : 0.0,
+      runner::looksAtImages(config.type) ? config.hand_eye_translation : 0.0);
   std::fprintf(out, "| %-11s | %4s | %-17s | %-17s | %-13s | %-13s | %-11s | %-9s |\n",
                "calibration", "n", "uncorrected mm", "corrected mm", "depth mm", "lateral mm",
                "rotation", "not found");
@@ -142,16 +143,16 @@ BenchFigures benchTools(const ToolBenchOptions& o, const execution::ExecutorRegi
       util::Rng tools_rng = util::makeStream(seed, "tools");
       const auto problem = planning::generateProblem(*setup.validity, planner, problem_rng);
       if (!problem) continue;
-      experiment::drawTrueArms(world, table[l].spec, calibration_rng);
+      runner::drawTrueArms(world, table[l].spec, calibration_rng);
       const int arm = problem->start.arm;
       if (!motion::placeHeldNeedle(world, setup.arms, setup.grasps, closure, arm,
                                    setup.grasps[problem->start.grasp], problem->start.needle)) {
         continue;
       }
-      const experiment::TrackerKit kit =
-          experiment::makeTracker(config, setup.scene->spec(), world, tracker_rng, rig);
+      const runner::TrackerKit kit =
+          runner::makeTracker(config, setup.scene->spec(), world, tracker_rng, rig);
       const vision::SensorView view(world, kit.sensors);
-      const auto localizer = experiment::makeToolLocalizer(config, tools_rng);
+      const auto localizer = runner::makeToolLocalizer(config, tools_rng);
       Sample s;
       for (int look = 0; look < o.looks; ++look) {
         const double cpu0 = util::threadCpuSeconds();
@@ -159,9 +160,8 @@ BenchFigures benchTools(const ToolBenchOptions& o, const execution::ExecutorRegi
         s.cpu_s = util::threadCpuSeconds() - cpu0;
       }
       s.render_s = localizer->lastDetail().render_s;
-      const experiment::ToolTipResidual residual =
-          experiment::toolTipResidual(*localizer, world, setup.arms, arm, world_T_true_left,
-                                      kit.sensors.hand_eye_error);
+      const runner::ToolTipResidual residual = runner::toolTipResidual(
+          *localizer, world, setup.arms, arm, world_T_true_left, kit.sensors.hand_eye_error);
       s.uncorrected = residual.uncorrected;
       s.residual = residual.error.norm();
       s.depth = std::abs(residual.error.z());

@@ -25,10 +25,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "benchmarks/bench_setup.hpp"
-#include "experiment/config.hpp"
-#include "experiment/stats.hpp"
-#include "experiment/tracker_factory.hpp"
-#include "experiment/trial.hpp"
+#include "description/config.hpp"
 #include "geometry/needle_arc.hpp"
 #include "motion/handoff.hpp"
 #include "planning/planner.hpp"
@@ -37,6 +34,9 @@
 #include "render/offscreen_context.hpp"
 #include "render/render_rig.hpp"
 #include "render/renderer.hpp"
+#include "reports/stats.hpp"
+#include "runner/tracker_factory.hpp"
+#include "runner/trial.hpp"
 #include "uncertainty/perturbation.hpp"
 #include "util/error.hpp"
 #include "util/seed.hpp"
@@ -51,9 +51,9 @@ namespace {
 
 constexpr int kFusedLooks = 3;  // looks of the fused tracker at each held pose
 
-using experiment::quantile;
 using geometry::Pose;
 using geometry::Vec3;
+using reports::quantile;
 
 struct Sample {
   double depth = 0.0;    // m, |error along endo_left's viewing axis|
@@ -166,18 +166,18 @@ BenchFigures benchTracker(const TrackerBenchOptions& o, const execution::Executo
   if (!(o.prior_error >= 0.0) || !std::isfinite(o.prior_error)) {
     throw util::InputError("--tracker-prior-error must be >= 0");
   }
-  const experiment::ResolvedCondition chosen =
+  const description::ResolvedCondition chosen =
       benchCondition(o.file, o.condition, o.settings, registry, true);
-  const experiment::TrackerConfig& tracker_config = chosen.tracker;
+  const description::TrackerConfig& tracker_config = chosen.tracker;
   if (!o.dump_dir.empty()) makeDumpDirectory(o.dump_dir);
   // The default condition's scene, needle and planner, seen as the chosen condition's scene.
-  experiment::ResolvedCondition condition;
+  description::ResolvedCondition condition;
   condition.scene = chosen.scene;
-  const experiment::ConditionScene setup(condition);
+  const runner::ConditionScene setup(condition);
   const planning::PlannerConfig planner = condition.planner;
   const geometry::NeedleShape& shape = setup.scene->spec().needle.shape;
   sim::World world(setup.scene);
-  const grasp::ClosureSettings closure = experiment::closureSettingsFor(condition.grasp);
+  const grasp::ClosureSettings closure = runner::closureSettingsFor(condition.grasp);
 
   // The truth's own view (depth), for how much of the needle each observation could see. Its
   // context is made first; the tracker makes its own current whenever it renders.
@@ -191,8 +191,8 @@ BenchFigures benchTracker(const TrackerBenchOptions& o, const execution::Executo
   // One rig (GL context, renderer) for all; a tracker per pose, seeded as a trial's, so that
   // each pose gets its own calibration error.
   const auto rig = std::make_shared<render::RenderRig>();
-  const bool fused = tracker_config.type == experiment::TrackerType::kFused;
-  const char* type_name = experiment::trackerTypeName(tracker_config.type);
+  const bool fused = tracker_config.type == description::TrackerType::kFused;
+  const char* type_name = description::trackerTypeName(tracker_config.type);
   std::fprintf(stderr, "needlebench bench: %s tracker on %d random held-needle poses...\n",
                type_name, o.poses);
   const uncertainty::PerturbationSpec prior_spec{
@@ -206,8 +206,8 @@ BenchFigures benchTracker(const TrackerBenchOptions& o, const execution::Executo
   const auto observe = [&](const Pose& truth, const vision::TrackingHint& hint,
                            std::vector<Sample>& samples, const Pose& prior, std::uint64_t seed) {
     util::Rng tracker_rng = util::makeStream(seed, "tracker");
-    experiment::TrackerKit kit =
-        experiment::makeTracker(tracker_config, setup.scene->spec(), world, tracker_rng, rig);
+    runner::TrackerKit kit =
+        runner::makeTracker(tracker_config, setup.scene->spec(), world, tracker_rng, rig);
     const std::unique_ptr<vision::NeedleTracker> tracker = std::move(kit.tracker);
     const vision::SensorView view(world, kit.sensors);
     // The fused tracker's first looks at a held needle, uncounted.

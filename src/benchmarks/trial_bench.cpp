@@ -14,14 +14,14 @@
 
 #include <mujoco/mujoco.h>
 
-#include "experiment/batch.hpp"
-#include "experiment/config.hpp"
-#include "experiment/trial.hpp"
+#include "description/config.hpp"
 #include "grasp/grasp_set.hpp"
 #include "motion/handoff.hpp"
 #include "motion/primitives.hpp"
 #include "motion/scene_validity.hpp"
 #include "planning/planner.hpp"
+#include "runner/batch.hpp"
+#include "runner/trial.hpp"
 #include "sim/grip.hpp"
 #include "sim/implicit_step.hpp"
 #include "sim/world.hpp"
@@ -67,9 +67,9 @@ struct StepRate {
 
 // The condition's scene with the needle held by one arm (the start state of a drawn problem), the
 // other arm parked: the load of a transfer segment without its motion. Costs in thread CPU time.
-StepRate measureStepRate(const experiment::ResolvedCondition& c, double seconds) {
+StepRate measureStepRate(const description::ResolvedCondition& c, double seconds) {
   const auto t0 = util::WallClock::now();
-  const experiment::ConditionScene setup(c);
+  const runner::ConditionScene setup(c);
   const auto& scene = setup.scene;
   const motion::ArmSetup& arms = setup.arms;
   const grasp::GraspSet& grasps = setup.grasps;
@@ -80,7 +80,7 @@ StepRate measureStepRate(const experiment::ResolvedCondition& c, double seconds)
   if (!problem) throw std::runtime_error("bench: no valid start state drawn");
   sim::World world(scene);
   std::string why;
-  const grasp::ClosureSettings closure = experiment::closureSettingsFor(c.grasp);
+  const grasp::ClosureSettings closure = runner::closureSettingsFor(c.grasp);
   if (!motion::placeHeldNeedle(world, arms, grasps, closure, problem->start.arm,
                                grasps[problem->start.grasp], problem->start.needle, &why)) {
     throw std::runtime_error("bench: start state not placeable: " + why);
@@ -130,37 +130,35 @@ StepRate measureStepRate(const experiment::ResolvedCondition& c, double seconds)
 }
 
 struct TimedBatch {
-  experiment::BatchResult batch;
+  runner::BatchResult batch;
   double cpu = 0;  // process CPU seconds during the batch
 };
 
-TimedBatch timeBatch(const experiment::ExperimentConfig& config, int jobs,
+TimedBatch timeBatch(const description::ExperimentConfig& config, int jobs,
                      const execution::ExecutorRegistry& registry) {
   const TempDir dir;
-  experiment::BatchOptions options;
+  runner::BatchOptions options;
   options.jobs = jobs;
   options.out_dir = dir.path().string();
   options.quiet = true;
   TimedBatch t;
   const double cpu0 = util::processCpuSeconds();
-  t.batch = experiment::runBatch(
-      config, [&registry] { return std::make_unique<experiment::PhysicsTrialRunner>(registry); },
+  t.batch = runner::runBatch(
+      config, [&registry] { return std::make_unique<runner::PhysicsTrialRunner>(registry); },
       options);
   t.cpu = util::processCpuSeconds() - cpu0;
   return t;
 }
 
-double meanWall(const experiment::BatchResult& b) {
+double meanWall(const runner::BatchResult& b) {
   double sum = 0;
   for (const auto& r : b.records) sum += r.wall_time;
   return b.records.empty() ? 0.0 : sum / static_cast<double>(b.records.size());
 }
 
-double rateOf(const experiment::BatchResult& b) {
-  return b.wall_time > 0 ? b.ran / b.wall_time : 0.0;
-}
+double rateOf(const runner::BatchResult& b) { return b.wall_time > 0 ? b.ran / b.wall_time : 0.0; }
 
-int differing(const experiment::BatchResult& a, const experiment::BatchResult& b) {
+int differing(const runner::BatchResult& a, const runner::BatchResult& b) {
   int n = 0;
   for (std::size_t i = 0; i < std::min(a.records.size(), b.records.size()); ++i) {
     if (a.records[i].outcome != b.records[i].outcome ||
@@ -189,13 +187,13 @@ BenchFigures benchTrials(const TrialBenchOptions& o, const execution::ExecutorRe
   if (!(o.seconds > 0) || !std::isfinite(o.seconds)) {
     throw util::InputError("--seconds must be > 0");
   }
-  auto experiments = experiment::loadExperimentList(o.file, registry);
+  auto experiments = description::loadExperimentList(o.file, registry);
   if (experiments.size() != 1) {
     throw util::InputError(o.file + ": bench needs a single experiment, not a list file");
   }
-  experiment::ExperimentConfig config = experiments.front();
-  experiment::applyTrialsOverride(config, o.trials);
-  for (const auto& s : o.settings) experiment::applySetting(config, s, registry);
+  description::ExperimentConfig config = experiments.front();
+  description::applyTrialsOverride(config, o.trials);
+  for (const auto& s : o.settings) description::applySetting(config, s, registry);
   const int total = config.trials * static_cast<int>(config.conditions.size());
   // Other processes skew every figure here, the parallel efficiency most: say how busy we were.
   double load[1] = {0.0};
@@ -223,7 +221,7 @@ BenchFigures benchTrials(const TrialBenchOptions& o, const execution::ExecutorRe
   const double pct = wall > 0 ? 100.0 / wall : 0.0;
   const double r1 = rateOf(one.batch), r2 = rateOf(two.batch);
   auto batchRow = [](const TimedBatch& t) {
-    const experiment::BatchResult& b = t.batch;
+    const runner::BatchResult& b = t.batch;
     return fmt("%.0f trials in %.1f s: %.2f trials/s, %.2f s/trial", b.ran, b.wall_time, rateOf(b),
                meanWall(b)) +
            fmt("; CPU %.1f s = %.2f cores busy", t.cpu, b.wall_time > 0 ? t.cpu / b.wall_time : 0);

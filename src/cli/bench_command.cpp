@@ -11,7 +11,7 @@
 #include "benchmarks/tracker_bench.hpp"
 #include "benchmarks/trial_bench.hpp"
 #include "cli/commands.hpp"
-#include "experiment/report.hpp"
+#include "runner/atomic_file.hpp"
 #include "util/error.hpp"
 
 namespace needlebench::cli {
@@ -54,7 +54,7 @@ void benchCommand(const BenchOptions& o, const execution::ExecutorRegistry& regi
   }
   if (o.json_path.empty()) return;
   figures["machine"] = benchmarks::machineFigures();
-  experiment::writeFileAtomic(
+  runner::writeFileAtomic(
       o.json_path, figures.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 

@@ -12,11 +12,11 @@
 
 #include "cli/commands.hpp"
 #include "cli/frame_recorder.hpp"
-#include "experiment/batch.hpp"
-#include "experiment/config.hpp"
-#include "experiment/merge.hpp"
-#include "experiment/report.hpp"
-#include "experiment/trial.hpp"
+#include "description/config.hpp"
+#include "reports/report.hpp"
+#include "runner/batch.hpp"
+#include "runner/merge.hpp"
+#include "runner/trial.hpp"
 #include "util/error.hpp"
 
 namespace needlebench::cli {
@@ -57,27 +57,27 @@ struct RunOptions {
   std::string out = "out/run";
   std::optional<std::string> shard;  // "K/N"
   bool validate = false;             // check only (validateRun), no trial
-  experiment::BatchOptions batch;    // the command line fills the rest directly
+  runner::BatchOptions batch;        // the command line fills the rest directly
 };
 
 void runCommand(RunOptions o, const execution::ExecutorRegistry& registry) {
-  if (o.shard) o.batch.shard = experiment::parseShardSpec(*o.shard);
-  auto experiments = experiment::loadExperimentList(o.file, registry);
+  if (o.shard) o.batch.shard = runner::parseShardSpec(*o.shard);
+  auto experiments = description::loadExperimentList(o.file, registry);
   for (auto& e : experiments) {
-    for (const auto& s : o.settings) experiment::applySetting(e, s, registry);
+    for (const auto& s : o.settings) description::applySetting(e, s, registry);
   }
   o.batch.out_dir = o.out;
   o.batch.registry = &registry;
-  const experiment::BatchOptions& batch = o.batch;
-  experiment::Metadata metadata = experiment::collectMetadata();
+  const runner::BatchOptions& batch = o.batch;
+  runner::Metadata metadata = runner::collectMetadata();
   metadata.settings = o.settings;
   if (o.validate) {
     // Everything run checks before its first trial; nothing written, no trial run.
-    experiment::validateRun(experiments, batch, metadata);
+    runner::validateRun(experiments, batch, metadata);
     int conditions = 0;
     long long trials = 0;
     for (auto e : experiments) {
-      experiment::applyOverrides(e, batch.trials_override, batch.seed_override);
+      description::applyOverrides(e, batch.trials_override, batch.seed_override);
       const int c = static_cast<int>(e.conditions.size());
       conditions += c;
       for (int k = 0; k < c; ++k) {
@@ -88,7 +88,7 @@ void runCommand(RunOptions o, const execution::ExecutorRegistry& registry) {
         }
         for (int i = 0; i < e.trials; ++i) {
           if (!batch.shard ||
-              experiment::shardOfTrial(k, i, c, batch.shard->count) == batch.shard->index) {
+              runner::shardOfTrial(k, i, c, batch.shard->count) == batch.shard->index) {
             ++trials;
           }
         }
@@ -96,21 +96,20 @@ void runCommand(RunOptions o, const execution::ExecutorRegistry& registry) {
     }
     std::cout << o.file << ": valid: " << experiments.size() << " experiments, " << conditions
               << " conditions, " << trials << " trials to run"
-              << (batch.shard ? " in shard " + experiment::shardText(*batch.shard) : "")
+              << (batch.shard ? " in shard " + runner::shardText(*batch.shard) : "")
               << (batch.resume ? " (before --resume skips the finished ones)" : "") << "\n";
     return;
   }
   std::atomic<bool> stop{false};
-  experiment::RunResult result;
+  runner::RunResult result;
   {
     InterruptWatch watch(stop);
-    result = experiment::runExperiments(
-        experiments,
-        [&registry] { return std::make_unique<experiment::PhysicsTrialRunner>(registry); }, batch,
-        metadata, &stop);
+    result = runner::runExperiments(
+        experiments, [&registry] { return std::make_unique<runner::PhysicsTrialRunner>(registry); },
+        batch, metadata, &stop);
   }
   for (const auto& summary : result.summaries) {
-    std::cout << experiment::markdownSummary(summary) << "\n";
+    std::cout << reports::markdownSummary(summary) << "\n";
   }
   std::cout << "Results in " << o.out
             << " (README.md, <experiment>/summary.{md,csv,json}, trials.jsonl)\n";
@@ -127,12 +126,12 @@ struct MergeOptions {
 
 void mergeCommand(const MergeOptions& o, const execution::ExecutorRegistry& registry) {
   const std::vector<std::filesystem::path> dirs(o.shard_dirs.begin(), o.shard_dirs.end());
-  const experiment::MergeResult result = experiment::mergeShards(o.out, dirs, registry);
+  const runner::MergeResult result = runner::mergeShards(o.out, dirs, registry);
   for (const std::string& warning : result.warnings) {
     std::cerr << "needlebench merge: warning: " << warning << "\n";
   }
   for (const auto& summary : result.summaries) {
-    std::cout << experiment::markdownSummary(summary) << "\n";
+    std::cout << reports::markdownSummary(summary) << "\n";
   }
   std::cout << "Merged " << result.shards << " shards (" << result.trials << " trials) into "
             << o.out << " (README.md, <experiment>/summary.{md,csv,json}, trials.jsonl)\n";
@@ -151,8 +150,8 @@ struct TrialOptions {
 };
 
 void trialCommand(const TrialOptions& o, const execution::ExecutorRegistry& registry) {
-  auto experiments = experiment::loadExperimentList(o.file, registry);
-  const experiment::ExperimentConfig* config = &experiments.front();
+  auto experiments = description::loadExperimentList(o.file, registry);
+  const description::ExperimentConfig* config = &experiments.front();
   if (!o.experiment_name.empty()) {
     config = nullptr;
     for (const auto& e : experiments) {
@@ -168,20 +167,20 @@ void trialCommand(const TrialOptions& o, const execution::ExecutorRegistry& regi
                            " has " + std::to_string(config->conditions.size()) + " conditions");
   }
   if (o.trial < 0) throw util::InputError("--trial must be >= 0");
-  experiment::ExperimentConfig cfg = *config;
-  experiment::applyOverrides(cfg, std::nullopt, o.seed);
-  for (const auto& s : o.settings) experiment::applySetting(cfg, s, registry);
+  description::ExperimentConfig cfg = *config;
+  description::applyOverrides(cfg, std::nullopt, o.seed);
+  for (const auto& s : o.settings) description::applySetting(cfg, s, registry);
   const auto& condition = cfg.conditions[static_cast<std::size_t>(o.condition)];
-  const std::uint64_t seed = experiment::seedOf(cfg, o.condition, o.trial);
-  experiment::PhysicsTrialRunner runner(registry);
-  experiment::TrialTrace trace;
+  const std::uint64_t seed = runner::seedOf(cfg, o.condition, o.trial);
+  runner::PhysicsTrialRunner runner(registry);
+  runner::TrialTrace trace;
   std::unique_ptr<FrameRecorder> recorder;
-  experiment::TrialObserver observer;
+  runner::TrialObserver observer;
   if (!o.frames_dir.empty()) {
     recorder = std::make_unique<FrameRecorder>(o.frames_dir, o.camera, o.frames_every_ms / 1e3);
     observer = recorder->observer();
   }
-  const experiment::TrialRecord rec =
+  const runner::TrialRecord rec =
       runner.runTraced(condition, o.trial, seed, &trace, recorder ? &observer : nullptr);
   if (recorder) recorder->finish();
   std::printf("experiment %s, condition %d (%s), trial %d, seed %llu\n", cfg.name.c_str(),
@@ -196,9 +195,8 @@ void trialCommand(const TrialOptions& o, const execution::ExecutorRegistry& regi
             : "");
   }
   for (const auto& e : trace.events) std::printf("[%7.3f s] %s\n", e.time, e.text.c_str());
-  std::printf("outcome: %c (%s)%s%s\n", experiment::outcomeCode(rec.outcome),
-              experiment::outcomeName(rec.outcome), rec.detail.empty() ? "" : ": ",
-              rec.detail.c_str());
+  std::printf("outcome: %c (%s)%s%s\n", runner::outcomeCode(rec.outcome),
+              runner::outcomeName(rec.outcome), rec.detail.empty() ? "" : ": ", rec.detail.c_str());
   std::printf("final needle error %.2f mm / %.3f rad, grasp error %.2f mm / %.3f rad\n",
               1e3 * rec.final_position_error, rec.final_rotation_error,
               1e3 * rec.grasp_position_error, rec.grasp_rotation_error);

@@ -47,8 +47,8 @@ FrameRecorder::~FrameRecorder() {
   if (scratch_) mj_deleteData(scratch_);
 }
 
-experiment::TrialObserver FrameRecorder::observer() {
-  experiment::TrialObserver o;
+runner::TrialObserver FrameRecorder::observer() {
+  runner::TrialObserver o;
   o.on_step = [this](const sim::World& world) { onStep(world); };
   o.on_plan = [this](const planning::HybridPath& path, const sim::SceneSpec& spec) {
     onPlan(path, spec);

@@ -10,11 +10,11 @@
 #include <mujoco/mujoco.h>
 #include <opencv2/videoio.hpp>
 
-#include "experiment/trial.hpp"
 #include "geometry/needle_arc.hpp"
 #include "geometry/pose.hpp"
 #include "render/offscreen_context.hpp"
 #include "render/renderer.hpp"
+#include "runner/trial.hpp"
 
 namespace needlebench::cli {
 
@@ -30,7 +30,7 @@ class FrameRecorder {
   FrameRecorder& operator=(const FrameRecorder&) = delete;
 
   // Callbacks bound to this recorder, which must outlive the trial they observe.
-  experiment::TrialObserver observer();
+  runner::TrialObserver observer();
   // Closes the MP4. Idempotent.
   void finish();
   // "123 frames in DIR (frame_00000.png ... frame_00122.png), DIR/trial.mp4".

@@ -1,6 +1,6 @@
 // `needlebench plan`: the regrasp problem and hybrid plan a trial seed gives, without the
 // physics. Builds the condition's scene, D_grasp and validity and draws problem and plan from
-// the same seed streams as experiment::PhysicsTrialRunner, so for a trial's seed it shows the
+// the same seed streams as runner::PhysicsTrialRunner, so for a trial's seed it shows the
 // plan that trial executes.
 #include <cmath>
 #include <cstdio>
@@ -14,9 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
-#include "experiment/batch.hpp"
-#include "experiment/config.hpp"
-#include "experiment/trial.hpp"
+#include "description/config.hpp"
 #include "grasp/grasp_set.hpp"
 #include "motion/handoff.hpp"
 #include "motion/primitives.hpp"
@@ -26,6 +24,8 @@
 #include "render/image_io.hpp"
 #include "render/offscreen_context.hpp"
 #include "render/renderer.hpp"
+#include "runner/batch.hpp"
+#include "runner/trial.hpp"
 #include "sim/scene.hpp"
 #include "sim/world.hpp"
 #include "util/error.hpp"
@@ -34,7 +34,7 @@
 namespace needlebench::cli {
 namespace {
 
-// Mirrors kProblemAttempts of experiment/trial.cpp: a problem whose plan fails is redrawn from
+// Mirrors kProblemAttempts of runner/trial.cpp: a problem whose plan fails is redrawn from
 // the same stream this many times.
 constexpr int kProblemAttempts = 5;
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
@@ -53,16 +53,16 @@ struct PlanOptions {
 // The condition to plan for, its experiment's name and master seed.
 struct Selected {
   std::string experiment = "defaults";
-  std::uint64_t master_seed = experiment::ExperimentConfig{}.master_seed;
-  experiment::ResolvedCondition condition;
+  std::uint64_t master_seed = description::ExperimentConfig{}.master_seed;
+  description::ResolvedCondition condition;
 };
 
 Selected select(const PlanOptions& o, const execution::ExecutorRegistry& registry) {
   Selected sel;
   sel.condition.label = "defaults";
   if (o.file.empty()) return sel;
-  const auto experiments = experiment::loadExperimentList(o.file, registry);
-  const experiment::ExperimentConfig* config = &experiments.front();
+  const auto experiments = description::loadExperimentList(o.file, registry);
+  const description::ExperimentConfig* config = &experiments.front();
   if (!o.name.empty()) {
     config = nullptr;
     for (const auto& e : experiments) {
@@ -142,7 +142,7 @@ void writeJson(const std::string& path, const nlohmann::json& j) {
 // One PNG per plan state: the needle at the state's pose, held by the state's arm, the other arm
 // parked; the goal pose as a pale ghost.
 void renderStates(const std::string& dir, const std::string& camera_name,
-                  const planning::HybridPath& path, const experiment::ConditionScene& s,
+                  const planning::HybridPath& path, const runner::ConditionScene& s,
                   const grasp::ClosureSettings& closure) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -190,16 +190,16 @@ void planCommand(const PlanOptions& o, const execution::ExecutorRegistry& regist
     throw util::InputError("--condition and --name need --experiment FILE");
   }
   const Selected sel = select(o, registry);
-  const experiment::ResolvedCondition& c = sel.condition;
+  const description::ResolvedCondition& c = sel.condition;
   const std::uint64_t seed =
       o.seed ? *o.seed : util::trialSeed(sel.master_seed, o.condition, *o.trial);
   if (!o.render_dir.empty()) {
     // Check the camera name before planning, so a typo costs nothing.
-    const sim::SceneModel probe(experiment::sceneSpecFor(c));
+    const sim::SceneModel probe(runner::sceneSpecFor(c));
     render::cameraId(probe.model(), o.camera);
   }
 
-  const experiment::ConditionScene s(c);
+  const runner::ConditionScene s(c);
   const planning::PlannerConfig& planner = c.planner;
   // Same streams, same order of draws as PhysicsTrialRunner::runTraced.
   util::Rng problem_rng = util::makeStream(seed, "problem");
@@ -286,7 +286,7 @@ void planCommand(const PlanOptions& o, const execution::ExecutorRegistry& regist
   }
   if (!o.render_dir.empty() && solved) {
     renderStates(o.render_dir, o.camera, attempts.back().plan.path, s,
-                 experiment::closureSettingsFor(c.grasp));
+                 runner::closureSettingsFor(c.grasp));
   }
 }
 

@@ -1,14 +1,14 @@
 // `needlebench check-results` (no committed result older than its physics or its physics code,
-// experiment/results_check.hpp) and `needlebench fingerprint` (the physics code hash and the
+// reports/results_check.hpp) and `needlebench fingerprint` (the physics code hash and the
 // physics fingerprints of an experiment's conditions, sim/fingerprint.hpp).
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 
 #include "cli/commands.hpp"
-#include "experiment/config.hpp"
-#include "experiment/provenance.hpp"
-#include "experiment/results_check.hpp"
+#include "description/config.hpp"
+#include "reports/results_check.hpp"
+#include "runner/provenance.hpp"
 #include "sim/fingerprint.hpp"
 
 namespace needlebench::cli {
@@ -24,19 +24,19 @@ void checkCommand(const CheckOptions& o, const execution::ExecutorRegistry& regi
   const fs::path dir(o.dir);
   const fs::path root =
       o.root.empty() ? fs::weakly_canonical(fs::absolute(dir)).parent_path() : fs::path(o.root);
-  const auto statuses = experiment::checkResults(dir, root, registry);
+  const auto statuses = reports::checkResults(dir, root, registry);
   int stale = 0;
   int historical = 0;
   int predate = 0;
   for (const auto& s : statuses) {
     const char* word = "fresh";
-    if (s.state == experiment::ResultStatus::State::kStale) {
+    if (s.state == reports::ResultStatus::State::kStale) {
       word = "stale";
       ++stale;
-    } else if (s.state == experiment::ResultStatus::State::kHistorical) {
+    } else if (s.state == reports::ResultStatus::State::kHistorical) {
       word = "historical";
       ++historical;
-    } else if (s.state == experiment::ResultStatus::State::kPredatesCode) {
+    } else if (s.state == reports::ResultStatus::State::kPredatesCode) {
       word = "predates";
       ++predate;
     }
@@ -70,11 +70,11 @@ void fingerprintCommand(const FingerprintOptions& o, const execution::ExecutorRe
   // The code hash is the binary's, the same for every experiment: said once, first.
   std::printf("physics code %s (%d files, listed in cmake/physics_code.cmake)\n",
               sim::physicsCodeHash().c_str(), sim::physicsCodeFiles());
-  for (auto& e : experiment::loadExperimentList(o.file, registry)) {
-    for (const auto& s : o.settings) experiment::applySetting(e, s, registry);
-    std::printf("%s  %s\n", experiment::experimentFingerprint(e).c_str(), e.name.c_str());
+  for (auto& e : description::loadExperimentList(o.file, registry)) {
+    for (const auto& s : o.settings) description::applySetting(e, s, registry);
+    std::printf("%s  %s\n", runner::experimentFingerprint(e).c_str(), e.name.c_str());
     for (const auto& c : e.conditions) {
-      std::printf("  %s  %d %s\n", experiment::conditionFingerprint(c).c_str(), c.index,
+      std::printf("  %s  %d %s\n", runner::conditionFingerprint(c).c_str(), c.index,
                   c.label.c_str());
     }
   }

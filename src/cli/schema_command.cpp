@@ -1,10 +1,10 @@
 // `needlebench schema --markdown`: the key reference of experiment files, generated from the
-// schema (experiment/schema.hpp) for this binary's executor registry; experiments/README.md
+// schema (description/schema.hpp) for this binary's executor registry; experiments/README.md
 // holds it between its schema markers (scripts/update_schema_doc, checked by a test).
 #include <cstdio>
 
 #include "cli/commands.hpp"
-#include "experiment/schema.hpp"
+#include "description/schema.hpp"
 #include "util/error.hpp"
 
 namespace needlebench::cli {
@@ -17,7 +17,7 @@ void addSchemaCommand(CLI::App& app, const execution::ExecutorRegistry& registry
                    "As the Markdown table of experiments/README.md (the only format so far)");
   schema->callback([markdown, &registry] {
     if (!*markdown) throw util::InputError("schema: give --markdown");
-    std::fputs(experiment::schemaMarkdown(registry).c_str(), stdout);
+    std::fputs(description::schemaMarkdown(registry).c_str(), stdout);
   });
 }
 

@@ -10,7 +10,7 @@
 // This header is the whole of it. The referee (referee/referee.hpp, not installed) watches every
 // physics step whatever command causes it, perturbs every release but the plan's final
 // handoff, measures slip against references only it takes, and keeps the record the runner
-// classifies the trial from (experiment/outcome.hpp). Nothing here returns that record, the
+// classifies the trial from (runner/outcome.hpp). Nothing here returns that record, the
 // World, the tracker or the referee; the simulation's truth answers only the privileged calls of
 // a condition that asks for them by name (`executor: {privileged: true}`).
 // Executors are chosen by name from an ExecutorRegistry (execution/registry.hpp); the built-in

@@ -1,5 +1,5 @@
 // Executors by name: what `executor: {type: NAME, ...}` in an experiment file chooses, with the
-// parameters each one takes, checked as strictly as every other key (experiment/config.hpp).
+// parameters each one takes, checked as strictly as every other key (description/config.hpp).
 //
 // A registry is an object: the trial runner and the loader are given the one to use. The
 // built-in executors (open_loop, lpc, global_replan) sit in an immutable registry shared by

@@ -1,5 +1,5 @@
 // The runner's side of an executor's context: everything ExecutionContext hands out or drives,
-// built by the trial (experiment/trial.cpp) or a test. Not installed, and no member of the
+// built by the trial (runner/trial.cpp) or a test. Not installed, and no member of the
 // context returns it: an executor never sees it.
 #pragma once
 

@@ -1,9 +1,13 @@
 #include "render/renderer.hpp"
 
+#include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 
+#include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 
 #include "render/camera.hpp"
@@ -44,6 +48,8 @@ Renderer::Renderer(const mjModel* m, int width, int height, const RenderOptions&
   copy->vis.global.offheight = height;
   if (options.multisamples >= 0) copy->vis.quality.offsamples = options.multisamples;
   if (options.shadow_size > 0) copy->vis.quality.shadowsize = options.shadow_size;
+  if (std::getenv("NB_SLICES")) copy->vis.quality.numslices = std::atoi(std::getenv("NB_SLICES"));
+  if (std::getenv("NB_STACKS")) copy->vis.quality.numstacks = std::atoi(std::getenv("NB_STACKS"));
   mjr_makeContext(copy, &context_, mjFONTSCALE_100);
   mj_deleteModel(copy);
   if (options.shadow_clip > 0.0) context_.shadowClip = static_cast<float>(options.shadow_clip);
@@ -103,6 +109,7 @@ Frame Renderer::render(const mjModel* m, mjData* d, int camera_id, const cv::Rec
 
   const int w = window.width;
   const int h = window.height;
+  cullOutsideView(m, static_cast<double>(w) / h);
   const mjrRect viewport{0, 0, w, h};
   mjr_setBuffer(mjFB_OFFSCREEN, &context_);
   mjr_render(viewport, &scene_, &context_);
@@ -137,6 +144,53 @@ Frame Renderer::render(const mjModel* m, mjData* d, int camera_id, const cv::Rec
     }
   }
   return frame;
+}
+
+void Renderer::cullOutsideView(const mjModel* m, double aspect) {
+  // A geom outside the frustum draws no pixel, but software GL still transforms, clips and
+  // sets up every one of its triangles: most of a small window's cost. Only without shadows
+  // (a geom out of view may shadow one in view) and reflections (it may be mirrored into view).
+  if (scene_.flags[mjRND_SHADOW] != 0) return;
+  for (int i = 0; i < scene_.ngeom; ++i) {
+    if (scene_.geoms[i].reflectance > 0.0f) return;
+  }
+  // The view's frustum, as mjr_render sets it for a mono view: the mean of the two cameras
+  // (equal for a fixed camera); in eye coordinates x right, y up, z along `forward`.
+  const mjvGLCamera& c = scene_.camera[0];
+  Eigen::Vector3d eye, forward, up;
+  for (int k = 0; k < 3; ++k) {
+    eye(k) = 0.5 * (static_cast<double>(c.pos[k]) + scene_.camera[1].pos[k]);
+    forward(k) = 0.5 * (static_cast<double>(c.forward[k]) + scene_.camera[1].forward[k]);
+    up(k) = 0.5 * (static_cast<double>(c.up[k]) + scene_.camera[1].up[k]);
+  }
+  const Eigen::Vector3d right = forward.cross(up);
+  const double n = c.frustum_near;
+  const double half_width = 0.5 * aspect * (c.frustum_top - c.frustum_bottom);
+  // Inward normals of the side planes through the eye: x n >= left z, ...
+  const double left = c.frustum_center - half_width, right_edge = c.frustum_center + half_width;
+  const std::array<Eigen::Vector3d, 4> sides{
+      Eigen::Vector3d(n, 0.0, -left).normalized(),
+      Eigen::Vector3d(-n, 0.0, right_edge).normalized(),
+      Eigen::Vector3d(0.0, n, -c.frustum_bottom).normalized(),
+      Eigen::Vector3d(0.0, -n, c.frustum_top).normalized()};
+  int kept = 0;
+  for (int i = 0; i < scene_.ngeom; ++i) {
+    const mjvGeom& g = scene_.geoms[i];
+    bool outside = false;
+    // Model geoms only (their bounding sphere is the model's); planes may be infinite.
+    if (g.objtype == mjOBJ_GEOM && g.objid >= 0 && g.objid < m->ngeom && g.type != mjGEOM_PLANE) {
+      const Eigen::Vector3d d = Eigen::Vector3d(g.pos[0], g.pos[1], g.pos[2]) - eye;
+      const Eigen::Vector3d p(d.dot(right), d.dot(up), d.dot(forward));
+      // A margin of a sphere's 1 % and 0.1 mm: float rounding in GL never draws a pixel of it.
+      const double r = 1.01 * m->geom_rbound[g.objid] + 1e-4;
+      outside = p.z() < n - r || p.z() > c.frustum_far + r;
+      for (const Eigen::Vector3d& s : sides) outside = outside || s.dot(p) < -r;
+    }
+    if (!outside) scene_.geoms[kept++] = g;
+  }
+  if (std::getenv("NB_CULL_DEBUG")) std::fprintf(stderr, "cull %d -> %d\n", scene_.ngeom, kept);
+  if (std::getenv("NB_KEEP")) kept = std::min(kept, std::atoi(std::getenv("NB_KEEP")));
+  scene_.ngeom = kept;
 }
 
 void Renderer::setSurfaceFinish(int geom, const SurfaceFinish& finish) {

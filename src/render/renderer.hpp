@@ -118,6 +118,9 @@ class Renderer {
 
  private:
   void appendOverlay();
+  // Drops the model geoms wholly outside the view's frustum (window aspect `aspect`) from the
+  // scene, when that cannot change a pixel.
+  void cullOutsideView(const mjModel* m, double aspect);
   void applySurfaceFinishes();
   int width_;
   int height_;

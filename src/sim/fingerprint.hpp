@@ -30,7 +30,7 @@ std::string physicsFingerprint(const SceneSpec& spec);
 // and its verdict, baked in at build time (the folders and files are listed, each with why, in
 // cmake/physics_code.cmake). A result records it beside the scene fingerprint, so that a change
 // of the hold rules, the closure or the integrator code tells a result older than the code
-// (experiment/results_check.hpp) and merge refuses shards of other code (experiment/merge.hpp).
+// (reports/results_check.hpp) and merge refuses shards of other code (runner/merge.hpp).
 const std::string& physicsCodeHash();
 // How many files it covers (for `needlebench fingerprint`).
 int physicsCodeFiles();

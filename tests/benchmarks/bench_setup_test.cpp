@@ -42,24 +42,25 @@ std::string messageOf(const std::function<void()>& f) {
 }
 
 TEST_F(BenchSetupTest, WithoutAConditionTheDefaultSceneAndAStereoTracker) {
-  const experiment::ResolvedCondition c = benchCondition("", std::nullopt, {}, registry, true);
-  EXPECT_EQ(c.tracker.type, experiment::TrackerType::kStereo);
-  EXPECT_EQ(c.tracker.particles, experiment::TrackerConfig{}.particles);
-  EXPECT_EQ(c.scene.background, experiment::SceneConfig{}.background);
+  const description::ResolvedCondition c = benchCondition("", std::nullopt, {}, registry, true);
+  EXPECT_EQ(c.tracker.type, description::TrackerType::kStereo);
+  EXPECT_EQ(c.tracker.particles, description::TrackerConfig{}.particles);
+  EXPECT_EQ(c.scene.background, description::SceneConfig{}.background);
 }
 
 TEST_F(BenchSetupTest, AFilesConditionWithTheSettingsApplied) {
-  const experiment::ResolvedCondition c =
+  const description::ResolvedCondition c =
       benchCondition(file_, 1, {"scene.background=tissue"}, registry, true);
   EXPECT_EQ(c.label, "s");
-  EXPECT_EQ(c.tracker.type, experiment::TrackerType::kStereo);
+  EXPECT_EQ(c.tracker.type, description::TrackerType::kStereo);
   EXPECT_EQ(c.tracker.particles, 12);
   EXPECT_EQ(c.scene.background, sim::Background::kTissue);
   EXPECT_EQ(benchTrackerConfig(file_, 1, registry, true).particles, 12);
 }
 
 TEST_F(BenchSetupTest, RefusesAGaussianTrackerWhereImagesAreMeasuredAndABadIndex) {
-  EXPECT_EQ(benchTrackerConfig(file_, 0, registry, false).type, experiment::TrackerType::kGaussian);
+  EXPECT_EQ(benchTrackerConfig(file_, 0, registry, false).type,
+            description::TrackerType::kGaussian);
   EXPECT_NE(messageOf([&] { benchTrackerConfig(file_, 0, registry, true); }).find("gaussian"),
             std::string::npos);
   EXPECT_NE(messageOf([&] {

@@ -109,7 +109,7 @@ add_test(NAME it_bad_grid_value
          COMMAND ${NB_BASH} ${NB_IT_DIR}/bad_experiment.sh grid_value ${CMAKE_BINARY_DIR}
                  ${NB_EXE})
 
-# (d2) The key reference in experiments/README.md is the schema's (experiment/schema.hpp). It
+# (d2) The key reference in experiments/README.md is the schema's (description/schema.hpp). It
 # lists the executor types of this binary: the examples' and the Python one included.
 if(NB_EXAMPLES AND NB_PYTHON)
   add_test(NAME it_schema_doc
@@ -137,7 +137,7 @@ if(NB_PYTHON)
   list(APPEND NB_IT_EXECUTOR_TESTS it_python_executor it_python_bad_module)
 endif()
 
-# (f) No committed result older than its physics (experiment/results_check.hpp): every summary
+# (f) No committed result older than its physics (reports/results_check.hpp): every summary
 # under results/ carries this binary's physics fingerprint, or its README keeps it as a
 # historical record ("Historical record: <why>", results/README.md).
 add_test(NAME results_fingerprints

@@ -22,12 +22,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "experiment/batch.hpp"
-#include "experiment/config.hpp"
-#include "experiment/stats.hpp"
-#include "experiment/trial.hpp"
+#include "description/config.hpp"
+#include "reports/stats.hpp"
+#include "runner/batch.hpp"
+#include "runner/trial.hpp"
 
-namespace needlebench::experiment {
+namespace needlebench::regression {
 namespace {
 
 namespace fs = std::filesystem;
@@ -43,33 +43,36 @@ fs::path freshDir(const std::string& name) {
   return dir;
 }
 
-ExperimentConfig smoke() { return loadExperiment(sourceDir() + "/experiments/smoke.yaml"); }
-
-TrialRunnerFactory physics() {
-  return [] { return std::make_unique<PhysicsTrialRunner>(); };
+description::ExperimentConfig smoke() {
+  return description::loadExperiment(sourceDir() + "/experiments/smoke.yaml");
 }
 
-BatchResult runSmoke(int jobs, const fs::path& dir, bool resume = false,
-                     std::atomic<bool>* stop = nullptr) {
-  BatchOptions o;
+runner::TrialRunnerFactory physics() {
+  return [] { return std::make_unique<runner::PhysicsTrialRunner>(); };
+}
+
+runner::BatchResult runSmoke(int jobs, const fs::path& dir, bool resume = false,
+                             std::atomic<bool>* stop = nullptr) {
+  runner::BatchOptions o;
   o.jobs = jobs;
   o.out_dir = dir.string();
   o.quiet = true;
   o.resume = resume;
-  return runBatch(smoke(), physics(), o, stop);
+  return runner::runBatch(smoke(), physics(), o, stop);
 }
 
 // One line per trial: condition, trial, outcome code.
-std::string outcomes(const std::vector<TrialRecord>& records) {
+std::string outcomes(const std::vector<runner::TrialRecord>& records) {
   std::ostringstream s;
   for (const auto& r : records) {
-    s << r.condition << ' ' << r.trial << ' ' << outcomeCode(r.outcome) << '\n';
+    s << r.condition << ' ' << r.trial << ' ' << runner::outcomeCode(r.outcome) << '\n';
   }
   return s.str();
 }
 
 // Everything a trial produces that physics or algorithms decide (not wall time).
-void expectSameRecords(const std::vector<TrialRecord>& a, const std::vector<TrialRecord>& b) {
+void expectSameRecords(const std::vector<runner::TrialRecord>& a,
+                       const std::vector<runner::TrialRecord>& b) {
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
     const std::string which = "trial " + std::to_string(a[i].condition) + "/" +
@@ -93,20 +96,20 @@ class Smoke : public ::testing::Test {
   void SetUp() override {
     const char* shared = std::getenv("NB_SMOKE_REFERENCE");
     if (shared == nullptr) {
-      reference_ = std::make_unique<BatchResult>(runSmoke(2, freshDir("jobs2")));
+      reference_ = std::make_unique<runner::BatchResult>(runSmoke(2, freshDir("jobs2")));
       return;
     }
-    reference_ = std::make_unique<BatchResult>();
+    reference_ = std::make_unique<runner::BatchResult>();
     reference_->config = smoke();
-    reference_->records = readTrials(fs::path(shared) / "smoke" / "trials.jsonl", smoke());
+    reference_->records = runner::readTrials(fs::path(shared) / "smoke" / "trials.jsonl", smoke());
     ASSERT_EQ(reference_->records.size(),
               reference_->config.conditions.size() * static_cast<std::size_t>(smoke().trials))
         << "incomplete reference run in " << shared;
   }
-  std::unique_ptr<BatchResult> reference_;
+  std::unique_ptr<runner::BatchResult> reference_;
 };
 
-void checkGolden(const BatchResult* reference_) {
+void checkGolden(const runner::BatchResult* reference_) {
   const std::string golden_path = sourceDir() + "/tests/regression/smoke_golden.txt";
   const std::string actual = outcomes(reference_->records);
   if (std::getenv("NB_UPDATE_GOLDEN")) {
@@ -123,7 +126,7 @@ void checkGolden(const BatchResult* reference_) {
 
 TEST_F(Smoke, GoldenOutcomesAndJobCountIndependence) {
   checkGolden(reference_.get());
-  const BatchResult one = runSmoke(1, freshDir("jobs1"));
+  const runner::BatchResult one = runSmoke(1, freshDir("jobs1"));
   expectSameRecords(one.records, reference_->records);
 }
 
@@ -141,7 +144,7 @@ TEST_F(Smoke, KilledAndResumedRunEndsWithTheSameResults) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   });
-  const BatchResult first = runSmoke(2, dir, false, &stop);
+  const runner::BatchResult first = runSmoke(2, dir, false, &stop);
   stop = true;
   killer.join();
   EXPECT_TRUE(first.stopped);
@@ -151,7 +154,7 @@ TEST_F(Smoke, KilledAndResumedRunEndsWithTheSameResults) {
     std::ofstream f(dir / "smoke" / "trials.jsonl", std::ios::app);
     f << "{\"experiment\":\"smoke\",\"condi";
   }
-  const BatchResult resumed = runSmoke(2, dir, true);
+  const runner::BatchResult resumed = runSmoke(2, dir, true);
   EXPECT_FALSE(resumed.stopped);
   EXPECT_GT(resumed.resumed, 0);
   expectSameRecords(resumed.records, reference_->records);
@@ -161,7 +164,7 @@ TEST_F(Smoke, KilledAndResumedRunEndsWithTheSameResults) {
 // The reference: smoke.yaml at kReferenceTrials a row with its own master seed, so that it is a
 // sample independent of the checked one. The check: smoke.yaml at kCheckedTrials a row (its own
 // seed), each row's successes inside the band of Fisher's exact test at level kAlpha against the
-// reference row (experiment/stats.hpp, twoSampleBand): with 100 and 20 trials a row, a row at
+// reference row (reports/stats.hpp, twoSampleBand): with 100 and 20 trials a row, a row at
 // 85 % must not fall below 12 of 20, one at 20 % not rise above 9.
 constexpr int kReferenceTrials = 100;
 constexpr std::uint64_t kReferenceSeed = 2021;
@@ -177,29 +180,30 @@ struct RowCount {
   std::map<char, int> outcomes;
 };
 
-std::vector<RowCount> countRows(const BatchResult& run) {
+std::vector<RowCount> countRows(const runner::BatchResult& run) {
   std::vector<RowCount> rows(run.config.conditions.size());
   for (std::size_t k = 0; k < rows.size(); ++k) rows[k].label = run.config.conditions[k].label;
-  for (const TrialRecord& r : run.records) {
+  for (const runner::TrialRecord& r : run.records) {
     RowCount& row = rows.at(static_cast<std::size_t>(r.condition));
     ++row.n;
-    if (r.outcome == Outcome::kSuccess) ++row.successes;
-    ++row.outcomes[outcomeCode(r.outcome)];
+    if (r.outcome == runner::Outcome::kSuccess) ++row.successes;
+    ++row.outcomes[runner::outcomeCode(r.outcome)];
   }
   return rows;
 }
 
-BatchResult runRates(int trials, std::optional<std::uint64_t> seed, const std::string& name) {
-  BatchOptions o;
+runner::BatchResult runRates(int trials, std::optional<std::uint64_t> seed,
+                             const std::string& name) {
+  runner::BatchOptions o;
   o.jobs = 2;
   o.out_dir = freshDir(name).string();
   o.quiet = true;
   o.trials_override = trials;
   o.seed_override = seed;
-  return runBatch(smoke(), physics(), o);
+  return runner::runBatch(smoke(), physics(), o);
 }
 
-void writeReference(const BatchResult& run) {
+void writeReference(const runner::BatchResult& run) {
   nlohmann::ordered_json j;
   j["experiment"] = "experiments/smoke.yaml";
   j["master_seed"] = kReferenceSeed;
@@ -224,7 +228,7 @@ TEST(SmokeRates, EveryRowInsideTheTwoSampleBandOfTheCommittedReference) {
   std::ifstream in(referencePath());
   ASSERT_TRUE(in) << "missing " << referencePath() << " (scripts/smoke_reference records it)";
   const nlohmann::json reference = nlohmann::json::parse(in);
-  const ExperimentConfig config = smoke();
+  const description::ExperimentConfig config = smoke();
   ASSERT_NE(reference.at("master_seed").get<std::uint64_t>(), config.master_seed)
       << "the reference must be a sample independent of the checked one";
   const auto& rows = reference.at("rows");
@@ -236,12 +240,13 @@ TEST(SmokeRates, EveryRowInsideTheTwoSampleBandOfTheCommittedReference) {
     ASSERT_EQ(rows[k].at("label").get<std::string>(), checked[k].label);
     ASSERT_GE(n_ref, kReferenceTrials) << checked[k].label;
     ASSERT_EQ(checked[k].n, kCheckedTrials) << checked[k].label;
-    const CountBand band = twoSampleBand(k_ref, n_ref, checked[k].n, kAlpha);
+    const reports::CountBand band = reports::twoSampleBand(k_ref, n_ref, checked[k].n, kAlpha);
     std::printf("%-20s %2d/%d  reference %3d/%d  band [%d, %d]  p = %.3g\n",
                 checked[k].label.c_str(), checked[k].successes, checked[k].n, k_ref, n_ref,
                 band.low, band.high,
-                fisherExactP(checked[k].successes, checked[k].n, k_ref, n_ref));
-    EXPECT_TRUE(consistentWithReference(checked[k].successes, checked[k].n, k_ref, n_ref, kAlpha))
+                reports::fisherExactP(checked[k].successes, checked[k].n, k_ref, n_ref));
+    EXPECT_TRUE(
+        reports::consistentWithReference(checked[k].successes, checked[k].n, k_ref, n_ref, kAlpha))
         << checked[k].label << ": " << checked[k].successes << "/" << checked[k].n
         << " successes, outside [" << band.low << ", " << band.high << "] against the reference's "
         << k_ref << "/" << n_ref;
@@ -249,4 +254,4 @@ TEST(SmokeRates, EveryRowInsideTheTwoSampleBandOfTheCommittedReference) {
 }
 
 }  // namespace
-}  // namespace needlebench::experiment
+}  // namespace needlebench::regression

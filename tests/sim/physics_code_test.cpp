@@ -35,8 +35,8 @@ class PhysicsCodeScript : public ::testing::Test {
     write("src/sim/world.cpp", "int step() { return 1; }\n");
     write("src/grasp/hold.hpp", "// hold rules\n");
     write("src/execution/context.cpp", "// context\n");
-    write("src/experiment/outcome.cpp", "// outcome\n");
-    write("src/experiment/trial.cpp", "// trial\n");
+    write("src/runner/outcome.cpp", "// outcome\n");
+    write("src/runner/trial.cpp", "// trial\n");
   }
   void TearDown() override { fs::remove_all(root_); }
 
@@ -84,9 +84,9 @@ TEST_F(PhysicsCodeScript, FollowsTheListedSourcesOnly) {
   fs::rename(root_ / "src/grasp/hold.hpp", root_ / "src/grasp/holds.hpp");
   EXPECT_NE(hash(), base);
   fs::rename(root_ / "src/grasp/holds.hpp", root_ / "src/grasp/hold.hpp");
-  write("src/experiment/trial.cpp", "// trial, edited\n");
+  write("src/runner/trial.cpp", "// trial, edited\n");
   EXPECT_NE(hash(), base);
-  write("src/experiment/trial.cpp", "// trial\n");
+  write("src/runner/trial.cpp", "// trial\n");
 
   // The referee's folder counts from the moment it exists.
   write("src/referee/watch.cpp", "// the hold watch\n");
@@ -95,7 +95,7 @@ TEST_F(PhysicsCodeScript, FollowsTheListedSourcesOnly) {
   EXPECT_NE(with_referee, edited);
 
   // A single file that is gone is an error, not a silently smaller hash.
-  fs::remove(root_ / "src/experiment/outcome.cpp");
+  fs::remove(root_ / "src/runner/outcome.cpp");
   EXPECT_EQ(hash(), "failed");
 }
 
