@@ -12,6 +12,7 @@
 
 #include "bind.hpp"
 #include "python_executor.hpp"
+#include "reports/summary_writer.hpp"
 #include "runner/batch.hpp"
 #include "runner/trial.hpp"
 #include "util/error.hpp"
@@ -93,12 +94,12 @@ void defineExperiments(py::module_& m) {
         // their trials, the summaries are written (incomplete) and KeyboardInterrupt is raised.
         std::atomic<bool> stop{false};
         std::atomic<bool> done{false};
-        runner::RunResult run;
+        reports::RunResult run;
         std::exception_ptr failure;
         const runner::Metadata metadata = runner::collectMetadata();
         std::thread runner([&] {
           try {
-            run = runner::runExperiments(
+            run = reports::runExperiments(
                 {config},
                 [&registry] { return std::make_unique<runner::PhysicsTrialRunner>(registry); }, o,
                 metadata, &stop);

@@ -14,6 +14,7 @@
 #include "cli/frame_recorder.hpp"
 #include "description/config.hpp"
 #include "reports/report.hpp"
+#include "reports/summary_writer.hpp"
 #include "runner/batch.hpp"
 #include "runner/merge.hpp"
 #include "runner/trial.hpp"
@@ -101,10 +102,10 @@ void runCommand(RunOptions o, const execution::ExecutorRegistry& registry) {
     return;
   }
   std::atomic<bool> stop{false};
-  runner::RunResult result;
+  reports::RunResult result;
   {
     InterruptWatch watch(stop);
-    result = runner::runExperiments(
+    result = reports::runExperiments(
         experiments, [&registry] { return std::make_unique<runner::PhysicsTrialRunner>(registry); },
         batch, metadata, &stop);
   }
@@ -126,7 +127,7 @@ struct MergeOptions {
 
 void mergeCommand(const MergeOptions& o, const execution::ExecutorRegistry& registry) {
   const std::vector<std::filesystem::path> dirs(o.shard_dirs.begin(), o.shard_dirs.end());
-  const runner::MergeResult result = runner::mergeShards(o.out, dirs, registry);
+  const reports::MergeResult result = reports::mergeShards(o.out, dirs, registry);
   for (const std::string& warning : result.warnings) {
     std::cerr << "needlebench merge: warning: " << warning << "\n";
   }

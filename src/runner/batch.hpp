@@ -31,9 +31,10 @@
 #include <vector>
 
 #include "description/config.hpp"
-#include "reports/report.hpp"
 #include "runner/outcome.hpp"
+#include "runner/provenance.hpp"
 #include "runner/shard.hpp"
+#include "runner/trial_log.hpp"
 
 namespace needlebench::execution {
 class ExecutorRegistry;
@@ -103,32 +104,27 @@ TrialRecord runOneTrial(TrialRunner& runner, const description::ResolvedConditio
 // The seed of trial `trial` of condition `condition` under the configuration's master seed.
 std::uint64_t seedOf(const description::ExperimentConfig& config, int condition, int trial);
 
-// The finished trials recorded in `file` for `config` (sorted; trials beyond config.trials are
-// skipped). Throws util::InputError when a record belongs to another experiment, condition label
-// or seed, a trial is recorded twice (FILE:LINE names the second), or a line before the last is
-// corrupt. A torn last line is ignored; with `repair` the file is truncated to its last complete
-// line.
-std::vector<TrialRecord> readTrials(const std::filesystem::path& file,
-                                    const description::ExperimentConfig& config,
-                                    bool repair = false);
+// What a run writes besides its trials and manifests, told as it goes: the reports (the
+// summaries and OUT/README.md, reports::SummaryWriter). runExperiments and mergeShards call it.
+class RunReporter {
+ public:
+  virtual ~RunReporter();
+  // After each experiment of the run in run_dir, finished or stopped, in the list's order.
+  // `metadata` is the run's (jobs filled; master seed, trials and wall time are the batch's).
+  virtual void experimentDone(const BatchResult& batch, const Metadata& metadata,
+                              const std::filesystem::path& run_dir) = 0;
+  // After the last experiment (or the stop).
+  virtual void runDone(const std::filesystem::path& run_dir) = 0;
+};
 
-// One line of trials.jsonl (without the newline), and back. parseTrialRecord throws
-// std::runtime_error on a malformed line; `experiment` and `label` receive those fields.
-std::string trialRecordJson(const TrialRecord& record, const std::string& experiment,
-                            const std::string& label);
-TrialRecord parseTrialRecord(const std::string& line, std::string* experiment = nullptr,
-                             std::string* label = nullptr);
-
-// Runs every experiment of a list into options.out_dir, writing each experiment's summaries as
-// soon as it ends (also when stopped: marked incomplete) and then OUT/README.md. `metadata`
-// supplies the versions; master seed, trials, jobs and wall time are filled per experiment.
-// Measured controls (report.control.experiment) are looked up among the experiments of this
-// call, then in OUT/<experiment>/summary.json.
 struct RunResult {
   std::vector<BatchResult> batches;
-  std::vector<reports::ExperimentSummary> summaries;
   bool stopped = false;
 };
+
+// Runs every experiment of a list into options.out_dir, telling `reporter` about each experiment
+// as soon as it ends (also when stopped) and then about the run's end (reports::runExperiments
+// writes the summaries and OUT/README.md so). `metadata` supplies the versions.
 //
 // With options.shard, OUT/shard.json is written before the first trial (and its wall times
 // updated after each experiment); a directory holding another shard or run, or an unsharded run's
@@ -139,7 +135,8 @@ struct RunResult {
 // source state or library version, and trials without a manifest.
 RunResult runExperiments(const std::vector<description::ExperimentConfig>& experiments,
                          const TrialRunnerFactory& factory, const BatchOptions& options,
-                         const Metadata& metadata, std::atomic<bool>* stop = nullptr);
+                         const Metadata& metadata, RunReporter& reporter,
+                         std::atomic<bool>* stop = nullptr);
 
 // A directory that can be made or written: `dir`, or the first of its ancestors that exists, is
 // a writable directory. Otherwise util::InputError "WHAT: PATH exists and is not a directory"
@@ -154,13 +151,5 @@ void checkOutputDirectory(const std::filesystem::path& dir, const std::string& w
 // runExperiments makes these checks for every experiment before it writes anything.
 void validateRun(const std::vector<description::ExperimentConfig>& experiments,
                  const BatchOptions& options, const Metadata& metadata);
-
-// What runExperiments does with each finished (or stopped) batch: summarises batch.records with
-// `metadata` (master seed, trials and wall time taken from the batch, the date filled if empty),
-// looking measured controls up among `earlier` and in run_dir, and writes batch.dir/summary.*.
-// needlebench merge writes through it too, so that its summaries equal an unsharded run's.
-reports::ExperimentSummary writeBatchSummaries(
-    const BatchResult& batch, Metadata metadata, const std::filesystem::path& run_dir,
-    const std::vector<reports::ExperimentSummary>& earlier);
 
 }  // namespace needlebench::runner

@@ -353,12 +353,8 @@ BatchResult gatherExperiment(std::size_t index, const std::vector<Shard>& shards
 
 }  // namespace
 
-MergeResult mergeShards(const fs::path& out, const std::vector<fs::path>& shard_dirs) {
-  return mergeShards(out, shard_dirs, execution::ExecutorRegistry::builtins());
-}
-
 MergeResult mergeShards(const fs::path& out, const std::vector<fs::path>& shard_dirs,
-                        const execution::ExecutorRegistry& registry) {
+                        const execution::ExecutorRegistry& registry, RunReporter& reporter) {
   const std::vector<Shard> shards = readShards(shard_dirs);
   checkOut(out, shards);
   const ShardManifest& first = shards.front().manifest;
@@ -394,10 +390,9 @@ MergeResult mergeShards(const fs::path& out, const std::vector<fs::path>& shard_
     }
     writeFileAtomic(batch.dir / "trials.jsonl", lines);
     result.trials += static_cast<int>(batch.records.size());
-    result.summaries.push_back(
-        writeBatchSummaries(batch, metadata, staging.path(), result.summaries));
+    reporter.experimentDone(batch, metadata, staging.path());
   }
-  reports::writeRunReadme(staging.path(), result.summaries);
+  reporter.runDone(staging.path());
   json record;
   record["format"] = "needlebench-merge-1";
   record["shards"] = first.shard.count;

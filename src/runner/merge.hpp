@@ -1,8 +1,9 @@
 // needlebench merge: joins shard directories (needlebench run --shard K/N, runner/shard.hpp)
 // into one run directory holding what an unsharded run of the same file writes: for every
 // experiment, trials.jsonl with the same records (sorted by condition and trial, as the runner
-// sorts them), summary.{md,csv,json} and OUT/README.md written through the runner's own code
-// (writeBatchSummaries, writeRunReadme), so that they are byte-identical but for timing: the
+// sorts them), summary.{md,csv,json} and OUT/README.md written by the code an unsharded run's
+// are (the RunReporter, reports/summary_writer.hpp), so that they are byte-identical but for
+// timing: the
 // date, the jobs (the shards' sum) and the wall time (the longest shard's).
 //
 // Refused with util::InputError (exit 2) before OUT is touched: a directory without a shard
@@ -28,7 +29,7 @@
 #include <string>
 #include <vector>
 
-#include "reports/report.hpp"
+#include "runner/batch.hpp"
 
 namespace needlebench::execution {
 class ExecutorRegistry;
@@ -37,7 +38,6 @@ class ExecutorRegistry;
 namespace needlebench::runner {
 
 struct MergeResult {
-  std::vector<reports::ExperimentSummary> summaries;  // in the order of the experiment list
   int shards = 0;
   int trials = 0;  // records written, all experiments
   // One line per shard run by another revision or source state than this binary (same physics
@@ -45,11 +45,10 @@ struct MergeResult {
   std::vector<std::string> warnings;
 };
 
-// The experiment files are read again with `registry` (the built-ins without one).
-MergeResult mergeShards(const std::filesystem::path& out,
-                        const std::vector<std::filesystem::path>& shard_dirs);
+// The experiment files are read again with `registry`; `reporter` writes the summaries and the
+// README into the staging directory (reports::mergeShards passes the one runExperiments uses).
 MergeResult mergeShards(const std::filesystem::path& out,
                         const std::vector<std::filesystem::path>& shard_dirs,
-                        const execution::ExecutorRegistry& registry);
+                        const execution::ExecutorRegistry& registry, RunReporter& reporter);
 
 }  // namespace needlebench::runner

@@ -36,7 +36,6 @@
 #include <vector>
 
 #include "description/config.hpp"
-#include "reports/report.hpp"
 #include "runner/provenance.hpp"
 
 namespace needlebench::runner {

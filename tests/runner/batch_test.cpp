@@ -1,4 +1,6 @@
 #include "runner/batch.hpp"
+#include "reports/report.hpp"
+#include "reports/summary_writer.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -366,7 +368,7 @@ TEST_F(BatchTest, RunExperimentsWritesLayoutAndMeasuredControl) {
   Metadata m;
   m.git_revision = "abc";
   BatchOptions o = options("run", 2);
-  const RunResult run = runExperiments({control, main}, fakeFactory(), o, m);
+  const reports::RunResult run = reports::runExperiments({control, main}, fakeFactory(), o, m);
   ASSERT_EQ(run.summaries.size(), 2u);
   EXPECT_FALSE(run.stopped);
   const fs::path out = dir_ / "run";
@@ -393,7 +395,7 @@ TEST_F(BatchTest, RunExperimentsWritesLayoutAndMeasuredControl) {
   // The main experiment alone, into the same directory later: the control comes from disk.
   BatchOptions again = o;
   again.resume = true;
-  const RunResult alone = runExperiments({main}, fakeFactory(), again, m);
+  const reports::RunResult alone = reports::runExperiments({main}, fakeFactory(), again, m);
   EXPECT_EQ(alone.summaries[0].control->source, "measured");
   EXPECT_EQ(alone.summaries[0].control->successes, s.control->successes);
   // The README still shows both experiments.
@@ -431,7 +433,7 @@ TEST_F(BatchTest, ValidateRunChecksEverythingAndWritesNothing) {
             }).find("--condition 2: not in experiment 'two'"),
             std::string::npos);
   EXPECT_NE(inputErrorOf([&] {
-              runExperiments({one, two}, counting, o, m);
+              reports::runExperiments({one, two}, counting, o, m);
             }).find("--condition 2: not in experiment 'two'"),
             std::string::npos);
   EXPECT_EQ(ran, 0) << "a trial ran before the refusal";
@@ -450,13 +452,13 @@ TEST_F(BatchTest, ValidateRunChecksEverythingAndWritesNothing) {
   std::ofstream(dir_ / "file") << "x";
   BatchOptions under_file = options("file/sub");
   EXPECT_NE(inputErrorOf([&] {
-              runExperiments({one}, counting, under_file, m);
+              reports::runExperiments({one}, counting, under_file, m);
             }).find("file exists and is not a directory"),
             std::string::npos);
 
   // A run, then its trials.jsonl corrupted in the middle: --resume is refused by validateRun
   // and by runExperiments before either writes (the manifest is left as it was).
-  runExperiments({one}, fakeFactory(), options("r"), m);
+  reports::runExperiments({one}, fakeFactory(), options("r"), m);
   const fs::path log = dir_ / "r" / "one" / "trials.jsonl";
   auto lines = linesOf(log);
   ASSERT_GE(lines.size(), 3u);
@@ -474,7 +476,7 @@ TEST_F(BatchTest, ValidateRunChecksEverythingAndWritesNothing) {
                          "integer in [0, 2147483647], got string)"),
             std::string::npos)
       << refused;
-  EXPECT_EQ(inputErrorOf([&] { runExperiments({one}, counting, resume, m); }), refused);
+  EXPECT_EQ(inputErrorOf([&] { reports::runExperiments({one}, counting, resume, m); }), refused);
   EXPECT_EQ(ran, 0);
   EXPECT_EQ(textOf(dir_ / "r" / "one" / "manifest.json"), manifest);
 }

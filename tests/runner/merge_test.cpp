@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "reports/summary_writer.hpp"
 #include "run_fixture.hpp"
 #include "runner/batch.hpp"
 #include "runner/provenance.hpp"
@@ -68,7 +69,7 @@ class MergeTest : public RunDirTest {
     BatchOptions o = options(name, 1);
     o.shard = ShardSpec{index, count};
     if (change) change(o);
-    runExperiments(experiments_, fakeFactory(), o, metadata_);
+    reports::runExperiments(experiments_, fakeFactory(), o, metadata_);
     return dir_ / name;
   }
   std::vector<fs::path> runShards(int count) {
@@ -77,7 +78,7 @@ class MergeTest : public RunDirTest {
     return dirs;
   }
   std::string refusal(const std::vector<fs::path>& dirs, const std::string& out = "merged") {
-    return inputErrorOf([&] { mergeShards(dir_ / out, dirs); });
+    return inputErrorOf([&] { reports::mergeShards(dir_ / out, dirs); });
   }
 
   std::vector<description::ExperimentConfig> experiments_;
@@ -85,8 +86,8 @@ class MergeTest : public RunDirTest {
 };
 
 TEST_F(MergeTest, ShardsJoinIntoTheUnshardedRunsFiles) {
-  runExperiments(experiments_, fakeFactory(), options("whole", 2), metadata_);
-  const MergeResult merged = mergeShards(dir_ / "merged", runShards(3));
+  reports::runExperiments(experiments_, fakeFactory(), options("whole", 2), metadata_);
+  const reports::MergeResult merged = reports::mergeShards(dir_ / "merged", runShards(3));
   EXPECT_EQ(merged.shards, 3);
   EXPECT_EQ(merged.trials, 28);
   ASSERT_EQ(merged.summaries.size(), 2u);
@@ -152,7 +153,7 @@ TEST_F(MergeTest, AppliesTheShardsSettingsAndRefusesOtherPhysics) {
   for (description::ExperimentConfig& e : experiments_)
     description::applySetting(e, "grasp.squeeze=8");
   const std::vector<fs::path> dirs = runShards(2);
-  const MergeResult merged = mergeShards(dir_ / "merged", dirs);
+  const reports::MergeResult merged = reports::mergeShards(dir_ / "merged", dirs);
   EXPECT_EQ(merged.summaries[0].conditions[0].config.grasp.squeeze, 8.0);
   EXPECT_EQ(merged.summaries[0].metadata.settings, metadata_.settings);
   EXPECT_EQ(merged.summaries[0].physics_fingerprint, experimentFingerprint(experiments_[0]));
@@ -187,7 +188,8 @@ TEST_F(MergeTest, RefusesOtherPhysicsCodeAndWarnsOfOtherRevisions) {
   metadata_.git_revision = "def";
   metadata_.source_state = "diff:0000111122223333";
   const fs::path other = runShard("other", 2, 3);
-  const MergeResult merged = mergeShards(dir_ / "merged", {dirs[0], dirs[1], other});
+  const reports::MergeResult merged =
+      reports::mergeShards(dir_ / "merged", {dirs[0], dirs[1], other});
   ASSERT_EQ(merged.warnings.size(), 1u);
   EXPECT_EQ(merged.warnings[0], "shard 2/3 (" + other.string() +
                                     ") was run by git def (diff:0000111122223333), this "
@@ -317,17 +319,17 @@ TEST_F(MergeTest, NeverLeavesAPartialOrForeignOut) {
   EXPECT_NE(refusal(dirs, "").find("holds the shard directory"), std::string::npos);
 
   // A refused merge leaves the earlier result as it was; a new one replaces it whole.
-  mergeShards(dir_ / "merged", dirs);
+  reports::mergeShards(dir_ / "merged", dirs);
   const std::string readme = textOf(dir_ / "merged" / "README.md");
   refusal({dirs[0], dirs[1]});
   EXPECT_EQ(textOf(dir_ / "merged" / "README.md"), readme);
   std::ofstream(dir_ / "merged" / "stale.txt") << "from before\n";
-  mergeShards(dir_ / "merged/", dirs);
+  reports::mergeShards(dir_ / "merged/", dirs);
   EXPECT_FALSE(fs::exists(dir_ / "merged" / "stale.txt"));
   EXPECT_TRUE(fs::exists(dir_ / "merged" / "main_exp" / "summary.json"));
   // An empty OUT is fine too.
   fs::create_directories(dir_ / "empty");
-  mergeShards(dir_ / "empty", dirs);
+  reports::mergeShards(dir_ / "empty", dirs);
   EXPECT_TRUE(fs::exists(dir_ / "empty" / "README.md"));
   for (const auto& entry : fs::directory_iterator(dir_)) {
     const std::string name = entry.path().filename().string();

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "execution/registry.hpp"
+#include "reports/summary_writer.hpp"
 #include "run_fixture.hpp"
 #include "runner/batch.hpp"
 #include "runner/provenance.hpp"
@@ -134,8 +135,8 @@ class ShardRun : public RunDirTest {
     metadata_.git_revision = "abc";
     metadata_.date = "2020-01-01T00:00:00Z";
   }
-  RunResult run(const BatchOptions& o, std::atomic<bool>* stop = nullptr) {
-    return runExperiments(experiments_, fakeFactory(), o, metadata_, stop);
+  reports::RunResult run(const BatchOptions& o, std::atomic<bool>* stop = nullptr) {
+    return reports::runExperiments(experiments_, fakeFactory(), o, metadata_, stop);
   }
   BatchOptions shard(const std::string& sub, int index, int count) const {
     BatchOptions o = options(sub, 2);
@@ -150,7 +151,7 @@ class ShardRun : public RunDirTest {
 TEST_F(ShardRun, WritesAManifestThatReadsBack) {
   BatchOptions o = shard("s", 1, 3);
   o.seed_override = 7;
-  const RunResult r = run(o);
+  const reports::RunResult r = run(o);
   EXPECT_FALSE(r.stopped);
   const std::optional<ShardManifest> m = readShardManifest(dir_ / "s");
   ASSERT_TRUE(m.has_value());
@@ -205,7 +206,7 @@ TEST_F(ShardRun, RefusesAnotherRunsDirectoryWithoutTouchingIt) {
   BatchOptions resume = shard("s", 1, 3);
   resume.resume = true;
   EXPECT_NE(inputErrorOf([&] {
-              runExperiments(experiments_, fakeFactory(), resume, newer);
+              reports::runExperiments(experiments_, fakeFactory(), resume, newer);
             }).find("git revision: def in this run, abc in"),
             std::string::npos);
   EXPECT_EQ(textOf(dir_ / "s" / "shard.json"), manifest);
@@ -221,20 +222,20 @@ TEST_F(ShardRun, RefusesAnotherRunsDirectoryWithoutTouchingIt) {
 }
 
 TEST_F(ShardRun, StoppedShardResumesToTheSameRecords) {
-  const RunResult full = run(shard("full", 2, 3));
+  const reports::RunResult full = run(shard("full", 2, 3));
   std::atomic<bool> stop{false};
   std::atomic<int> counter{0};
   TrialRunnerFactory stopping = [&] {
     return std::make_unique<FakeRunner>(-1, &stop, &counter, 2);
   };
-  const RunResult first =
-      runExperiments(experiments_, stopping, shard("s", 2, 3), metadata_, &stop);
+  const reports::RunResult first =
+      reports::runExperiments(experiments_, stopping, shard("s", 2, 3), metadata_, &stop);
   EXPECT_TRUE(first.stopped);
   const double first_wall = readShardManifest(dir_ / "s")->experiments[0].wall_time;
   EXPECT_GT(first_wall, 0);
   BatchOptions resume = shard("s", 2, 3);
   resume.resume = true;
-  const RunResult rest = run(resume);
+  const reports::RunResult rest = run(resume);
   EXPECT_FALSE(rest.stopped);
   EXPECT_GT(rest.batches[0].resumed, 0);
   expectSameRecords(full.batches[0].records, rest.batches[0].records);
@@ -356,14 +357,14 @@ TEST_F(UnshardedRun, WritesAManifestAndResumesOnlyTheSameRun) {
   EXPECT_NE(refusal([&] { run(options("u", 2)); }).find("pass --resume"), std::string::npos);
   Metadata newer = metadata_;
   newer.git_revision = "def";
-  EXPECT_NE(refusal([&] { runExperiments(experiments_, fakeFactory(), resume(), newer); })
+  EXPECT_NE(refusal([&] { reports::runExperiments(experiments_, fakeFactory(), resume(), newer); })
                 .find("exp/manifest.json: another run's trials: git revision: def in this run, "
                       "abc in"),
             std::string::npos);
   Metadata dirty = metadata_;
   dirty.source_state = "diff:0000111122223333";
   EXPECT_NE(refusal([&] {
-              runExperiments(experiments_, fakeFactory(), resume(), dirty);
+              reports::runExperiments(experiments_, fakeFactory(), resume(), dirty);
             }).find("source state: diff:0000111122223333 in this run, clean in"),
             std::string::npos);
   Metadata set = metadata_;
@@ -371,13 +372,13 @@ TEST_F(UnshardedRun, WritesAManifestAndResumesOnlyTheSameRun) {
   std::vector<description::ExperimentConfig> squeezed = experiments_;
   description::applySetting(squeezed[0], "grasp.squeeze=8");
   EXPECT_NE(refusal([&] {
-              runExperiments(squeezed, fakeFactory(), resume(), set);
+              reports::runExperiments(squeezed, fakeFactory(), resume(), set);
             }).find("--set of 'exp': ['grasp.squeeze=8'] in this run, [] in"),
             std::string::npos);
   std::ofstream(dir_ / "exp.yaml", std::ios::app) << "title: edited\n";
   const auto edited = description::loadExperimentList((dir_ / "exp.yaml").string());
   EXPECT_NE(refusal([&] {
-              runExperiments(edited, fakeFactory(), resume(), metadata_);
+              reports::runExperiments(edited, fakeFactory(), resume(), metadata_);
             }).find("differs from that of"),
             std::string::npos);
   // Another binary's physics (the text and settings the same): as if the physics had changed.
@@ -409,7 +410,7 @@ TEST_F(UnshardedRun, ResumeRefusesATrialTwice) {
   TrialRunnerFactory stopping = [&] {
     return std::make_unique<FakeRunner>(-1, &stop, &counter, 4);
   };
-  runExperiments(experiments_, stopping, options("u", 1), metadata_, &stop);
+  reports::runExperiments(experiments_, stopping, options("u", 1), metadata_, &stop);
   const fs::path log = dir_ / "u" / "exp" / "trials.jsonl";
   const std::vector<std::string> lines = linesOf(log);
   ASSERT_GE(lines.size(), 2u);
@@ -427,7 +428,7 @@ TEST_F(UnshardedRun, ResumeRefusesATrialTwice) {
     std::ofstream out(log, std::ios::trunc);
     for (const std::string& line : lines) out << line << "\n";
   }
-  const RunResult rest = run(resume());
+  const reports::RunResult rest = run(resume());
   EXPECT_FALSE(rest.stopped);
   EXPECT_EQ(rest.batches[0].records.size(), 18u);
 }
