@@ -66,6 +66,7 @@ struct Sample {
   double render_s = 0.0;
   double vision_s = 0.0;
   double vision_cpu_s = 0.0;
+  double render_cpu_s = 0.0;
 };
 
 // Fraction of the arc (points of the true pose) that the cameras see: inside the image, not
@@ -241,6 +242,7 @@ BenchFigures benchTracker(const TrackerBenchOptions& o, const execution::Executo
     s.render_s = d.render_s;
     s.vision_s = d.vision_s;
     s.vision_cpu_s = d.vision_cpu_s;
+    s.render_cpu_s = d.render_cpu_s;
     samples.push_back(s);
     const int index = static_cast<int>(held.size() + clear.size()) - 1;
     if (!o.dump_dir.empty() && index < o.dump) {
@@ -309,11 +311,11 @@ BenchFigures benchTracker(const TrackerBenchOptions& o, const execution::Executo
                "observation (%.0f ms, GL setup) is not counted\n\n",
                std::thread::hardware_concurrency(), threads != nullptr ? threads : "(unset)",
                have_load ? std::to_string(load[0]).substr(0, 4).c_str() : "unknown", 1e3 * first_s);
-  std::fprintf(out, "| %-34s | %5s | %-15s | %-15s | %-17s | %-6s |\n", "error, median / p95", "n",
-               "depth mm", "lateral mm", "rotation rad", "lost");
+  std::fprintf(out, "| %-34s | %5s | %-24s | %-24s | %-27s | %-6s |\n", "error, median / p90 / p95",
+               "n", "depth mm", "lateral mm", "rotation rad", "lost");
   std::fprintf(out, "|%s|%s|%s|%s|%s|%s|\n", std::string(36, '-').c_str(),
-               std::string(7, '-').c_str(), std::string(17, '-').c_str(),
-               std::string(17, '-').c_str(), std::string(19, '-').c_str(),
+               std::string(7, '-').c_str(), std::string(26, '-').c_str(),
+               std::string(26, '-').c_str(), std::string(29, '-').c_str(),
                std::string(8, '-').c_str());
   figures["bench"] = "tracker";
   figures["tracker"] = type_name;
@@ -334,20 +336,29 @@ BenchFigures benchTracker(const TrackerBenchOptions& o, const execution::Executo
       lateral.push_back(s.lateral);
       rotation.push_back(s.rotation);
     }
-    std::fprintf(out, "| %-34s | %5d | %6.2f / %6.2f | %6.2f / %6.2f | %7.4f / %7.4f | %5.1f%% |\n",
+    std::fprintf(out,
+                 "| %-34s | %5d | %6.2f / %6.2f / %6.2f | %6.2f / %6.2f / %6.2f | %7.4f / %7.4f / "
+                 "%7.4f | %5.1f%% |\n",
                  name, of_lost ? static_cast<int>(depth.size()) : n, 1e3 * quantile(depth, 0.5),
-                 1e3 * quantile(depth, 0.95), 1e3 * quantile(lateral, 0.5),
-                 1e3 * quantile(lateral, 0.95), quantile(rotation, 0.5), quantile(rotation, 0.95),
-                 100.0 * lost / std::max(1, n));
-    figures["errors"].push_back(
-        {{"views", name},
-         {"n", of_lost ? static_cast<int>(depth.size()) : n},
-         {"depth_mm",
-          {{"median", 1e3 * quantile(depth, 0.5)}, {"p95", 1e3 * quantile(depth, 0.95)}}},
-         {"lateral_mm",
-          {{"median", 1e3 * quantile(lateral, 0.5)}, {"p95", 1e3 * quantile(lateral, 0.95)}}},
-         {"rotation_rad", {{"median", quantile(rotation, 0.5)}, {"p95", quantile(rotation, 0.95)}}},
-         {"lost_share", static_cast<double>(lost) / std::max(1, n)}});
+                 1e3 * quantile(depth, 0.9), 1e3 * quantile(depth, 0.95),
+                 1e3 * quantile(lateral, 0.5), 1e3 * quantile(lateral, 0.9),
+                 1e3 * quantile(lateral, 0.95), quantile(rotation, 0.5), quantile(rotation, 0.9),
+                 quantile(rotation, 0.95), 100.0 * lost / std::max(1, n));
+    figures["errors"].push_back({{"views", name},
+                                 {"n", of_lost ? static_cast<int>(depth.size()) : n},
+                                 {"depth_mm",
+                                  {{"median", 1e3 * quantile(depth, 0.5)},
+                                   {"p90", 1e3 * quantile(depth, 0.9)},
+                                   {"p95", 1e3 * quantile(depth, 0.95)}}},
+                                 {"lateral_mm",
+                                  {{"median", 1e3 * quantile(lateral, 0.5)},
+                                   {"p90", 1e3 * quantile(lateral, 0.9)},
+                                   {"p95", 1e3 * quantile(lateral, 0.95)}}},
+                                 {"rotation_rad",
+                                  {{"median", quantile(rotation, 0.5)},
+                                   {"p90", quantile(rotation, 0.9)},
+                                   {"p95", quantile(rotation, 0.95)}}},
+                                 {"lost_share", static_cast<double>(lost) / std::max(1, n)}});
   };
   line("arms retracted (unoccluded)", clear, 0.0, 2.0);
   line("held, all", held, 0.0, 2.0);
@@ -388,6 +399,26 @@ BenchFigures benchTracker(const TrackerBenchOptions& o, const execution::Executo
       "median %.1f ms, p95 %.1f ms\n",
       1e3 * quantile(render_s, 0.5), 1e3 * quantile(vision_s, 0.5),
       1e3 * quantile(vision_cpu_s, 0.5), 1e3 * quantile(vision_cpu_s, 0.95));
+  // The held observations alone: the fused tracker's look (the filter's), the cost a trial pays
+  // at each observation of a held needle.
+  const auto held_column = [&](auto field) {
+    std::vector<double> v;
+    for (const Sample& s : held) v.push_back(1e3 * field(s));
+    return v;
+  };
+  const auto held_cpu = held_column([](const Sample& s) { return s.cpu_s; });
+  const auto held_render = held_column([](const Sample& s) { return s.render_cpu_s; });
+  const auto held_vision = held_column([](const Sample& s) { return s.vision_cpu_s; });
+  std::fprintf(out,
+               "  held, per %s (%zu): CPU median %.1f ms, p90 %.1f ms; of it render + image "
+               "effects (all threads) median %.1f ms, vision + fit median %.1f ms\n",
+               fused ? "look" : "observation", held.size(), quantile(held_cpu, 0.5),
+               quantile(held_cpu, 0.9), quantile(held_render, 0.5), quantile(held_vision, 0.5));
+  figures["held_look_ms"] = {{"n", held.size()},
+                             {"cpu_median", quantile(held_cpu, 0.5)},
+                             {"cpu_p90", quantile(held_cpu, 0.9)},
+                             {"render_cpu_median", quantile(held_render, 0.5)},
+                             {"vision_cpu_median", quantile(held_vision, 0.5)}};
   if (!o.dump_dir.empty()) {
     std::fprintf(out, "  the first %d observations' frames and masks in %s\n", o.dump,
                  o.dump_dir.c_str());

@@ -6,7 +6,8 @@ namespace {
 bool sameOptions(const RenderOptions& a, const RenderOptions& b) {
   return a.max_geoms == b.max_geoms && a.shadow_clip == b.shadow_clip &&
          a.multisamples == b.multisamples && a.hide_markers == b.hide_markers &&
-         a.read_depth == b.read_depth && a.shadows == b.shadows && a.shadow_size == b.shadow_size;
+         a.read_depth == b.read_depth && a.shadows == b.shadows && a.shadow_size == b.shadow_size &&
+         a.slices == b.slices && a.stacks == b.stacks && a.cull_outside_view == b.cull_outside_view;
 }
 
 }  // namespace

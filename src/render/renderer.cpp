@@ -2,8 +2,6 @@
 
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 
@@ -17,7 +15,10 @@
 namespace needlebench::render {
 
 Renderer::Renderer(const mjModel* m, int width, int height, const RenderOptions& options)
-    : width_(width), height_(height), read_depth_(options.read_depth) {
+    : width_(width),
+      height_(height),
+      read_depth_(options.read_depth),
+      cull_(options.cull_outside_view) {
   if (width <= 0 || height <= 0) {
     throw util::InputError("render size " + std::to_string(width) + "x" + std::to_string(height) +
                            ": width and height must be positive");
@@ -48,8 +49,8 @@ Renderer::Renderer(const mjModel* m, int width, int height, const RenderOptions&
   copy->vis.global.offheight = height;
   if (options.multisamples >= 0) copy->vis.quality.offsamples = options.multisamples;
   if (options.shadow_size > 0) copy->vis.quality.shadowsize = options.shadow_size;
-  if (std::getenv("NB_SLICES")) copy->vis.quality.numslices = std::atoi(std::getenv("NB_SLICES"));
-  if (std::getenv("NB_STACKS")) copy->vis.quality.numstacks = std::atoi(std::getenv("NB_STACKS"));
+  if (options.slices > 0) copy->vis.quality.numslices = options.slices;
+  if (options.stacks > 0) copy->vis.quality.numstacks = options.stacks;
   mjr_makeContext(copy, &context_, mjFONTSCALE_100);
   mj_deleteModel(copy);
   if (options.shadow_clip > 0.0) context_.shadowClip = static_cast<float>(options.shadow_clip);
@@ -109,7 +110,7 @@ Frame Renderer::render(const mjModel* m, mjData* d, int camera_id, const cv::Rec
 
   const int w = window.width;
   const int h = window.height;
-  cullOutsideView(m, static_cast<double>(w) / h);
+  if (cull_) cullOutsideView(m, static_cast<double>(w) / h);
   const mjrRect viewport{0, 0, w, h};
   mjr_setBuffer(mjFB_OFFSCREEN, &context_);
   mjr_render(viewport, &scene_, &context_);
@@ -188,8 +189,6 @@ void Renderer::cullOutsideView(const mjModel* m, double aspect) {
     }
     if (!outside) scene_.geoms[kept++] = g;
   }
-  if (std::getenv("NB_CULL_DEBUG")) std::fprintf(stderr, "cull %d -> %d\n", scene_.ngeom, kept);
-  if (std::getenv("NB_KEEP")) kept = std::min(kept, std::atoi(std::getenv("NB_KEEP")));
   scene_.ngeom = kept;
 }
 

@@ -60,6 +60,15 @@ struct RenderOptions {
   bool shadows = true;
   int shadow_size =
       0;  // texels per side of the shadow map; 0 keeps the model's <quality shadowsize>
+  // Facets of MuJoCo's built-in shapes (capsules, cylinders, spheres) around their axis and
+  // along it; 0 keeps the model's <quality numslices numstacks> (28 and 16 by default). In
+  // software GL a small window's cost is mostly the triangles of the needle's 38 capsules
+  // (~2 px wide), not its pixels.
+  int slices = 0;
+  int stacks = 0;
+  // Leave out of the scene the model geoms wholly outside the view (the window's): the same
+  // pixels, fewer triangles. Only when shadows are off (see cullOutsideView).
+  bool cull_outside_view = true;
 
   // What a tracker's views take: colour only (no depth read-back), with its multisamples and
   // shadows, the rest as above.
@@ -125,6 +134,7 @@ class Renderer {
   int width_;
   int height_;
   bool read_depth_;
+  bool cull_;
   mjvScene scene_;
   mjvCamera camera_;
   mjvOption option_;

@@ -235,8 +235,9 @@ class Objective {
         if (sampleMap(view.wire_distance, view.roi, p.uv, s, g) && s <= settings_.inlier_px) ++on;
       }
       int near = 0;
+      indexLine(wire_, line_index_);
       for (const Vec2& q : view.wire_samples) {
-        if (nearestOnPolyline(q, wire_).distance <= settings_.inlier_px) ++near;
+        if (nearestOnPolyline(q, wire_, line_index_).distance <= settings_.inlier_px) ++near;
       }
       const double s_v = static_cast<double>(on) / static_cast<double>(std::max(1, scored));
       const double e_v =
@@ -292,20 +293,47 @@ class Objective {
     Vec2 point = Vec2::Zero();
   };
 
+  // The valid vertices of a projected polyline in order of u, so that a nearest-vertex query
+  // looks only at those within the best distance so far in u (a handful of the 48) instead of
+  // all: the coverage term asks for every centreline sample at every evaluation.
+  using LineIndex = std::vector<std::pair<double, std::size_t>>;
+  static void indexLine(const std::vector<Projected>& line, LineIndex& index) {
+    index.clear();
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      if (line[i].valid) index.emplace_back(line[i].uv.x(), i);
+    }
+    std::sort(index.begin(), index.end());
+  }
+
   // Nearest point of the polyline: on one of the two pieces at its nearest vertex (the
   // vertices are a few pixels apart on a smooth curve), which is much cheaper than trying
-  // every piece.
-  static Nearest nearestOnPolyline(const Vec2& q, const std::vector<Projected>& line) {
+  // every piece. The nearest vertex is the first (lowest index) of the least squared distance,
+  // as a scan of all of them finds it: a vertex farther in u alone than the best cannot be
+  // nearer (du^2 <= du^2 + dv^2 in floating point too).
+  static Nearest nearestOnPolyline(const Vec2& q, const std::vector<Projected>& line,
+                                   const LineIndex& index) {
     Nearest best;
     std::size_t nearest = line.size();
     double nearest_d2 = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < line.size(); ++i) {
-      if (!line[i].valid) continue;
+    const auto consider = [&](std::size_t i) {
       const double d2 = (q - line[i].uv).squaredNorm();
-      if (d2 < nearest_d2) {
+      if (d2 < nearest_d2 || (d2 == nearest_d2 && i < nearest)) {
         nearest_d2 = d2;
         nearest = i;
       }
+    };
+    const auto start =
+        std::lower_bound(index.begin(), index.end(), std::make_pair(q.x(), std::size_t{0}));
+    for (auto it = start; it != index.end(); ++it) {
+      const double du = it->first - q.x();
+      if (du * du > nearest_d2) break;
+      consider(it->second);
+    }
+    for (auto it = start; it != index.begin();) {
+      --it;
+      const double du = q.x() - it->first;
+      if (du * du > nearest_d2) break;
+      consider(it->second);
     }
     if (nearest == line.size()) return best;
     best = {std::sqrt(nearest_d2), nearest, 0.0, line[nearest].uv};
@@ -375,8 +403,10 @@ class Objective {
   template <typename Put>
   void coverage(const std::vector<Vec2>& samples, const std::vector<Projected>& line, double weight,
                 double tau, const Put& put) const {
+    if (samples.empty()) return;
+    indexLine(line, line_index_);
     for (const Vec2& q : samples) {
-      const Nearest n = nearestOnPolyline(q, line);
+      const Nearest n = nearestOnPolyline(q, line, line_index_);
       if (!(n.distance < tau)) {
         put(weight, tau, nullptr);
         continue;
@@ -408,6 +438,7 @@ class Objective {
   mutable std::vector<Projected> wire_;
   mutable std::vector<Projected> tip_;
   mutable std::vector<double> residuals_;
+  mutable LineIndex line_index_;
 };
 
 // The local update of Objective's parameterisation applied to a pose.

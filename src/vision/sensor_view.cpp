@@ -33,9 +33,12 @@ SensorView::SensorView(const sim::World& world, SensorSetup setup)
 render::Renderer& SensorView::prepare(const RenderRequest& request) const {
   if (!rig_) rig_ = std::make_shared<render::RenderRig>();
   const mjModel* m = world_.model();
+  render::RenderOptions options =
+      render::RenderOptions::colourOnly(request.multisamples, request.shadows);
+  options.slices = request.slices;
+  options.stacks = request.stacks;
   render::Renderer& renderer =
-      rig_->prepare(m, world_.data(), request.width, request.height,
-                    render::RenderOptions::colourOnly(request.multisamples, request.shadows));
+      rig_->prepare(m, world_.data(), request.width, request.height, options);
   // Another user of the rig may have left its finishes: this request's, every time.
   renderer.clearSurfaceFinishes();
   if (request.needle_finish) {

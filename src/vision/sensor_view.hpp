@@ -44,6 +44,9 @@ struct RenderRequest {
   bool shadows = false;
   // The needle's surface as rendered (a polished wire's highlights); empty: the scene's.
   std::optional<render::SurfaceFinish> needle_finish;
+  // Facets of the built-in shapes (render::RenderOptions::slices, stacks); 0: the model's.
+  int slices = 0;
+  int stacks = 0;
 };
 
 // The endoscope pair as the robot knows it at one resolution.

@@ -70,6 +70,10 @@ void StereoTrackerSettings::validate() const {
     throw std::invalid_argument(
         "StereoTrackerSettings.fit: particles, filter_rounds and lm_iterations must be >= 1");
   }
+  if ((render_slices != 0 && render_slices < 3) || (render_stacks != 0 && render_stacks < 2)) {
+    throw std::invalid_argument(
+        "StereoTrackerSettings: render_slices must be 0 or >= 3, render_stacks 0 or >= 2");
+  }
 }
 
 StereoTracker::StereoTracker(const StereoTrackerSettings& settings,
@@ -80,8 +84,9 @@ StereoTracker::StereoTracker(const StereoTrackerSettings& settings,
 }
 
 RenderRequest StereoTracker::request() const {
-  return RenderRequest{settings_.width, settings_.height, settings_.multisamples, settings_.shadows,
-                       settings_.needle_finish};
+  return RenderRequest{settings_.width,        settings_.height,        settings_.multisamples,
+                       settings_.shadows,      settings_.needle_finish, settings_.render_slices,
+                       settings_.render_stacks};
 }
 
 void StereoTracker::prepareScene(const SensorView& view) {
@@ -134,7 +139,7 @@ NeedleObservation StereoTracker::look(const SensorView& view, const std::vector<
   // The fit works in the left camera's frame; the stereo pair's relative pose is calibrated
   // exactly, the pair's pose in the robot frame (hand-eye) is not.
   StereoObservationDetail& d = detail_;
-  d.render_s = d.vision_s = d.vision_cpu_s = 0.0;
+  d.render_s = d.vision_s = d.vision_cpu_s = d.render_cpu_s = 0.0;
   const StereoCameras cameras = view.cameras(request());
   const std::array<render::PinholeCamera, 2>& in_fit_frame = cameras.in_left;
   const Pose& world_T_left = cameras.world_T_left;
@@ -180,6 +185,7 @@ NeedleObservation StereoTracker::lookAndFit(const SensorView& view,
                                             const std::optional<Pose>& prior,
                                             util::WallClock::time_point t0) {
   StereoObservationDetail& d = detail_;
+  const double render_cpu0 = util::processCpuSeconds();
   std::array<render::Frame, 2> frames = view.render(request(), windows);
   for (std::size_t v = 0; v < 2; ++v) {
     render::Frame& frame = frames[v];
@@ -194,6 +200,7 @@ NeedleObservation StereoTracker::lookAndFit(const SensorView& view,
   }
   d.windows = windows;
   d.render_s += util::secondsSince(t0);
+  d.render_cpu_s += util::processCpuSeconds() - render_cpu0;
   const auto t1 = util::WallClock::now();
   const double cpu1 = util::threadCpuSeconds();
 

@@ -44,6 +44,12 @@ struct StereoTrackerSettings {
   int multisamples = 0;
   // Shadows of the instruments and needle on the table; costly in software GL (~5 ms a view).
   bool shadows = false;
+  // Facets of the rendered capsules, cylinders and spheres around and along their axis
+  // (render::RenderOptions::slices, stacks; 0: the model's 28 and 16). At 16 x 8
+  // a wire 2 px across is a polygon within 0.04 px of its circle; the windows' renders cost
+  // 2.4x less.
+  int render_slices = 28;
+  int render_stacks = 6;
   render::ImageEffects effects;  // blur and sensor noise of both views
   // The needle's surface when rendered: a polished steel wire's highlights. Empty: the scene's.
   std::optional<render::SurfaceFinish> needle_finish;
@@ -68,6 +74,9 @@ struct StereoObservationDetail {
   double render_s = 0.0;
   double vision_s = 0.0;
   double vision_cpu_s = 0.0;
+  // CPU time of the renders and image effects, of every thread of the process (software GL
+  // rasterizes on threads of its own).
+  double render_cpu_s = 0.0;
   // What the tracker saw (effects applied), full size; black beyond the rendered windows.
   std::array<render::Frame, 2> frames;
   std::array<cv::Rect, 2> windows;

@@ -219,6 +219,37 @@ TEST(Renderer, AWindowRendersTheFullFramesPixels) {
       std::invalid_argument);
 }
 
+// Leaving out the geoms outside the view changes no pixel, of a window or of the whole frame
+// (the arms' bases, shafts and the far table edges are outside a window round the needle).
+TEST(Renderer, GeomsOutsideTheViewAreLeftOutWithoutChangingAPixel) {
+  Bench b;
+  RenderOptions all;
+  all.cull_outside_view = false;
+  Renderer every(b.world.model(), kWidth, kHeight, all);
+  const cv::Rect window(107, 76, 95, 69);
+  for (const cv::Rect& w : {cv::Rect(0, 0, kWidth, kHeight), window}) {
+    const Frame culled = b.renderer.render(b.world.model(), b.world.data(), b.camera, w);
+    const Frame plain = every.render(b.world.model(), b.world.data(), b.camera, w);
+    EXPECT_EQ(cv::norm(culled.rgb, plain.rgb, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(culled.depth, plain.depth, cv::NORM_INF), 0.0);
+  }
+}
+
+// The trackers' coarser facets (28 slices, 6 stacks instead of 16): the needle stays where it
+// was, a few of its edge pixels change.
+TEST(Renderer, CoarserFacetsChangeOnlyAFewEdgePixels) {
+  Bench b;
+  RenderOptions coarse;
+  coarse.slices = 28;
+  coarse.stacks = 6;
+  Renderer r(b.world.model(), kWidth, kHeight, coarse);
+  const Frame fine = b.render();
+  const Frame faceted = r.render(b.world.model(), b.world.data(), b.camera);
+  const double share = differingShare(fine.rgb, faceted.rgb);
+  std::printf("facets: %.5f of the pixels differ\n", share);
+  EXPECT_LT(share, 0.002);
+}
+
 TEST(Renderer, SurfaceFinishAndDepthReadbackAreOptions) {
   Bench b;
   RenderOptions colour_only;
