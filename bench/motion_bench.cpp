@@ -106,8 +106,8 @@ void BM_HandoffValidity(benchmark::State& st) {
 BENCHMARK(BM_HandoffValidity)->Unit(benchmark::kMillisecond);
 
 // A world with the problem's needle held by contacts in its arm's jaws.
-std::unique_ptr<sim::World> heldWorld(const Held& h, sim::StepMethod method) {
-  auto world = std::make_unique<sim::World>(h.scene.scene, method);
+std::unique_ptr<sim::World> heldWorld(const Held& h) {
+  auto world = std::make_unique<sim::World>(h.scene.scene);
   const grasp::ClosureSettings closure;
   motion::placeHeldNeedle(*world, h.scene.arms, h.scene.grasps, closure, h.state.arm,
                           h.scene.grasps[h.state.grasp], h.state.needle);
@@ -116,34 +116,17 @@ std::unique_ptr<sim::World> heldWorld(const Held& h, sim::StepMethod method) {
 
 void BM_PhysicsStepHeldNeedle(benchmark::State& st) {
   Held h;
-  const auto world = heldWorld(h, sim::StepMethod::kSparseDerivative);
+  const auto world = heldWorld(h);
   for (auto _ : st) world->step();
 }
 BENCHMARK(BM_PhysicsStepHeldNeedle)->Unit(benchmark::kMicrosecond);
-
-// The same step through mj_step (2.2.2's dense RNE derivative) instead of sim::ImplicitStepper.
-void BM_PhysicsStepHeldNeedleMjStep(benchmark::State& st) {
-  Held h;
-  const auto world = heldWorld(h, sim::StepMethod::kMujoco);
-  for (auto _ : st) world->step();
-}
-BENCHMARK(BM_PhysicsStepHeldNeedleMjStep)->Unit(benchmark::kMicrosecond);
-
-// The stepper's velocity derivative alone (qDeriv), at the held-needle state.
-void BM_SmoothVelocityDerivative(benchmark::State& st) {
-  Held h;
-  const auto world = heldWorld(h, sim::StepMethod::kSparseDerivative);
-  sim::ImplicitStepper stepper(world->model());
-  for (auto _ : st) stepper.smoothVelocityDerivative(world->data());
-}
-BENCHMARK(BM_SmoothVelocityDerivative)->Unit(benchmark::kMicrosecond);
 
 // The referee's per-step work at the held-needle state: the hold watch's check (slip of the held
 // grasp, both blades' normal forces), run after every step of a command, and the release
 // detector (both arms' holds), run after every physics step of the trial.
 void BM_HoldWatchCheck(benchmark::State& st) {
   Held h;
-  const auto world = heldWorld(h, sim::StepMethod::kSparseDerivative);
+  const auto world = heldWorld(h);
   for (int i = 0; i < 50; ++i) world->step();  // settle the contacts so the grasp is held
   const grasp::ClosureSettings closure;
   referee::HoldWatch watch(closure, grasp::SlipTolerance{}, h.scene.grasps);
@@ -155,7 +138,7 @@ BENCHMARK(BM_HoldWatchCheck)->Unit(benchmark::kMicrosecond);
 
 void BM_RefereeAfterStep(benchmark::State& st) {
   Held h;
-  const auto world = heldWorld(h, sim::StepMethod::kSparseDerivative);
+  const auto world = heldWorld(h);
   for (int i = 0; i < 50; ++i) world->step();
   const grasp::ClosureSettings closure;
   util::Rng rng(1);

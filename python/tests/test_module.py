@@ -303,7 +303,7 @@ def test_step_api_error_records_the_fault_as_the_runner_does(tmp_path, write):
     exp = nb.load_experiment(p)
     (batch,) = nb.run_batch(p, str(tmp_path / "out"), jobs=1)
     assert batch["outcome"] == "E"
-    assert batch["error"] == {"kind": "bad qacc", "dof": 1, "joint": "psm1_outer_pitch"}, batch
+    assert batch["error"] == {"kind": "bad qacc", "dof": 0, "joint": "psm1_outer_yaw"}, batch
 
     t = nb.Trial(exp, condition=0)
     obs = t.reset(seed=exp.seed_of(0, 0))

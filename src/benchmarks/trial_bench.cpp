@@ -23,7 +23,6 @@
 #include "runner/batch.hpp"
 #include "runner/trial.hpp"
 #include "sim/grip.hpp"
-#include "sim/implicit_step.hpp"
 #include "sim/world.hpp"
 #include "util/error.hpp"
 #include "util/seed.hpp"
@@ -55,8 +54,9 @@ class TempDir {
 
 struct StepRate {
   // CPU seconds per step, medians over chunks of steps:
-  double step_s = 0;        // bare physics step (sim::ImplicitStepper, as trials step)
-  double mj_step_s = 0;     // mj_step on the same states (MuJoCo's own, for comparison)
+  double step_s = 0;       // bare physics step (mj_step, as trials step)
+  double reference_s = 0;  // passive mj_step of the reference scene (0: none measured)
+  int reference_contacts = 0;
   double world_step_s = 0;  // World::step (controls, gravity compensation, health check)
   double contacts = 0;      // mean contacts during the bare steps
   long steps = 0;
@@ -67,7 +67,41 @@ struct StepRate {
 
 // The condition's scene with the needle held by one arm (the start state of a drawn problem), the
 // other arm parked: the load of a transfer segment without its motion. Costs in thread CPU time.
-StepRate measureStepRate(const description::ResolvedCondition& c, double seconds) {
+// A scene stepped passively from its initial state, as `mujoco-testspeed FILE` steps it (no
+// controls), restarted every kReferenceRun steps so that it stays in the regime testspeed times.
+class PassiveReference {
+ public:
+  explicit PassiveReference(const std::string& path) {
+    char error[1000] = "";
+    m_ = mj_loadXML(path.c_str(), nullptr, error, sizeof error);
+    if (!m_) throw util::InputError(path + ": " + error);
+    d_ = mj_makeData(m_);
+  }
+  ~PassiveReference() {
+    mj_deleteData(d_);
+    mj_deleteModel(m_);
+  }
+  PassiveReference(const PassiveReference&) = delete;
+  PassiveReference& operator=(const PassiveReference&) = delete;
+  void step(int n) {
+    for (int i = 0; i < n; ++i) {
+      if (steps_++ % kReferenceRun == 0) mj_resetData(m_, d_);
+      mj_step(m_, d_);
+      contacts_ += d_->ncon;
+    }
+  }
+  double meanContacts() const { return steps_ > 0 ? double(contacts_) / double(steps_) : 0.0; }
+
+ private:
+  static constexpr long kReferenceRun = 2000;
+  mjModel* m_ = nullptr;
+  mjData* d_ = nullptr;
+  long steps_ = 0;
+  long contacts_ = 0;
+};
+
+StepRate measureStepRate(const description::ResolvedCondition& c, double seconds,
+                         const std::string& reference_scene) {
   const auto t0 = util::WallClock::now();
   const runner::ConditionScene setup(c);
   const auto& scene = setup.scene;
@@ -89,16 +123,17 @@ StepRate measureStepRate(const description::ResolvedCondition& c, double seconds
 
   StepRate r;
   r.setup_s = setup_s;
-  // World::step, the bare stepper and mj_step in alternating chunks, so that load from other
-  // processes falls on all alike; each cost is the median over the chunks, so that a burst of
-  // load during a few chunks does not move it. World::step leaves ctrl and the gravity
-  // compensation in place for the bare chunks that follow.
+  // World::step, the bare mj_step and the reference scene's passive step in alternating chunks,
+  // so that load from other processes falls on all alike; each cost is the median over the
+  // chunks, so that a burst of load during a few chunks does not move it. World::step leaves
+  // ctrl and the gravity compensation in place for the bare chunks that follow.
   constexpr int kChunk = 200;
   mjModel* m = world.model();
   mjData* d = world.data();
-  sim::ImplicitStepper stepper(m);
+  std::unique_ptr<PassiveReference> reference;
+  if (!reference_scene.empty()) reference = std::make_unique<PassiveReference>(reference_scene);
   long contacts = 0;
-  std::vector<double> world_cpu, step_cpu, mj_step_cpu;
+  std::vector<double> world_cpu, step_cpu, reference_cpu;
   const auto start = util::WallClock::now();
   while (util::secondsSince(start) < seconds) {
     double t = util::threadCpuSeconds();
@@ -106,23 +141,27 @@ StepRate measureStepRate(const description::ResolvedCondition& c, double seconds
     world_cpu.push_back(util::threadCpuSeconds() - t);
     t = util::threadCpuSeconds();
     for (int i = 0; i < kChunk; ++i) {
-      stepper.step(d);
+      mj_step(m, d);
       contacts += d->ncon;
     }
     step_cpu.push_back(util::threadCpuSeconds() - t);
     r.wall += step_cpu.back();
     r.steps += kChunk;
-    t = util::threadCpuSeconds();
-    for (int i = 0; i < kChunk; ++i) mj_step(m, d);
-    mj_step_cpu.push_back(util::threadCpuSeconds() - t);
+    if (reference) {
+      t = util::threadCpuSeconds();
+      reference->step(kChunk);
+      reference_cpu.push_back(util::threadCpuSeconds() - t);
+    }
   }
   const auto per_step = [](std::vector<double> chunks) {
+    if (chunks.empty()) return 0.0;
     std::nth_element(chunks.begin(), chunks.begin() + static_cast<long>(chunks.size() / 2),
                      chunks.end());
     return chunks[chunks.size() / 2] / kChunk;
   };
   r.step_s = per_step(step_cpu);
-  r.mj_step_s = per_step(mj_step_cpu);
+  r.reference_s = per_step(reference_cpu);
+  if (reference) r.reference_contacts = static_cast<int>(std::lround(reference->meanContacts()));
   r.world_step_s = per_step(world_cpu);
   r.contacts = static_cast<double>(contacts) / static_cast<double>(r.steps);
   r.still_held = sim::holdsNeedle(world, problem->start.arm, closure.min_normal_force);
@@ -201,7 +240,7 @@ BenchFigures benchTrials(const TrialBenchOptions& o, const execution::ExecutorRe
   std::fprintf(stderr, "needlebench bench: steps for %.1f s, then %d trials of %s twice...\n",
                o.seconds, total, config.name.c_str());
 
-  const StepRate step = measureStepRate(config.conditions.front(), o.seconds);
+  const StepRate step = measureStepRate(config.conditions.front(), o.seconds, o.reference_scene);
   const TimedBatch one = timeBatch(config, 1, registry);
   const TimedBatch two = timeBatch(config, 2, registry);
 
@@ -237,9 +276,12 @@ BenchFigures benchTrials(const TrialBenchOptions& o, const execution::ExecutorRe
       fmt("%.1f us/step CPU (%.0f steps/s, %.1f contacts), %.1fx real time", 1e6 * step.step_s,
           1.0 / step.step_s, step.contacts, dt / step.step_s) +
           (step.still_held ? "" : "; grip lost during the run"));
-  row(out, "  mj_step on the same states",
-      fmt("%.1f us/step CPU (the stepper: x%.2f)", 1e6 * step.mj_step_s,
-          step.mj_step_s > 0 ? step.step_s / step.mj_step_s : 0.0));
+  if (step.reference_s > 0) {
+    row(out, "  passive step, reference scene",
+        fmt("%.1f us/step CPU (%.0f contacts", 1e6 * step.reference_s, step.reference_contacts) +
+            "; " + std::filesystem::path(o.reference_scene).filename().string() +
+            fmt("): the held-needle step is x%.2f of it", step.step_s / step.reference_s));
+  }
   row(out, "World::step (controls + checks)",
       fmt("%.1f us/step CPU (%.0f steps/s)", 1e6 * step.world_step_s, 1.0 / step.world_step_s));
   row(out, "scene setup (compile + validity)", fmt("%.0f ms", 1e3 * step.setup_s));
@@ -266,8 +308,9 @@ BenchFigures benchTrials(const TrialBenchOptions& o, const execution::ExecutorRe
   std::fprintf(
       out,
       "\nThe per-step cost is measured with the needle held in one gripper; handoffs, with both "
-      "\njaws on it, cost more, so the physics share is an estimate. The physics step is\n"
-      "sim::ImplicitStepper, as in trials (mj_step's bits, without 2.2.2's dense derivative).\n"
+      "\njaws on it, cost more, so the physics share is an estimate. The reference scene is "
+      "stepped\n"
+      "passively from its initial state in the same run, as mujoco-testspeed steps it.\n"
       "Planning includes redrawn "
       "problems.\nWith fewer free cores than jobs (see 'cores busy' and the load average), the "
       "efficiency\nmeasures the machine's load, not needlebench.\n");
@@ -277,27 +320,29 @@ BenchFigures benchTrials(const TrialBenchOptions& o, const execution::ExecutorRe
                         {"cpu_s", t.cpu},
                         {"s_per_trial", meanWall(t.batch)}};
   };
-  return BenchFigures{{"bench", "trials"},
-                      {"experiment", config.name},
-                      {"load_average_at_start", have_load ? load[0] : -1.0},
-                      {"step_us", 1e6 * step.step_s},
-                      {"mj_step_us", 1e6 * step.mj_step_s},
-                      {"world_step_us", 1e6 * step.world_step_s},
-                      {"contacts", step.contacts},
-                      {"grip_held", step.still_held},
-                      {"setup_ms", 1e3 * step.setup_s},
-                      {"jobs1", batchFigures(one)},
-                      {"jobs2", batchFigures(two)},
-                      {"parallel_efficiency", r1 > 0 ? r2 / r1 / 2.0 : 0.0},
-                      {"outcomes_differ", diff},
-                      {"steps", steps},
-                      {"wall_split_s",
-                       {{"total", wall},
-                        {"planning", planning},
-                        {"replanning", replanning},
-                        {"physics", physics},
-                        {"other", other}}},
-                      {"cost_ratio", physics > 0 ? one.cpu / physics : 0.0}};
+  return BenchFigures{
+      {"bench", "trials"},
+      {"experiment", config.name},
+      {"load_average_at_start", have_load ? load[0] : -1.0},
+      {"step_us", 1e6 * step.step_s},
+      {"reference_step_us", 1e6 * step.reference_s},
+      {"step_over_reference", step.reference_s > 0 ? step.step_s / step.reference_s : 0.0},
+      {"world_step_us", 1e6 * step.world_step_s},
+      {"contacts", step.contacts},
+      {"grip_held", step.still_held},
+      {"setup_ms", 1e3 * step.setup_s},
+      {"jobs1", batchFigures(one)},
+      {"jobs2", batchFigures(two)},
+      {"parallel_efficiency", r1 > 0 ? r2 / r1 / 2.0 : 0.0},
+      {"outcomes_differ", diff},
+      {"steps", steps},
+      {"wall_split_s",
+       {{"total", wall},
+        {"planning", planning},
+        {"replanning", replanning},
+        {"physics", physics},
+        {"other", other}}},
+      {"cost_ratio", physics > 0 ? one.cpu / physics : 0.0}};
 }
 
 }  // namespace needlebench::benchmarks

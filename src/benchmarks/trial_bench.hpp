@@ -16,6 +16,10 @@ struct TrialBenchOptions {
   std::string file;      // a single experiment, read with the registry's executor types
   int trials = 3;  // per condition, run at jobs=1 and again at jobs=2 (smoke: ~1 min on 2 cores)
   std::vector<std::string> settings;  // --set SECTION.KEY=VALUE
+  // An MJCF scene stepped passively in the same run, in alternating chunks, as the yardstick of
+  // the held-needle step (issue 29's goal: at most 0.25x a passive step of the 2026-12-23 scene,
+  // models/reference/); empty: none.
+  std::string reference_scene;
 };
 
 // Steps the first condition's scene with the needle held for `seconds`, then runs the

@@ -65,6 +65,8 @@ void addBenchCommand(CLI::App& app, const execution::ExecutorRegistry& registry)
       "bench", "Measure step rate, trial throughput (1 and 2 threads) and time split");
   auto o = std::make_shared<BenchOptions>();
   o->trials.file = std::string(NB_SOURCE_DIR) + "/experiments/smoke.yaml";
+  o->trials.reference_scene =
+      std::string(NB_SOURCE_DIR) + "/models/reference/dual_psm_scene_2026-12-23.xml";
   cmd->add_option("--seconds", o->trials.seconds, "Wall seconds of the physics step measurement")
       ->capture_default_str();
   cmd->add_option("--experiment,--file,-f", o->trials.file, "Experiment YAML for the trial timings")
@@ -73,6 +75,9 @@ void addBenchCommand(CLI::App& app, const execution::ExecutorRegistry& registry)
                   "Trials per condition (jobs=1 and jobs=2 each run them)")
       ->capture_default_str();
   cmd->add_option("--set", o->trials.settings, "SECTION.KEY=VALUE, as for run");
+  cmd->add_option("--reference-scene", o->trials.reference_scene,
+                  "MJCF scene stepped passively alongside, as the step's yardstick ('' for none)")
+      ->capture_default_str();
   cmd->add_option("--json", o->json_path,
                   "Also write the figures to this file as JSON (for scripts to compare runs)");
   cmd->add_option("--planning", o->planning_problems,

@@ -33,7 +33,7 @@ struct NeedleConfig {
   double radius = 0.0125;                   // m
   double arc_rad = 3.14159265358979323846;  // rad (file: arc_deg)
   double wire_diameter = 0.0008;            // m
-  int segments = 10;                        // rigid segments of the elastic chain
+  int segments = 5;                         // rigid segments of the elastic chain (sim/physics.hpp)
   double youngs_modulus = 200e9;            // Pa (file: youngs_modulus_gpa)
   bool operator==(const NeedleConfig& o) const {
     return radius == o.radius && arc_rad == o.arc_rad && wire_diameter == o.wire_diameter &&

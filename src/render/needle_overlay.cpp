@@ -7,22 +7,25 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "sim/scene.hpp"
+
 namespace needlebench::render {
 namespace {
 
 // Sub-pixel precision of the drawn polyline (cv::polylines' shift).
 constexpr int kShift = 4;
 constexpr double kScale = 1 << kShift;
-constexpr int kPointsPerSegment = 6;
+constexpr int kContourPoints = 60;  // 3 deg apart on the 180 deg needle
 
 }  // namespace
 
 void drawNeedleContour(cv::Mat& rgb, const PinholeCamera& camera,
                        const geometry::NeedleShape& shape, const geometry::Pose& world_T_needle,
                        const cv::Scalar& rgb_colour, int thickness) {
-  const int segments = std::max(1, shape.segments);
-  const int n = segments * kPointsPerSegment;
-  const int tip_start = (segments - 1) * kPointsPerSegment;
+  const int n = kContourPoints;
+  // The point's stretch (sim::needlePointArc) is drawn thicker, as the tracker tells it apart.
+  const int tip_start = static_cast<int>(
+      std::floor(n * (shape.arc - sim::needlePointArc(shape)) / std::max(shape.arc, 1e-12)));
   std::vector<std::optional<cv::Point>> pixels;
   for (int i = 0; i <= n; ++i) {
     const double phi = shape.arc * i / n;

@@ -101,4 +101,18 @@ bool holdsNeedle(const World& world, int arm, double min_force) {
   return grip.bladeForce(0) >= min_force && grip.bladeForce(1) >= min_force;
 }
 
+double needleSpeed(const World& world) {
+  const mjModel* m = world.model();
+  const mjData* d = world.data();
+  double mass = 0.0;
+  geometry::Vec3 momentum = geometry::Vec3::Zero();
+  for (const int body : world.index().segment_body) {
+    mjtNum v[6];  // rotational, then linear, at the body's centre of mass, world orientation
+    mj_objectVelocity(m, d, mjOBJ_BODY, body, v, 0);
+    momentum += m->body_mass[body] * geometry::Vec3(v[3], v[4], v[5]);
+    mass += m->body_mass[body];
+  }
+  return mass > 0.0 ? momentum.norm() / mass : 0.0;
+}
+
 }  // namespace needlebench::sim

@@ -43,4 +43,8 @@ std::string otherNeedleContacts(const World& world, int arm);
 // the needle is attached to its jaws (World::attachNeedle; the pads' contacts are off then).
 bool holdsNeedle(const World& world, int arm, double min_force);
 
+// The speed (m/s) of the needle's centre of mass, from the velocities of the last mj_forward (a
+// step's start): what the referee calls an ejection when no jaw holds it.
+double needleSpeed(const World& world);
+
 }  // namespace needlebench::sim

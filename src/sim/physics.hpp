@@ -56,6 +56,16 @@ struct GripPhysics {
   // dt = 0.5 ms, 0.015 mm at 1 ms (measured).
   double solref_steps = 2.0;  // time constant in timesteps
   double solimp = 0.9999;     // impedance (dmin = dmax: no softening at first touch)
+  // The contact's damping ratio (solref's second number; MuJoCo's stiffness is
+  // 1 / (timeconst * dampratio)^2, its damping 2 / timeconst, so this softens the spring only).
+  // Overdamped, because a critically damped spring at the shortest time constant made energy:
+  // a needle moving a few mm per step is found 0.2-1.2 mm deep in a pad or a wrist, and the
+  // spring pushed it out with ~80 N, doing 0.036 J of work on it in two steps (the needle left
+  // at 20 m/s; the jaws' drives can do ~1e-3 J and its bending held 3e-5 J: issue 29,
+  // tests/sim/ejection_test.cpp). At 3 a squeezed wire sits 0.1 mm into the pads (0.025 mm at
+  // 1) and the 24 flung trials of the committed runs traced again keep the needle within 2 m/s
+  // and within the workspace in 22 (2 and 1 in 24 at 3 and 4; 10 at 2; 24 at 1).
+  double contact_damping_ratio = 3.0;
   // Friction is as stiff as the normal direction times this ratio (elliptic cones): a high ratio
   // keeps a held wire from creeping under a load below its friction capacity.
   double impratio = 300.0;  // measured: 100 creeps 3x more, 1000 stalls the line search
@@ -104,23 +114,17 @@ struct ArmPhysics {
 
 // How MuJoCo advances the scene in time (fixed).
 struct Integration {
-  // MuJoCo 2.2.2's "implicit" integrator: velocity-implicit Euler with the derivatives of the
-  // damping and of the Coriolis and centripetal forces (dense RNE derivatives; MuJoCo 2.3.3
-  // split the latter off as "implicitfast", which drops them). Joint springs stay explicit, as
-  // with "Euler" (design card).
+  // MuJoCo's semi-implicit Euler: joint damping (the needle's bending, the servos' velocity
+  // terms) is integrated implicitly, the Coriolis and centripetal forces explicitly.
   //
-  // Why not "Euler" (explicit in the Coriolis terms): the committed runs had 31 E
-  // (results/*/trials.jsonl), all MuJoCo's bad-qacc reset on the needle's free joint. The two
-  // traced step by step were the same two-step event. (1) A needle squeezed out of the jaws, or
-  // knocked by the other arm's wrist while held, leaves with the elastic energy of its contacts'
-  // penetration (0.25-1 mm deep just before) spinning at 650-830 rad/s. (2) In free flight, no
-  // contact near it, explicit integration of the spinning chain's gyroscopic terms gains energy at
-  // omega*dt ~ 0.5-1 (dt 1 ms): |omega| grew 827 -> 1.1e7 rad/s in 18 steps (depth surface,
-  // condition 19, trial 9) until the reset. The implicit integrator keeps the spin's energy
-  // bounded (tests/sim/needle_test.cpp, SpinsFreelyAtEightHundredRadPerSecondWithoutBlowingUp);
-  // the needle then flies off or drops, which the hold rules classify: all 31 seeds end I, D, T or
-  // F. Contacts, solref/solimp and impratio are unchanged.
-  const char* integrator = "implicit";
+  // Why not "implicit" any more: it was chosen (2026-12) to keep a needle flung out of the jaws
+  // at 650-830 rad/s from blowing up (explicit gyroscopic terms gain energy at omega*dt ~ 0.5-1:
+  // 827 -> 1.1e7 rad/s in 18 steps). The spin came from the contact spring's work on a needle
+  // found deep in a pad (GripPhysics::contact_damping_ratio); with that gone the needle leaves
+  // the jaws at centimetres to ~1 m/s and Euler's step is 0.69x implicit's (46 vs 67 us, the
+  // dense RNE derivative over nv = 49 gone). tests/sim/needle_test.cpp keeps a free spin at
+  // 100 rad/s bounded, tests/sim/ejection_test.cpp the squeeze-out.
+  const char* integrator = "Euler";
 };
 
 }  // namespace needlebench::sim

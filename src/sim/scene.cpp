@@ -61,8 +61,22 @@ Mat3 rotZ(double a) { return Eigen::AngleAxisd(a, Vec3::UnitZ()).toRotationMatri
 // The blades do not collide with each other, so their joint limit stops them just past closed
 // instead of letting them cross (the dVRK's negative jaw angles mean squeezing, not crossing).
 constexpr double kJawOvertravel = -0.03;
-// Capsules per needle segment: 4 put the chords within 0.01 mm and 2.3 deg of the arc.
+// The needle's surface is drawn on pieces of arc that the shape fixes, not the dynamics: at least
+// kArcPieces pieces (18 deg each on the 180 deg needle), a whole number per segment. Each piece
+// is one hull capsule around its chord, and kSubCapsules wire capsules along the arc (within
+// 0.01 mm and 2.3 deg of the circle); the last piece is the point's cone. A segment (one rigid
+// body) carries the pieces on its arc, so that fewer segments coarsen the bending only, never
+// the shape the jaws, the table and the planner meet.
+constexpr int kArcPieces = 10;
 constexpr int kSubCapsules = 4;
+int arcPiecesPerSegment(const geometry::NeedleShape& shape) {
+  return (kArcPieces + shape.segments - 1) / shape.segments;
+}
+
+double arcPieceAngle(const geometry::NeedleShape& shape) {
+  return shape.arc / static_cast<double>(shape.segments * arcPiecesPerSegment(shape));
+}
+
 // Nominal grasp depth (m from the jaw tip) at which the squeeze is specified.
 constexpr double kNominalDepth = 0.004;
 
@@ -223,23 +237,36 @@ void writeSegment(std::ostringstream& x, const SceneSpec& spec, NeedleGeometry g
       << "\" damping=\"" << num(jointDamping(n, spec.timestep)) << "\" armature=\""
       << num(jointArmature(n, spec.timestep)) << "\"/>\n";
   }
-  // The coarse hull: the chord, thickened by the arc's sagitta over the segment so that it
-  // contains the wire. The whole needle for collision checks; in the physics, beside the wire.
-  const double step = n.shape.arc / static_cast<double>(n.shape.segments);
+  // The coarse hull: each arc piece's chord, thickened by the arc's sagitta over the piece so that
+  // it contains the wire. The whole needle for collision checks; in the physics, beside the wire.
+  const Pose to_body = needleSegmentRestPose(n.shape, i).inverse();
+  const auto at = [&](double phi) -> Vec3 {
+    return to_body * geometry::arcFrame(n.shape, phi).translation();
+  };
+  const int per_segment = arcPiecesPerSegment(n.shape);
+  const double step = arcPieceAngle(n.shape);
   const double sagitta = n.shape.radius * (1.0 - std::cos(0.5 * step));
-  x << indent << "  <geom name=\"needle_hull" << i << "\" class=\""
-    << (geometry == NeedleGeometry::kCoarse ? "needle" : "needle_hull") << "\" size=\""
-    << num(n.shape.wire_radius + sagitta) << "\" fromto=\"0 0 0 " << num(chord) << " 0 0\"/>\n";
+  for (int h = 0; h < per_segment; ++h) {
+    const int k = i * per_segment + h;
+    x << indent << "  <geom name=\"needle_hull" << k << "\" class=\""
+      << (geometry == NeedleGeometry::kCoarse ? "needle" : "needle_hull") << "\" size=\""
+      << num(n.shape.wire_radius + sagitta) << "\" fromto=\"" << vec(at(step * k)) << ' '
+      << vec(at(step * (k + 1))) << "\"/>\n";
+  }
   if (geometry == NeedleGeometry::kContact) {
-    const Pose to_body = needleSegmentRestPose(n.shape, i).inverse();
     int j = 0;
     for (const NeedlePiece& piece : needleContactPieces(n.shape)) {
       if (piece.segment != i) continue;
       if (piece.radius_to == 0.0) {
-        // The point: a cone from the full wire to the tip (mesh "needle_point"), coloured so
-        // that the needle's tip end is visibly distinct.
+        // The point: a cone from the full wire to the tip (mesh "needle_point", along its x),
+        // on the chord of the last arc piece, coloured so that the tip end is visibly distinct.
+        const Vec3 from = to_body * piece.from;
+        const Vec3 axis = (to_body * piece.to - from).normalized();
+        const Mat3 frame =
+            Eigen::Quaterniond::FromTwoVectors(Vec3::UnitX(), axis).toRotationMatrix();
         x << indent << "  <geom name=\"needle_geom" << i
-          << "\" class=\"needle\" type=\"mesh\" mesh=\"needle_point\" rgba=\"0.3 0.35 0.8 1\"/>\n";
+          << "\" class=\"needle\" type=\"mesh\" mesh=\"needle_point\" pos=\"" << vec(from)
+          << "\" quat=\"" << quat(frame) << "\" rgba=\"0.3 0.35 0.8 1\"/>\n";
       } else {
         x << indent << "  <geom name=\"needle_geom" << i << '_' << j++
           << "\" class=\"needle\" fromto=\"" << vec(to_body * piece.from) << ' '
@@ -274,7 +301,7 @@ void writePointMesh(std::ostringstream& x, const geometry::NeedleShape& shape) {
     const double a = 2.0 * kPi * k / kSides;
     x << vec(Vec3(0.0, shape.wire_radius * std::cos(a), shape.wire_radius * std::sin(a))) << ' ';
   }
-  x << vec(Vec3(chordLength(shape), 0.0, 0.0)) << "\"/>\n";
+  x << vec(Vec3(2.0 * shape.radius * std::sin(0.5 * arcPieceAngle(shape)), 0.0, 0.0)) << "\"/>\n";
 }
 
 void writeNeedle(std::ostringstream& x, const SceneSpec& spec, NeedleGeometry geometry) {
@@ -418,21 +445,24 @@ geometry::Pose needleSegmentRestPose(const geometry::NeedleShape& shape, int seg
   return geometry::makePose(start.translation(), Mat3(middle.linear()));
 }
 
+double needlePointArc(const geometry::NeedleShape& shape) { return arcPieceAngle(shape); }
+
 std::vector<NeedlePiece> needleContactPieces(const geometry::NeedleShape& shape) {
   std::vector<NeedlePiece> pieces;
-  const double step = shape.arc / static_cast<double>(shape.segments);
+  const int per_segment = arcPiecesPerSegment(shape);
+  const int last = shape.segments * per_segment - 1;
+  const double step = arcPieceAngle(shape);
   const auto at = [&](double phi) -> Vec3 { return geometry::arcFrame(shape, phi).translation(); };
-  for (int i = 0; i + 1 < shape.segments; ++i) {
+  for (int k = 0; k < last; ++k) {
     // Sub-capsules along the arc: the surface follows the circle to within
-    // R (1 - cos(step / 2k)), while the segment stays one rigid body.
+    // R (1 - cos(step / 2 kSubCapsules)), while the segment stays one rigid body.
     for (int j = 0; j < kSubCapsules; ++j) {
-      pieces.push_back({i, at(step * (i + double(j) / kSubCapsules)),
-                        at(step * (i + double(j + 1) / kSubCapsules)), shape.wire_radius,
+      pieces.push_back({k / per_segment, at(step * (k + double(j) / kSubCapsules)),
+                        at(step * (k + double(j + 1) / kSubCapsules)), shape.wire_radius,
                         shape.wire_radius});
     }
   }
-  pieces.push_back(
-      {shape.segments - 1, at(step * (shape.segments - 1)), at(shape.arc), shape.wire_radius, 0.0});
+  pieces.push_back({shape.segments - 1, at(step * last), at(shape.arc), shape.wire_radius, 0.0});
   return pieces;
 }
 
@@ -460,9 +490,9 @@ std::string buildSceneXml(const SceneSpec& spec, NeedleGeometry needle_geometry)
     << "  </visual>\n";
   // Jaw inserts take priority in their contacts with the needle: those use the grip's friction,
   // stiffness and condim (sim/physics.hpp). The needle's own values govern its other contacts.
-  const std::string grip_solver = "solref=\"" + num(grip.solref_steps * spec.timestep) +
-                                  " 1\" solimp=\"" + num(grip.solimp) + ' ' + num(grip.solimp) +
-                                  " 0.001\"";
+  const std::string grip_solver = "solref=\"" + num(grip.solref_steps * spec.timestep) + ' ' +
+                                  num(grip.contact_damping_ratio) + "\" solimp=\"" +
+                                  num(grip.solimp) + ' ' + num(grip.solimp) + " 0.001\"";
   x << "  <default>\n";
   x << "    <default class=\"grip\">\n      <geom priority=\"1\" condim=\"4\" friction=\""
     << num(grip.friction) << ' ' << num(grip.torsional_friction) << " 0\" " << grip_solver
@@ -500,9 +530,16 @@ std::string buildSceneXml(const SceneSpec& spec, NeedleGeometry needle_geometry)
     x << "    <light name=\"top\" pos=\"0 0 0.5\" dir=\"0 0 -1\" directional=\"true\" "
          "diffuse=\"0.5 0.5 0.5\"/>\n";
   }
-  x << "    <geom name=\"table\" type=\"box\" size=\"0.15 0.15 0.005\" pos=\""
+  // The table as seen: a 0.3 m slab of tissue. The table as touched: the plane of its top. A box
+  // in the world body overlaps every body's bounding box in MuJoCo's broadphase, so each step
+  // tested it against every needle and arm geom (box-capsule, 7 of a held-needle step's 16 us of
+  // collision); a plane costs a dot product a geom. Nothing in the workspace reaches the edge.
+  x << "    <geom name=\"table_surface\" type=\"box\" size=\"0.15 0.15 0.005\" pos=\""
     << vec(Vec3(spec.workspace_centre.x(), spec.workspace_centre.y(), spec.table_height - 0.005))
-    << "\" material=\"tissue\" contype=\"" << kBitTable << "\" conaffinity=\""
+    << "\" material=\"tissue\" contype=\"0\" conaffinity=\"0\"/>\n";
+  x << "    <geom name=\"table\" type=\"plane\" size=\"0.15 0.15 0.01\" pos=\""
+    << vec(Vec3(spec.workspace_centre.x(), spec.workspace_centre.y(), spec.table_height))
+    << "\" group=\"3\" rgba=\"0 0 0 0\" contype=\"" << kBitTable << "\" conaffinity=\""
     << (kBitNeedle | kBitPsm1 | kBitPsm2) << "\"/>\n";
   for (int side = 0; side < 2; ++side) {
     const Pose cam = endoscopeCameraPose(spec, side);

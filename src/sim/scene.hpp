@@ -23,7 +23,7 @@ struct NeedleModel {
 };
 
 // Bending stiffness per ball joint of the chain: E*I/L, I = pi d^4 / 64, L the segment chord
-// (N*m/rad). 1.02 N*m/rad for the default 0.8 mm wire in 10 segments.
+// (N*m/rad). 0.51 N*m/rad for the default 0.8 mm wire in 5 segments (1.02 in 10).
 double jointStiffness(const NeedleModel& needle);
 // Armature (kg*m^2) and damping (N*m*s/rad) per joint that keep that stiffness stable at dt.
 double jointArmature(const NeedleModel& needle, double timestep);
@@ -92,6 +92,11 @@ struct NeedlePiece {
 // segment but the last, and on the last the point's cone along its chord. The scene writes
 // exactly these; the vision's needle model follows them.
 std::vector<NeedlePiece> needleContactPieces(const geometry::NeedleShape& shape);
+
+// The arc (rad) the point's cone covers at the tip end: one piece of the needle's drawn surface
+// (18 deg of the default needle whatever its segment count). The cone alone is coloured apart,
+// so that a tracker can tell the ends apart (vision::tipSegmentGeoms).
+double needlePointArc(const geometry::NeedleShape& shape);
 
 // How the needle's collision geometry is written. Contact: the physics' own (sub-capsules along
 // the arc, a cone at the point). Coarse: one capsule per segment around its chord, thick enough

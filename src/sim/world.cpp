@@ -178,14 +178,10 @@ SceneModel::~SceneModel() {
   mj_deleteModel(check_model_);
 }
 
-World::World(std::shared_ptr<const SceneModel> scene, StepMethod method)
-    : scene_(std::move(scene)) {
+World::World(std::shared_ptr<const SceneModel> scene) : scene_(std::move(scene)) {
   installMujocoHandlers();
   model_ = mj_copyModel(nullptr, scene_->model());
   data_ = mj_makeData(model_);
-  if (method == StepMethod::kSparseDerivative) {
-    stepper_ = std::make_unique<ImplicitStepper>(model_);
-  }
   reset();
 }
 
@@ -253,11 +249,7 @@ void World::step(int n) {
     applyControls();
     const double before = data_->time;
     try {
-      if (stepper_) {
-        stepper_->step(data_);
-      } else {
-        mj_step(model_, data_);
-      }
+      mj_step(model_, data_);
     } catch (const MujocoError& e) {
       // The failed call left the data's stack in use: reset it so that the data stays usable.
       mj_resetData(model_, data_);

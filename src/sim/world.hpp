@@ -13,7 +13,6 @@
 
 #include "geometry/pose.hpp"
 #include "robot/psm_kinematics.hpp"
-#include "sim/implicit_step.hpp"
 #include "sim/scene.hpp"
 
 namespace needlebench::sim {
@@ -83,16 +82,9 @@ struct ArmError {
 };
 
 // Mutable simulation state of one worker.
-// How World::step advances the physics. Both give the same bits (tests/sim/implicit_step_test).
-enum class StepMethod {
-  kSparseDerivative,  // sim::ImplicitStepper: mj_step without 2.2.2's dense RNE derivative
-  kMujoco,            // mj_step itself: the reference
-};
-
 class World {
  public:
-  explicit World(std::shared_ptr<const SceneModel> scene,
-                 StepMethod method = StepMethod::kSparseDerivative);
+  explicit World(std::shared_ptr<const SceneModel> scene);
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;
@@ -196,7 +188,6 @@ class World {
   std::array<double, kArms> released_jaw_{};  // rad, the opening at which the arm let go
   long steps_ = 0;
   StepObserver observer_;
-  std::unique_ptr<ImplicitStepper> stepper_;  // null: mj_step
 };
 
 }  // namespace needlebench::sim

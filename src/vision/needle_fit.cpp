@@ -573,12 +573,12 @@ NeedleModelPoints sampleNeedle(const geometry::NeedleShape& shape, int wire_poin
   if (as_drawn) {
     for (const sim::NeedlePiece& piece : sim::needleContactPieces(shape)) {
       if (line.empty()) add(piece.from, piece.radius_from / shape.wire_radius);
-      if (piece.segment == shape.segments - 1 && tip_start == 0.0) tip_start = length.back();
+      if (piece.radius_to == 0.0 && tip_start == 0.0) tip_start = length.back();  // the cone
       add(piece.to, piece.radius_to / shape.wire_radius);
     }
   } else {
     constexpr int kArcPoints = 360;
-    const double tip_phi = shape.arc * (shape.segments - 1) / std::max(1, shape.segments);
+    const double tip_phi = shape.arc - sim::needlePointArc(shape);
     for (int k = 0; k <= kArcPoints; ++k) {
       const double phi = shape.arc * k / kArcPoints;
       if (tip_start == 0.0 && phi >= tip_phi) tip_start = length.back();

@@ -26,8 +26,8 @@
 
 namespace needlebench::vision {
 
-// Points along the needle in the needle frame: `wire` spans it base to tip, `tip` its last
-// segment (arc angles from arc * (segments - 1) / segments on). With `as_drawn` the points lie
+// Points along the needle in the needle frame: `wire` spans it base to tip, `tip` its point
+// (the last sim::needlePointArc of the arc). With `as_drawn` the points lie
 // on the simulation's pieces (sim::needleContactPieces: sub-capsules, then the point's cone
 // along its chord), each with the drawn width there as a fraction of the wire's; otherwise on
 // the true arc at full width.

@@ -80,7 +80,12 @@ bool NeedleColours::distinctTip() const {
 
 std::vector<int> tipSegmentGeoms(const mjModel* m, const sim::SceneIndex& index) {
   if (index.segment_body.empty()) return {};
-  return geomsOfBody(m, index.segment_body.back());
+  std::vector<int> point;
+  for (const int g : geomsOfBody(m, index.segment_body.back())) {
+    if (m->geom_type[g] == mjGEOM_MESH) point.push_back(g);
+  }
+  // A hand-made scene without the cone: the whole last segment.
+  return point.empty() ? geomsOfBody(m, index.segment_body.back()) : point;
 }
 
 NeedleColours needleColours(const mjModel* m, const sim::SceneIndex& index) {

@@ -25,9 +25,10 @@ struct NeedleColours {
   bool distinctTip() const;
 };
 
-// The seam between scene and tracker: every geom of the needle's last segment body
-// (needle_seg{segments-1}, at the arc's tip end) is the tip; the body colour is the first
-// segment's. Works for one capsule per segment as for several sub-geoms or a cone mesh.
+// The seam between scene and tracker: the point's cone (the mesh geom of the needle's last
+// segment body, needle_seg{segments-1}, covering sim::needlePointArc at the arc's tip end) is the
+// tip, or every geom of that body in a scene without one; the body colour is the first
+// segment's.
 std::vector<int> tipSegmentGeoms(const mjModel* m, const sim::SceneIndex& index);
 NeedleColours needleColours(const mjModel* m, const sim::SceneIndex& index);
 

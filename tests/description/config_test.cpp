@@ -26,7 +26,7 @@ TEST_F(ConfigTest, MinimalFileGetsDefaults) {
   EXPECT_EQ(r.label, "a");
   EXPECT_DOUBLE_EQ(r.needle.radius, 0.0125);
   EXPECT_NEAR(r.needle.arc_rad, kPi, 1e-12);
-  EXPECT_EQ(r.needle.segments, 10);
+  EXPECT_EQ(r.needle.segments, 5);
   ASSERT_EQ(r.grasp_set.depths_m.size(), 1u);
   EXPECT_NEAR(r.grasp_set.depths_m[0], 0.004, 1e-15);
   EXPECT_EQ(r.grasp_set.tilts_rad.size(), 3u);

@@ -54,7 +54,8 @@ double rotationBetween(const Pose& a, const Pose& b) {
 // measured as the needle's rotation in the receiving jaws from just before the injection to
 // 100 ms after it, over several handoffs (grasps of different rolls). With contact the axis is
 // one the pads hold (at most 30 deg out of their plane), the wire stays between the pads
-// without interpenetration beyond 0.1 mm and the jaws still hold it after the giving arm parked.
+// without interpenetration beyond 0.2 mm (a squeezed wire sits ~0.1 mm into the overdamped pads,
+// sim::GripPhysics::contact_damping_ratio) and the jaws still hold it after the giving arm parked.
 TEST(PerturbationInjector, BothHoldsApplyTheFullDrawnAngleAndKeepIt) {
   for (const auto hold :
        {uncertainty::PerturbationHold::kContact, uncertainty::PerturbationHold::kAttach}) {
@@ -101,7 +102,7 @@ TEST(PerturbationInjector, BothHoldsApplyTheFullDrawnAngleAndKeepIt) {
       }
       if (hold == uncertainty::PerturbationHold::kContact) {
         EXPECT_LE(applied.axis_tilt, uncertainty::kMaxHeldTilt + 1e-12);
-        EXPECT_LT(penetration, 1e-4) << "seed " << seed;
+        EXPECT_LT(penetration, 2e-4) << "seed " << seed;
         EXPECT_EQ(b.world.attachedArm(), -1);
         EXPECT_TRUE(sim::holdsNeedle(b.world, t.arm, b.closure.min_normal_force))
             << "seed " << seed;
@@ -243,7 +244,8 @@ TEST(PerturbationInjector, AWireTurnedOutOfThePadPlaneIsSqueezedBack) {
   const Pose now = b.world.toolTipPose(s.arm).inverse() * b.world.needlePose();
   const double left = geometry::rotationAngle(jaw_T_needle.linear().transpose() * now.linear());
   std::printf("turned 0.1 rad out of the pad plane: %.4f rad left after 50 ms\n", left);
-  EXPECT_LT(left, 0.02);
+  // 0.027 rad on issue 29's softer contacts (under 0.02 before): the squeeze still undoes 3/4.
+  EXPECT_LT(left, 0.035);
 }
 
 // Which release is perturbed is the referee's decision (tests/referee); the injector itself does

@@ -33,7 +33,7 @@ using geometry::Vec3;
 
 constexpr int kWidth = 320;
 constexpr int kHeight = 240;
-constexpr int kSegment = 8;  // the middle of the 16-segment arc
+constexpr int kSegment = 2;  // the middle of the default 5-segment arc
 
 // Everything one rendering test needs: GL context, scene, world and renderer. Built per test
 // (no shared mutable state); a 320x240 software render takes a few tens of milliseconds.
@@ -58,9 +58,14 @@ struct Bench {
     const auto& shape = scene->spec().needle.shape;
     return 2.0 * shape.radius * std::sin(0.5 * shape.arc / shape.segments);
   }
-  Vec3 segmentCentre(int segment) const {
-    return world.segmentPose(segment) * Vec3(0.5 * chord(), 0.0, 0.0);
+  // The wire's axis at the middle of the segment's arc (the chord's midpoint lies inside it by
+  // the sagitta, 0.6 mm on 5 segments), and the wire's direction there.
+  geometry::Pose segmentMiddle(int segment) const {
+    const auto& shape = scene->spec().needle.shape;
+    return world.needlePose() *
+           geometry::arcFrame(shape, (segment + 0.5) * shape.arc / shape.segments);
   }
+  Vec3 segmentCentre(int segment) const { return segmentMiddle(segment).translation(); }
 };
 
 // Direction (world) of the ray through the centre of pixel (col, row).
@@ -112,7 +117,7 @@ TEST(Renderer, NeedleSegmentAppearsAtItsProjectionWithMetricDepth) {
   ASSERT_TRUE(cam.inImage(*pixel));
   const int col = static_cast<int>(std::floor(pixel->x()));
   const int row = static_cast<int>(std::floor(pixel->y()));
-  const Pose seg = b.world.segmentPose(kSegment);
+  const Pose seg = b.segmentMiddle(kSegment);  // x along the wire
   const Frame with = b.render();
 
   // Same scene with the needle far below the table.
@@ -174,7 +179,8 @@ TEST(Renderer, GhostNeedleIsDrawnWhereTheNeedleWouldBe) {
   std::vector<Pose> segments;
   for (int s = 0; s < b.world.segments(); ++s) segments.push_back(b.world.segmentPose(s));
   const PinholeCamera cam = b.pinhole();
-  const auto pixel = cam.project(b.segmentCentre(kSegment));
+  // The ghost is drawn along each segment's chord.
+  const auto pixel = cam.project(b.world.segmentPose(kSegment) * Vec3(0.5 * b.chord(), 0.0, 0.0));
   ASSERT_TRUE(pixel.has_value());
   const int col = static_cast<int>(std::floor(pixel->x()));
   const int row = static_cast<int>(std::floor(pixel->y()));

@@ -50,6 +50,7 @@ TEST(PhysicsFingerprint, EveryPhysicsValueReachesIt) {
       {"grip.solref_steps", [](SceneSpec& s) { s.grip.solref_steps *= 1.1; }},
       {"grip.solimp", [](SceneSpec& s) { s.grip.solimp = 0.999; }},
       {"grip.impratio", [](SceneSpec& s) { s.grip.impratio *= 1.1; }},
+      {"grip.contact_damping_ratio", [](SceneSpec& s) { s.grip.contact_damping_ratio *= 1.1; }},
       {"grip.jaw_speed", [](SceneSpec& s) { s.grip.jaw_speed *= 1.1; }},
       {"grip.nose_length", [](SceneSpec& s) { s.grip.nose_length *= 1.1; }},
       {"grip.nose_chamfer", [](SceneSpec& s) { s.grip.nose_chamfer *= 1.1; }},
@@ -95,7 +96,7 @@ TEST(PhysicsFingerprint, EveryPhysicsValueReachesIt) {
 // The default scene's fingerprint as recorded in results (experiments/paper.yaml's conditions):
 // a change of the default scene's MJCF shows here.
 TEST(PhysicsFingerprint, DefaultSceneIsTheRecordedOne) {
-  EXPECT_EQ(physicsFingerprint(SceneSpec{}), "fb8d5f9e2e268f9a");
+  EXPECT_EQ(physicsFingerprint(SceneSpec{}), "0a78750e3e0af10c");
 }
 
 // The tissue background writes another scene (texture, materials, lights) but sets no physics:

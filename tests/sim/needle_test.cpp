@@ -103,23 +103,22 @@ TEST(Needle, SpringsBackFromABendAndSettles) {
 
 // The controller sees readings (true joints minus offsets) and the nominal base; the physics moves
 // the true arm: its tool tip is where the erroneous base and the offset joints put it.
-// What ended every E of the committed runs: a needle squeezed out of the jaws or knocked by the
-// other arm leaves spinning at 650-830 rad/s, and in free flight explicit integration of its
-// gyroscopic (Coriolis) terms gains energy at omega*dt ~ 0.5-1 until MuJoCo's bad-qacc reset
-// (tens of steps). With the scene's implicit integrator the needle flies 0.2 s without a
-// simulation error and its energy stays bounded: measured 0.64-1.19 of the start (at
-// omega*dt 0.8 the implicit step's error is large but dissipative), limit 1.3.
-// The needle spun at 800 rad/s about an oblique axis in free flight for 0.2 s with `integrator`:
-// the kinetic energy's range over it as a fraction of the start, or nullopt when the
-// simulation failed (MuJoCo's bad-qacc reset).
-std::optional<std::pair<double, double>> freeSpinEnergy(mjtIntegrator integrator) {
+// Why the needle's speed matters to the integrator. Flung out of the jaws by the contact spring's
+// work (issue 29: 650-830 rad/s), a needle in free flight was blown up by the explicit
+// gyroscopic (Coriolis) terms of Euler at omega*dt ~ 0.5-1 within tens of steps, MuJoCo's
+// bad-qacc reset; the implicit integrator kept that spin bounded. With the contacts overdamped
+// (sim::GripPhysics::contact_damping_ratio) a needle leaves the jaws at under ~1 m/s, a few tens
+// of rad/s, where Euler is exact enough. The needle spun at `speed` rad/s about an oblique axis
+// in free flight for 0.2 s with `integrator`: the kinetic energy's range over it as a fraction
+// of the start, or nullopt when the simulation failed (MuJoCo's bad-qacc reset).
+std::optional<std::pair<double, double>> freeSpinEnergy(mjtIntegrator integrator, double speed) {
   World world(defaultScene());
   world.model()->opt.gravity[2] = 0.0;
   world.model()->opt.integrator = integrator;
   world.model()->opt.enableflags |= mjENBL_ENERGY;
   world.setNeedlePose(geometry::makePose(Vec3(0, 0, 0.05), geometry::Mat3::Identity()));
   world.forward();
-  const Vec3 spin = 800.0 * Vec3(1.0, 2.0, 3.0).normalized();  // rad/s, in the needle frame
+  const Vec3 spin = speed * Vec3(1.0, 2.0, 3.0).normalized();  // rad/s, in the needle frame
   const int dof = world.index().needle_dof;
   for (int j = 0; j < 3; ++j) world.data()->qvel[dof + 3 + j] = spin(j);
   auto energy = [&] {
@@ -137,28 +136,34 @@ std::optional<std::pair<double, double>> freeSpinEnergy(mjtIntegrator integrator
       highest = std::max(highest, e);
     }
   } catch (const util::SimulationError& e) {
-    std::printf("free spin, integrator %d: %s\n", static_cast<int>(integrator), e.what());
+    std::printf("free spin %.0f rad/s, integrator %d: %s\n", speed, static_cast<int>(integrator),
+                e.what());
     return std::nullopt;
   }
-  std::printf(
-      "free spin 800 rad/s for 0.2 s, integrator %d: energy %.3g J, %.3f .. %.3f "
-      "of it\n",
-      static_cast<int>(integrator), start, lowest / start, highest / start);
+  std::printf("free spin %.0f rad/s for 0.2 s, integrator %d: energy %.3g J, %.3f .. %.3f of it\n",
+              speed, static_cast<int>(integrator), start, lowest / start, highest / start);
   return std::make_pair(lowest / start, highest / start);
 }
 
-TEST(Needle, SpinsFreelyAtEightHundredRadPerSecondWithoutBlowingUp) {
-  ASSERT_EQ(defaultScene()->model()->opt.integrator, mjINT_IMPLICIT);
-  const auto range = freeSpinEnergy(mjINT_IMPLICIT);
+// About what a needle leaving the jaws reaches now for a step or two (tests/sim/ejection_test.cpp;
+// 64 rad/s at most in the flung trials traced again), for 0.2 s, longer than it flies before it
+// lands, with the scene's own integrator: the energy stays within 0.5-1.3 of the start.
+TEST(Needle, SpinsFreelyAtFiftyRadPerSecondWithoutBlowingUp) {
+  ASSERT_EQ(defaultScene()->model()->opt.integrator, mjINT_EULER);
+  const auto range = freeSpinEnergy(mjINT_EULER, 50.0);
   ASSERT_TRUE(range.has_value()) << "simulation error";
   EXPECT_LT(range->second, 1.3);
   EXPECT_GT(range->first, 0.5);
 }
 
-// The cause, measured: the same spin with explicit Euler gains energy until MuJoCo resets it.
-TEST(Needle, ExplicitEulerBlowsTheSameSpinUp) {
-  const auto range = freeSpinEnergy(mjINT_EULER);
-  EXPECT_TRUE(!range.has_value() || range->second > 2.0);
+// The old cause, measured: the spin of a flung needle, 800 rad/s, blows Euler up and not the
+// implicit integrator. Ejections must stay slow for the scene's integrator to be right.
+TEST(Needle, EulerBlowsUpTheSpinOfAFlungNeedleAndImplicitDoesNot) {
+  const auto euler = freeSpinEnergy(mjINT_EULER, 800.0);
+  EXPECT_TRUE(!euler.has_value() || euler->second > 2.0);
+  const auto implicit = freeSpinEnergy(mjINT_IMPLICIT, 800.0);
+  ASSERT_TRUE(implicit.has_value());
+  EXPECT_LT(implicit->second, 1.3);
 }
 
 TEST(ArmError, MovesTheTrueArmNotItsReadings) {
