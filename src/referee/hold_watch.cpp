@@ -1,5 +1,7 @@
 #include "referee/hold_watch.hpp"
 
+#include <algorithm>
+
 #include "sim/grip.hpp"
 
 namespace needlebench::referee {
@@ -28,12 +30,19 @@ bool HoldWatch::check(const sim::World& world) {
   if (watched_ < 0) return verdict_ == grasp::HoldVerdict::kHolding;
   auto& reference = reference_[static_cast<std::size_t>(watched_)];
   if (!reference) startHold(world, watched_);
-  slip_ = grasp::measureSlip(world, *reference);
-  const bool held_now = held(world);
+  // Slip is the grasp moving in the jaws, so it is measured only while those jaws hold the
+  // needle. A needle that left them (squeezed out, knocked out) did not slip in them: it is D
+  // once no arm has held it for drop_time (issue 29: 163 of 177 needles flung across the room
+  // used to count as I).
+  const bool watched_holds = holds(world, watched_);
+  if (watched_holds) slip_ = grasp::measureSlip(world, *reference);
+  const bool held_now = watched_holds || holds(world, 1 - watched_);
   if (held_now) {
     unheld_since_ = -1.0;
-  } else if (unheld_since_ < 0.0) {
-    unheld_since_ = world.time() - world.timestep();
+    unheld_speed_ = 0.0;
+  } else {
+    if (unheld_since_ < 0.0) unheld_since_ = world.time() - world.timestep();
+    unheld_speed_ = std::max(unheld_speed_, sim::needleSpeed(world));
   }
   verdict_ = grasp::judgeHold(slip_, held_now ? 0.0 : world.time() - unheld_since_, tolerance_);
   return verdict_ == grasp::HoldVerdict::kHolding;

@@ -1,5 +1,6 @@
 // The referee's watch on the grasp that holds the needle: its slip in the jaws, measured against
-// a reference taken when that hold began, and whether any arm still holds the needle.
+// a reference taken when that hold began and only while those jaws hold the needle, and whether
+// any arm still holds it.
 //
 // A hold begins at the start of the trial (the start arm's grasp), when a release hands the
 // needle to the receiving arm (its reference taken after the injection: neither the release's
@@ -45,6 +46,12 @@ class HoldWatch {
   grasp::HoldVerdict verdict() const { return verdict_; }
   const grasp::Slip& slip() const { return slip_; }
   int watchedArm() const { return watched_; }
+  // The needle's fastest speed (m/s, its centre of mass) since no arm held it; 0 while held.
+  double unheldSpeed() const { return unheld_speed_; }
+  // Faster than this, a needle that left the jaws was ejected, not dropped: it would reach
+  // 0.2 m/s falling for the 20 ms drop window, and the jaws open and close at ~0.04 m/s at the
+  // wire (GripPhysics::jaw_speed times ~10 mm).
+  static constexpr double kEjectionSpeed = 0.3;  // m/s
 
  private:
   const grasp::ClosureSettings& closure_;
@@ -55,6 +62,7 @@ class HoldWatch {
   grasp::HoldVerdict verdict_ = grasp::HoldVerdict::kHolding;
   grasp::Slip slip_;
   double unheld_since_ = -1.0;  // s (simulated) when the needle was last held by no arm; -1: held
+  double unheld_speed_ = 0.0;   // m/s, see unheldSpeed()
 };
 
 }  // namespace needlebench::referee

@@ -163,6 +163,9 @@ std::optional<PhysicsEvent> Referee::judge() {
       e.verdict = Verdict::kDropped;
       e.detail = format("needle dropped: neither jaw held it for %.0f ms",
                         1e3 * watch_.tolerance().drop_time);
+      if (watch_.unheldSpeed() > HoldWatch::kEjectionSpeed) {
+        e.detail += format("; ejected at %.2f m/s", watch_.unheldSpeed());
+      }
       break;
   }
   log_.add(world_, e.detail, true);

@@ -128,6 +128,33 @@ TEST(Referee, ReArmingDoesNotResetTheSlipReference) {
   EXPECT_EQ(r.judge->referee.physicsEvent()->verdict, Verdict::kInsecureGrasp);
 }
 
+// A needle that leaves the jaws is not a slip in them: moved 5 cm out of them, it is D once no arm
+// held it for drop_time (the slip is measured only while the jaws hold it), and "ejected" when it
+// left faster than falling and the jaws' own motion explain (issue 29: 163 of 177 needles flung
+// across the room counted as I).
+TEST(Referee, ANeedleOutOfTheJawsIsDroppedNotSlippedAndEjectedWhenFast) {
+  for (const double speed : {0.0, 2.0}) {
+    Refereed r(1);
+    const int arm = r.s.arm;
+    geometry::Pose needle = r.b.world.needlePose();
+    needle.translation().z() += 0.05;
+    r.b.world.setNeedlePose(needle);
+    r.b.world.data()->qvel[r.b.world.index().needle_dof] = speed;  // m/s along x
+    r.b.world.forward();
+    ExecutionResult result;
+    ExecutionStatus status = ExecutionStatus::kCompleted;
+    for (int i = 0; i < 40 && status == ExecutionStatus::kCompleted; ++i) {
+      r.b.world.step();
+      status = r.ctx->checkHeld(arm, result);
+    }
+    ASSERT_TRUE(r.judge->referee.physicsEvent().has_value());
+    const PhysicsEvent e = *r.judge->referee.physicsEvent();
+    std::printf("moved out at %.1f m/s: %s\n", speed, e.detail.c_str());
+    EXPECT_EQ(e.verdict, Verdict::kDropped);
+    EXPECT_EQ(e.detail.find("ejected") != std::string::npos, speed > HoldWatch::kEjectionSpeed);
+  }
+}
+
 // The referee's lines that carry the truth (the injected values, the measured needle motion) are
 // marked, so that only a privileged reader sees them; the executor's own lines are not.
 TEST(Referee, TruthLinesAreMarked) {
