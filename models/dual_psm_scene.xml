@@ -156,10 +156,10 @@
             <joint name="needle_bend4" type="ball" pos="0 0 0" stiffness="0.520520058093" damping="0.00208208023237" armature="2.08208023237e-06"/>
             <geom name="needle_hull8" class="needle_hull" size="0.000553895742561" fromto="0 0 0 0.00386271242969 -0.000611793546311 0"/>
             <geom name="needle_hull9" class="needle_hull" size="0.000553895742561" fromto="0.00386271242969 -0.000611793546311 0 0.00772542485937 0 0"/>
-            <geom name="needle_geom4_0" class="needle" fromto="0 0 0 0.000944645381488 -0.000266417551282 0" rgba="0.3 0.35 0.8 1"/>
-            <geom name="needle_geom4_1" class="needle" fromto="0.000944645381488 -0.000266417551282 0 0.00190728161668 -0.00045789780375 0" rgba="0.3 0.35 0.8 1"/>
-            <geom name="needle_geom4_2" class="needle" fromto="0.00190728161668 -0.00045789780375 0 0.00288197373309 -0.000573260217975 0" rgba="0.3 0.35 0.8 1"/>
-            <geom name="needle_geom4_3" class="needle" fromto="0.00288197373309 -0.000573260217975 0 0.00386271242969 -0.000611793546311 0" rgba="0.3 0.35 0.8 1"/>
+            <geom name="needle_geom4_0" class="needle" fromto="0 0 0 0.000944645381488 -0.000266417551282 0"/>
+            <geom name="needle_geom4_1" class="needle" fromto="0.000944645381488 -0.000266417551282 0 0.00190728161668 -0.00045789780375 0"/>
+            <geom name="needle_geom4_2" class="needle" fromto="0.00190728161668 -0.00045789780375 0 0.00288197373309 -0.000573260217975 0"/>
+            <geom name="needle_geom4_3" class="needle" fromto="0.00288197373309 -0.000573260217975 0 0.00386271242969 -0.000611793546311 0"/>
             <geom name="needle_geom4" class="needle" type="mesh" mesh="needle_point" pos="0.00386271242969 -0.000611793546311 0" quat="0.996917333733 0 0 0.0784590957278" rgba="0.3 0.35 0.8 1"/>
           </body>
         </body>

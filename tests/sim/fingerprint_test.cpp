@@ -96,7 +96,7 @@ TEST(PhysicsFingerprint, EveryPhysicsValueReachesIt) {
 // The default scene's fingerprint as recorded in results (experiments/paper.yaml's conditions):
 // a change of the default scene's MJCF shows here.
 TEST(PhysicsFingerprint, DefaultSceneIsTheRecordedOne) {
-  EXPECT_EQ(physicsFingerprint(SceneSpec{}), "0a78750e3e0af10c");
+  EXPECT_EQ(physicsFingerprint(SceneSpec{}), "b4d7df0d1a8a3a94");
 }
 
 // The tissue background writes another scene (texture, materials, lights) but sets no physics:
